@@ -1,0 +1,25 @@
+# The DEM engine. Depends on nothing outside the standard library (Eigen
+# arrives with the analysis module); no gRPC, protobuf or SQLite here.
+add_library(gyrocomp_core
+  src/material.cc
+  src/random.cc
+  src/particles.cc
+  src/restitution.cc
+  src/hertz_mindlin.cc
+  src/lubrication.cc
+  src/walls.cc
+  src/neighbor_list.cc
+  src/integrator.cc
+  src/timestep.cc
+  src/insertion.cc
+  src/simulation.cc
+  src/pair_forces.cc
+  src/wall_forces.cc
+  src/guards.cc
+  src/observables.cc
+  src/free_scene.cc
+  src/validation.cc
+)
+target_include_directories(gyrocomp_core PUBLIC include)
+target_compile_features(gyrocomp_core PUBLIC cxx_std_20)
+gyrocomp_warnings(gyrocomp_core)

@@ -1,0 +1,123 @@
+// A free scene: explicit particles and walls (or a random fill), optional
+// gravity and fluid, run for a duration. The plain-struct form of the API's
+// FreeScene message; the server and gyrocomp-sim convert the proto to this.
+// Field names match the proto's so validation messages name the JSON field.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gyrocomp/core/guards.h"
+#include "gyrocomp/core/lubrication.h"
+#include "gyrocomp/core/material.h"
+#include "gyrocomp/core/observables.h"
+#include "gyrocomp/core/timestep.h"
+#include "gyrocomp/core/vec3.h"
+
+namespace gyrocomp::core {
+
+struct ParticleSpec {
+  double radius = 0.0;
+  int material = 0;
+  Vec3 position;
+  Vec3 velocity;
+  Vec3 angular_velocity;
+};
+
+struct RandomFillSpec {
+  int count = 0;
+  double radius_min = 0.0;
+  double radius_max = 0.0;
+  int material = 0;
+  Vec3 box_min;
+  Vec3 box_max;
+};
+
+struct PlaneSpec {
+  Vec3 point;
+  Vec3 normal{0, 0, 1};
+  Vec3 velocity;
+  int material = 0;
+  double friction = -1.0;  // < 0: the material's
+  // Stress control along the normal, when target_pressure > 0.
+  double target_pressure = 0.0;
+  double area = 0.0;
+  double mass = 0.0;
+  double damping_ratio = 0.5;
+};
+
+struct CylinderSpec {
+  Vec3 center;
+  Vec3 axis{0, 0, 1};
+  double radius = 0.0;
+  Vec3 angular_velocity;  // rigid rotation about the centre
+  int material = 0;
+  double friction = -1.0;
+};
+
+struct OutputSpec {
+  std::vector<std::int64_t> trajectory_particles;  // ids (spec order)
+  double trajectory_interval = 0.0;                // s; 0: first and last only
+  bool final_state = false;                        // every particle at the end
+};
+
+struct FreeSceneSpec {
+  std::vector<Material> materials;
+  std::vector<ParticleSpec> particles;
+  std::optional<RandomFillSpec> random_fill;
+  std::vector<PlaneSpec> planes;
+  std::vector<CylinderSpec> cylinders;
+  Vec3 gravity;            // m/s^2
+  double duration = 0.0;   // s
+  double time_step = 0.0;  // s; 0: chosen from the Rayleigh time
+  double rayleigh_fraction = 0.15;
+  double impact_speed = 0.0;  // for the time-step bound; 0: from the initial velocities
+  double skin = 0.0;          // m; 0: 0.1 x the largest diameter
+  LubricationParams lubrication;
+  GuardConfig guards;
+  std::uint64_t seed = 1;
+  OutputSpec output;
+};
+
+struct ParticleState {
+  std::int64_t id = 0;
+  double time = 0.0;
+  Vec3 position;
+  Vec3 velocity;
+  Vec3 angular_velocity;
+};
+
+struct RunStatistics {
+  std::int64_t steps = 0;
+  std::int64_t particles = 0;
+  double simulated_time = 0.0;
+  double wall_seconds = 0.0;
+  double ns_per_particle_step = 0.0;
+  std::uint64_t neighbor_builds = 0;
+  TimeStepLimits time_step;
+};
+
+struct WallState {
+  std::size_t index = 0;
+  Vec3 load;             // force on the wall from the particles, N
+  double pressure = 0.0; // servo plates: normal load / area, Pa
+  Vec3 point;            // planes: current point
+};
+
+struct FreeSceneResult {
+  std::vector<ParticleState> trajectory;  // in time order, then id order
+  std::vector<ParticleState> final_state;
+  std::vector<WallState> walls;
+  ContactSummary contacts;
+  Energies initial_energy;
+  Energies final_energy;
+  RunStatistics statistics;
+  std::optional<GuardTrip> failure;  // set: the run stopped early, the rest is partial
+};
+
+// Runs a validated spec (see ValidateFreeScene) to its duration.
+FreeSceneResult RunFreeScene(const FreeSceneSpec& spec);
+
+}  // namespace gyrocomp::core

@@ -1,0 +1,31 @@
+// Material properties of particles and walls, and the pair quantities that
+// the contact laws use (PHYSICS.md section 1).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace gyrocomp::core {
+
+struct Material {
+  std::string name = "default";
+  double youngs_modulus = 30e9;  // Pa
+  double poisson_ratio = 0.2;
+  double density = 2650.0;     // kg/m^3
+  double friction = 0.2;       // Coulomb coefficient
+  double restitution = 0.5;    // normal coefficient of restitution, in (0, 1]
+};
+
+// Effective Young's modulus E* of a pair: 1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j.
+double EffectiveYoungsModulus(const Material& a, const Material& b);
+// Effective shear modulus G*: 1/G* = 2(2-nu_i)(1+nu_i)/E_i + 2(2-nu_j)(1+nu_j)/E_j.
+double EffectiveShearModulus(const Material& a, const Material& b);
+// Shear modulus G = E / (2 (1 + nu)).
+double ShearModulus(const Material& m);
+
+// Pair mixing rules where the letter gives none: the geometric mean of the
+// two restitution and friction coefficients (equal materials: the value itself).
+double PairRestitution(const Material& a, const Material& b);
+double PairFriction(const Material& a, const Material& b);
+
+}  // namespace gyrocomp::core

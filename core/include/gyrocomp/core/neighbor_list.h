@@ -1,0 +1,53 @@
+// Cell list + Verlet list with a skin, stored as a half list in CSR form
+// (each pair once; Newton's third law in the force loop). Building sorts the
+// particles by cell for locality and carries the tangential contact history
+// of every pair across the rebuild.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "gyrocomp/core/particles.h"
+#include "gyrocomp/core/vec3.h"
+
+namespace gyrocomp::core {
+
+class NeighborList {
+ public:
+  // skin: extra range beyond the interaction range, m;
+  // extra_range: interaction range beyond contact (lubrication h_max), m.
+  NeighborList(double skin, double extra_range);
+
+  // Sorts the particles by cell (returns the order applied: new[i] = old[order[i]]),
+  // rebuilds the pairs and carries the history over.
+  std::vector<std::size_t> Build(Particles& particles);
+
+  // True once some particle moved more than half the skin since the build.
+  bool NeedsRebuild(const Particles& particles) const;
+
+  std::size_t pair_count() const { return partners_.size(); }
+  std::uint64_t build_count() const { return builds_; }
+  double skin() const { return skin_; }
+  double extra_range() const { return extra_range_; }
+
+  // Row i holds the partners j of i: partners()[offsets()[i] .. offsets()[i+1]).
+  const std::vector<std::uint32_t>& offsets() const { return offsets_; }
+  const std::vector<std::uint32_t>& partners() const { return partners_; }
+  // Tangential displacement of each pair, as seen by the row particle i.
+  std::vector<Vec3>& history() { return history_; }
+  const std::vector<Vec3>& history() const { return history_; }
+
+  // The history of pair (i, j) as seen by i, or zero if not listed or not touching.
+  Vec3 HistoryOf(std::size_t i, std::size_t j) const;
+
+ private:
+  double skin_;
+  double extra_range_;
+  std::uint64_t builds_ = 0;
+  std::vector<std::uint32_t> offsets_;
+  std::vector<std::uint32_t> partners_;
+  std::vector<Vec3> history_;
+  std::vector<Vec3> reference_positions_;
+};
+
+}  // namespace gyrocomp::core

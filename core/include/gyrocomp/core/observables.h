@@ -1,0 +1,35 @@
+// Measurements over the current state: energies and a contact summary.
+// Computed on request (at sampling intervals), never inside the step.
+#pragma once
+
+#include <cstdint>
+
+#include "gyrocomp/core/vec3.h"
+
+namespace gyrocomp::core {
+
+class Simulation;
+
+struct Energies {
+  double translational = 0.0;  // sum m v^2 / 2
+  double rotational = 0.0;     // sum I w^2 / 2
+  double gravitational = 0.0;  // sum -m g . x
+  double elastic = 0.0;        // sum of Hertz normal spring energies (pairs and walls)
+  double kinetic() const { return translational + rotational; }
+  double total() const { return kinetic() + gravitational + elastic; }
+};
+
+struct ContactSummary {
+  std::int64_t particle_contacts = 0;  // touching pairs
+  std::int64_t wall_contacts = 0;      // touching particle-wall pairs
+  std::int64_t sliding_contacts = 0;   // at the Coulomb limit (pairs and walls)
+  double coordination = 0.0;           // 2 * particle_contacts / N
+  double max_overlap_ratio = 0.0;      // largest overlap / R of the smaller sphere
+  double mean_normal_force = 0.0;      // over touching pairs, N
+  double max_normal_force = 0.0;       // N
+};
+
+Energies MeasureEnergies(const Simulation& sim);
+ContactSummary SummarizeContacts(const Simulation& sim);
+
+}  // namespace gyrocomp::core

@@ -1,0 +1,108 @@
+// The engine: particles, walls, a neighbour list and the contact laws,
+// advanced by velocity Verlet. The step reads like the algorithm; the
+// formulas live in the kernels (hertz_mindlin.h, lubrication.h, walls.h).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "gyrocomp/core/guards.h"
+#include "gyrocomp/core/hertz_mindlin.h"
+#include "gyrocomp/core/lubrication.h"
+#include "gyrocomp/core/material.h"
+#include "gyrocomp/core/neighbor_list.h"
+#include "gyrocomp/core/particles.h"
+#include "gyrocomp/core/walls.h"
+
+namespace gyrocomp::core {
+
+// Every tunable of the engine, with its default.
+struct EngineConfig {
+  double time_step = 1e-7;  // s
+  Vec3 gravity;             // m/s^2 (zero: off)
+  double skin = 0.0;        // neighbour-list skin, m (0: 0.1 x the largest diameter)
+  LubricationParams lubrication;
+  GuardConfig guards;
+};
+
+class Simulation {
+ public:
+  Simulation(std::vector<Material> materials, EngineConfig config);
+
+  // Set-up: add particles and walls, then call Initialize() once.
+  std::size_t AddParticle(std::int64_t id, double radius, int material, const Vec3& position,
+                          const Vec3& velocity = {}, const Vec3& angular_velocity = {});
+  std::size_t AddWall(const Wall& wall);
+  void Initialize();
+
+  // One velocity-Verlet step.
+  void Step();
+  // Runs until `time` is reached or a guard trips; returns the trip if any.
+  std::optional<GuardTrip> RunUntil(double time);
+  // Runs guards now (also done every check_interval steps by RunUntil).
+  std::optional<GuardTrip> CheckGuards();
+
+  double time() const { return time_; }
+  std::int64_t step_count() const { return steps_; }
+  double time_step() const { return config_.time_step; }
+  const EngineConfig& config() const { return config_; }
+  bool rotation_enabled() const { return rotation_; }
+  bool driven() const;
+
+  Particles& particles() { return particles_; }
+  const Particles& particles() const { return particles_; }
+  std::vector<Wall>& walls() { return walls_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const NeighborList& neighbor_list() const { return neighbors_; }
+  const std::vector<Material>& materials() const { return materials_; }
+
+  // Index of the particle with stable id `id` (linear search; for tests and output).
+  std::optional<std::size_t> IndexOf(std::int64_t id) const;
+
+  // Contact constants of a particle pair (by material) and of a particle-wall pair.
+  const HertzMindlinParams& PairParams(int material_i, int material_j) const;
+  const HertzMindlinParams& WallParams(int material, std::size_t wall) const;
+  // Tangential history of particle i against wall w.
+  const Vec3& WallHistory(std::size_t wall, std::size_t i) const { return wall_history_[wall][i]; }
+
+  // The force pass alone (used by Step; public for verification tests).
+  void ComputeForces();
+  // Largest overlap / R(smaller sphere) seen in the last force pass.
+  double last_max_overlap_ratio() const { return max_overlap_ratio_; }
+  std::int64_t last_max_overlap_particle() const { return max_overlap_particle_; }
+  std::int64_t sliding_contacts() const { return sliding_contacts_; }
+
+ private:
+  void RebuildNeighbors();
+  void ComputePairForces();
+  void ComputeWallForces();
+  void ServoHalfKick();
+  void MoveWalls();
+
+  std::vector<Material> materials_;
+  EngineConfig config_;
+  Particles particles_;
+  std::vector<Wall> walls_;
+  NeighborList neighbors_;
+  std::vector<HertzMindlinParams> pair_params_;               // [mi * nmat + mj]
+  std::vector<std::vector<HertzMindlinParams>> wall_params_;  // [wall][material]
+  std::vector<std::vector<Vec3>> wall_history_;               // [wall][particle]
+  // Velocities predicted to the end of the step (v + dt/2 F_old / m) for the
+  // dampers: the mid-step velocity would lag them by half a step, which
+  // shifts the restitution of strongly damped impacts by a few percent.
+  bool predict_velocities_ = false;
+  std::vector<Vec3> predicted_velocity_;
+  std::vector<Vec3> predicted_angular_velocity_;
+  bool rotation_ = true;
+  bool initialized_ = false;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0;
+  double max_overlap_ratio_ = 0.0;
+  std::int64_t max_overlap_particle_ = -1;
+  std::int64_t sliding_contacts_ = 0;
+  double energy_reference_ = 0.0;
+  double energy_scale_ = 0.0;
+};
+
+}  // namespace gyrocomp::core

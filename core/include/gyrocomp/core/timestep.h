@@ -1,0 +1,49 @@
+// Choice of the time step (PHYSICS.md section 8): a fraction of the Rayleigh
+// time of the smallest sphere, bounded by the Hertz contact duration at the
+// scene's characteristic impact speed and under its load, and by the
+// explicit-damping limit of lubrication.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "gyrocomp/core/lubrication.h"
+#include "gyrocomp/core/material.h"
+
+namespace gyrocomp::core {
+
+// t_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766).
+double RayleighTime(double radius, const Material& m);
+
+// Duration and peak overlap of an undamped Hertz impact at speed v.
+double HertzContactDuration(double effective_youngs, double effective_radius,
+                            double effective_mass, double speed);
+double HertzPeakOverlap(double effective_youngs, double effective_radius,
+                        double effective_mass, double speed);
+
+struct TimeStepInputs {
+  double min_radius = 0.0;         // smallest sphere
+  std::vector<Material> materials; // those of the particles
+  double rayleigh_fraction = 0.15; // f
+  double impact_speed = 1.0;       // characteristic relative speed, m/s
+  double contact_force = 0.0;      // characteristic static contact force, N (0: none)
+  LubricationParams lubrication;
+  int max_lubricated_neighbours = 12;
+};
+
+struct TimeStepLimits {
+  double rayleigh = 0.0;     // f t_R(R_min)
+  double impact = 0.0;       // Hertz contact duration / kStepsPerContact
+  double loaded = 0.0;       // loaded-contact period / kStepsPerContact (inf if no load)
+  double lubrication = 0.0;  // 2 m* / sum(c) / 2, with a factor 2 margin (inf if dry)
+  double time_step = 0.0;    // the smallest of them
+  std::string binding;       // "rayleigh", "impact", "loaded" or "lubrication"
+};
+
+// Steps per Hertz contact duration: with the dampers fed predicted
+// velocities, 40 steps keep the mean restitution error under 1% (tests/core/restitution_test.cc).
+inline constexpr double kStepsPerContact = 40.0;
+
+TimeStepLimits ChooseTimeStep(const TimeStepInputs& in);
+
+}  // namespace gyrocomp::core

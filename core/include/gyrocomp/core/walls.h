@@ -1,0 +1,97 @@
+// Walls: a plane (optionally moving at a fixed velocity), a plane under
+// stress control (the servo plate of PHYSICS.md section 4) and a cylinder
+// that particles stay inside, with an arbitrary axis that may rotate rigidly
+// about the cylinder's centre or gyrate without spinning (the mold).
+#pragma once
+
+#include <optional>
+
+#include "gyrocomp/core/vec3.h"
+
+namespace gyrocomp::core {
+
+// Stress control along the plane's normal: M s'' = sigma A - F_particles - c s',
+// with c = 2 zeta sqrt(M k) and k the summed tangent stiffness of the
+// plate's contacts, so the damping follows the packing's stiffness.
+struct ServoControl {
+  double target_pressure = 0.0;  // sigma, Pa (pushes along +normal)
+  double area = 0.0;             // A, m^2
+  double mass = 0.0;             // M, kg
+  double damping_ratio = 0.5;    // zeta
+};
+
+// Rigid rotation at a constant angular velocity about the cylinder's centre:
+// the axis turns unless the rotation is about the axis itself (a drum).
+struct SteadyRotation {
+  Vec3 angular_velocity;  // rad/s
+};
+
+// Gyration without spin (PHYSICS.md section 4): orientation
+// Q(t) = Rz(psi) Rx(theta) Rz(-psi), psi = psi0 + 2 pi n (t - t0), so the axis
+// is a(t) = Q z and the angular velocity is psi' (z - a(t)).
+struct Gyration {
+  double tilt = 0.0;          // theta, rad
+  double speed = 0.0;         // n, rev/s
+  double start_time = 0.0;    // t0, s
+  double start_azimuth = 0.0; // psi0, rad
+};
+
+Vec3 GyrationAxis(const Gyration& g, double time);
+Vec3 GyrationAngularVelocity(const Gyration& g, double time);
+
+enum class WallKind { kPlane, kCylinder };
+
+struct Wall {
+  WallKind kind = WallKind::kPlane;
+  int material = 0;
+  double friction = 0.2;  // the wall's Coulomb coefficient against particles
+
+  // Plane: points p with (p - point) . normal >= 0 are inside; normal is unit.
+  Vec3 point;
+  Vec3 normal{0.0, 0.0, 1.0};
+  Vec3 velocity;                      // translation (servo: along normal)
+  std::optional<ServoControl> servo;  // stress-controlled plane
+
+  // Cylinder: particles inside radius about the line center + s axis.
+  Vec3 center;
+  Vec3 axis{0.0, 0.0, 1.0};
+  Vec3 initial_axis{0.0, 0.0, 1.0};
+  double radius = 0.0;
+  Vec3 angular_velocity;
+  std::optional<SteadyRotation> rotation;
+  std::optional<Gyration> gyration;
+
+  // Accumulated each force pass: force exerted on the wall by particles,
+  // the normal load pushing against it, contact count and tangent stiffness.
+  Vec3 load;
+  double normal_load = 0.0;
+  double contact_stiffness = 0.0;
+  int contacts = 0;
+};
+
+Wall MakePlane(const Vec3& point, const Vec3& normal, int material, double friction);
+Wall MakeCylinder(const Vec3& center, const Vec3& axis, double radius, int material,
+                  double friction);
+
+// Sets the cylinder's axis and angular velocity for the given time
+// (no-op for planes and static cylinders).
+void UpdateCylinderMotion(Wall& wall, double time);
+
+// Geometry of a sphere against a wall.
+struct WallContact {
+  double overlap = 0.0;  // > 0 in contact
+  double gap = 0.0;      // surface distance (negative in contact)
+  Vec3 normal;           // unit, from the wall towards the sphere centre
+  Vec3 point;            // contact point on the wall surface
+  Vec3 wall_velocity;    // velocity of the wall material at that point
+};
+
+WallContact SphereWallContact(const Wall& wall, const Vec3& centre, double radius);
+
+// Velocity of the cylinder's material at point p: w x (p - c).
+Vec3 CylinderSurfaceVelocity(const Wall& wall, const Vec3& p);
+
+// Pressure the particles exert on a servo plate: normal load / area.
+double ServoPressure(const Wall& wall);
+
+}  // namespace gyrocomp::core

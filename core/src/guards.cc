@@ -1,0 +1,79 @@
+// The stability checks of PHYSICS.md section 8.
+#include <cmath>
+#include <sstream>
+
+#include "gyrocomp/core/observables.h"
+#include "gyrocomp/core/simulation.h"
+
+namespace gyrocomp::core {
+namespace {
+
+GuardTrip Trip(const Simulation& sim, const char* guard, double value, double limit,
+               std::int64_t particle, const std::string& what) {
+  GuardTrip t;
+  t.guard = guard;
+  t.step = sim.step_count();
+  t.time = sim.time();
+  t.value = value;
+  t.limit = limit;
+  t.particle = particle;
+  std::ostringstream m;
+  m.precision(6);
+  m << "guard '" << guard << "' tripped at step " << t.step << " (t = " << t.time
+    << " s): " << what << " = " << value << ", limit " << limit;
+  if (particle >= 0) m << " (particle " << particle << ")";
+  m << "; the time step may be too large for this scene";
+  t.message = m.str();
+  return t;
+}
+
+bool Outside(const Vec3& x, const Vec3& lo, const Vec3& hi) {
+  return x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y || x.z > hi.z;
+}
+
+}  // namespace
+
+std::optional<GuardTrip> Simulation::CheckGuards() {
+  const GuardConfig& g = config_.guards;
+  const Particles& p = particles_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!IsFinite(p.position[i]) || !IsFinite(p.velocity[i]) || !IsFinite(p.angular_velocity[i]) ||
+        !IsFinite(p.force[i])) {
+      return Trip(*this, "non_finite", NAN, 0.0, p.id[i], "a non-finite position, velocity or force");
+    }
+  }
+  for (const Wall& w : walls_) {
+    if (!IsFinite(w.point) || !IsFinite(w.velocity)) {
+      return Trip(*this, "non_finite", NAN, 0.0, -1, "a non-finite wall position or velocity");
+    }
+  }
+  if (max_overlap_ratio_ > g.max_overlap_ratio) {
+    return Trip(*this, "overlap", max_overlap_ratio_, g.max_overlap_ratio, max_overlap_particle_,
+                "largest overlap / radius");
+  }
+  if (g.domain_check) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (Outside(p.position[i], g.domain_min, g.domain_max)) {
+        return Trip(*this, "particle_lost", Norm(p.position[i]), 0.0, p.id[i],
+                    "distance from the origin of a particle outside the domain");
+      }
+    }
+  }
+  if (!driven() && g.energy_growth_fraction > 0.0 && energy_scale_ > 0.0) {
+    const double growth = MeasureEnergies(*this).total() - energy_reference_;
+    const double limit = g.energy_growth_fraction * energy_scale_;
+    if (growth > limit) {
+      return Trip(*this, "energy_growth", growth, limit, -1,
+                  "growth of the total energy of an undriven scene (J)");
+    }
+  }
+  if (g.kinetic_energy_limit > 0.0) {
+    const double ke = MeasureEnergies(*this).kinetic();
+    if (ke > g.kinetic_energy_limit) {
+      return Trip(*this, "kinetic_energy", ke, g.kinetic_energy_limit, -1, "kinetic energy (J)");
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace gyrocomp::core

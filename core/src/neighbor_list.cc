@@ -1,0 +1,177 @@
+#include "gyrocomp/core/neighbor_list.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace gyrocomp::core {
+namespace {
+
+// Uniform grid over the particles' bounding box, cells at least one
+// interaction range wide (so only adjacent cells hold partners).
+struct Grid {
+  Vec3 origin;
+  double cell = 1.0;
+  std::array<long, 3> dims{1, 1, 1};
+
+  long CellOf(const Vec3& x) const {
+    auto clamp_index = [](double v, long n) {
+      long k = static_cast<long>(v);
+      return k < 0 ? 0 : (k >= n ? n - 1 : k);
+    };
+    const long ix = clamp_index((x.x - origin.x) / cell, dims[0]);
+    const long iy = clamp_index((x.y - origin.y) / cell, dims[1]);
+    const long iz = clamp_index((x.z - origin.z) / cell, dims[2]);
+    return (iz * dims[1] + iy) * dims[0] + ix;
+  }
+  long count() const { return dims[0] * dims[1] * dims[2]; }
+};
+
+Grid MakeGrid(const Particles& p, double min_cell) {
+  Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+          std::numeric_limits<double>::max()};
+  Vec3 hi = -lo;
+  for (const Vec3& x : p.position) {
+    lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+    hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+  }
+  Grid g;
+  g.origin = lo;
+  g.cell = min_cell;
+  // Cap the cell count near the particle count: a particle flung far away
+  // must not make the grid huge (the guards will report it).
+  const double max_cells = std::max<double>(64.0, 2.0 * static_cast<double>(p.size()));
+  for (;;) {
+    double total = 1.0;
+    for (int d = 0; d < 3; ++d) {
+      const double extent = d == 0 ? hi.x - lo.x : (d == 1 ? hi.y - lo.y : hi.z - lo.z);
+      g.dims[d] = std::max(1L, static_cast<long>(std::floor(extent / g.cell)) + 1);
+      total *= static_cast<double>(g.dims[d]);
+    }
+    if (total <= max_cells) break;
+    g.cell *= 1.25;
+  }
+  return g;
+}
+
+}  // namespace
+
+NeighborList::NeighborList(double skin, double extra_range)
+    : skin_(skin), extra_range_(extra_range) {}
+
+std::vector<std::size_t> NeighborList::Build(Particles& p) {
+  const std::size_t n = p.size();
+  double max_radius = 0.0;
+  for (double r : p.radius) max_radius = std::max(max_radius, r);
+  const Grid grid = MakeGrid(p, 2.0 * max_radius + extra_range_ + skin_);
+
+  // Counting sort by cell; stable, so the order is reproducible.
+  std::vector<long> cell_of(n);
+  std::vector<std::size_t> cell_start(static_cast<std::size_t>(grid.count()) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_of[i] = grid.CellOf(p.position[i]);
+    ++cell_start[static_cast<std::size_t>(cell_of[i]) + 1];
+  }
+  for (std::size_t c = 1; c < cell_start.size(); ++c) cell_start[c] += cell_start[c - 1];
+  std::vector<std::size_t> order(n);
+  {
+    std::vector<std::size_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[fill[static_cast<std::size_t>(cell_of[i])]++] = i;
+  }
+  p.Reorder(order);
+  ApplyOrder(cell_of, order);
+
+  // The old list is in old indices; keep it to carry histories over.
+  std::vector<std::uint32_t> old_offsets;
+  std::vector<std::uint32_t> old_partners;
+  std::vector<Vec3> old_history;
+  old_offsets.swap(offsets_);
+  old_partners.swap(partners_);
+  old_history.swap(history_);
+  const bool has_old = old_offsets.size() == n + 1;
+  auto find_old = [&](std::size_t oi, std::size_t oj, Vec3& out) {
+    for (std::uint32_t k = old_offsets[oi]; k < old_offsets[oi + 1]; ++k) {
+      if (old_partners[k] == oj) {
+        out = old_history[k];
+        return true;
+      }
+    }
+    return false;
+  };
+
+  offsets_.assign(n + 1, 0);
+  partners_.clear();
+  partners_.reserve(n * 8);
+  const long nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
+  for (std::size_t i = 0; i < n; ++i) {
+    const long c = cell_of[i];
+    const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+    const Vec3 xi = p.position[i];
+    const double reach_i = p.radius[i] + extra_range_ + skin_;
+    auto consider = [&](std::size_t j) {
+      const double reach = reach_i + p.radius[j];
+      if (SquaredNorm(xi - p.position[j]) < reach * reach) {
+        partners_.push_back(static_cast<std::uint32_t>(j));
+      }
+    };
+    // Own cell: the later particles only (half list).
+    const auto own = static_cast<std::size_t>(c);
+    for (std::size_t j = i + 1; j < cell_start[own + 1]; ++j) consider(j);
+    // The 13 forward neighbour cells.
+    for (long dz = 0; dz <= 1; ++dz) {
+      for (long dy = (dz == 0 ? 0 : -1); dy <= 1; ++dy) {
+        for (long dx = (dz == 0 && dy == 0 ? 1 : -1); dx <= 1; ++dx) {
+          const long x = cx + dx, y = cy + dy, z = cz + dz;
+          if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) continue;
+          const auto cell = static_cast<std::size_t>((z * ny + y) * nx + x);
+          for (std::size_t j = cell_start[cell]; j < cell_start[cell + 1]; ++j) consider(j);
+        }
+      }
+    }
+    offsets_[i + 1] = static_cast<std::uint32_t>(partners_.size());
+  }
+
+  // Carry the tangential history: a pair may have been stored in either
+  // particle's row before; seen from the other particle it changes sign.
+  history_.assign(partners_.size(), Vec3{});
+  if (has_old) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        const std::size_t oi = order[i];
+        const std::size_t oj = order[partners_[k]];
+        Vec3 h;
+        if (find_old(oi, oj, h)) {
+          history_[k] = h;
+        } else if (find_old(oj, oi, h)) {
+          history_[k] = -h;
+        }
+      }
+    }
+  }
+
+  reference_positions_ = p.position;
+  ++builds_;
+  return order;
+}
+
+bool NeighborList::NeedsRebuild(const Particles& p) const {
+  if (reference_positions_.size() != p.size()) return true;
+  const double limit2 = 0.25 * skin_ * skin_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (SquaredNorm(p.position[i] - reference_positions_[i]) > limit2) return true;
+  }
+  return false;
+}
+
+Vec3 NeighborList::HistoryOf(std::size_t i, std::size_t j) const {
+  for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+    if (partners_[k] == j) return history_[k];
+  }
+  for (std::uint32_t k = offsets_[j]; k < offsets_[j + 1]; ++k) {
+    if (partners_[k] == i) return -history_[k];
+  }
+  return {};
+}
+
+}  // namespace gyrocomp::core

@@ -1,0 +1,81 @@
+#include "gyrocomp/core/observables.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gyrocomp/core/hertz_mindlin.h"
+#include "gyrocomp/core/simulation.h"
+
+namespace gyrocomp::core {
+namespace {
+
+// Visits every touching particle pair and particle-wall contact with its
+// overlap, effective modulus and radius, and whether it is a wall contact.
+template <typename Visit>
+void ForEachContact(const Simulation& sim, Visit&& visit) {
+  const Particles& p = sim.particles();
+  const NeighborList& list = sim.neighbor_list();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::uint32_t k = list.offsets()[i]; k < list.offsets()[i + 1]; ++k) {
+      const std::size_t j = list.partners()[k];
+      const double rsum = p.radius[i] + p.radius[j];
+      const double overlap = rsum - Norm(p.position[i] - p.position[j]);
+      if (overlap <= 0.0) continue;
+      const double r_star = p.radius[i] * p.radius[j] / rsum;
+      visit(overlap, std::min(p.radius[i], p.radius[j]), r_star,
+            sim.PairParams(p.material[i], p.material[j]), false);
+    }
+  }
+  for (std::size_t w = 0; w < sim.walls().size(); ++w) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const WallContact c = SphereWallContact(sim.walls()[w], p.position[i], p.radius[i]);
+      if (c.overlap <= 0.0) continue;
+      visit(c.overlap, p.radius[i], p.radius[i], sim.WallParams(p.material[i], w), true);
+    }
+  }
+}
+
+}  // namespace
+
+Energies MeasureEnergies(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  const Vec3 g = sim.config().gravity;
+  Energies e;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double m = p.Mass(i);
+    e.translational += 0.5 * m * SquaredNorm(p.velocity[i]);
+    e.rotational += 0.5 / p.inv_inertia[i] * SquaredNorm(p.angular_velocity[i]);
+    e.gravitational -= m * Dot(g, p.position[i]);
+  }
+  ForEachContact(sim, [&](double overlap, double, double r_star, const HertzMindlinParams& params,
+                          bool) {
+    e.elastic += HertzNormalEnergy(params.effective_youngs, r_star, overlap);
+  });
+  return e;
+}
+
+ContactSummary SummarizeContacts(const Simulation& sim) {
+  ContactSummary s;
+  double force_sum = 0.0;
+  ForEachContact(sim, [&](double overlap, double r_min, double r_star,
+                          const HertzMindlinParams& params, bool wall) {
+    if (wall) {
+      ++s.wall_contacts;
+    } else {
+      ++s.particle_contacts;
+      const double f = HertzNormalStiffness(params.effective_youngs, r_star) * overlap *
+                       std::sqrt(overlap);
+      force_sum += f;
+      s.max_normal_force = std::max(s.max_normal_force, f);
+    }
+    s.max_overlap_ratio = std::max(s.max_overlap_ratio, overlap / r_min);
+  });
+  const auto n = static_cast<double>(sim.particles().size());
+  if (n > 0) s.coordination = 2.0 * static_cast<double>(s.particle_contacts) / n;
+  if (s.particle_contacts > 0) force_sum /= static_cast<double>(s.particle_contacts);
+  s.mean_normal_force = force_sum;
+  s.sliding_contacts = sim.sliding_contacts();
+  return s;
+}
+
+}  // namespace gyrocomp::core

@@ -1,0 +1,203 @@
+#include "gyrocomp/core/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+#include "gyrocomp/core/integrator.h"
+#include "gyrocomp/core/observables.h"
+#include "gyrocomp/core/restitution.h"
+
+namespace gyrocomp::core {
+
+Simulation::Simulation(std::vector<Material> materials, EngineConfig config)
+    : materials_(std::move(materials)), config_(config), neighbors_(0.0, 0.0) {
+  if (materials_.empty()) throw std::invalid_argument("Simulation needs at least one material");
+}
+
+std::size_t Simulation::AddParticle(std::int64_t id, double radius, int material,
+                                    const Vec3& position, const Vec3& velocity,
+                                    const Vec3& angular_velocity) {
+  const double density = materials_.at(static_cast<std::size_t>(material)).density;
+  return particles_.Add(id, radius, density, material, position, velocity, angular_velocity);
+}
+
+std::size_t Simulation::AddWall(const Wall& wall) {
+  walls_.push_back(wall);
+  return walls_.size() - 1;
+}
+
+bool Simulation::driven() const {
+  for (const Wall& w : walls_) {
+    if (w.servo || w.rotation || w.gyration || SquaredNorm(w.velocity) > 0.0) return true;
+  }
+  return false;
+}
+
+void Simulation::Initialize() {
+  // Contact constants, with one damping calibration per distinct restitution.
+  std::map<double, double> damping_for;
+  auto damping = [&](double e) {
+    auto it = damping_for.find(e);
+    if (it == damping_for.end()) it = damping_for.emplace(e, DampingFactorForRestitution(e)).first;
+    return it->second;
+  };
+  const std::size_t nm = materials_.size();
+  pair_params_.assign(nm * nm, {});
+  bool any_friction = false;
+  for (std::size_t a = 0; a < nm; ++a) {
+    for (std::size_t b = 0; b < nm; ++b) {
+      const Material& ma = materials_[a];
+      const Material& mb = materials_[b];
+      pair_params_[a * nm + b] = {EffectiveYoungsModulus(ma, mb), EffectiveShearModulus(ma, mb),
+                                  damping(PairRestitution(ma, mb)), PairFriction(ma, mb)};
+      any_friction |= pair_params_[a * nm + b].friction > 0.0;
+    }
+  }
+  wall_params_.assign(walls_.size(), {});
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const Material& mw = materials_.at(static_cast<std::size_t>(walls_[w].material));
+    for (std::size_t a = 0; a < nm; ++a) {
+      const Material& ma = materials_[a];
+      wall_params_[w].push_back({EffectiveYoungsModulus(ma, mw), EffectiveShearModulus(ma, mw),
+                                 damping(PairRestitution(ma, mw)), walls_[w].friction});
+    }
+    any_friction |= walls_[w].friction > 0.0;
+  }
+  // Without friction or fluid nothing produces a torque: skip rotation.
+  rotation_ = any_friction || config_.lubrication.enabled();
+  bool any_damping = config_.lubrication.enabled();
+  for (const auto& q : pair_params_) any_damping |= q.damping_factor > 0.0;
+  for (const auto& wall : wall_params_) {
+    for (const auto& q : wall) any_damping |= q.damping_factor > 0.0;
+  }
+  predict_velocities_ = any_damping;
+
+  double max_radius = 0.0;
+  for (double r : particles_.radius) max_radius = std::max(max_radius, r);
+  if (config_.skin <= 0.0) config_.skin = 0.2 * max_radius;
+  const double extra = config_.lubrication.enabled() ? config_.lubrication.cutoff_max : 0.0;
+  neighbors_ = NeighborList(config_.skin, extra);
+  wall_history_.assign(walls_.size(), std::vector<Vec3>(particles_.size()));
+
+  for (Wall& w : walls_) UpdateCylinderMotion(w, time_);
+  initialized_ = true;
+  RebuildNeighbors();
+  ComputeForces();
+
+  const Energies e = MeasureEnergies(*this);
+  energy_reference_ = e.total();
+  double potential_range = 0.0;
+  const double g = Norm(config_.gravity);
+  if (g > 0.0 && particles_.size() > 0) {
+    const Vec3 down = config_.gravity / g;
+    double lo = Dot(particles_.position[0], down), hi = lo, mass = 0.0;
+    for (std::size_t i = 0; i < particles_.size(); ++i) {
+      const double h = Dot(particles_.position[i], down);
+      lo = std::min(lo, h);
+      hi = std::max(hi, h);
+      mass += particles_.Mass(i);
+    }
+    potential_range = mass * g * (hi - lo + 2.0 * max_radius);
+  }
+  energy_scale_ = e.kinetic() + e.elastic + potential_range;
+}
+
+void Simulation::Step() {
+  if (!initialized_) throw std::logic_error("Simulation::Step before Initialize");
+  const double dt = config_.time_step;
+  HalfKick(particles_, dt, rotation_);
+  ServoHalfKick();
+  Drift(particles_, dt);
+  time_ += dt;
+  MoveWalls();
+  if (neighbors_.NeedsRebuild(particles_)) RebuildNeighbors();
+  ComputeForces();
+  HalfKick(particles_, dt, rotation_);
+  ServoHalfKick();
+  ++steps_;
+}
+
+std::optional<GuardTrip> Simulation::RunUntil(double end_time) {
+  const int interval = std::max(1, config_.guards.check_interval);
+  while (time_ < end_time - 0.5 * config_.time_step) {
+    Step();
+    if (steps_ % interval == 0) {
+      if (auto trip = CheckGuards()) return trip;
+    }
+  }
+  return CheckGuards();
+}
+
+void Simulation::RebuildNeighbors() {
+  const std::vector<std::size_t> order = neighbors_.Build(particles_);
+  for (auto& history : wall_history_) ApplyOrder(history, order);
+}
+
+void Simulation::ComputeForces() {
+  const std::size_t n = particles_.size();
+  if (predict_velocities_) {
+    // Still holding the previous step's forces here.
+    const double half = 0.5 * config_.time_step;
+    predicted_velocity_.resize(n);
+    predicted_angular_velocity_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      predicted_velocity_[i] = particles_.velocity[i] + particles_.force[i] * (half * particles_.inv_mass[i]);
+      predicted_angular_velocity_[i] =
+          rotation_ ? particles_.angular_velocity[i] +
+                          particles_.torque[i] * (half * particles_.inv_inertia[i])
+                    : particles_.angular_velocity[i];
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    particles_.force[i] = config_.gravity * particles_.Mass(i);
+    particles_.torque[i] = Vec3{};
+  }
+  max_overlap_ratio_ = 0.0;
+  max_overlap_particle_ = -1;
+  sliding_contacts_ = 0;
+  ComputePairForces();
+  ComputeWallForces();
+}
+
+void Simulation::ServoHalfKick() {
+  const double half = 0.5 * config_.time_step;
+  for (Wall& w : walls_) {
+    if (!w.servo) continue;
+    const ServoControl& s = *w.servo;
+    const double speed = Dot(w.velocity, w.normal);
+    const double damping = 2.0 * s.damping_ratio * std::sqrt(s.mass * w.contact_stiffness);
+    const double force = s.target_pressure * s.area - w.normal_load - damping * speed;
+    w.velocity = w.normal * (speed + half * force / s.mass);
+  }
+}
+
+void Simulation::MoveWalls() {
+  const double dt = config_.time_step;
+  for (Wall& w : walls_) {
+    if (w.kind == WallKind::kPlane) {
+      w.point += w.velocity * dt;
+    } else {
+      UpdateCylinderMotion(w, time_);
+    }
+  }
+}
+
+std::optional<std::size_t> Simulation::IndexOf(std::int64_t id) const {
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    if (particles_.id[i] == id) return i;
+  }
+  return std::nullopt;
+}
+
+const HertzMindlinParams& Simulation::PairParams(int mi, int mj) const {
+  return pair_params_[static_cast<std::size_t>(mi) * materials_.size() +
+                      static_cast<std::size_t>(mj)];
+}
+
+const HertzMindlinParams& Simulation::WallParams(int material, std::size_t wall) const {
+  return wall_params_[wall][static_cast<std::size_t>(material)];
+}
+
+}  // namespace gyrocomp::core

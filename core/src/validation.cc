@@ -1,0 +1,197 @@
+#include "gyrocomp/core/validation.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace gyrocomp::core {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+std::string Vec(const Vec3& v) { return "[" + Num(v.x) + ", " + Num(v.y) + ", " + Num(v.z) + "]"; }
+
+// Collects violations under a field prefix.
+class Checker {
+ public:
+  explicit Checker(std::vector<Violation>& out) : out_(out) {}
+
+  void Add(const std::string& field, const std::string& value, const std::string& allowed) {
+    out_.push_back({field, value, allowed});
+  }
+  // lo < v <= hi (open below) or lo <= v <= hi (closed).
+  void Range(const std::string& field, double v, double lo, double hi, bool open_low,
+             const std::string& allowed) {
+    const bool ok = std::isfinite(v) && (open_low ? v > lo : v >= lo) && v <= hi;
+    if (!ok) Add(field, Num(v), allowed);
+  }
+  void Finite(const std::string& field, const Vec3& v) {
+    if (!IsFinite(v)) Add(field, Vec(v), "finite numbers");
+  }
+  void NonZero(const std::string& field, const Vec3& v) {
+    if (!IsFinite(v) || SquaredNorm(v) == 0.0) Add(field, Vec(v), "a finite non-zero vector");
+  }
+  void Index(const std::string& field, int v, std::size_t count, const std::string& what) {
+    if (v < 0 || static_cast<std::size_t>(v) >= count) {
+      Add(field, std::to_string(v),
+          count == 0 ? "an index into " + what + " (none defined)"
+                     : "an index into " + what + ": 0 to " + std::to_string(count - 1));
+    }
+  }
+
+ private:
+  std::vector<Violation>& out_;
+};
+
+std::string At(const std::string& base, const char* list, std::size_t k) {
+  return base + "." + list + "[" + std::to_string(k) + "]";
+}
+
+}  // namespace
+
+std::string Violation::ToString() const {
+  return field + " = " + value + ": allowed " + allowed;
+}
+
+std::string FormatViolations(const std::vector<Violation>& violations) {
+  std::string out;
+  for (const Violation& v : violations) out += v.ToString() + "\n";
+  return out;
+}
+
+std::vector<Violation> ValidateFreeScene(const FreeSceneSpec& s, const std::string& p) {
+  std::vector<Violation> out;
+  Checker c(out);
+  // An empty list means one default material.
+  const std::size_t nmat = s.materials.empty() ? 1 : s.materials.size();
+
+  for (std::size_t k = 0; k < s.materials.size(); ++k) {
+    const Material& m = s.materials[k];
+    const std::string f = At(p, "materials", k);
+    c.Range(f + ".youngs_modulus", m.youngs_modulus, 1e3, 1e13, true, "> 1e3 and <= 1e13 Pa");
+    c.Range(f + ".poisson_ratio", m.poisson_ratio, -1.0, 0.4999, true, "> -1 and < 0.5");
+    c.Range(f + ".density", m.density, 0.0, 1e5, true, "> 0 and <= 1e5 kg/m^3");
+    c.Range(f + ".friction", m.friction, 0.0, 10.0, false, ">= 0 and <= 10");
+    c.Range(f + ".restitution", m.restitution, 0.01, 1.0, false, ">= 0.01 and <= 1");
+  }
+
+  std::size_t total = s.particles.size();
+  for (std::size_t k = 0; k < s.particles.size(); ++k) {
+    const ParticleSpec& q = s.particles[k];
+    const std::string f = At(p, "particles", k);
+    c.Range(f + ".radius", q.radius, 0.0, 10.0, true, "> 0 and <= 10 m");
+    c.Index(f + ".material", q.material, nmat, "materials");
+    c.Finite(f + ".position", q.position);
+    c.Finite(f + ".velocity", q.velocity);
+    c.Finite(f + ".angular_velocity", q.angular_velocity);
+  }
+  if (s.random_fill) {
+    const RandomFillSpec& r = *s.random_fill;
+    const std::string f = p + ".random_fill";
+    c.Range(f + ".count", r.count, 1, 10'000'000, false, ">= 1 and <= 10000000");
+    c.Range(f + ".radius_min", r.radius_min, 0.0, 10.0, true, "> 0 and <= 10 m");
+    if (!(r.radius_max >= r.radius_min)) {
+      c.Add(f + ".radius_max", Num(r.radius_max), ">= radius_min (" + Num(r.radius_min) + ")");
+    }
+    c.Index(f + ".material", r.material, nmat, "materials");
+    const Vec3 size = r.box_max - r.box_min;
+    const double need = 2.0 * r.radius_max;
+    if (!IsFinite(size) || size.x <= need || size.y <= need || size.z <= need) {
+      c.Add(f + ".box_max", Vec(r.box_max),
+            "greater than box_min + 2 radius_max on every axis (box_min " + Vec(r.box_min) + ")");
+    }
+    if (r.count > 0) total += static_cast<std::size_t>(r.count);
+  }
+  if (total == 0) c.Add(p + ".particles", "[]", "at least one particle, or a random_fill");
+
+  for (std::size_t k = 0; k < s.planes.size(); ++k) {
+    const PlaneSpec& w = s.planes[k];
+    const std::string f = At(p, "planes", k);
+    c.Finite(f + ".point", w.point);
+    c.NonZero(f + ".normal", w.normal);
+    c.Finite(f + ".velocity", w.velocity);
+    c.Index(f + ".material", w.material, nmat, "materials");
+    if (w.friction >= 0.0 || !std::isfinite(w.friction)) {
+      c.Range(f + ".friction", w.friction, 0.0, 10.0, false, ">= 0 and <= 10 (unset: the material's)");
+    }
+    c.Range(f + ".target_pressure", w.target_pressure, 0.0, 1e10, false, ">= 0 and <= 1e10 Pa");
+    if (w.target_pressure > 0.0) {
+      c.Range(f + ".area", w.area, 0.0, 1e6, true, "> 0 m^2 for a stress-controlled plane");
+      c.Range(f + ".mass", w.mass, 0.0, 1e9, true, "> 0 kg for a stress-controlled plane");
+      c.Range(f + ".damping_ratio", w.damping_ratio, 0.0, 100.0, false, ">= 0 and <= 100");
+    }
+  }
+  for (std::size_t k = 0; k < s.cylinders.size(); ++k) {
+    const CylinderSpec& w = s.cylinders[k];
+    const std::string f = At(p, "cylinders", k);
+    c.Finite(f + ".center", w.center);
+    c.NonZero(f + ".axis", w.axis);
+    c.Range(f + ".radius", w.radius, 0.0, 1e3, true, "> 0 and <= 1000 m");
+    c.Finite(f + ".angular_velocity", w.angular_velocity);
+    c.Index(f + ".material", w.material, nmat, "materials");
+    if (w.friction >= 0.0 || !std::isfinite(w.friction)) {
+      c.Range(f + ".friction", w.friction, 0.0, 10.0, false, ">= 0 and <= 10 (unset: the material's)");
+    }
+  }
+
+  c.Finite(p + ".gravity", s.gravity);
+  c.Range(p + ".duration", s.duration, 0.0, 1e4, true, "> 0 and <= 1e4 s");
+  c.Range(p + ".time_step", s.time_step, 0.0, 1e-2, false, ">= 0 (0: automatic) and <= 0.01 s");
+  c.Range(p + ".rayleigh_fraction", s.rayleigh_fraction, 0.0, 1.0, true, "> 0 and <= 1");
+  c.Range(p + ".impact_speed", s.impact_speed, 0.0, 1e4, false, ">= 0 (0: automatic) and <= 1e4 m/s");
+  c.Range(p + ".skin", s.skin, 0.0, 10.0, false, ">= 0 (0: automatic) and <= 10 m");
+
+  const LubricationParams& l = s.lubrication;
+  c.Range(p + ".lubrication.viscosity", l.viscosity, 0.0, 1e3, false, ">= 0 and <= 1000 Pa s");
+  if (l.viscosity > 0.0) {
+    c.Range(p + ".lubrication.cutoff_min", l.cutoff_min, 0.0, 10.0, true, "> 0 and <= 10 m");
+    if (!(l.cutoff_max > l.cutoff_min) || !std::isfinite(l.cutoff_max)) {
+      c.Add(p + ".lubrication.cutoff_max", Num(l.cutoff_max),
+            "> cutoff_min (" + Num(l.cutoff_min) + ") m");
+    }
+  }
+
+  const GuardConfig& g = s.guards;
+  c.Range(p + ".guards.check_interval", g.check_interval, 1, 1'000'000, false, ">= 1 and <= 1000000");
+  c.Range(p + ".guards.max_overlap_ratio", g.max_overlap_ratio, 0.0, 1.0, true, "> 0 and <= 1");
+  c.Range(p + ".guards.energy_growth_fraction", g.energy_growth_fraction, 0.0, 1e6, false,
+          ">= 0 (0: off) and <= 1e6");
+  c.Range(p + ".guards.kinetic_energy_limit", g.kinetic_energy_limit, 0.0, 1e12, false,
+          ">= 0 (0: off) J");
+  if (g.domain_check) {
+    const Vec3 size = g.domain_max - g.domain_min;
+    if (!IsFinite(size) || size.x <= 0 || size.y <= 0 || size.z <= 0) {
+      c.Add(p + ".guards.domain_max", Vec(g.domain_max),
+            "greater than domain_min " + Vec(g.domain_min) + " on every axis");
+    }
+  }
+
+  const OutputSpec& o = s.output;
+  for (std::size_t k = 0; k < o.trajectory_particles.size(); ++k) {
+    const std::int64_t id = o.trajectory_particles[k];
+    if (id < 0 || static_cast<std::size_t>(id) >= total) {
+      c.Add(p + ".output.trajectory_particles[" + std::to_string(k) + "]", std::to_string(id),
+            total == 0 ? "a particle id (no particles defined)"
+                       : "a particle id: 0 to " + std::to_string(total - 1));
+    }
+  }
+  c.Range(p + ".output.trajectory_interval", o.trajectory_interval, 0.0, 1e4, false,
+          ">= 0 (0: first and last state only) s");
+  if (o.trajectory_interval > 0.0 && s.duration > 0.0 && !o.trajectory_particles.empty()) {
+    const double samples = s.duration / o.trajectory_interval *
+                           static_cast<double>(o.trajectory_particles.size());
+    if (samples > 1e7) {
+      c.Add(p + ".output.trajectory_interval", Num(o.trajectory_interval),
+            ">= duration x particles / 1e7 (" +
+                Num(s.duration * static_cast<double>(o.trajectory_particles.size()) / 1e7) +
+                " s): at most 10 million trajectory samples");
+    }
+  }
+  return out;
+}
+
+}  // namespace gyrocomp::core

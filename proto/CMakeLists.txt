@@ -1,0 +1,26 @@
+# The API messages (package gyrocomp.v1) as a C++ library. Generated headers
+# are included as "gyrocomp/v1/<name>.pb.h".
+find_package(Protobuf REQUIRED)
+
+# Every .proto of the API. A later service.proto is added to this list and
+# the list generated a second time by the gRPC plugin, into the same target
+# (tried with gRPC 1.51; message-only files get empty .grpc.pb files):
+#   find_package(gRPC CONFIG REQUIRED)
+#   protobuf_generate(TARGET gyrocomp_proto LANGUAGE grpc
+#     GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+#     PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>")
+#   target_link_libraries(gyrocomp_proto PUBLIC gRPC::grpc++)
+set(GYROCOMP_PROTOS
+  gyrocomp/v1/spec.proto
+  gyrocomp/v1/result.proto
+)
+
+add_library(gyrocomp_proto ${GYROCOMP_PROTOS})
+# Paths are relative to this folder, so imports read "gyrocomp/v1/spec.proto"
+# and outputs land in ${CMAKE_CURRENT_BINARY_DIR}/gyrocomp/v1/.
+protobuf_generate(TARGET gyrocomp_proto LANGUAGE cpp)
+# SYSTEM: generated code is not ours, so our -Werror flags do not apply to
+# its inline functions where our sources include it.
+target_include_directories(gyrocomp_proto SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(gyrocomp_proto PUBLIC protobuf::libprotobuf)
+target_compile_features(gyrocomp_proto PUBLIC cxx_std_20)

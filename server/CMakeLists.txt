@@ -1,0 +1,15 @@
+# Conversion between the API messages and core's structs, and their JSON form:
+# shared by gyrocomp-sim and (later) the daemon.
+add_library(gyrocomp_spec
+  spec_conversion.cc
+  spec_json.cc
+)
+target_include_directories(gyrocomp_spec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gyrocomp_spec PUBLIC gyrocomp_core gyrocomp_proto)
+gyrocomp_warnings(gyrocomp_spec)
+
+# gyrocomp-sim: one job, locally, without a daemon.
+find_package(CLI11 CONFIG REQUIRED)
+add_executable(gyrocomp-sim gyrocomp_sim_main.cc)
+target_link_libraries(gyrocomp-sim PRIVATE gyrocomp_spec CLI11::CLI11)
+gyrocomp_warnings(gyrocomp-sim)

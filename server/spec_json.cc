@@ -1,0 +1,48 @@
+#include "spec_json.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <stdexcept>
+
+namespace gyrocomp::server {
+
+bool ParseJson(std::string_view json, google::protobuf::Message* message, std::string* error) {
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = false;
+  const auto status = google::protobuf::util::JsonStringToMessage(
+      google::protobuf::StringPiece(json.data(), json.size()), message, options);
+  if (status.ok()) return true;
+  // Protobuf's message names the field path, e.g. "(free_scene.particles[0])
+  // positon: Cannot find field.", or quotes the text around a syntax error.
+  *error = std::string(status.message());
+  return false;
+}
+
+bool ParseJobSpecJson(std::string_view json, v1::JobSpec* spec, std::string* error) {
+  if (!ParseJson(json, spec, error)) {
+    *error = "invalid job spec: " + *error;
+    return false;
+  }
+  if (spec->scene_case() == v1::JobSpec::SCENE_NOT_SET) {
+    *error = "invalid job spec: it sets no scene (expected a \"free_scene\" object)";
+    return false;
+  }
+  return true;
+}
+
+std::string PrintJson(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  const auto status = google::protobuf::util::MessageToJsonString(message, &json, options);
+  // Only invalid UTF-8 in a string field fails here: a bug, not an input error.
+  if (!status.ok()) {
+    throw std::runtime_error("cannot print " + message.GetDescriptor()->full_name() +
+                             " as JSON: " + std::string(status.message()));
+  }
+  return json;
+}
+
+}  // namespace gyrocomp::server

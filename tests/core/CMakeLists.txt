@@ -1,0 +1,26 @@
+# Physics verification of the engine: every force law and wall against an
+# analytic result, plus the neighbour list, guards, validation and determinism.
+set(CORE_TESTS
+  hertz_impact_test
+  restitution_test
+  oblique_impact_test
+  walls_test
+  servo_plate_test
+  lubrication_test
+  neighbor_list_test
+  determinism_test
+  guards_test
+  validation_test
+  insertion_test
+  timestep_test
+)
+foreach(name ${CORE_TESTS})
+  add_executable(test_core_${name} ${name}.cc)
+  target_link_libraries(test_core_${name} PRIVATE gyrocomp_core GTest::gtest_main)
+  gyrocomp_warnings(test_core_${name})
+  gtest_discover_tests(test_core_${name} DISCOVERY_TIMEOUT 60)
+endforeach()
+
+# core/ must stay free of the service's dependencies (DESIGN.md, STYLE.md habit 3).
+add_test(NAME core_has_no_grpc_protobuf_or_sqlite_includes
+  COMMAND sh -c "! grep -rnE '#include *[<\"](grpc|grpcpp|google/protobuf|sqlite3)' '${PROJECT_SOURCE_DIR}/core'")

@@ -1,0 +1,73 @@
+// The same spec and seed give bit-identical results; another seed does not.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "scene_fixtures.h"
+
+namespace gyrocomp::core::testing {
+namespace {
+
+bool BitIdentical(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
+
+void ExpectIdentical(const FreeSceneResult& a, const FreeSceneResult& b) {
+  ASSERT_EQ(a.final_state.size(), b.final_state.size());
+  for (std::size_t k = 0; k < a.final_state.size(); ++k) {
+    EXPECT_TRUE(BitIdentical(a.final_state[k].position, b.final_state[k].position)) << k;
+    EXPECT_TRUE(BitIdentical(a.final_state[k].velocity, b.final_state[k].velocity)) << k;
+    EXPECT_TRUE(BitIdentical(a.final_state[k].angular_velocity, b.final_state[k].angular_velocity));
+  }
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (std::size_t k = 0; k < a.trajectory.size(); ++k) {
+    EXPECT_TRUE(BitIdentical(a.trajectory[k].position, b.trajectory[k].position)) << k;
+  }
+  ASSERT_EQ(a.walls.size(), b.walls.size());
+  for (std::size_t w = 0; w < a.walls.size(); ++w) {
+    EXPECT_TRUE(BitIdentical(a.walls[w].load, b.walls[w].load));
+    EXPECT_TRUE(BitIdentical(a.walls[w].point, b.walls[w].point));
+  }
+  EXPECT_EQ(a.statistics.steps, b.statistics.steps);
+  EXPECT_EQ(a.statistics.neighbor_builds, b.statistics.neighbor_builds);
+}
+
+TEST(Determinism, SameSeedIsBitIdentical) {
+  const FreeSceneResult a = RunFreeScene(SettlingBox(42));
+  const FreeSceneResult b = RunFreeScene(SettlingBox(42));
+  ASSERT_FALSE(a.failure.has_value()) << a.failure->message;
+  EXPECT_GT(a.statistics.neighbor_builds, 1u);
+  EXPECT_GT(a.contacts.particle_contacts, 0);
+  ExpectIdentical(a, b);
+}
+
+TEST(Determinism, AnotherSeedGivesAnotherPacking) {
+  const FreeSceneResult a = RunFreeScene(SettlingBox(42));
+  const FreeSceneResult b = RunFreeScene(SettlingBox(43));
+  ASSERT_EQ(a.final_state.size(), b.final_state.size());
+  EXPECT_FALSE(BitIdentical(a.final_state[0].position, b.final_state[0].position));
+}
+
+TEST(FreeScene, TrajectorySamplesAtTheRequestedInterval) {
+  const FreeSceneResult r = RunFreeScene(SettlingBox(1));
+  // t = 0, then every 5 ms to 30 ms: 7 samples of 3 particles.
+  ASSERT_EQ(r.trajectory.size(), 21u);
+  // Samples fall on steps: within half a step of the requested times.
+  const double dt = r.statistics.time_step.time_step;
+  for (std::size_t k = 0; k < r.trajectory.size(); ++k) {
+    EXPECT_NEAR(r.trajectory[k].time, 0.005 * static_cast<double>(k / 3), 0.5 * dt + 1e-15);
+  }
+  EXPECT_EQ(r.final_state.size(), 80u);
+  EXPECT_GT(r.statistics.ns_per_particle_step, 0.0);
+  // A 2 cm fall onto a soft floor: the impact limit binds.
+  EXPECT_EQ(r.statistics.time_step.binding, "impact");
+}
+
+TEST(FreeScene, TwoSpheresReboundWithTheRestitution) {
+  const FreeSceneResult r = RunFreeScene(TwoSpheres(0.5));
+  ASSERT_FALSE(r.failure.has_value());
+  ASSERT_EQ(r.trajectory.size(), 4u);  // start and end, two particles
+  EXPECT_NEAR(r.trajectory[2].velocity.x / -0.5, 0.5, 0.02);
+  EXPECT_NEAR(r.trajectory[3].velocity.x / 0.5, 0.5, 0.02);
+}
+
+}  // namespace
+}  // namespace gyrocomp::core::testing

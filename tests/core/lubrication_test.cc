@@ -1,0 +1,137 @@
+// Lubrication against the formulas of PHYSICS.md section 3, at, inside and
+// beyond both cut-offs, and through the engine for a pair in fluid.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "gyrocomp/core/lubrication.h"
+#include "gyrocomp/core/simulation.h"
+
+namespace gyrocomp::core {
+namespace {
+
+constexpr double kD = 2e-3;  // mean diameter
+LubricationParams Fluid() { return {0.1, kD, 0.1 * kD, false}; }
+
+// The formulas, written out for the test.
+Vec3 Expected(double gap, const Vec3& n, const Vec3& v, double r_star, const LubricationParams& p) {
+  if (gap >= p.cutoff_max) return {};
+  const double h = std::max(gap, p.cutoff_min);
+  const double vn = Dot(v, n);
+  const Vec3 vt = v - n * vn;
+  const Vec3 normal = n * (-6 * std::numbers::pi * p.viscosity * r_star * r_star * vn / h);
+  const double bracket = std::max(0.0, 8.0 / 15.0 * std::log(r_star / h) + 0.9588);
+  return normal + vt * (-6 * std::numbers::pi * p.viscosity * r_star * bracket);
+}
+
+TEST(LubricationKernel, MatchesFormulasAcrossTheCutoffs) {
+  const LubricationParams p = Fluid();
+  const Vec3 n = Normalized({1, 2, -0.5});
+  const Vec3 v{0.03, -0.02, 0.05};
+  const double r_star = 0.5e-3;
+  for (double gap : {-1e-5, 0.0, 0.05 * kD, 0.1 * kD, 0.1 * kD + 1e-9, 0.3 * kD, 0.5 * kD,
+                     0.999 * kD, kD, 1.001 * kD, 3 * kD}) {
+    LubricationState s{n, gap, v, r_star};
+    const LubricationForce f = LubricationPairForce(s, p);
+    const Vec3 e = Expected(gap, n, v, r_star, p);
+    EXPECT_NEAR(Norm(f.force - e), 0.0, 1e-12 * (Norm(e) + 1e-30)) << "gap " << gap;
+    if (gap < kD) {
+      EXPECT_GT(Norm(f.force), 0.0) << "gap " << gap;
+    } else {
+      EXPECT_EQ(Norm(f.force), 0.0) << "gap " << gap;
+    }
+  }
+}
+
+TEST(LubricationKernel, SaturatesBelowTheRoughnessCutoff) {
+  const LubricationParams p = Fluid();
+  const Vec3 n{0, 0, 1};
+  const Vec3 v{0.01, 0, -0.02};
+  const auto at = [&](double gap) { return LubricationPairForce({n, gap, v, 0.5e-3}, p).force; };
+  EXPECT_EQ(at(0.1 * kD), at(0.01 * kD));
+  EXPECT_EQ(at(0.1 * kD), at(-0.001 * kD));
+  // It resists approach (dh/dt < 0 gives a repulsive force) and separation.
+  EXPECT_GT(at(0.2 * kD).z, 0.0);
+  EXPECT_LT(LubricationPairForce({n, 0.2 * kD, {0, 0, 0.02}, 0.5e-3}, p).force.z, 0.0);
+}
+
+TEST(LubricationKernel, TangentialBracketIsClampedAtZero) {
+  // With R* / h small the log term turns the bracket negative: no force then.
+  LubricationParams p{0.1, 10 * kD, 1e-6, false};
+  const double r_star = 0.5e-3;
+  const double gap = 5 * kD;  // ln(0.5e-3 / 1e-2) * 8/15 + 0.9588 < 0
+  ASSERT_LT(8.0 / 15.0 * std::log(r_star / gap) + 0.9588, 0.0);
+  const LubricationForce f = LubricationPairForce({{0, 0, 1}, gap, {0.1, 0, 0}, r_star}, p);
+  EXPECT_EQ(Norm(f.tangential), 0.0);
+}
+
+TEST(LubricationKernel, OffWithoutViscosity) {
+  LubricationParams p = Fluid();
+  p.viscosity = 0.0;
+  EXPECT_EQ(Norm(LubricationPairForce({{0, 0, 1}, 0.2 * kD, {0, 0, -1}, 0.5e-3}, p).force), 0.0);
+}
+
+// Two spheres approaching through the fluid: the engine applies the squeeze
+// force, equal and opposite, and only while the gap is below h_max.
+TEST(LubricationEngine, PairForceInTheEngine) {
+  for (double gap : {0.05 * kD, 0.5 * kD, 0.99 * kD, 1.2 * kD}) {
+    Material m{"m", 3e10, 0.2, 2650.0, 0.0, 0.5};
+    EngineConfig config;
+    config.time_step = 1e-7;
+    config.lubrication = Fluid();
+    Simulation sim({m}, config);
+    const double r = 1e-3;
+    sim.AddParticle(0, r, 0, {0, 0, 0}, {0, 0, 0.01});
+    sim.AddParticle(1, r, 0, {0, 0, 2 * r + gap}, {0, 0, -0.01});
+    sim.Initialize();
+    const Particles& p = sim.particles();
+    const std::size_t a = *sim.IndexOf(0), b = *sim.IndexOf(1);
+    const Vec3 n{0, 0, -1};  // from 1 to 0
+    const Vec3 expected = Expected(gap, n, p.velocity[a] - p.velocity[b], 0.5 * r, Fluid());
+    EXPECT_NEAR(Norm(p.force[a] - expected), 0.0, 1e-12 * (Norm(expected) + 1e-30)) << gap;
+    EXPECT_NEAR(Norm(p.force[a] + p.force[b]), 0.0, 1e-15);
+    if (gap < kD) {
+      EXPECT_LT(p.force[a].z, 0.0);  // pushes the approaching sphere back
+    } else {
+      EXPECT_EQ(Norm(p.force[a]), 0.0);
+    }
+  }
+}
+
+TEST(LubricationEngine, ShearingPairGetsTangentialForceAndTorque) {
+  Material m{"m", 3e10, 0.2, 2650.0, 0.0, 0.5};
+  EngineConfig config;
+  config.time_step = 1e-7;
+  config.lubrication = Fluid();
+  Simulation sim({m}, config);
+  const double r = 1e-3, gap = 0.3 * kD;
+  sim.AddParticle(0, r, 0, {0, 0, 0}, {0.02, 0, 0});
+  sim.AddParticle(1, r, 0, {0, 0, 2 * r + gap});
+  sim.Initialize();
+  const Particles& p = sim.particles();
+  const std::size_t a = *sim.IndexOf(0);
+  EXPECT_LT(p.force[a].x, 0.0);
+  EXPECT_NEAR(p.force[a].z, 0.0, 1e-15);
+  // Lever arm R + h_eff / 2 about the centre; the drag slows the top of
+  // sphere 0 moving along +x, so the torque is about -y.
+  const double lever = r + 0.5 * gap;
+  EXPECT_NEAR(p.torque[a].y, lever * p.force[a].x, 1e-18);
+}
+
+TEST(LubricationEngine, DryRunsHaveNoExtraNeighbourRange) {
+  Material m;
+  EngineConfig config;
+  Simulation dry({m}, config);
+  dry.AddParticle(0, 1e-3, 0, {0, 0, 0});
+  dry.Initialize();
+  EXPECT_EQ(dry.neighbor_list().extra_range(), 0.0);
+  config.lubrication = Fluid();
+  Simulation wet({m}, config);
+  wet.AddParticle(0, 1e-3, 0, {0, 0, 0});
+  wet.Initialize();
+  EXPECT_EQ(wet.neighbor_list().extra_range(), kD);
+}
+
+}  // namespace
+}  // namespace gyrocomp::core
