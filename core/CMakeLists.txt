@@ -19,7 +19,10 @@ add_library(gyrocomp_core
   src/observables.cc
   src/free_scene.cc
   src/validation.cc
+  src/force_histogram.cc
+  src/gyratory_scene.cc
 )
 target_include_directories(gyrocomp_core PUBLIC include)
 target_compile_features(gyrocomp_core PUBLIC cxx_std_20)
 gyrocomp_warnings(gyrocomp_core)
+add_subdirectory(analysis)

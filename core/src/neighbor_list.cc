@@ -155,6 +155,12 @@ std::vector<std::size_t> NeighborList::Build(Particles& p) {
   return order;
 }
 
+void NeighborList::AdoptHistory(const NeighborList& other) {
+  offsets_ = other.offsets_;
+  partners_ = other.partners_;
+  history_ = other.history_;
+}
+
 bool NeighborList::NeedsRebuild(const Particles& p) const {
   if (reference_positions_.size() != p.size()) return true;
   const double limit2 = 0.25 * skin_ * skin_;

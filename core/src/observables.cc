@@ -54,6 +54,17 @@ Energies MeasureEnergies(const Simulation& sim) {
   return e;
 }
 
+std::vector<double> ContactNormalForces(const Simulation& sim) {
+  std::vector<double> forces;
+  ForEachContact(sim, [&](double overlap, double, double r_star, const HertzMindlinParams& params,
+                          bool wall) {
+    if (wall) return;
+    forces.push_back(HertzNormalStiffness(params.effective_youngs, r_star) * overlap *
+                     std::sqrt(overlap));
+  });
+  return forces;
+}
+
 ContactSummary SummarizeContacts(const Simulation& sim) {
   ContactSummary s;
   double force_sum = 0.0;

@@ -104,6 +104,19 @@ void Simulation::Initialize() {
   energy_scale_ = e.kinetic() + e.elastic + potential_range;
 }
 
+void Simulation::SetLubrication(const LubricationParams& lubrication) {
+  config_.lubrication = lubrication;
+  rotation_ = rotation_ || lubrication.enabled();
+  predict_velocities_ = predict_velocities_ || lubrication.enabled();
+  if (!initialized_) return;
+  const double extra = lubrication.enabled() ? lubrication.cutoff_max : 0.0;
+  NeighborList rebuilt(neighbors_.skin(), extra);
+  rebuilt.AdoptHistory(neighbors_);
+  neighbors_ = std::move(rebuilt);
+  RebuildNeighbors();
+  ComputeForces();
+}
+
 void Simulation::Step() {
   if (!initialized_) throw std::logic_error("Simulation::Step before Initialize");
   const double dt = config_.time_step;
@@ -168,7 +181,7 @@ void Simulation::ServoHalfKick() {
     const ServoControl& s = *w.servo;
     const double speed = Dot(w.velocity, w.normal);
     const double damping = 2.0 * s.damping_ratio * std::sqrt(s.mass * w.contact_stiffness);
-    const double force = s.target_pressure * s.area - w.normal_load - damping * speed;
+    const double force = ServoTarget(s, time_) * s.area - w.normal_load - damping * speed;
     w.velocity = w.normal * (speed + half * force / s.mass);
   }
 }

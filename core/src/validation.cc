@@ -195,3 +195,133 @@ std::vector<Violation> ValidateFreeScene(const FreeSceneSpec& s, const std::stri
 }
 
 }  // namespace gyrocomp::core
+
+namespace gyrocomp::core {
+namespace {
+
+// Range checks that speak the caller's field names and units.
+class DisplayChecker {
+ public:
+  DisplayChecker(std::vector<Violation>& out, const std::string& prefix,
+                 const FieldDisplays& display)
+      : out_(out), prefix_(prefix), display_(display) {}
+
+  // lo < v (or lo <= v) and v <= hi, in SI with `unit`.
+  void Range(const std::string& field, double v, double lo, double hi, bool open_low,
+             const std::string& unit, const std::string& extra = "") {
+    const bool ok = std::isfinite(v) && (open_low ? v > lo : v >= lo) && v <= hi;
+    if (ok) return;
+    Add(field, v, (open_low ? "> " : ">= ") + Show(field, lo) + " and <= " + Show(field, hi),
+        unit, extra);
+  }
+  void Add(const std::string& field, double v, const std::string& range, const std::string& unit,
+           const std::string& extra = "") {
+    const auto it = display_.find(field);
+    const std::string shown_unit = it != display_.end() ? it->second.unit : unit;
+    std::string allowed = range + (shown_unit.empty() ? "" : " " + shown_unit);
+    if (!extra.empty()) allowed += " (" + extra + ")";
+    out_.push_back({Name(field), Num(Scaled(field, v)), allowed});
+  }
+  std::string Show(const std::string& field, double si) const { return Num(Scaled(field, si)); }
+
+ private:
+  double Scaled(const std::string& field, double v) const {
+    const auto it = display_.find(field);
+    return it != display_.end() ? v * it->second.scale : v;
+  }
+  std::string Name(const std::string& field) const {
+    const auto it = display_.find(field);
+    return prefix_ + "." + (it != display_.end() ? it->second.name : field);
+  }
+
+  std::vector<Violation>& out_;
+  const std::string& prefix_;
+  const FieldDisplays& display_;
+};
+
+}  // namespace
+
+std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string& p,
+                                       const FieldDisplays& display) {
+  std::vector<Violation> out;
+  DisplayChecker c(out, p, display);
+  c.Range("mean_diameter", s.mean_diameter, 1e-5, 0.1, false, "m");
+  c.Range("size_spread", s.size_spread, 0.0, 0.5, false, "");
+  const Material& m = s.material;
+  c.Range("material.youngs_modulus", m.youngs_modulus, 1e5, 1e13, false, "Pa");
+  c.Range("material.poisson_ratio", m.poisson_ratio, -0.9999, 0.4999, false, "");
+  c.Range("material.density", m.density, 1.0, 1e5, false, "kg/m^3");
+  c.Range("material.friction", m.friction, 0.0, 10.0, false, "");
+  c.Range("material.restitution", m.restitution, 0.01, 1.0, false, "");
+  if (s.wall_friction >= 0.0 || !std::isfinite(s.wall_friction)) {
+    c.Range("wall_friction", s.wall_friction, 0.0, 10.0, false, "", "unset: the material's");
+  }
+  c.Range("fill_height", s.fill_height, 0.0, 10.0, false, "m", "0: use particle_count");
+  if (s.fill_height <= 0.0) {
+    c.Range("particle_count", s.particle_count, 1.0, 2'000'000.0, false, "");
+  }
+  const double d_max = (1.0 + s.size_spread) * s.mean_diameter;
+  if (s.mold_diameter != 0.0) {
+    c.Range("mold_diameter", s.mold_diameter, 4.0 * d_max, 10.0, false, "m",
+            "at least 4 of the largest diameters; 0: 20 d");
+  }
+  c.Range("tilt", s.tilt, 0.0, 10.0 * kDegree, false, "rad");
+  c.Range("gyration_speed", s.gyration_speed, 1e-3, 100.0, true, "rev/s");
+  c.Range("pressure", s.pressure, 1.0, 1e9, false, "Pa");
+
+  const LubricationParams& l = s.lubrication;
+  c.Range("lubrication.viscosity", l.viscosity, 0.0, 1e3, false, "Pa s", "0: dry");
+  if (l.cutoff_min != 0.0 || l.cutoff_max != 0.0) {
+    c.Range("lubrication.cutoff_min", l.cutoff_min, 0.0, 10.0 * s.mean_diameter, true, "m");
+    if (!(l.cutoff_max > l.cutoff_min) || !std::isfinite(l.cutoff_max)) {
+      c.Add("lubrication.cutoff_max", l.cutoff_max, "> cutoff_min (" +
+            c.Show("lubrication.cutoff_min", l.cutoff_min) + ")", "m");
+    }
+  }
+
+  c.Range("rayleigh_fraction", s.rayleigh_fraction, 0.0, 1.0, true, "");
+  c.Range("time_step", s.time_step, 0.0, 1e-3, false, "s", "0: automatic");
+  c.Range("stiffness_scale", s.stiffness_scale, 1e-6, 1.0, false, "", "1: the material's E");
+  c.Range("skin", s.skin, 0.0, 10.0 * s.mean_diameter, false, "m", "0: automatic");
+
+  c.Range("duration", s.duration, 0.0, 1e5, false, "s", "0: no limit");
+  c.Range("gyrations", s.gyrations, 0.0, 1e6, false, "", "0: no limit");
+  c.Range("target_solid_fraction", s.target_solid_fraction, 0.0, 0.99, false, "", "0: no target");
+  if (s.duration <= 0.0 && s.gyrations <= 0.0 && s.target_solid_fraction <= 0.0) {
+    c.Add("duration", s.duration, "> 0", "s",
+          "set at least one of duration, gyrations, target_solid_fraction");
+  }
+
+  c.Range("settle_energy_ratio", s.settle_energy_ratio, 0.0, 1.0, true, "");
+  c.Range("settle_max_time", s.settle_max_time, 0.0, 100.0, true, "s");
+  c.Range("tilt_time", s.tilt_time, 0.0, 100.0, false, "s");
+  c.Range("plate_mass", s.plate_mass, 0.0, 1e6, false, "kg", "0: the specimen's mass");
+  c.Range("plate_damping_ratio", s.plate_damping_ratio, 0.0, 100.0, false, "");
+  c.Range("sample_interval", s.sample_interval, 0.0, 1e4, false, "s", "0: 1/100 gyration");
+  const double sample_interval =
+      s.sample_interval > 0.0 ? s.sample_interval
+                              : (s.gyration_speed > 0.0 ? 0.01 / s.gyration_speed : 1.0);
+  const double horizon =
+      s.duration > 0.0 ? s.duration
+                       : (s.gyrations > 0.0 && s.gyration_speed > 0.0 ? s.gyrations / s.gyration_speed
+                                                                       : 0.0);
+  if (horizon > 0.0 && horizon / sample_interval > 1e6) {
+    c.Add("sample_interval", s.sample_interval, ">= " + c.Show("sample_interval", horizon / 1e6),
+          "s", "at most a million samples");
+  }
+  for (std::size_t k = 0; k < s.histogram_times.size(); ++k) {
+    c.Range("histogram_times[" + std::to_string(k) + "]", s.histogram_times[k], 0.0, 1e5, false,
+            "s");
+  }
+  c.Range("histogram_bins", s.histogram_bins, 1.0, 1000.0, false, "");
+
+  const GuardConfig& g = s.guards;
+  c.Range("guards.check_interval", g.check_interval, 1.0, 1e6, false, "");
+  c.Range("guards.max_overlap_ratio", g.max_overlap_ratio, 0.0, 1.0, true, "");
+  c.Range("guards.energy_growth_fraction", g.energy_growth_fraction, 0.0, 1e6, false, "", "0: off");
+  c.Range("guards.kinetic_energy_limit", g.kinetic_energy_limit, 0.0, 1e12, false, "J",
+          "0: automatic");
+  return out;
+}
+
+}  // namespace gyrocomp::core

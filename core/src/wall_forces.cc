@@ -27,6 +27,10 @@ void Simulation::ComputeWallForces() {
     int contacts = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const double ri = p.radius[i];
+      if (!NearWall(wall, p.position[i], ri, fluid ? lub.cutoff_max : 0.0)) {
+        history[i] = Vec3{};
+        continue;
+      }
       const WallContact wc = SphereWallContact(wall, p.position[i], ri);
       if (wc.overlap <= 0.0) {
         history[i] = Vec3{};

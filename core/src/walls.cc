@@ -1,20 +1,44 @@
 #include "gyrocomp/core/walls.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 namespace gyrocomp::core {
 
+namespace {
+double Azimuth(const Gyration& g, double time) {
+  return g.start_azimuth + 2.0 * std::numbers::pi * g.speed * (time - g.start_time);
+}
+bool Tilting(const Gyration& g, double time) {
+  return g.tilt_rate > 0.0 && time > g.tilt_start_time &&
+         g.tilt_rate * (time - g.tilt_start_time) < g.tilt;
+}
+}  // namespace
+
+double GyrationTilt(const Gyration& g, double time) {
+  if (g.tilt_rate <= 0.0) return g.tilt;
+  const double ramp = g.tilt_rate * std::max(0.0, time - g.tilt_start_time);
+  return std::min(g.tilt, ramp);
+}
+
 Vec3 GyrationAxis(const Gyration& g, double time) {
   // a = Rz(psi) Rx(theta) Rz(-psi) z = Rz(psi) Rx(theta) z.
-  const double psi = g.start_azimuth + 2.0 * std::numbers::pi * g.speed * (time - g.start_time);
-  const double s = std::sin(g.tilt);
-  return {s * std::sin(psi), -s * std::cos(psi), std::cos(g.tilt)};
+  const double psi = Azimuth(g, time);
+  const double theta = GyrationTilt(g, time);
+  const double s = std::sin(theta);
+  return {s * std::sin(psi), -s * std::cos(psi), std::cos(theta)};
 }
 
 Vec3 GyrationAngularVelocity(const Gyration& g, double time) {
+  // Q' Q^T = psi' [z - a]x + theta' [Rz(psi) x]x.
   const double psi_dot = 2.0 * std::numbers::pi * g.speed;
-  return (Vec3{0.0, 0.0, 1.0} - GyrationAxis(g, time)) * psi_dot;
+  Vec3 w = (Vec3{0.0, 0.0, 1.0} - GyrationAxis(g, time)) * psi_dot;
+  if (Tilting(g, time)) {
+    const double psi = Azimuth(g, time);
+    w += Vec3{std::cos(psi), std::sin(psi), 0.0} * g.tilt_rate;
+  }
+  return w;
 }
 
 Wall MakePlane(const Vec3& point, const Vec3& normal, int material, double friction) {
@@ -54,37 +78,11 @@ void UpdateCylinderMotion(Wall& wall, double time) {
   }
 }
 
-Vec3 CylinderSurfaceVelocity(const Wall& wall, const Vec3& p) {
-  return Cross(wall.angular_velocity, p - wall.center);
-}
 
-WallContact SphereWallContact(const Wall& wall, const Vec3& centre, double radius) {
-  WallContact c;
-  if (wall.kind == WallKind::kPlane) {
-    const double d = Dot(centre - wall.point, wall.normal);
-    c.gap = d - radius;
-    c.overlap = -c.gap;
-    c.normal = wall.normal;
-    c.point = centre - wall.normal * d;
-    c.wall_velocity = wall.velocity;
-    return c;
-  }
-  const Vec3 rel = centre - wall.center;
-  const double along = Dot(rel, wall.axis);
-  const Vec3 perp = rel - wall.axis * along;
-  const double rho = Norm(perp);
-  c.gap = wall.radius - rho - radius;
-  c.overlap = -c.gap;
-  // On the axis every direction is as good; any unit vector normal to it.
-  Vec3 outward = perp / rho;
-  if (!(rho > 0.0)) {
-    const Vec3 other = std::abs(wall.axis.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
-    outward = Normalized(Cross(wall.axis, other));
-  }
-  c.normal = -outward;
-  c.point = wall.center + wall.axis * along + outward * wall.radius;
-  c.wall_velocity = CylinderSurfaceVelocity(wall, c.point);
-  return c;
+
+double ServoTarget(const ServoControl& s, double time) {
+  if (s.ramp_time <= 0.0 || time >= s.ramp_start + s.ramp_time) return s.target_pressure;
+  return s.target_pressure * std::max(0.0, time - s.ramp_start) / s.ramp_time;
 }
 
 double ServoPressure(const Wall& wall) {

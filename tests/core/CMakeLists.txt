@@ -13,10 +13,13 @@ set(CORE_TESTS
   validation_test
   insertion_test
   timestep_test
+  gyratory_scene_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)
-  target_link_libraries(test_core_${name} PRIVATE gyrocomp_core GTest::gtest_main)
+  target_link_libraries(test_core_${name} PRIVATE gyrocomp_core gyrocomp_analysis GTest::gtest_main)
+  target_compile_definitions(test_core_${name} PRIVATE
+    GYROCOMP_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
   gyrocomp_warnings(test_core_${name})
   gtest_discover_tests(test_core_${name} DISCOVERY_TIMEOUT 60)
 endforeach()
@@ -24,3 +27,4 @@ endforeach()
 # core/ must stay free of the service's dependencies (DESIGN.md, STYLE.md habit 3).
 add_test(NAME core_has_no_grpc_protobuf_or_sqlite_includes
   COMMAND sh -c "! grep -rnE '#include *[<\"](grpc|grpcpp|google/protobuf|sqlite3)' '${PROJECT_SOURCE_DIR}/core'")
+add_subdirectory(analysis)

@@ -71,6 +71,20 @@ TEST(Gyration, WallVelocityIsOmegaCrossRelativePosition) {
   }
 }
 
+TEST(Gyration, TiltRampVelocityMatchesTheNumericalDerivative) {
+  // While theta ramps (here together with psi) the axis moves with w x a.
+  Gyration g{0.3, 0.5, 0.0, 0.4, 2.0, 0.1};
+  for (double t : {0.12, 0.2, 0.24}) {
+    const double h = 1e-7;
+    const Vec3 numeric = (GyrationAxis(g, t + h) - GyrationAxis(g, t - h)) / (2 * h);
+    const Vec3 analytic = Cross(GyrationAngularVelocity(g, t), GyrationAxis(g, t));
+    EXPECT_NEAR(Norm(numeric - analytic), 0.0, 1e-7 * Norm(analytic)) << t;
+  }
+  EXPECT_NEAR(GyrationTilt(g, 0.05), 0.0, 1e-15);
+  EXPECT_NEAR(GyrationTilt(g, 0.2), 0.2, 1e-15);
+  EXPECT_NEAR(GyrationTilt(g, 5.0), 0.3, 1e-15);
+}
+
 TEST(Gyration, TheMoldWobblesWithoutSpinning) {
   // Q(t) is at every instant a rotation by exactly theta about a horizontal
   // axis (trace 1 + 2 cos theta): material points wobble, never go round.

@@ -3,6 +3,9 @@
 // h_eff = max(h, h_min) so that it stays finite in and near contact.
 #pragma once
 
+#include <cmath>
+#include <numbers>
+
 #include "gyrocomp/core/vec3.h"
 
 namespace gyrocomp::core {
@@ -35,7 +38,23 @@ inline double EffectiveGap(double gap, const LubricationParams& p) {
 // Zero beyond h_max; otherwise the normal squeeze force
 // -6 pi eta R*^2 (dh/dt) / h_eff n and the tangential force
 // -6 pi eta R* v_t [(8/15) ln(R*/h_eff) + 0.9588], the bracket clamped at >= 0.
-LubricationForce LubricationPairForce(const LubricationState& s, const LubricationParams& p);
+inline LubricationForce LubricationPairForce(const LubricationState& s, const LubricationParams& p) {
+  LubricationForce out;
+  if (!p.enabled() || s.gap >= p.cutoff_max) return out;
+  const double h = EffectiveGap(s.gap, p);
+  const double r = s.effective_radius;
+  const double six_pi_eta = 6.0 * std::numbers::pi * p.viscosity;
+
+  const double dh_dt = Dot(s.relative_velocity, s.normal);
+  out.force = s.normal * (-six_pi_eta * r * r * dh_dt / h);
+
+  double bracket = (8.0 / 15.0) * std::log(r / h) + 0.9588;
+  if (bracket < 0.0) bracket = 0.0;
+  const Vec3 vt = s.relative_velocity - s.normal * dh_dt;
+  out.tangential = vt * (-six_pi_eta * r * bracket);
+  out.force += out.tangential;
+  return out;
+}
 
 // Normal damping coefficient 6 pi eta R*^2 / h_min of a pair at the closest
 // gap: the explicit-integration limit is dt < 2 m* / (sum of these).

@@ -37,6 +37,10 @@ class NeighborList {
   std::vector<Vec3>& history() { return history_; }
   const std::vector<Vec3>& history() const { return history_; }
 
+  // Takes over another list's pairs and histories (same particles), so that a
+  // list with a new range carries the contacts over at its first Build.
+  void AdoptHistory(const NeighborList& other);
+
   // The history of pair (i, j) as seen by i, or zero if not listed or not touching.
   Vec3 HistoryOf(std::size_t i, std::size_t j) const;
 

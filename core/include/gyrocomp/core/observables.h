@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "gyrocomp/core/vec3.h"
 
@@ -30,6 +31,8 @@ struct ContactSummary {
 };
 
 Energies MeasureEnergies(const Simulation& sim);
+// The elastic normal force k_n delta^(3/2) of every touching particle pair, N.
+std::vector<double> ContactNormalForces(const Simulation& sim);
 ContactSummary SummarizeContacts(const Simulation& sim);
 
 }  // namespace gyrocomp::core

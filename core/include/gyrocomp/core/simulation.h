@@ -47,6 +47,11 @@ class Simulation {
   std::int64_t step_count() const { return steps_; }
   double time_step() const { return config_.time_step; }
   const EngineConfig& config() const { return config_; }
+  // Guards may change between stages of a scene (e.g. a kinetic-energy cap once driven).
+  void set_guards(const GuardConfig& guards) { config_.guards = guards; }
+  // Switches the fluid on or off between stages (rebuilds the neighbour list
+  // for the new interaction range, keeping contact histories).
+  void SetLubrication(const LubricationParams& lubrication);
   bool rotation_enabled() const { return rotation_; }
   bool driven() const;
 

@@ -4,6 +4,7 @@
 // about the cylinder's centre or gyrate without spinning (the mold).
 #pragma once
 
+#include <cmath>
 #include <optional>
 
 #include "gyrocomp/core/vec3.h"
@@ -18,7 +19,14 @@ struct ServoControl {
   double area = 0.0;             // A, m^2
   double mass = 0.0;             // M, kg
   double damping_ratio = 0.5;    // zeta
+  // Optional linear ramp of the target from 0 at ramp_start over ramp_time,
+  // so a loose packing is loaded without a shock.
+  double ramp_start = 0.0;       // s
+  double ramp_time = 0.0;        // s; 0: the full target at once
 };
+
+// The target pressure at time t, with the ramp.
+double ServoTarget(const ServoControl& s, double time);
 
 // Rigid rotation at a constant angular velocity about the cylinder's centre:
 // the axis turns unless the rotation is about the axis itself (a drum).
@@ -29,12 +37,19 @@ struct SteadyRotation {
 // Gyration without spin (PHYSICS.md section 4): orientation
 // Q(t) = Rz(psi) Rx(theta) Rz(-psi), psi = psi0 + 2 pi n (t - t0), so the axis
 // is a(t) = Q z and the angular velocity is psi' (z - a(t)).
+// While tilting (tilt_rate > 0) theta ramps from 0 at tilt_start_time up to
+// `tilt`, adding theta' Rz(psi) x to the angular velocity.
 struct Gyration {
   double tilt = 0.0;          // theta, rad
   double speed = 0.0;         // n, rev/s
   double start_time = 0.0;    // t0, s
   double start_azimuth = 0.0; // psi0, rad
+  double tilt_rate = 0.0;     // rad/s; 0: tilted from the start
+  double tilt_start_time = 0.0;
 };
+
+// theta(t), with the ramp.
+double GyrationTilt(const Gyration& g, double time);
 
 Vec3 GyrationAxis(const Gyration& g, double time);
 Vec3 GyrationAngularVelocity(const Gyration& g, double time);
@@ -86,10 +101,55 @@ struct WallContact {
   Vec3 wall_velocity;    // velocity of the wall material at that point
 };
 
-WallContact SphereWallContact(const Wall& wall, const Vec3& centre, double radius);
+
+
+// Cheap test (no square root) whether a sphere is within `range` of touching
+// the wall, so the force loop skips the full contact for the rest.
+inline bool NearWall(const Wall& wall, const Vec3& centre, double radius, double range) {
+  if (wall.kind == WallKind::kPlane) {
+    return Dot(centre - wall.point, wall.normal) < radius + range;
+  }
+  const Vec3 rel = centre - wall.center;
+  const double along = Dot(rel, wall.axis);
+  const double rho2 = SquaredNorm(rel) - along * along;
+  const double inner = wall.radius - radius - range;
+  return inner <= 0.0 || rho2 > inner * inner;
+}
 
 // Velocity of the cylinder's material at point p: w x (p - c).
-Vec3 CylinderSurfaceVelocity(const Wall& wall, const Vec3& p);
+inline Vec3 CylinderSurfaceVelocity(const Wall& wall, const Vec3& p) {
+  return Cross(wall.angular_velocity, p - wall.center);
+}
+
+// Inline: evaluated for every particle and wall each step.
+inline WallContact SphereWallContact(const Wall& wall, const Vec3& centre, double radius) {
+  WallContact c;
+  if (wall.kind == WallKind::kPlane) {
+    const double d = Dot(centre - wall.point, wall.normal);
+    c.gap = d - radius;
+    c.overlap = -c.gap;
+    c.normal = wall.normal;
+    c.point = centre - wall.normal * d;
+    c.wall_velocity = wall.velocity;
+    return c;
+  }
+  const Vec3 rel = centre - wall.center;
+  const double along = Dot(rel, wall.axis);
+  const Vec3 perp = rel - wall.axis * along;
+  const double rho = Norm(perp);
+  c.gap = wall.radius - rho - radius;
+  c.overlap = -c.gap;
+  // On the axis every direction is as good; any unit vector normal to it.
+  Vec3 outward = perp / rho;
+  if (!(rho > 0.0)) {
+    const Vec3 other = std::abs(wall.axis.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    outward = Normalized(Cross(wall.axis, other));
+  }
+  c.normal = -outward;
+  c.point = wall.center + wall.axis * along + outward * wall.radius;
+  c.wall_velocity = CylinderSurfaceVelocity(wall, c.point);
+  return c;
+}
 
 // Pressure the particles exert on a servo plate: normal load / area.
 double ServoPressure(const Wall& wall);

@@ -1,0 +1,64 @@
+// Compaction-law fits (PHYSICS.md section 6): Mehta's two exponentials,
+// Knight's logarithmic law, the stretched exponential and the log-linear
+// second stage, by bounded nonlinear least squares from several starts.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace gyrocomp::core::analysis {
+
+enum class CompactionLaw { kMehta, kKnight, kStretchedExponential, kLogLinear };
+
+// "mehta", "knight", "stretched_exponential", "log_linear".
+std::string LawName(CompactionLaw law);
+
+struct FitParameter {
+  std::string name;          // e.g. "a0", "phi_f", "tau"
+  double value = 0.0;
+  double standard_error = 0.0;  // from the Jacobian at the optimum; inf if not identifiable
+  double lower = 0.0;        // the bounds the fit was held to
+  double upper = 0.0;
+};
+
+struct FitResult {
+  CompactionLaw law = CompactionLaw::kMehta;
+  bool converged = false;
+  std::string message;       // why not, when not converged; empty otherwise
+  std::vector<FitParameter> parameters;
+  double rmse = 0.0;
+  double r_squared = 0.0;
+  double aic = 0.0;          // n ln(RSS / n) + 2 k
+  std::size_t points = 0;
+  double t_min = 0.0;        // the window actually fitted
+  double t_max = 0.0;
+};
+
+struct FitOptions {
+  double t_min = 0.0;  // fit only samples with t_min <= t <= t_max
+  double t_max = std::numeric_limits<double>::infinity();
+  int starts = 8;      // starting points per law
+};
+
+// phi(t) of a fitted law (t in the same unit as the fit; log_linear uses log10 t).
+double Evaluate(const FitResult& fit, double t);
+
+FitResult FitMehta(const std::vector<double>& t, const std::vector<double>& phi,
+                   const FitOptions& options = {});
+FitResult FitKnight(const std::vector<double>& t, const std::vector<double>& phi,
+                    const FitOptions& options = {});
+FitResult FitStretchedExponential(const std::vector<double>& t, const std::vector<double>& phi,
+                                  const FitOptions& options = {});
+FitResult FitLogLinear(const std::vector<double>& t, const std::vector<double>& phi,
+                       const FitOptions& options = {});
+
+struct FitReport {
+  std::vector<FitResult> fits;  // the four laws, in the order above
+  std::string best;             // lowest AIC among the converged, or empty
+};
+
+FitReport FitAllLaws(const std::vector<double>& t, const std::vector<double>& phi,
+                     const FitOptions& options = {});
+
+}  // namespace gyrocomp::core::analysis

@@ -1,0 +1,150 @@
+// The gyratory compaction experiment (PHYSICS.md sections 4-5, Fig. 1):
+//   I   fill: random insertion without overlap in a tall upright mold;
+//   II  settle under gravity to a loose random packing (kinetic energy negligible);
+//   III place the top plate on the packing and tilt the mold to theta;
+//   IV  load the bottom plate under stress control and gyrate at n.
+// Time t = 0 at the start of stage IV. Samples the observables as it goes.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gyrocomp/core/force_histogram.h"
+#include "gyrocomp/core/free_scene.h"
+#include "gyrocomp/core/guards.h"
+#include "gyrocomp/core/lubrication.h"
+#include "gyrocomp/core/material.h"
+
+namespace gyrocomp::core {
+
+inline constexpr double kDegree = std::numbers::pi / 180.0;
+
+// SI units throughout; defaults are the letter's baseline case.
+struct GyratorySpec {
+  // Particles: diameters uniform in [(1 - size_spread) d, (1 + size_spread) d].
+  double mean_diameter = 2e-3;  // d, m
+  double size_spread = 0.2;
+  Material material;            // 30 GPa, 0.2, 2650 kg/m^3, friction 0.2, e 0.5
+  double wall_friction = -1.0;  // plates and mold; < 0: the material's
+  int particle_count = 2000;    // used when fill_height == 0
+  double fill_height = 0.0;     // target specimen height, m (> 0: sets the count)
+
+  // Compactor.
+  double mold_diameter = 0.0;    // D, m (0: 20 d)
+  double tilt = 0.25 * kDegree;  // theta, rad
+  double gyration_speed = 0.5;   // n, rev/s (30 rpm)
+  double pressure = 1e5;         // sigma_n, Pa
+
+  // Interstitial fluid (viscosity 0: dry); cut-offs 0 mean d and 0.1 d.
+  LubricationParams lubrication{0.1, 0.0, 0.0, false};
+
+  // Numerics.
+  double rayleigh_fraction = 0.15;
+  double time_step = 0.0;        // s; 0: chosen from the Rayleigh time
+  double stiffness_scale = 1.0;  // opt-in softening: E x scale (1: the spec's E)
+  double skin = 0.0;             // m; 0: automatic
+  std::uint64_t seed = 1;
+
+  // When to stop stage IV: the first of these that is set (> 0) and reached.
+  double duration = 0.0;               // s of gyration
+  double gyrations = 0.0;              // number of gyrations n t
+  double target_solid_fraction = 0.0;  // phi
+
+  // Stages.
+  double settle_energy_ratio = 1e-6;  // settled: KE < ratio x N m g d
+  double settle_max_time = 3.0;       // s; settling stops here regardless (reported)
+  bool settle_in_fluid = false;       // stages I-III dry (fast), the fluid on from loading
+  double tilt_time = 0.02;            // s to tilt the mold to theta
+  double load_time = 0.01;            // s to ramp the plate pressure from 0 to sigma_n
+  double plate_mass = 0.0;            // kg; 0: the specimen's mass
+  double plate_damping_ratio = 0.1;   // see ServoControl; the bias on the mean is ~ c v / A
+
+  // Sampling.
+  double sample_interval = 0.0;          // s of stage IV; 0: 1/100 gyration
+  std::vector<double> histogram_times;   // s of stage IV (the end is always added)
+  int histogram_bins = 24;
+
+  GuardConfig guards;
+};
+
+struct CompactionSample {
+  double time = 0.0;       // t, s (0 at the start of loading)
+  double t_hat = 0.0;      // t sqrt(g / r), r = d / 2
+  double t_tilde = 0.0;    // t sqrt(sigma / rho) / d
+  double gyrations = 0.0;  // n t
+  double height = 0.0;     // H, distance between the plates, m
+  double solid_fraction = 0.0;
+  double pressure = 0.0;      // mean on the servo plate over the interval, Pa
+  double pressure_rms = 0.0;  // its fluctuation (standard deviation) over the interval, Pa
+  double coordination = 0.0;
+  double kinetic_energy = 0.0;  // J
+  double max_overlap_ratio = 0.0;
+};
+
+struct GyrationRow {
+  int gyration = 0;
+  double time = 0.0;
+  double height = 0.0;  // m
+  double solid_fraction = 0.0;
+  double air_voids_percent = 0.0;  // 100 (1 - phi)
+};
+
+struct StageReport {
+  std::string name;  // "fill", "settle", "tilt", "load_and_gyrate"
+  double end_time = 0.0;  // engine clock at the stage's end, s (stage IV: t)
+  double solid_fraction = 0.0;
+  double kinetic_energy = 0.0;
+  double wall_seconds = 0.0;
+  std::string note;  // e.g. why settling stopped
+};
+
+struct TimeScales {
+  double shear_rate = 0.0;       // gamma' = 2 pi theta n, 1/s
+  double shear_time = 0.0;       // tau_s = 1 / gamma'
+  double viscous_time = 0.0;     // tau_v = eta / sigma
+  double inertial_time = 0.0;    // tau_i = d / sqrt(sigma / rho)
+  double viscous_number = 0.0;   // I_v = eta gamma' / sigma
+  double inertial_number = 0.0;  // I = gamma' d sqrt(rho / sigma)
+};
+
+TimeScales ComputeTimeScales(const GyratorySpec& spec);
+
+struct GyratoryResult {
+  std::vector<CompactionSample> samples;  // at the interval, from t = 0
+  std::vector<GyrationRow> gyrations;     // one row per completed gyration (and 0)
+  std::vector<StageReport> stages;
+  std::vector<ForceHistogram> histograms;
+  TimeScales time_scales;
+  std::string stop_reason;  // "duration", "gyrations", "target_solid_fraction", "cancelled"
+  int particle_count = 0;
+  double mold_diameter = 0.0;
+  double youngs_modulus = 0.0;  // as simulated (after stiffness_scale)
+  RunStatistics statistics;
+  std::optional<GuardTrip> failure;  // set: the run stopped early; the rest is partial
+};
+
+// Hooks for a caller that streams progress or may cancel (the daemon).
+struct GyratoryHooks {
+  std::function<void(const CompactionSample&)> on_sample;
+  std::function<void(const StageReport&)> on_stage;
+  std::function<bool()> cancelled;  // polled every few hundred steps
+};
+
+// Runs a validated spec (see ValidateGyratory).
+GyratoryResult RunGyratory(const GyratorySpec& spec, const GyratoryHooks& hooks = {});
+
+// The particle count a spec runs with (from fill_height when set).
+int GyratoryParticleCount(const GyratorySpec& spec);
+// D, with the 20 d default applied.
+double GyratoryMoldDiameter(const GyratorySpec& spec);
+
+// phi = sum V_i / V with V = pi (D/2)^2 H / cos(theta): the horizontal
+// section of the tilted mold is an ellipse (PHYSICS.md section 5).
+double SpecimenSolidFraction(double solids_volume, double mold_diameter, double height,
+                             double tilt);
+
+}  // namespace gyrocomp::core

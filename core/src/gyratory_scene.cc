@@ -1,0 +1,437 @@
+#include "gyrocomp/core/gyratory_scene.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "gyrocomp/core/insertion.h"
+#include "gyrocomp/core/observables.h"
+#include "gyrocomp/core/random.h"
+#include "gyrocomp/core/simulation.h"
+#include "gyrocomp/core/timestep.h"
+
+namespace gyrocomp::core {
+namespace {
+
+constexpr double kGravity = 9.81;
+// Loose enough that random sequential addition always succeeds.
+constexpr double kFillSolidFraction = 0.25;  // random sequential addition jams near 0.38
+// Solid fraction assumed when a target height sets the particle count.
+constexpr double kExpectedSolidFraction = 0.6;
+
+// Mean sphere volume for diameters uniform in [a, b]: (pi / 6) E[d^3].
+double MeanVolume(const GyratorySpec& s) {
+  const double a = (1.0 - s.size_spread) * s.mean_diameter;
+  const double b = (1.0 + s.size_spread) * s.mean_diameter;
+  const double mean_cube = b > a ? (b * b * b * b - a * a * a * a) / (4.0 * (b - a)) : a * a * a;
+  return std::numbers::pi / 6.0 * mean_cube;
+}
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The running experiment: the engine plus the handles of its walls.
+class Compactor {
+ public:
+  Compactor(const GyratorySpec& spec, const GyratoryHooks& hooks, GyratoryResult& result)
+      : spec_(spec), hooks_(hooks), result_(result) {}
+
+  void Run();
+
+ private:
+  bool Fill();
+  bool Settle();
+  bool Tilt();
+  void LoadAndGyrate();
+
+  double Height() const {
+    return sim_->walls()[top_].point.z - sim_->walls()[bottom_].point.z;
+  }
+  double SolidFraction(double height, double tilt) const {
+    return SpecimenSolidFraction(solids_volume_, 2.0 * radius_, height, tilt);
+  }
+  double PackingTop() const {
+    const Particles& p = sim_->particles();
+    double top = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.position[i].z + p.radius[i]);
+    return top;
+  }
+  double KineticEnergy() const { return MeasureEnergies(*sim_).kinetic(); }
+  bool Cancelled() const { return hooks_.cancelled && hooks_.cancelled(); }
+  bool Fail(const GuardTrip& trip) {
+    result_.failure = trip;
+    return false;
+  }
+  void Report(const char* name, double end_time, double phi, const std::string& note,
+              Clock::time_point started) {
+    StageReport r{name, end_time, phi, KineticEnergy(), Since(started), note};
+    result_.stages.push_back(r);
+    if (hooks_.on_stage) hooks_.on_stage(r);
+  }
+  // Runs to `end` in chunks, polling cancellation; false on a guard trip or cancel.
+  bool RunChunked(double end);
+  std::optional<GuardTrip> ContainmentCheck() const;
+
+  const GyratorySpec& spec_;
+  const GyratoryHooks& hooks_;
+  GyratoryResult& result_;
+  std::unique_ptr<Simulation> sim_;
+  std::size_t bottom_ = 0, top_ = 0, mold_ = 0;
+  double radius_ = 0.0;          // mold radius
+  double solids_volume_ = 0.0;   // sum of sphere volumes
+  double specimen_mass_ = 0.0;
+  double fill_height_ = 0.0;
+  LubricationParams fluid_;
+  bool cancelled_ = false;
+};
+
+bool Compactor::RunChunked(double end) {
+  const double chunk = 200.0 * sim_->time_step();
+  while (sim_->time() < end - 0.5 * sim_->time_step()) {
+    if (auto trip = sim_->RunUntil(std::min(end, sim_->time() + chunk))) return Fail(*trip);
+    if (auto trip = ContainmentCheck()) return Fail(*trip);
+    if (Cancelled()) {
+      cancelled_ = true;
+      return false;
+    }
+  }
+  return true;
+}
+
+std::optional<GuardTrip> Compactor::ContainmentCheck() const {
+  const Particles& p = sim_->particles();
+  const Wall& mold = sim_->walls()[mold_];
+  const double floor = sim_->walls()[bottom_].point.z;
+  const double ceiling = sim_->walls()[top_].point.z;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 rel = p.position[i] - mold.center;
+    const double rho = Norm(rel - mold.axis * Dot(rel, mold.axis));
+    const double z = p.position[i].z;
+    if (rho > radius_ || z < floor || z > ceiling) {
+      GuardTrip t;
+      t.guard = "particle_lost";
+      t.step = sim_->step_count();
+      t.time = sim_->time();
+      t.value = rho > radius_ ? rho : z;
+      t.limit = rho > radius_ ? radius_ : (z < floor ? floor : ceiling);
+      t.particle = p.id[i];
+      t.message = "guard 'particle_lost' tripped at step " + std::to_string(t.step) +
+                  ": particle " + std::to_string(t.particle) +
+                  " left the mold (its centre crossed a wall); the time step may be too large";
+      return t;
+    }
+  }
+  return std::nullopt;
+}
+
+bool Compactor::Fill() {
+  const auto started = Clock::now();
+  const GyratorySpec& s = spec_;
+  const int n = GyratoryParticleCount(s);
+  radius_ = 0.5 * GyratoryMoldDiameter(s);
+  // The centres cannot come within a radius of the plates: add a diameter.
+  const double r_min = 0.5 * (1.0 - s.size_spread) * s.mean_diameter;
+  const double r_max = 0.5 * (1.0 + s.size_spread) * s.mean_diameter;
+  fill_height_ = n * MeanVolume(s) / (kFillSolidFraction * std::numbers::pi * radius_ * radius_) +
+                 2.0 * r_max;
+
+  // Thin or narrow fills jam earlier than the estimate: retry a little taller.
+  InsertionResult fill;
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    Random rng(s.seed);
+    InsertionRegion region;
+    region.kind = InsertionRegion::Kind::kCylinder;
+    region.base_center = {0, 0, 0};
+    region.radius = radius_;
+    region.height = fill_height_;
+    fill = InsertRandomSpheres(n, r_min, r_max, region, rng, {}, 2000);
+    if (fill.complete) break;
+    fill_height_ *= 1.3;
+  }
+  if (!fill.complete) {
+    GuardTrip t;
+    t.guard = "insertion";
+    t.message = "gyratory fill: " + fill.message;
+    return Fail(t);
+  }
+
+  Material m = s.material;
+  m.youngs_modulus *= s.stiffness_scale;
+  result_.youngs_modulus = m.youngs_modulus;
+  LubricationParams lub = s.lubrication;
+  if (lub.cutoff_max <= 0.0) lub.cutoff_max = s.mean_diameter;
+  if (lub.cutoff_min <= 0.0) lub.cutoff_min = 0.1 * s.mean_diameter;
+
+  TimeStepInputs in;
+  in.min_radius = r_min;
+  in.materials = {m};
+  in.rayleigh_fraction = s.rayleigh_fraction;
+  in.impact_speed = std::sqrt(2.0 * kGravity * fill_height_);
+  in.contact_force = 0.25 * s.pressure * std::numbers::pi * s.mean_diameter * s.mean_diameter;
+  in.lubrication = lub;
+  TimeStepLimits limits = ChooseTimeStep(in);
+  if (s.time_step > 0.0) {
+    limits.time_step = s.time_step;
+    limits.binding = "spec";
+  }
+  result_.statistics.time_step = limits;
+
+  EngineConfig config;
+  config.time_step = limits.time_step;
+  config.gravity = {0, 0, -kGravity};
+  config.skin = s.skin;
+  fluid_ = lub;
+  // Stages I-III run dry unless asked: the fluid only slows the settling.
+  config.lubrication = s.settle_in_fluid ? lub : LubricationParams{};
+  config.guards = s.guards;
+  sim_ = std::make_unique<Simulation>(std::vector<Material>{m}, config);
+  for (std::size_t k = 0; k < fill.spheres.size(); ++k) {
+    sim_->AddParticle(static_cast<std::int64_t>(k), fill.spheres[k].radius, 0,
+                      fill.spheres[k].position);
+    solids_volume_ += sim_->particles().Volume(k);
+    specimen_mass_ += sim_->particles().Mass(k);
+  }
+  const double wall_friction = s.wall_friction >= 0.0 ? s.wall_friction : m.friction;
+  bottom_ = sim_->AddWall(MakePlane({0, 0, 0}, {0, 0, 1}, 0, wall_friction));
+  // The top plate waits above the fill until stage III.
+  top_ = sim_->AddWall(
+      MakePlane({0, 0, fill_height_ + 4.0 * s.mean_diameter}, {0, 0, -1}, 0, wall_friction));
+  mold_ = sim_->AddWall(MakeCylinder({0, 0, 0}, {0, 0, 1}, radius_, 0, wall_friction));
+  sim_->Initialize();
+  result_.particle_count = n;
+  result_.mold_diameter = 2.0 * radius_;
+  Report("fill", sim_->time(), SolidFraction(fill_height_, 0.0), "", started);
+  return true;
+}
+
+bool Compactor::Settle() {
+  const auto started = Clock::now();
+  const double fall_time = std::sqrt(2.0 * fill_height_ / kGravity);
+  const double mean_mass = specimen_mass_ / static_cast<double>(sim_->particles().size());
+  const double threshold = spec_.settle_energy_ratio * static_cast<double>(sim_->particles().size()) *
+                           mean_mass * kGravity * spec_.mean_diameter;
+  const double check = 2e-3;  // s between kinetic-energy checks
+  std::string note = "kinetic energy below " + std::to_string(spec_.settle_energy_ratio) +
+                     " N m g d";
+  for (;;) {
+    if (!RunChunked(sim_->time() + check)) return false;
+    if (sim_->time() > fall_time && KineticEnergy() < threshold) break;
+    if (sim_->time() >= spec_.settle_max_time) {
+      note = "stopped at settle_max_time with kinetic energy " + std::to_string(KineticEnergy()) +
+             " J (threshold " + std::to_string(threshold) + " J)";
+      break;
+    }
+  }
+  Report("settle", sim_->time(), SolidFraction(PackingTop(), 0.0), note, started);
+  return true;
+}
+
+bool Compactor::Tilt() {
+  const auto started = Clock::now();
+  const double top = PackingTop();
+  Wall& lid = sim_->walls()[top_];
+  lid.point.z = top;
+  // The pivot is the specimen's centre at mid-height.
+  Wall& mold = sim_->walls()[mold_];
+  mold.center = {0, 0, 0.5 * top};
+  Gyration g;
+  g.tilt = spec_.tilt;
+  g.speed = 0.0;
+  g.tilt_start_time = sim_->time();
+  g.tilt_rate = spec_.tilt_time > 0.0 ? spec_.tilt / spec_.tilt_time : 0.0;
+  mold.gyration = g;
+  UpdateCylinderMotion(mold, sim_->time());
+  if (!RunChunked(sim_->time() + spec_.tilt_time)) return false;
+  Report("tilt", sim_->time(), SolidFraction(Height(), spec_.tilt), "", started);
+  return true;
+}
+
+void Compactor::LoadAndGyrate() {
+  const auto started = Clock::now();
+  const GyratorySpec& s = spec_;
+  const double t0 = sim_->time();
+  const double dt = sim_->time_step();
+  const double area = std::numbers::pi * radius_ * radius_ / std::cos(s.tilt);
+
+  Wall& plate = sim_->walls()[bottom_];
+  plate.servo = ServoControl{s.pressure, area, s.plate_mass > 0.0 ? s.plate_mass : specimen_mass_,
+                             s.plate_damping_ratio, t0, s.load_time};
+  if (!s.settle_in_fluid) sim_->SetLubrication(fluid_);
+  Wall& mold = sim_->walls()[mold_];
+  Gyration g;
+  g.tilt = s.tilt;
+  g.speed = s.gyration_speed;
+  g.start_time = t0;
+  mold.gyration = g;
+  UpdateCylinderMotion(mold, t0);
+  // Driven from now on: cap the kinetic energy at the pressure's work scale.
+  GuardConfig guards = s.guards;
+  if (guards.kinetic_energy_limit <= 0.0) {
+    guards.kinetic_energy_limit = s.pressure * area * Height();
+  }
+  sim_->set_guards(guards);
+
+  const double r = 0.5 * s.mean_diameter;
+  const double t_hat_rate = std::sqrt(kGravity / r);
+  const double t_tilde_rate = std::sqrt(s.pressure / s.material.density) / s.mean_diameter;
+  const double interval = s.sample_interval > 0.0 ? s.sample_interval : 0.01 / s.gyration_speed;
+  std::vector<double> histogram_times = s.histogram_times;
+  std::sort(histogram_times.begin(), histogram_times.end());
+  std::size_t next_histogram = 0;
+
+  double pressure_sum = 0.0, pressure_sq = 0.0;
+  double pressure_n = 0.0;
+  int last_gyration = 0;
+  auto sample = [&](double t) {
+    CompactionSample c;
+    c.time = t;
+    c.t_hat = t * t_hat_rate;
+    c.t_tilde = t * t_tilde_rate;
+    c.gyrations = s.gyration_speed * t;
+    c.height = Height();
+    c.solid_fraction = SolidFraction(c.height, s.tilt);
+    const double p_now = ServoPressure(sim_->walls()[bottom_]);
+    if (pressure_n > 0.0) {
+      c.pressure = pressure_sum / pressure_n;
+      c.pressure_rms = std::sqrt(std::max(0.0, pressure_sq / pressure_n - c.pressure * c.pressure));
+    } else {
+      c.pressure = p_now;
+    }
+    const ContactSummary contacts = SummarizeContacts(*sim_);
+    c.coordination = contacts.coordination;
+    c.max_overlap_ratio = contacts.max_overlap_ratio;
+    c.kinetic_energy = KineticEnergy();
+    pressure_sum = pressure_sq = 0.0;
+    pressure_n = 0.0;
+    result_.samples.push_back(c);
+    if (hooks_.on_sample) hooks_.on_sample(c);
+    return c;
+  };
+  auto gyration_row = [&](int k, double t) {
+    const double h = Height();
+    const double phi = SolidFraction(h, s.tilt);
+    result_.gyrations.push_back({k, t, h, phi, 100.0 * (1.0 - phi)});
+  };
+  auto histogram = [&](double t) {
+    result_.histograms.push_back(MakeForceHistogram(ContactNormalForces(*sim_), s.histogram_bins, t));
+  };
+
+  gyration_row(0, 0.0);
+  sample(0.0);
+  double next_sample = interval;
+  const int check = std::max(1, s.guards.check_interval);
+  for (;;) {
+    sim_->Step();
+    const double t = sim_->time() - t0;
+    const double p = ServoPressure(sim_->walls()[bottom_]);
+    pressure_sum += p;
+    pressure_sq += p * p;
+    pressure_n += 1.0;
+
+    if (sim_->step_count() % check == 0) {
+      if (auto trip = sim_->CheckGuards()) {
+        result_.failure = trip;
+        return;
+      }
+      if (auto trip = ContainmentCheck()) {
+        result_.failure = trip;
+        return;
+      }
+      if (Cancelled()) {
+        cancelled_ = true;
+        break;
+      }
+    }
+    const int gyration = static_cast<int>(std::floor(s.gyration_speed * t + 1e-9));
+    if (gyration > last_gyration) {
+      last_gyration = gyration;
+      gyration_row(gyration, t);
+    }
+    while (next_histogram < histogram_times.size() && t >= histogram_times[next_histogram] - 0.5 * dt) {
+      histogram(t);
+      ++next_histogram;
+    }
+    const bool duration_done = s.duration > 0.0 && t >= s.duration - 0.5 * dt;
+    const bool gyrations_done = s.gyrations > 0.0 && s.gyration_speed * t >= s.gyrations - 1e-9;
+    if (t >= next_sample - 0.5 * dt || duration_done || gyrations_done) {
+      const CompactionSample c = sample(t);
+      next_sample += interval;
+      if (s.target_solid_fraction > 0.0 && c.solid_fraction >= s.target_solid_fraction) {
+        result_.stop_reason = "target_solid_fraction";
+        break;
+      }
+    }
+    if (duration_done) {
+      result_.stop_reason = "duration";
+      break;
+    }
+    if (gyrations_done) {
+      result_.stop_reason = "gyrations";
+      break;
+    }
+  }
+  if (cancelled_) result_.stop_reason = "cancelled";
+  histogram(sim_->time() - t0);
+  const double phi = result_.samples.empty() ? 0.0 : result_.samples.back().solid_fraction;
+  Report("load_and_gyrate", sim_->time() - t0, phi, result_.stop_reason, started);
+}
+
+void Compactor::Run() {
+  const auto started = Clock::now();
+  result_.time_scales = ComputeTimeScales(spec_);
+  const bool ok = Fill() && Settle() && Tilt();
+  if (ok) LoadAndGyrate();
+  if (cancelled_ && result_.stop_reason.empty()) result_.stop_reason = "cancelled";
+  if (!sim_) return;
+  RunStatistics& st = result_.statistics;
+  st.steps = sim_->step_count();
+  st.particles = static_cast<std::int64_t>(sim_->particles().size());
+  st.simulated_time = sim_->time();
+  st.wall_seconds = Since(started);
+  st.neighbor_builds = sim_->neighbor_list().build_count();
+  if (st.steps > 0 && st.particles > 0) {
+    st.ns_per_particle_step = 1e9 * st.wall_seconds /
+                              (static_cast<double>(st.steps) * static_cast<double>(st.particles));
+  }
+}
+
+}  // namespace
+
+int GyratoryParticleCount(const GyratorySpec& s) {
+  if (s.fill_height <= 0.0) return s.particle_count;
+  const double r = 0.5 * GyratoryMoldDiameter(s);
+  return static_cast<int>(std::lround(kExpectedSolidFraction * std::numbers::pi * r * r *
+                                      s.fill_height / MeanVolume(s)));
+}
+
+double GyratoryMoldDiameter(const GyratorySpec& s) {
+  return s.mold_diameter > 0.0 ? s.mold_diameter : 20.0 * s.mean_diameter;
+}
+
+double SpecimenSolidFraction(double solids_volume, double mold_diameter, double height,
+                             double tilt) {
+  const double r = 0.5 * mold_diameter;
+  return solids_volume / (std::numbers::pi * r * r * height / std::cos(tilt));
+}
+
+TimeScales ComputeTimeScales(const GyratorySpec& s) {
+  TimeScales t;
+  t.shear_rate = 2.0 * std::numbers::pi * s.tilt * s.gyration_speed;
+  t.shear_time = t.shear_rate > 0.0 ? 1.0 / t.shear_rate : INFINITY;
+  t.viscous_time = s.lubrication.viscosity / s.pressure;
+  t.inertial_time = s.mean_diameter / std::sqrt(s.pressure / s.material.density);
+  t.viscous_number = s.lubrication.viscosity * t.shear_rate / s.pressure;
+  t.inertial_number = t.shear_rate * s.mean_diameter * std::sqrt(s.material.density / s.pressure);
+  return t;
+}
+
+GyratoryResult RunGyratory(const GyratorySpec& spec, const GyratoryHooks& hooks) {
+  GyratoryResult result;
+  Compactor(spec, hooks, result).Run();
+  return result;
+}
+
+}  // namespace gyrocomp::core

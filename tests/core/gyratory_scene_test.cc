@@ -1,0 +1,203 @@
+// The gyratory protocol end to end at a tiny size, its solid fraction, and
+// a golden curve (tests/core/golden/gyratory_tiny.csv) with a stated tolerance.
+// Regenerate the golden file on purpose with GYROCOMP_REGENERATE_GOLDEN=1.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "gyrocomp/core/analysis/compaction_analysis.h"
+#include "gyrocomp/core/gyratory_scene.h"
+#include "gyrocomp/core/random.h"
+#include "gyrocomp/core/validation.h"
+
+namespace gyrocomp::core {
+namespace {
+
+// Tiny and quick: 200 spheres in an 8 d mold, softened so that dt is large,
+// at 10 kPa and 100 rpm so something happens within 0.06 s.
+GyratorySpec Tiny() {
+  GyratorySpec s;
+  s.particle_count = 200;
+  s.mold_diameter = 16e-3;
+  s.stiffness_scale = 0.005;
+  s.pressure = 1e4;
+  s.gyration_speed = 100.0 / 60.0;
+  s.tilt = 1.25 * kDegree;
+  s.duration = 0.06;
+  s.sample_interval = 0.002;
+  s.settle_energy_ratio = 1e-4;
+  s.load_time = 0.005;
+  s.histogram_times = {0.03};
+  return s;
+}
+
+const GyratoryResult& TinyRun() {
+  static const GyratoryResult result = RunGyratory(Tiny());
+  return result;
+}
+
+TEST(SolidFraction, ExactForTheTiltedMold) {
+  // Monte Carlo volume of the tilted cylinder between two horizontal planes
+  // against pi R^2 H / cos(theta): phi = V_solids / V.
+  const double r = 0.01, h = 0.02, tilt = 10.0 * kDegree;
+  const Vec3 axis{0.0, -std::sin(tilt), std::cos(tilt)};
+  const Vec3 centre{0, 0, 0.5 * h};
+  Random rng(3);
+  const int n = 400000;
+  int inside = 0;
+  const double half = 0.012 + h * std::tan(tilt);  // the box holds the section
+  for (int k = 0; k < n; ++k) {
+    const Vec3 p{rng.Uniform(-half, half), rng.Uniform(-half, half), rng.Uniform(0.0, h)};
+    const Vec3 rel = p - centre;
+    if (SquaredNorm(rel - axis * Dot(rel, axis)) < r * r) ++inside;
+  }
+  const double box = 4.0 * half * half * h;
+  const double volume = box * inside / n;
+  const double se = box * std::sqrt(inside * (1.0 - static_cast<double>(inside) / n)) / n;
+  const double solids = 1e-6;
+  const double phi = SpecimenSolidFraction(solids, 2 * r, h, tilt);
+  EXPECT_NEAR(phi, solids / volume, 3.0 * se * solids / (volume * volume));
+  // And it differs from the untilted value by 1/cos(theta).
+  EXPECT_NEAR(SpecimenSolidFraction(solids, 2 * r, h, 0.0) / phi, 1.0 / std::cos(tilt), 1e-12);
+}
+
+TEST(GyratoryProtocol, TinySpecIsValid) {
+  EXPECT_TRUE(ValidateGyratory(Tiny()).empty()) << FormatViolations(ValidateGyratory(Tiny()));
+}
+
+TEST(GyratoryProtocol, RunsAllFourStagesWithoutAGuard) {
+  const GyratoryResult& r = TinyRun();
+  ASSERT_FALSE(r.failure.has_value()) << r.failure->message;
+  ASSERT_EQ(r.stages.size(), 4u);
+  EXPECT_EQ(r.stages[0].name, "fill");
+  EXPECT_EQ(r.stages[1].name, "settle");
+  EXPECT_EQ(r.stages[2].name, "tilt");
+  EXPECT_EQ(r.stages[3].name, "load_and_gyrate");
+  EXPECT_EQ(r.stop_reason, "duration");
+  EXPECT_EQ(r.particle_count, 200);
+  // The loose packing after settling is denser than the fill.
+  EXPECT_GT(r.stages[1].solid_fraction, r.stages[0].solid_fraction);
+}
+
+TEST(GyratoryProtocol, SolidFractionRisesAndPressureHolds) {
+  const GyratoryResult& r = TinyRun();
+  ASSERT_GT(r.samples.size(), 20u);
+  const GyratorySpec s = Tiny();
+  // phi rises on average: the last quarter is denser than the first sample.
+  double late = 0.0;
+  const std::size_t quarter = r.samples.size() / 4;
+  for (std::size_t k = r.samples.size() - quarter; k < r.samples.size(); ++k) {
+    late += r.samples[k].solid_fraction;
+  }
+  late /= static_cast<double>(quarter);
+  EXPECT_GT(late, r.samples.front().solid_fraction + 0.005);
+  EXPECT_GT(late, 0.5);
+  EXPECT_LT(late, 0.7);
+  // After the transient (the second half) the mean plate pressure is within 1%.
+  double sum = 0.0;
+  int count = 0;
+  for (const CompactionSample& c : r.samples) {
+    if (c.time < 0.5 * s.duration) continue;
+    sum += c.pressure;
+    ++count;
+  }
+  EXPECT_NEAR(sum / count / s.pressure, 1.0, 0.01);
+  // Normalised times follow their definitions.
+  const CompactionSample& last = r.samples.back();
+  EXPECT_NEAR(last.t_hat, last.time * std::sqrt(9.81 / 1e-3), 1e-12);
+  EXPECT_NEAR(last.t_tilde, last.time * std::sqrt(1e4 / 2650.0) / 2e-3, 1e-12);
+  EXPECT_NEAR(last.gyrations, last.time * 100.0 / 60.0, 1e-12);
+  EXPECT_LT(last.max_overlap_ratio, 0.05);
+  EXPECT_GT(last.coordination, 3.0);
+}
+
+TEST(GyratoryProtocol, GyrationTableAndHistograms) {
+  const GyratoryResult& r = TinyRun();
+  // 0.06 s at 100 rpm is 0.1 gyration: only gyration 0 is complete.
+  ASSERT_EQ(r.gyrations.size(), 1u);
+  EXPECT_NEAR(r.gyrations[0].air_voids_percent, 100.0 * (1.0 - r.gyrations[0].solid_fraction), 1e-12);
+  ASSERT_EQ(r.histograms.size(), 2u);  // the requested time and the end
+  for (const ForceHistogram& h : r.histograms) {
+    EXPECT_GT(h.contacts, 100);
+    double integral = 0.0;
+    for (std::size_t k = 0; k < h.density.size(); ++k) {
+      integral += h.density[k] * (h.edges[k + 1] - h.edges[k]);
+    }
+    EXPECT_NEAR(integral, 1.0, 1e-9);
+  }
+}
+
+TEST(GyratoryProtocol, TimeScalesFollowTheirDefinitions) {
+  const GyratorySpec s = Tiny();
+  const TimeScales t = ComputeTimeScales(s);
+  const double rate = 2 * std::numbers::pi * s.tilt * s.gyration_speed;
+  EXPECT_NEAR(t.shear_rate, rate, 1e-15);
+  EXPECT_NEAR(t.shear_time, 1 / rate, 1e-12);
+  EXPECT_NEAR(t.viscous_time, 0.1 / 1e4, 1e-18);
+  EXPECT_NEAR(t.inertial_time, 2e-3 / std::sqrt(1e4 / 2650.0), 1e-15);
+  EXPECT_NEAR(t.viscous_number, 0.1 * rate / 1e4, 1e-18);
+  EXPECT_NEAR(t.inertial_number, rate * 2e-3 * std::sqrt(2650.0 / 1e4), 1e-15);
+}
+
+TEST(GyratoryProtocol, AnalysisReportsElasticCorrectionAndFits) {
+  const GyratoryResult& r = TinyRun();
+  const analysis::CompactionAnalysis a = analysis::AnalyzeCompaction(Tiny(), r);
+  EXPECT_GT(a.elastic.delta_phi, 0.0);
+  EXPECT_LT(a.elastic.overlap_ratio, 0.05);
+  ASSERT_EQ(a.visco_plastic.size(), r.samples.size());
+  EXPECT_NEAR(a.visco_plastic.back(), r.samples.back().solid_fraction - a.elastic.delta_phi, 1e-15);
+  EXPECT_EQ(a.fits.fits.size(), 4u);
+  EXPECT_GT(a.fit_start, 0.0);
+}
+
+TEST(GyratoryProtocol, CancellationStopsTheRunPromptly) {
+  GyratorySpec s = Tiny();
+  int polls = 0;
+  GyratoryHooks hooks;
+  hooks.cancelled = [&] { return ++polls > 50; };
+  const GyratoryResult r = RunGyratory(s, hooks);
+  EXPECT_EQ(r.stop_reason, "cancelled");
+  EXPECT_FALSE(r.failure.has_value());
+}
+
+// The golden curve: phi(t) of the tiny run, fixed seed.
+TEST(GyratoryGolden, MatchesTheCommittedCurve) {
+  const GyratoryResult& r = TinyRun();
+  const std::string path = std::string(GYROCOMP_GOLDEN_DIR) + "/gyratory_tiny.csv";
+  if (std::getenv("GYROCOMP_REGENERATE_GOLDEN")) {
+    std::ofstream out(path);
+    out.precision(17);
+    out << "time,solid_fraction,pressure\n";
+    for (const CompactionSample& c : r.samples) {
+      out << c.time << "," << c.solid_fraction << "," << c.pressure << "\n";
+    }
+    GTEST_SKIP() << "regenerated " << path;
+  }
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << "missing " << path;
+  std::string line;
+  std::getline(in, line);
+  std::size_t k = 0;
+  // Tolerance: the same build gives bit-identical numbers; other compilers
+  // or flags may reorder floating-point sums, so allow 1e-6 in phi and
+  // 1e-4 relative in pressure before calling it a change of physics.
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    double t, phi, p;
+    char comma;
+    ss >> t >> comma >> phi >> comma >> p;
+    ASSERT_LT(k, r.samples.size());
+    EXPECT_NEAR(r.samples[k].time, t, 1e-12) << "row " << k;
+    EXPECT_NEAR(r.samples[k].solid_fraction, phi, 1e-6) << "row " << k;
+    EXPECT_NEAR(r.samples[k].pressure, p, 1e-4 * std::abs(p) + 1e-6) << "row " << k;
+    ++k;
+  }
+  EXPECT_EQ(k, r.samples.size());
+}
+
+}  // namespace
+}  // namespace gyrocomp::core
