@@ -226,6 +226,7 @@ struct SceneOptions {
   double pressure = 1e5;           // Pa, servo target (F = 1e5 pi 0.02^2 = 125.66 N)
   double plate_mass = 0.0;         // kg; 0: the total particle mass (the deck states none)
   double servo_damping_ratio = 0.5;
+  double viscosity = 0.0;  // Pa s; > 0: lubrication with cut-offs 1 and 0.1 mean diameters
   // Geometry of the decks: zcylinder 0.020 0. 0. and zplane 0.0.
   double mold_radius = 0.020;  // m
   // Material of the decks, particles and walls alike.
@@ -283,6 +284,10 @@ std::unique_ptr<core::Simulation> BuildScene(const Bed& bed, const SceneOptions&
   config.time_step = o.time_step;
   config.gravity = {0.0, 0.0, -o.gravity};
   config.skin = o.skin;
+  if (o.viscosity > 0.0) {
+    // The reference bed's mean diameter is 2 mm.
+    config.lubrication = {o.viscosity, 2e-3, 2e-4, false};
+  }
   auto sim = std::make_unique<core::Simulation>(std::move(materials), config);
   for (const BedParticle& p : bed.particles) {
     sim->AddParticle(p.id, 0.5 * p.diameter, material_of_density.at(p.density), p.position);
@@ -490,6 +495,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--plate-mass", o.plate_mass, "Servo plate mass, kg (0: total particle mass)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--viscosity", o.viscosity, "Interstitial fluid viscosity, Pa s (0: dry)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--servo-damping", o.servo_damping_ratio, "Servo damping ratio")

@@ -13,6 +13,7 @@ add_library(gyrocomp_core
   src/timestep.cc
   src/insertion.cc
   src/simulation.cc
+  src/simulation_state.cc
   src/pair_forces.cc
   src/wall_forces.cc
   src/guards.cc

@@ -1,11 +1,14 @@
-# Conversion between the API messages and core's structs, and their JSON form:
-# shared by gyrocomp-sim and (later) the daemon.
+# Conversion between the API messages and core's structs, their JSON form,
+# the default job and the gyratory outputs (CSV, progress, summary): shared
+# by gyrocomp-sim and (later) the daemon.
 add_library(gyrocomp_spec
   spec_conversion.cc
   spec_json.cc
+  default_job.cc
+  gyratory_output.cc
 )
 target_include_directories(gyrocomp_spec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gyrocomp_spec PUBLIC gyrocomp_core gyrocomp_proto)
+target_link_libraries(gyrocomp_spec PUBLIC gyrocomp_core gyrocomp_analysis gyrocomp_proto)
 gyrocomp_warnings(gyrocomp_spec)
 
 # gyrocomp-sim: one job, locally, without a daemon.

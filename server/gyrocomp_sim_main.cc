@@ -1,16 +1,22 @@
 // gyrocomp-sim: runs one job spec locally, without a daemon, and writes its
-// result as JSON. For scripts, tests and verification scenes.
+// result as JSON (and, for a gyratory scene, the curve and the per-gyration
+// table as CSV). For scripts, tests and verification scenes.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <system_error>
 #include <vector>
 
+#include "default_job.h"
+#include "gyratory_output.h"
+#include "gyrocomp/core/analysis/compaction_analysis.h"
 #include "gyrocomp/core/free_scene.h"
+#include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/validation.h"
 #include "spec_conversion.h"
 #include "spec_json.h"
@@ -29,14 +35,23 @@ enum ExitCode : int {
 
 constexpr const char* kExitCodesHelp =
     "Exit codes:\n"
-    "  0   the run reached its duration; the result has \"status\": \"SUCCEEDED\"\n"
+    "  0   the run reached its end (a free scene its duration, a gyratory scene its stop\n"
+    "      criterion); the result has \"status\": \"SUCCEEDED\"\n"
     "  1   the spec could not be read, the result could not be written, or another error\n"
     "  2   invalid spec: malformed JSON, an unknown field, or values out of range\n"
     "      (every violation is printed, one per line, on stderr)\n"
     "  3   a stability guard stopped the run: the reason is printed on stderr and the\n"
-    "      partial result is written with \"status\": \"FAILED\" and its \"failure\"\n"
+    "      partial result is written with \"status\": \"FAILED\" and its \"failure\";\n"
+    "      no CSV is written (and a CSV left at the path by an earlier run is removed)\n"
     "  64  bad command line\n"
     "The spec format is described in docs/spec.md.";
+
+// What the command line asks for besides the spec.
+struct Outputs {
+  std::string result = "-";  // the result JSON; "-": stdout
+  std::string curve_csv;     // gyratory only; empty: none
+  std::string gyrations_csv;
+};
 
 void PrintError(const std::string& message) { std::cerr << "gyrocomp-sim: " << message << "\n"; }
 
@@ -59,13 +74,14 @@ bool ReadTextFile(const std::string& path, std::string* text, std::string* error
 }
 
 // Writes to a temporary file beside `path` and renames it, so a reader never
-// sees half a result. "-" writes to stdout.
-bool WriteResult(const std::string& path, const std::string& text, std::string* error) {
+// sees half a file. "-" writes to stdout. `what` names it in errors.
+bool WriteFile(const std::string& path, const std::string& text, const std::string& what,
+               std::string* error) {
   if (path == "-") {
     std::cout << text;
     std::cout.flush();
     if (std::cout) return true;
-    *error = "cannot write the result to stdout";
+    *error = "cannot write the " + what + " to stdout";
     return false;
   }
   const std::string temporary = path + ".tmp";
@@ -74,7 +90,7 @@ bool WriteResult(const std::string& path, const std::string& text, std::string* 
     out << text;
     out.close();
     if (!out) {
-      *error = "cannot write the result to '" + temporary + "'";
+      *error = "cannot write the " + what + " to '" + temporary + "'";
       return false;
     }
   }
@@ -82,7 +98,7 @@ bool WriteResult(const std::string& path, const std::string& text, std::string* 
   std::filesystem::rename(temporary, path, ec);
   if (ec) {
     std::filesystem::remove(temporary, ec);
-    *error = "cannot write the result to '" + path + "': " + ec.message();
+    *error = "cannot write the " + what + " to '" + path + "': " + ec.message();
     return false;
   }
   return true;
@@ -97,12 +113,20 @@ std::string DescribeTrip(const v1::GuardTrip& trip) {
   return text.str();
 }
 
+bool WriteResult(const std::string& path, const std::string& text, std::string* error) {
+  return WriteFile(path, text, "result", error);
+}
+
+void PrintViolations(const std::vector<core::Violation>& violations) {
+  PrintError("invalid spec (" + std::to_string(violations.size()) + " violations):");
+  for (const core::Violation& v : violations) std::cerr << v.ToString() << "\n";
+}
+
 int RunFreeScene(const v1::FreeScene& scene, const std::string& out_path) {
   const core::FreeSceneSpec spec = FromProto(scene);
   const std::vector<core::Violation> violations = core::ValidateFreeScene(spec);
   if (!violations.empty()) {
-    PrintError("invalid spec (" + std::to_string(violations.size()) + " violations):");
-    for (const core::Violation& v : violations) std::cerr << v.ToString() << "\n";
+    PrintViolations(violations);
     return kInvalidSpec;
   }
 
@@ -119,7 +143,86 @@ int RunFreeScene(const v1::FreeScene& scene, const std::string& out_path) {
   return kOk;
 }
 
-int Run(const std::string& spec_path, const std::string& out_path) {
+// A failed run leaves no CSV that could pass for its curve: one that an
+// earlier run left at the path is removed.
+void RemoveStaleCsv(const std::string& path) {
+  std::error_code ec;
+  if (!path.empty() && std::filesystem::remove(path, ec)) {
+    PrintError("removed '" + path + "' left by an earlier run");
+  }
+}
+
+int RunGyratoryScene(const v1::GyratoryScene& scene, const Outputs& outputs) {
+  const core::GyratorySpec spec = FromProto(scene);
+  // Named as the JSON names them (gyratory.pressure_kpa, in kPa).
+  const std::vector<core::Violation> violations =
+      core::ValidateGyratory(spec, "gyratory", GyratoryFieldDisplays(spec));
+  if (!violations.empty()) {
+    PrintViolations(violations);
+    return kInvalidSpec;
+  }
+
+  std::cerr << "gyratory compaction: " << core::GyratoryParticleCount(spec)
+            << " particles, d = " << spec.mean_diameter * 1e3
+            << " mm, D = " << core::GyratoryMoldDiameter(spec) * 1e3
+            << " mm, E = " << spec.material.youngs_modulus * spec.stiffness_scale / 1e6
+            << " MPa as simulated (stiffness_scale " << spec.stiffness_scale << ")" << std::endl;
+  ProgressPrinter progress(spec, std::cerr, WallSeconds);
+  const core::GyratoryResult run = core::RunGyratory(spec, progress.Hooks());
+  // A partial curve is not analysed: its fits would describe the failure.
+  std::optional<core::analysis::CompactionAnalysis> analysis;
+  if (!run.failure) analysis = core::analysis::AnalyzeCompaction(spec, run);
+  const v1::GyratoryResult result = ToProto(run, analysis ? &*analysis : nullptr);
+
+  const bool failed = result.status() == v1::GyratoryResult::FAILED;
+  if (failed) {
+    RemoveStaleCsv(outputs.curve_csv);
+    RemoveStaleCsv(outputs.gyrations_csv);
+  }
+  std::string error;
+  if (!WriteResult(outputs.result, PrintJson(result), &error)) {
+    PrintError(error);
+    return kError;
+  }
+  if (failed) {
+    PrintError(DescribeTrip(result.failure()));
+    return kRunFailed;
+  }
+  if (!outputs.curve_csv.empty() &&
+      !WriteFile(outputs.curve_csv, CurveCsv(result), "curve CSV", &error)) {
+    PrintError(error);
+    return kError;
+  }
+  if (!outputs.gyrations_csv.empty() &&
+      !WriteFile(outputs.gyrations_csv, GyrationsCsv(result), "gyrations CSV", &error)) {
+    PrintError(error);
+    return kError;
+  }
+  std::cerr << Summary(result);
+  return kOk;
+}
+
+// `source` names the spec in messages: its path, or "--default".
+int Run(const v1::JobSpec& spec, const std::string& source, const Outputs& outputs) {
+  // One case per scene kind.
+  switch (spec.scene_case()) {
+    case v1::JobSpec::kFreeScene:
+      if (!outputs.curve_csv.empty() || !outputs.gyrations_csv.empty()) {
+        PrintError("--curve-csv and --gyrations-csv need a gyratory scene; " + source +
+                   " is a free scene");
+        return kUsage;
+      }
+      return RunFreeScene(spec.free_scene(), outputs.result);
+    case v1::JobSpec::kGyratory:
+      return RunGyratoryScene(spec.gyratory(), outputs);
+    case v1::JobSpec::SCENE_NOT_SET:
+      break;  // rejected by ParseJobSpecJson
+  }
+  PrintError(source + ": the job spec sets no scene");
+  return kInvalidSpec;
+}
+
+int RunSpecFile(const std::string& spec_path, const Outputs& outputs) {
   std::string text;
   std::string error;
   if (!ReadTextFile(spec_path, &text, &error)) {
@@ -131,16 +234,7 @@ int Run(const std::string& spec_path, const std::string& out_path) {
     PrintError(spec_path + ": " + error);
     return kInvalidSpec;
   }
-  // One case per scene kind. A later issue adds the gyratory scene here, and a
-  // --default flag that builds the JobSpec instead of reading it.
-  switch (spec.scene_case()) {
-    case v1::JobSpec::kFreeScene:
-      return RunFreeScene(spec.free_scene(), out_path);
-    case v1::JobSpec::SCENE_NOT_SET:
-      break;  // rejected by ParseJobSpecJson
-  }
-  PrintError(spec_path + ": the job spec sets no scene");
-  return kInvalidSpec;
+  return Run(spec, spec_path, outputs);
 }
 
 }  // namespace
@@ -150,19 +244,34 @@ int main(int argc, char** argv) {
   namespace server = gyrocomp::server;
   CLI::App app{"Runs a gyrocomp job spec locally and writes its result as JSON."};
   std::string spec_path;
-  std::string out_path = "-";
-  app.add_option("--spec", spec_path, "The job spec, a JSON file (docs/spec.md)")->required();
-  app.add_option("--out", out_path, "Where to write the result JSON; - for stdout")
+  bool use_default = false;
+  server::Outputs outputs;
+  auto* spec_option =
+      app.add_option("--spec", spec_path, "The job spec, a JSON file (docs/spec.md)");
+  auto* default_option =
+      app.add_flag("--default", use_default,
+                   "Run the default job instead: the letter's baseline gyratory compaction "
+                   "(docs/examples/default.json)");
+  spec_option->excludes(default_option);
+  app.add_option("--out", outputs.result, "Where to write the result JSON; - for stdout")
       ->capture_default_str();
+  app.add_option("--curve-csv", outputs.curve_csv,
+                 "Gyratory: write the curve, one row per sample, to this CSV file");
+  app.add_option("--gyrations-csv", outputs.gyrations_csv,
+                 "Gyratory: write one row per gyration to this CSV file");
   app.footer(server::kExitCodesHelp);
   try {
     app.parse(argc, argv);
+    if (spec_path.empty() && !use_default) {
+      throw CLI::RequiredError("--spec or --default");
+    }
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);  // prints help, or the error and a hint
     return code == 0 ? server::kOk : server::kUsage;
   }
   try {
-    return server::Run(spec_path, out_path);
+    if (use_default) return server::Run(server::DefaultJobSpec(), "--default", outputs);
+    return server::RunSpecFile(spec_path, outputs);
   } catch (const std::exception& e) {
     server::PrintError(std::string("error: ") + e.what());
     return server::kError;

@@ -1,6 +1,8 @@
 #include "spec_conversion.h"
 
+#include <cmath>
 #include <cstdint>
+#include <string>
 
 namespace gyrocomp::server {
 namespace {
@@ -156,6 +158,93 @@ void ToProto(const core::GuardTrip& g, v1::GuardTrip* out) {
   out->set_message(g.message);
 }
 
+// Units of the GyratoryScene message, as factors to SI.
+constexpr double kMillimetre = 1e-3;  // m
+constexpr double kKilopascal = 1e3;   // Pa
+constexpr double kCentipoise = 1e-3;  // Pa s
+constexpr double kRpm = 1.0 / 60.0;   // rev/s
+// Core's lubrication cut-offs when left at 0 (gyratory_scene.h), in d.
+constexpr double kDefaultCutoffMaxD = 1.0;
+constexpr double kDefaultCutoffMinD = 0.1;
+
+void ToProto(const core::CompactionSample& s, v1::CompactionSample* out) {
+  out->set_t(s.time);
+  out->set_t_hat(s.t_hat);
+  out->set_t_tilde(s.t_tilde);
+  out->set_gyrations(s.gyrations);
+  out->set_height(s.height);
+  out->set_solid_fraction(s.solid_fraction);
+  out->set_pressure(s.pressure);
+  out->set_pressure_rms(s.pressure_rms);
+  out->set_coordination(s.coordination);
+  out->set_kinetic_energy(s.kinetic_energy);
+  out->set_max_overlap_ratio(s.max_overlap_ratio);
+}
+
+void ToProto(const core::GyrationRow& g, v1::GyrationRow* out) {
+  out->set_gyration(g.gyration);
+  out->set_t(g.time);
+  out->set_height(g.height);
+  out->set_solid_fraction(g.solid_fraction);
+  out->set_air_voids_percent(g.air_voids_percent);
+}
+
+void ToProto(const core::StageReport& r, v1::StageReport* out) {
+  out->set_name(r.name);
+  out->set_end_time(r.end_time);
+  out->set_solid_fraction(r.solid_fraction);
+  out->set_kinetic_energy(r.kinetic_energy);
+  out->set_wall_seconds(r.wall_seconds);
+  out->set_note(r.note);
+}
+
+void ToProto(const core::ForceHistogram& h, v1::ForceHistogram* out) {
+  out->set_t(h.time);
+  out->set_mean_force(h.mean_force);
+  out->set_contacts(h.contacts);
+  out->mutable_edges()->Add(h.edges.begin(), h.edges.end());
+  out->mutable_density()->Add(h.density.begin(), h.density.end());
+  out->mutable_counts()->Add(h.counts.begin(), h.counts.end());
+}
+
+void ToProto(const core::TimeScales& t, v1::TimeScales* out) {
+  out->set_shear_rate(t.shear_rate);
+  out->set_shear_time(t.shear_time);
+  out->set_viscous_time(t.viscous_time);
+  out->set_inertial_time(t.inertial_time);
+  out->set_viscous_number(t.viscous_number);
+  out->set_inertial_number(t.inertial_number);
+}
+
+void ToProto(const core::analysis::ElasticCompaction& e, v1::ElasticCorrection* out) {
+  out->set_overlap(e.overlap);
+  out->set_overlap_ratio(e.overlap_ratio);
+  out->set_delta_phi(e.delta_phi);
+  out->set_monte_carlo_delta_phi(e.monte_carlo.value);
+  out->set_monte_carlo_standard_error(e.monte_carlo.standard_error);
+  out->set_monte_carlo_samples(e.monte_carlo.samples);
+}
+
+void ToProto(const core::analysis::FitResult& f, v1::CompactionFit* out) {
+  out->set_law(core::analysis::LawName(f.law));
+  out->set_converged(f.converged);
+  out->set_message(f.message);
+  for (const core::analysis::FitParameter& p : f.parameters) {
+    v1::FitParameter* q = out->add_parameters();
+    q->set_name(p.name);
+    q->set_value(p.value);
+    q->set_standard_error(p.standard_error);
+    q->set_lower(p.lower);
+    q->set_upper(p.upper);
+  }
+  out->set_rmse(f.rmse);
+  out->set_r_squared(f.r_squared);
+  out->set_aic(f.aic);
+  out->set_points(static_cast<std::int64_t>(f.points));
+  out->set_window_start(f.t_min);
+  out->set_window_end(f.t_max);
+}
+
 }  // namespace
 
 double MeanParticleDiameter(const v1::FreeScene& scene) {
@@ -215,6 +304,122 @@ v1::FreeSceneResult ToProto(const core::FreeSceneResult& result) {
   ToProto(result.contacts, out.mutable_contacts());
   ToProto(result.initial_energy, out.mutable_initial_energy());
   ToProto(result.final_energy, out.mutable_final_energy());
+  ToProto(result.statistics, out.mutable_statistics());
+  return out;
+}
+
+core::GyratorySpec FromProto(const v1::GyratoryScene& scene) {
+  core::GyratorySpec spec;
+  if (scene.has_mean_diameter_mm()) spec.mean_diameter = scene.mean_diameter_mm() * kMillimetre;
+  if (scene.has_size_spread()) spec.size_spread = scene.size_spread();
+  if (scene.has_material()) spec.material = FromProto(scene.material());
+  if (scene.has_wall_friction()) spec.wall_friction = scene.wall_friction();
+  if (scene.has_particle_count()) spec.particle_count = scene.particle_count();
+  spec.fill_height = scene.fill_height_mm() * kMillimetre;
+
+  spec.mold_diameter = scene.mold_diameter_mm() * kMillimetre;
+  if (scene.has_tilt_deg()) spec.tilt = scene.tilt_deg() * core::kDegree;
+  if (scene.has_speed_rpm()) spec.gyration_speed = scene.speed_rpm() * kRpm;
+  if (scene.has_pressure_kpa()) spec.pressure = scene.pressure_kpa() * kKilopascal;
+
+  if (scene.has_viscosity_cp()) spec.lubrication.viscosity = scene.viscosity_cp() * kCentipoise;
+  // Multiples of the (converted) mean diameter. Neither set: core's default
+  // (0, meaning d and 0.1 d). One set: the other takes that default here,
+  // since core checks the pair together once either is non-zero.
+  if (scene.has_lubrication_cutoff_max_d() || scene.has_lubrication_cutoff_min_d()) {
+    const double max_d = scene.has_lubrication_cutoff_max_d() ? scene.lubrication_cutoff_max_d()
+                                                              : kDefaultCutoffMaxD;
+    const double min_d = scene.has_lubrication_cutoff_min_d() ? scene.lubrication_cutoff_min_d()
+                                                              : kDefaultCutoffMinD;
+    spec.lubrication.cutoff_max = max_d * spec.mean_diameter;
+    spec.lubrication.cutoff_min = min_d * spec.mean_diameter;
+  }
+  spec.lubrication.walls = scene.lubrication_walls();
+
+  if (scene.has_rayleigh_fraction()) spec.rayleigh_fraction = scene.rayleigh_fraction();
+  spec.time_step = scene.time_step();
+  if (scene.has_stiffness_scale()) spec.stiffness_scale = scene.stiffness_scale();
+  spec.skin = scene.skin();
+  if (scene.has_seed()) spec.seed = scene.seed();
+
+  spec.duration = scene.duration();
+  spec.gyrations = scene.gyrations();
+  spec.target_solid_fraction = scene.target_solid_fraction();
+
+  if (scene.has_settle_energy_ratio()) spec.settle_energy_ratio = scene.settle_energy_ratio();
+  if (scene.has_settle_max_time()) spec.settle_max_time = scene.settle_max_time();
+  spec.settle_in_fluid = scene.settle_in_fluid();
+  if (scene.has_tilt_time()) spec.tilt_time = scene.tilt_time();
+  if (scene.has_load_time()) spec.load_time = scene.load_time();
+  spec.plate_mass = scene.plate_mass();
+  if (scene.has_plate_damping_ratio()) spec.plate_damping_ratio = scene.plate_damping_ratio();
+
+  spec.sample_interval = scene.sample_interval();
+  spec.histogram_times.assign(scene.histogram_times().begin(), scene.histogram_times().end());
+  if (scene.has_histogram_bins()) spec.histogram_bins = scene.histogram_bins();
+
+  spec.guards = FromProto(scene.guards());
+  return spec;
+}
+
+core::FieldDisplays GyratoryFieldDisplays(const core::GyratorySpec& spec) {
+  // The cut-offs are multiples of d; with d itself out of range, show metres.
+  const bool have_d = spec.mean_diameter > 0.0 && std::isfinite(spec.mean_diameter);
+  const double per_d = have_d ? 1.0 / spec.mean_diameter : 1.0;
+  const std::string d_unit = have_d ? "d" : "m";
+  return {
+      {"mean_diameter", {"mean_diameter_mm", 1.0 / kMillimetre, "mm"}},
+      {"fill_height", {"fill_height_mm", 1.0 / kMillimetre, "mm"}},
+      {"mold_diameter", {"mold_diameter_mm", 1.0 / kMillimetre, "mm"}},
+      {"tilt", {"tilt_deg", 1.0 / core::kDegree, "deg"}},
+      {"gyration_speed", {"speed_rpm", 1.0 / kRpm, "rpm"}},
+      {"pressure", {"pressure_kpa", 1.0 / kKilopascal, "kPa"}},
+      {"lubrication.viscosity", {"viscosity_cp", 1.0 / kCentipoise, "cP"}},
+      {"lubrication.cutoff_max", {"lubrication_cutoff_max_d", per_d, d_unit}},
+      {"lubrication.cutoff_min", {"lubrication_cutoff_min_d", per_d, d_unit}},
+      {"lubrication.walls", {"lubrication_walls", 1.0, ""}},
+  };
+}
+
+std::vector<core::Violation> ValidateGyratoryScene(const v1::GyratoryScene& scene) {
+  const core::GyratorySpec spec = FromProto(scene);
+  return core::ValidateGyratory(spec, "gyratory", GyratoryFieldDisplays(spec));
+}
+
+v1::GyratoryResult ToProto(const core::GyratoryResult& result,
+                           const core::analysis::CompactionAnalysis* analysis) {
+  v1::GyratoryResult out;
+  if (result.failure) {
+    out.set_status(v1::GyratoryResult::FAILED);
+    ToProto(*result.failure, out.mutable_failure());
+  } else if (result.stop_reason == "cancelled") {
+    out.set_status(v1::GyratoryResult::CANCELLED);
+  } else {
+    out.set_status(v1::GyratoryResult::SUCCEEDED);
+  }
+  out.set_stop_reason(result.stop_reason);
+  for (std::size_t k = 0; k < result.samples.size(); ++k) {
+    v1::CompactionSample* sample = out.add_samples();
+    ToProto(result.samples[k], sample);
+    if (analysis != nullptr && k < analysis->visco_plastic.size()) {
+      sample->set_visco_plastic_solid_fraction(analysis->visco_plastic[k]);
+    }
+  }
+  for (const core::GyrationRow& g : result.gyrations) ToProto(g, out.add_gyrations());
+  for (const core::StageReport& r : result.stages) ToProto(r, out.add_stages());
+  for (const core::ForceHistogram& h : result.histograms) ToProto(h, out.add_histograms());
+  ToProto(result.time_scales, out.mutable_time_scales());
+  if (analysis != nullptr) {
+    ToProto(analysis->elastic, out.mutable_elastic());
+    v1::CompactionFits* fits = out.mutable_fits();
+    for (const core::analysis::FitResult& f : analysis->fits.fits) ToProto(f, fits->add_laws());
+    fits->set_best(analysis->fits.best);
+    fits->set_fit_start(analysis->fit_start);
+    ToProto(analysis->per_gyration, fits->mutable_per_gyration());
+  }
+  out.set_particle_count(result.particle_count);
+  out.set_mold_diameter(result.mold_diameter);
+  out.set_youngs_modulus(result.youngs_modulus);
   ToProto(result.statistics, out.mutable_statistics());
   return out;
 }

@@ -2,8 +2,13 @@
 // done once at the edge so that core never sees protobuf (DESIGN.md).
 #pragma once
 
+#include <vector>
+
+#include "gyrocomp/core/analysis/compaction_analysis.h"
 #include "gyrocomp/core/free_scene.h"
+#include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/lubrication.h"
+#include "gyrocomp/core/validation.h"
 #include "gyrocomp/v1/result.pb.h"
 #include "gyrocomp/v1/spec.pb.h"
 
@@ -26,5 +31,28 @@ double MeanParticleDiameter(const v1::FreeScene& scene);
 // to h_max = mean_diameter and h_min = 0.1 mean_diameter.
 core::LubricationParams LubricationFromProto(const v1::Lubrication& lubrication,
                                              double mean_diameter);
+
+// The core spec of a GyratoryScene message, units converted at this edge
+// (mm -> m, kPa -> Pa, cP -> Pa s, rpm -> rev/s, degrees -> rad, cut-offs
+// x d). An unset `optional` field takes core's default; nothing is validated.
+core::GyratorySpec FromProto(const v1::GyratoryScene& scene);
+
+// How the GyratoryScene message names and scales core's fields, for
+// core::ValidateGyratory: "tilt" (rad) is shown as "tilt_deg" (degrees),
+// "pressure" (Pa) as "pressure_kpa", the cut-offs as multiples of the
+// spec's mean diameter, and so on. Fields named alike in both need no entry.
+core::FieldDisplays GyratoryFieldDisplays(const core::GyratorySpec& spec);
+
+// Validates a GyratoryScene (FromProto, then core::ValidateGyratory with the
+// displays above): every violation, named and valued as the JSON has it,
+// e.g. "gyratory.pressure_kpa = 0: allowed >= 0.001 and <= 1e+06 kPa".
+std::vector<core::Violation> ValidateGyratoryScene(const v1::GyratoryScene& scene);
+
+// The result message. status is FAILED when a guard stopped the run,
+// CANCELLED when the caller did, SUCCEEDED otherwise. `analysis` may be null
+// (a failed run is not analysed): then the elastic correction, the fits and
+// each sample's visco_plastic_solid_fraction are left unset.
+v1::GyratoryResult ToProto(const core::GyratoryResult& result,
+                           const core::analysis::CompactionAnalysis* analysis);
 
 }  // namespace gyrocomp::server

@@ -24,7 +24,8 @@ bool ParseJobSpecJson(std::string_view json, v1::JobSpec* spec, std::string* err
     return false;
   }
   if (spec->scene_case() == v1::JobSpec::SCENE_NOT_SET) {
-    *error = "invalid job spec: it sets no scene (expected a \"free_scene\" object)";
+    *error =
+        "invalid job spec: it sets no scene (expected a \"free_scene\" or a \"gyratory\" object)";
     return false;
   }
   return true;

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 
+#include "gyrocomp/core/byte_stream.h"
 #include "gyrocomp/core/insertion.h"
 #include "gyrocomp/core/observables.h"
 #include "gyrocomp/core/random.h"
@@ -16,7 +19,7 @@ namespace {
 
 constexpr double kGravity = 9.81;
 // Loose enough that random sequential addition always succeeds.
-constexpr double kFillSolidFraction = 0.25;  // random sequential addition jams near 0.38
+constexpr double kFillSolidFraction = 0.3;  // random sequential addition jams near 0.38
 // Solid fraction assumed when a target height sets the particle count.
 constexpr double kExpectedSolidFraction = 0.6;
 
@@ -26,6 +29,12 @@ double MeanVolume(const GyratorySpec& s) {
   const double b = (1.0 + s.size_spread) * s.mean_diameter;
   const double mean_cube = b > a ? (b * b * b * b - a * a * a * a) / (4.0 * (b - a)) : a * a * a;
   return std::numbers::pi / 6.0 * mean_cube;
+}
+
+std::string Format(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
 }
 
 using Clock = std::chrono::steady_clock;
@@ -39,13 +48,21 @@ class Compactor {
   Compactor(const GyratorySpec& spec, const GyratoryHooks& hooks, GyratoryResult& result)
       : spec_(spec), hooks_(hooks), result_(result) {}
 
-  void Run();
+  void Run(const std::string* resume_from);
 
  private:
   bool Fill();
   bool Settle();
   bool Tilt();
-  void LoadAndGyrate();
+  void StartLoading();
+  void Gyrate();
+  double SampleInterval() const;
+  TimeStepLimits LoadingTimeStep() const;
+  CompactionSample Sample(double t);
+  void AddGyrationRow(int k, double t);
+  void Histogram(double t);
+  std::string SaveCheckpoint() const;
+  void RestoreCheckpoint(const std::string& bytes);
 
   double Height() const {
     return sim_->walls()[top_].point.z - sim_->walls()[bottom_].point.z;
@@ -67,6 +84,7 @@ class Compactor {
   }
   void Report(const char* name, double end_time, double phi, const std::string& note,
               Clock::time_point started) {
+    if (muted_) return;
     StageReport r{name, end_time, phi, KineticEnergy(), Since(started), note};
     result_.stages.push_back(r);
     if (hooks_.on_stage) hooks_.on_stage(r);
@@ -86,6 +104,20 @@ class Compactor {
   double fill_height_ = 0.0;
   LubricationParams fluid_;
   bool cancelled_ = false;
+  bool muted_ = false;  // while re-creating the scene to resume: no stage reports
+  Clock::time_point run_started_;
+  const char* stage_ = "fill";  // for progress reports in stages I-III
+  TimeStepInputs step_inputs_;  // of the preparation, with the fluid
+
+  // Stage IV bookkeeping, all of it in the checkpoint.
+  struct LoopState {
+    double t0 = 0.0;           // engine time at the start of loading
+    double next_sample = 0.0;  // stage IV time of the next sample
+    double pressure_sum = 0.0, pressure_sq = 0.0, pressure_n = 0.0;
+    int last_gyration = 0;
+    std::size_t next_histogram = 0;
+    double wall_seconds_before = 0.0;  // wall time of the runs before a resume
+  } loop_;
 };
 
 bool Compactor::RunChunked(double end) {
@@ -97,6 +129,7 @@ bool Compactor::RunChunked(double end) {
       cancelled_ = true;
       return false;
     }
+    if (hooks_.on_progress && !muted_) hooks_.on_progress(stage_, sim_->time());
   }
   return true;
 }
@@ -165,19 +198,23 @@ bool Compactor::Fill() {
   if (lub.cutoff_max <= 0.0) lub.cutoff_max = s.mean_diameter;
   if (lub.cutoff_min <= 0.0) lub.cutoff_min = 0.1 * s.mean_diameter;
 
+  // Stages I-III: spheres fall through the fill height; no load, no fluid
+  // (unless settle_in_fluid). Stage IV chooses its own step (StartLoading).
   TimeStepInputs in;
   in.min_radius = r_min;
   in.materials = {m};
   in.rayleigh_fraction = s.rayleigh_fraction;
   in.impact_speed = std::sqrt(2.0 * kGravity * fill_height_);
-  in.contact_force = 0.25 * s.pressure * std::numbers::pi * s.mean_diameter * s.mean_diameter;
-  in.lubrication = lub;
+  if (s.settle_in_fluid) in.lubrication = lub;
   TimeStepLimits limits = ChooseTimeStep(in);
   if (s.time_step > 0.0) {
     limits.time_step = s.time_step;
     limits.binding = "spec";
   }
+  result_.preparation_time_step = limits;
   result_.statistics.time_step = limits;
+  step_inputs_ = in;
+  step_inputs_.lubrication = lub;
 
   EngineConfig config;
   config.time_step = limits.time_step;
@@ -213,15 +250,15 @@ bool Compactor::Settle() {
   const double mean_mass = specimen_mass_ / static_cast<double>(sim_->particles().size());
   const double threshold = spec_.settle_energy_ratio * static_cast<double>(sim_->particles().size()) *
                            mean_mass * kGravity * spec_.mean_diameter;
+  stage_ = "settle";
   const double check = 2e-3;  // s between kinetic-energy checks
-  std::string note = "kinetic energy below " + std::to_string(spec_.settle_energy_ratio) +
-                     " N m g d";
+  std::string note = "kinetic energy below " + Format(spec_.settle_energy_ratio) + " N m g d";
   for (;;) {
     if (!RunChunked(sim_->time() + check)) return false;
     if (sim_->time() > fall_time && KineticEnergy() < threshold) break;
     if (sim_->time() >= spec_.settle_max_time) {
-      note = "stopped at settle_max_time with kinetic energy " + std::to_string(KineticEnergy()) +
-             " J (threshold " + std::to_string(threshold) + " J)";
+      note = "stopped at settle_max_time with kinetic energy " + Format(KineticEnergy()) +
+             " J (threshold " + Format(threshold) + " J)";
       break;
     }
   }
@@ -244,29 +281,30 @@ bool Compactor::Tilt() {
   g.tilt_rate = spec_.tilt_time > 0.0 ? spec_.tilt / spec_.tilt_time : 0.0;
   mold.gyration = g;
   UpdateCylinderMotion(mold, sim_->time());
+  stage_ = "tilt";
   if (!RunChunked(sim_->time() + spec_.tilt_time)) return false;
   Report("tilt", sim_->time(), SolidFraction(Height(), spec_.tilt), "", started);
   return true;
 }
 
-void Compactor::LoadAndGyrate() {
-  const auto started = Clock::now();
+void Compactor::StartLoading() {
   const GyratorySpec& s = spec_;
-  const double t0 = sim_->time();
-  const double dt = sim_->time_step();
+  result_.statistics.time_step = LoadingTimeStep();
+  sim_->set_time_step(result_.statistics.time_step.time_step);
+  loop_.t0 = sim_->time();
   const double area = std::numbers::pi * radius_ * radius_ / std::cos(s.tilt);
 
   Wall& plate = sim_->walls()[bottom_];
   plate.servo = ServoControl{s.pressure, area, s.plate_mass > 0.0 ? s.plate_mass : specimen_mass_,
-                             s.plate_damping_ratio, t0, s.load_time};
+                             s.plate_damping_ratio, loop_.t0, s.load_time};
   if (!s.settle_in_fluid) sim_->SetLubrication(fluid_);
   Wall& mold = sim_->walls()[mold_];
   Gyration g;
   g.tilt = s.tilt;
   g.speed = s.gyration_speed;
-  g.start_time = t0;
+  g.start_time = loop_.t0;
   mold.gyration = g;
-  UpdateCylinderMotion(mold, t0);
+  UpdateCylinderMotion(mold, loop_.t0);
   // Driven from now on: cap the kinetic energy at the pressure's work scale.
   GuardConfig guards = s.guards;
   if (guards.kinetic_energy_limit <= 0.0) {
@@ -274,62 +312,81 @@ void Compactor::LoadAndGyrate() {
   }
   sim_->set_guards(guards);
 
-  const double r = 0.5 * s.mean_diameter;
-  const double t_hat_rate = std::sqrt(kGravity / r);
-  const double t_tilde_rate = std::sqrt(s.pressure / s.material.density) / s.mean_diameter;
-  const double interval = s.sample_interval > 0.0 ? s.sample_interval : 0.01 / s.gyration_speed;
+  AddGyrationRow(0, 0.0);
+  Sample(0.0);
+  loop_.next_sample = SampleInterval();
+}
+
+TimeStepLimits Compactor::LoadingTimeStep() const {
+  // Under load the binding limits are the loaded contacts and the fluid; the
+  // slow gyration makes no fast impacts like the fall of stage II.
+  TimeStepInputs in = step_inputs_;
+  in.impact_speed = 0.0;
+  in.contact_force =
+      0.25 * spec_.pressure * std::numbers::pi * spec_.mean_diameter * spec_.mean_diameter;
+  TimeStepLimits limits = ChooseTimeStep(in);
+  if (spec_.time_step > 0.0) {
+    limits.time_step = spec_.time_step;
+    limits.binding = "spec";
+  }
+  return limits;
+}
+
+double Compactor::SampleInterval() const {
+  return spec_.sample_interval > 0.0 ? spec_.sample_interval : 0.01 / spec_.gyration_speed;
+}
+
+CompactionSample Compactor::Sample(double t) {
+  const GyratorySpec& s = spec_;
+  CompactionSample c;
+  c.time = t;
+  c.t_hat = t * std::sqrt(kGravity / (0.5 * s.mean_diameter));
+  c.t_tilde = t * std::sqrt(s.pressure / s.material.density) / s.mean_diameter;
+  c.gyrations = s.gyration_speed * t;
+  c.height = Height();
+  c.solid_fraction = SolidFraction(c.height, s.tilt);
+  if (loop_.pressure_n > 0.0) {
+    c.pressure = loop_.pressure_sum / loop_.pressure_n;
+    const double mean_sq = loop_.pressure_sq / loop_.pressure_n;
+    c.pressure_rms = std::sqrt(std::max(0.0, mean_sq - c.pressure * c.pressure));
+  } else {
+    c.pressure = ServoPressure(sim_->walls()[bottom_]);
+  }
+  const ContactSummary contacts = SummarizeContacts(*sim_);
+  c.coordination = contacts.coordination;
+  c.max_overlap_ratio = contacts.max_overlap_ratio;
+  c.kinetic_energy = KineticEnergy();
+  loop_.pressure_sum = loop_.pressure_sq = loop_.pressure_n = 0.0;
+  result_.samples.push_back(c);
+  if (hooks_.on_sample) hooks_.on_sample(c);
+  return c;
+}
+
+void Compactor::AddGyrationRow(int k, double t) {
+  const double phi = SolidFraction(Height(), spec_.tilt);
+  result_.gyrations.push_back({k, t, Height(), phi, 100.0 * (1.0 - phi)});
+}
+
+void Compactor::Histogram(double t) {
+  result_.histograms.push_back(
+      MakeForceHistogram(ContactNormalForces(*sim_), spec_.histogram_bins, t));
+}
+
+void Compactor::Gyrate() {
+  const auto started = Clock::now();
+  const GyratorySpec& s = spec_;
+  const double dt = sim_->time_step();
+  const double interval = SampleInterval();
   std::vector<double> histogram_times = s.histogram_times;
   std::sort(histogram_times.begin(), histogram_times.end());
-  std::size_t next_histogram = 0;
-
-  double pressure_sum = 0.0, pressure_sq = 0.0;
-  double pressure_n = 0.0;
-  int last_gyration = 0;
-  auto sample = [&](double t) {
-    CompactionSample c;
-    c.time = t;
-    c.t_hat = t * t_hat_rate;
-    c.t_tilde = t * t_tilde_rate;
-    c.gyrations = s.gyration_speed * t;
-    c.height = Height();
-    c.solid_fraction = SolidFraction(c.height, s.tilt);
-    const double p_now = ServoPressure(sim_->walls()[bottom_]);
-    if (pressure_n > 0.0) {
-      c.pressure = pressure_sum / pressure_n;
-      c.pressure_rms = std::sqrt(std::max(0.0, pressure_sq / pressure_n - c.pressure * c.pressure));
-    } else {
-      c.pressure = p_now;
-    }
-    const ContactSummary contacts = SummarizeContacts(*sim_);
-    c.coordination = contacts.coordination;
-    c.max_overlap_ratio = contacts.max_overlap_ratio;
-    c.kinetic_energy = KineticEnergy();
-    pressure_sum = pressure_sq = 0.0;
-    pressure_n = 0.0;
-    result_.samples.push_back(c);
-    if (hooks_.on_sample) hooks_.on_sample(c);
-    return c;
-  };
-  auto gyration_row = [&](int k, double t) {
-    const double h = Height();
-    const double phi = SolidFraction(h, s.tilt);
-    result_.gyrations.push_back({k, t, h, phi, 100.0 * (1.0 - phi)});
-  };
-  auto histogram = [&](double t) {
-    result_.histograms.push_back(MakeForceHistogram(ContactNormalForces(*sim_), s.histogram_bins, t));
-  };
-
-  gyration_row(0, 0.0);
-  sample(0.0);
-  double next_sample = interval;
   const int check = std::max(1, s.guards.check_interval);
   for (;;) {
     sim_->Step();
-    const double t = sim_->time() - t0;
+    const double t = sim_->time() - loop_.t0;
     const double p = ServoPressure(sim_->walls()[bottom_]);
-    pressure_sum += p;
-    pressure_sq += p * p;
-    pressure_n += 1.0;
+    loop_.pressure_sum += p;
+    loop_.pressure_sq += p * p;
+    loop_.pressure_n += 1.0;
 
     if (sim_->step_count() % check == 0) {
       if (auto trip = sim_->CheckGuards()) {
@@ -344,21 +401,25 @@ void Compactor::LoadAndGyrate() {
         cancelled_ = true;
         break;
       }
+      if (hooks_.checkpoint_due && hooks_.on_checkpoint && hooks_.checkpoint_due()) {
+        hooks_.on_checkpoint(SaveCheckpoint(), result_.samples.size());
+      }
     }
     const int gyration = static_cast<int>(std::floor(s.gyration_speed * t + 1e-9));
-    if (gyration > last_gyration) {
-      last_gyration = gyration;
-      gyration_row(gyration, t);
+    if (gyration > loop_.last_gyration) {
+      loop_.last_gyration = gyration;
+      AddGyrationRow(gyration, t);
     }
-    while (next_histogram < histogram_times.size() && t >= histogram_times[next_histogram] - 0.5 * dt) {
-      histogram(t);
-      ++next_histogram;
+    while (loop_.next_histogram < histogram_times.size() &&
+           t >= histogram_times[loop_.next_histogram] - 0.5 * dt) {
+      Histogram(t);
+      ++loop_.next_histogram;
     }
     const bool duration_done = s.duration > 0.0 && t >= s.duration - 0.5 * dt;
     const bool gyrations_done = s.gyrations > 0.0 && s.gyration_speed * t >= s.gyrations - 1e-9;
-    if (t >= next_sample - 0.5 * dt || duration_done || gyrations_done) {
-      const CompactionSample c = sample(t);
-      next_sample += interval;
+    if (t >= loop_.next_sample - 0.5 * dt || duration_done || gyrations_done) {
+      const CompactionSample c = Sample(t);
+      loop_.next_sample += interval;
       if (s.target_solid_fraction > 0.0 && c.solid_fraction >= s.target_solid_fraction) {
         result_.stop_reason = "target_solid_fraction";
         break;
@@ -374,23 +435,123 @@ void Compactor::LoadAndGyrate() {
     }
   }
   if (cancelled_) result_.stop_reason = "cancelled";
-  histogram(sim_->time() - t0);
+  Histogram(sim_->time() - loop_.t0);
   const double phi = result_.samples.empty() ? 0.0 : result_.samples.back().solid_fraction;
-  Report("load_and_gyrate", sim_->time() - t0, phi, result_.stop_reason, started);
+  Report("load_and_gyrate", sim_->time() - loop_.t0, phi, result_.stop_reason, started);
 }
 
-void Compactor::Run() {
-  const auto started = Clock::now();
+namespace {
+constexpr std::uint64_t kCheckpointTag = 0x3130305259474747ULL;  // "GGGYR001"
+
+// What must match between the spec that wrote a checkpoint and the one resuming.
+std::vector<double> Fingerprint(const GyratorySpec& s) {
+  return {static_cast<double>(GyratoryParticleCount(s)), static_cast<double>(s.seed),
+          s.mean_diameter, s.size_spread, s.material.youngs_modulus * s.stiffness_scale,
+          GyratoryMoldDiameter(s), s.tilt, s.gyration_speed, s.pressure, s.lubrication.viscosity,
+          s.rayleigh_fraction, s.time_step};
+}
+}  // namespace
+
+std::string Compactor::SaveCheckpoint() const {
+  ByteWriter out;
+  out.Put(kCheckpointTag);
+  out.PutVector(Fingerprint(spec_));
+  sim_->SaveState(out);
+  out.Put(loop_.t0);
+  out.Put(loop_.next_sample);
+  out.Put(loop_.pressure_sum);
+  out.Put(loop_.pressure_sq);
+  out.Put(loop_.pressure_n);
+  out.Put(loop_.last_gyration);
+  out.Put<std::uint64_t>(loop_.next_histogram);
+  out.Put(loop_.wall_seconds_before + Since(run_started_));
+  out.PutVector(result_.samples);
+  out.PutVector(result_.gyrations);
+  out.Put<std::uint64_t>(result_.stages.size());
+  for (const StageReport& r : result_.stages) {
+    out.PutString(r.name);
+    out.Put(r.end_time);
+    out.Put(r.solid_fraction);
+    out.Put(r.kinetic_energy);
+    out.Put(r.wall_seconds);
+    out.PutString(r.note);
+  }
+  out.Put<std::uint64_t>(result_.histograms.size());
+  for (const ForceHistogram& h : result_.histograms) {
+    out.Put(h.time);
+    out.Put(h.mean_force);
+    out.Put(h.contacts);
+    out.PutVector(h.edges);
+    out.PutVector(h.density);
+    out.PutVector(h.counts);
+  }
+  return out.Take();
+}
+
+void Compactor::RestoreCheckpoint(const std::string& bytes) {
+  ByteReader in(bytes);
+  if (in.Get<std::uint64_t>() != kCheckpointTag) {
+    throw std::runtime_error("not a gyratory checkpoint (bad tag)");
+  }
+  if (in.GetVector<double>() != Fingerprint(spec_)) {
+    throw std::runtime_error("the checkpoint was written for another spec");
+  }
+  sim_->RestoreState(in);
+  loop_.t0 = in.Get<double>();
+  loop_.next_sample = in.Get<double>();
+  loop_.pressure_sum = in.Get<double>();
+  loop_.pressure_sq = in.Get<double>();
+  loop_.pressure_n = in.Get<double>();
+  loop_.last_gyration = in.Get<int>();
+  loop_.next_histogram = in.Get<std::uint64_t>();
+  loop_.wall_seconds_before = in.Get<double>();
+  result_.samples = in.GetVector<CompactionSample>();
+  result_.gyrations = in.GetVector<GyrationRow>();
+  result_.stages.resize(in.Get<std::uint64_t>());
+  for (StageReport& r : result_.stages) {
+    r.name = in.GetString();
+    r.end_time = in.Get<double>();
+    r.solid_fraction = in.Get<double>();
+    r.kinetic_energy = in.Get<double>();
+    r.wall_seconds = in.Get<double>();
+    r.note = in.GetString();
+  }
+  result_.histograms.resize(in.Get<std::uint64_t>());
+  for (ForceHistogram& h : result_.histograms) {
+    h.time = in.Get<double>();
+    h.mean_force = in.Get<double>();
+    h.contacts = in.Get<int>();
+    h.edges = in.GetVector<double>();
+    h.density = in.GetVector<double>();
+    h.counts = in.GetVector<int>();
+  }
+  if (!in.done()) throw std::runtime_error("checkpoint has trailing bytes");
+}
+
+void Compactor::Run(const std::string* resume_from) {
+  const auto started = run_started_ = Clock::now();
   result_.time_scales = ComputeTimeScales(spec_);
-  const bool ok = Fill() && Settle() && Tilt();
-  if (ok) LoadAndGyrate();
+  if (resume_from) {
+    // Re-create the scene (the fill is deterministic), then overwrite its
+    // state with the checkpoint and carry on with stage IV.
+    muted_ = true;
+    const bool ok = Fill();
+    muted_ = false;
+    if (!ok) return;
+    RestoreCheckpoint(*resume_from);
+    result_.statistics.time_step = LoadingTimeStep();
+    Gyrate();
+  } else if (Fill() && Settle() && Tilt()) {
+    StartLoading();
+    Gyrate();
+  }
   if (cancelled_ && result_.stop_reason.empty()) result_.stop_reason = "cancelled";
   if (!sim_) return;
   RunStatistics& st = result_.statistics;
   st.steps = sim_->step_count();
   st.particles = static_cast<std::int64_t>(sim_->particles().size());
   st.simulated_time = sim_->time();
-  st.wall_seconds = Since(started);
+  st.wall_seconds = loop_.wall_seconds_before + Since(started);
   st.neighbor_builds = sim_->neighbor_list().build_count();
   if (st.steps > 0 && st.particles > 0) {
     st.ns_per_particle_step = 1e9 * st.wall_seconds /
@@ -428,9 +589,10 @@ TimeScales ComputeTimeScales(const GyratorySpec& s) {
   return t;
 }
 
-GyratoryResult RunGyratory(const GyratorySpec& spec, const GyratoryHooks& hooks) {
+GyratoryResult RunGyratory(const GyratorySpec& spec, const GyratoryHooks& hooks,
+                           const std::string* resume_from) {
   GyratoryResult result;
-  Compactor(spec, hooks, result).Run();
+  Compactor(spec, hooks, result).Run(resume_from);
   return result;
 }
 

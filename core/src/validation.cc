@@ -223,6 +223,10 @@ class DisplayChecker {
     out_.push_back({Name(field), Num(Scaled(field, v)), allowed});
   }
   std::string Show(const std::string& field, double si) const { return Num(Scaled(field, si)); }
+  std::string ShownName(const std::string& field) const {
+    const auto it = display_.find(field);
+    return it != display_.end() ? it->second.name : field;
+  }
 
  private:
   double Scaled(const std::string& field, double v) const {
@@ -274,8 +278,10 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string
   if (l.cutoff_min != 0.0 || l.cutoff_max != 0.0) {
     c.Range("lubrication.cutoff_min", l.cutoff_min, 0.0, 10.0 * s.mean_diameter, true, "m");
     if (!(l.cutoff_max > l.cutoff_min) || !std::isfinite(l.cutoff_max)) {
-      c.Add("lubrication.cutoff_max", l.cutoff_max, "> cutoff_min (" +
-            c.Show("lubrication.cutoff_min", l.cutoff_min) + ")", "m");
+      c.Add("lubrication.cutoff_max", l.cutoff_max,
+            "> " + c.ShownName("lubrication.cutoff_min") + " (" +
+                c.Show("lubrication.cutoff_min", l.cutoff_min) + ")",
+            "m");
     }
   }
 
@@ -295,6 +301,7 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string
   c.Range("settle_energy_ratio", s.settle_energy_ratio, 0.0, 1.0, true, "");
   c.Range("settle_max_time", s.settle_max_time, 0.0, 100.0, true, "s");
   c.Range("tilt_time", s.tilt_time, 0.0, 100.0, false, "s");
+  c.Range("load_time", s.load_time, 0.0, 100.0, false, "s", "0: the full pressure at once");
   c.Range("plate_mass", s.plate_mass, 0.0, 1e6, false, "kg", "0: the specimen's mass");
   c.Range("plate_damping_ratio", s.plate_damping_ratio, 0.0, 100.0, false, "");
   c.Range("sample_interval", s.sample_interval, 0.0, 1e4, false, "s", "0: 1/100 gyration");

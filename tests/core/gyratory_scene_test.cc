@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -197,6 +198,70 @@ TEST(GyratoryGolden, MatchesTheCommittedCurve) {
     ++k;
   }
   EXPECT_EQ(k, r.samples.size());
+}
+
+}  // namespace
+}  // namespace gyrocomp::core
+
+namespace gyrocomp::core {
+namespace {
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Interrupt the tiny run at a checkpoint mid-way through stage IV, resume
+// from it, and finish bit-identical to the uninterrupted run.
+TEST(GyratoryCheckpoint, ResumedRunIsBitIdentical) {
+  const GyratoryResult& reference = TinyRun();
+  std::string checkpoint;
+  std::size_t samples_at_checkpoint = 0;
+  int polls = 0;
+  GyratoryHooks hooks;
+  hooks.checkpoint_due = [&] { return ++polls == 40; };
+  hooks.on_checkpoint = [&](std::string state, std::size_t samples) {
+    checkpoint = std::move(state);
+    samples_at_checkpoint = samples;
+  };
+  hooks.cancelled = [&] { return polls >= 40; };  // "crash" right after the checkpoint
+  const GyratoryResult interrupted = RunGyratory(Tiny(), hooks);
+  ASSERT_FALSE(checkpoint.empty());
+  ASSERT_GT(samples_at_checkpoint, 1u);
+  ASSERT_LT(samples_at_checkpoint, reference.samples.size());
+
+  std::vector<CompactionSample> emitted;
+  GyratoryHooks resume_hooks;
+  resume_hooks.on_sample = [&](const CompactionSample& c) { emitted.push_back(c); };
+  const GyratoryResult resumed = RunGyratory(Tiny(), resume_hooks, &checkpoint);
+  ASSERT_FALSE(resumed.failure.has_value()) << resumed.failure->message;
+  ASSERT_EQ(resumed.samples.size(), reference.samples.size());
+  for (std::size_t k = 0; k < reference.samples.size(); ++k) {
+    EXPECT_TRUE(SameBits(resumed.samples[k].solid_fraction, reference.samples[k].solid_fraction))
+        << "sample " << k;
+    EXPECT_TRUE(SameBits(resumed.samples[k].pressure, reference.samples[k].pressure)) << k;
+  }
+  // Only the samples after the checkpoint are emitted again.
+  EXPECT_EQ(emitted.size(), reference.samples.size() - samples_at_checkpoint);
+  EXPECT_EQ(resumed.stages.size(), 4u);
+  EXPECT_EQ(resumed.statistics.steps, reference.statistics.steps);
+  ASSERT_EQ(resumed.histograms.size(), reference.histograms.size());
+  EXPECT_EQ(resumed.histograms.back().counts, reference.histograms.back().counts);
+}
+
+TEST(GyratoryCheckpoint, RefusesACheckpointOfAnotherSpec) {
+  std::string checkpoint;
+  int polls = 0;
+  GyratoryHooks hooks;
+  hooks.checkpoint_due = [&] { return ++polls == 5; };
+  hooks.on_checkpoint = [&](std::string state, std::size_t) { checkpoint = std::move(state); };
+  hooks.cancelled = [&] { return polls >= 5; };
+  RunGyratory(Tiny(), hooks);
+  ASSERT_FALSE(checkpoint.empty());
+  GyratorySpec other = Tiny();
+  other.pressure = 2e4;
+  EXPECT_THROW(RunGyratory(other, {}, &checkpoint), std::runtime_error);
+  std::string garbage = "not a checkpoint at all";
+  EXPECT_THROW(RunGyratory(Tiny(), {}, &garbage), std::runtime_error);
+  std::string truncated = checkpoint.substr(0, checkpoint.size() / 2);
+  EXPECT_THROW(RunGyratory(Tiny(), {}, &truncated), std::runtime_error);
 }
 
 }  // namespace

@@ -1,11 +1,14 @@
 # The server layer: spec conversion, the JSON form, the examples in
-# docs/examples, and gyrocomp-sim run as a real process.
+# docs/examples, the default job, the gyratory outputs (CSV, progress,
+# summary), and gyrocomp-sim run as a real process.
 set(GYROCOMP_EXAMPLES_DIR ${PROJECT_SOURCE_DIR}/docs/examples)
 
 set(SERVER_TESTS
   spec_conversion
   spec_json
   examples
+  default_job
+  gyratory_output
   gyrocomp_sim
 )
 foreach(name ${SERVER_TESTS})

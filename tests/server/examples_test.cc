@@ -1,5 +1,6 @@
 // Every spec in docs/examples parses and passes validation, so the
-// documentation cannot drift from the schema.
+// documentation cannot drift from the schema. (default.json is also checked
+// against DefaultJobSpec() in default_job_test.cc.)
 #include <gtest/gtest.h>
 
 #include <cctype>
@@ -34,8 +35,17 @@ TEST_P(ExampleTest, ParsesAndValidates) {
   v1::JobSpec spec;
   std::string error;
   ASSERT_TRUE(ParseJobSpecJson(text.str(), &spec, &error)) << error;
-  ASSERT_EQ(spec.scene_case(), v1::JobSpec::kFreeScene);
-  const auto violations = core::ValidateFreeScene(FromProto(spec.free_scene()));
+  std::vector<core::Violation> violations;
+  switch (spec.scene_case()) {
+    case v1::JobSpec::kFreeScene:
+      violations = core::ValidateFreeScene(FromProto(spec.free_scene()));
+      break;
+    case v1::JobSpec::kGyratory:
+      violations = ValidateGyratoryScene(spec.gyratory());
+      break;
+    case v1::JobSpec::SCENE_NOT_SET:
+      FAIL() << "no scene";
+  }
   EXPECT_TRUE(violations.empty()) << core::FormatViolations(violations);
 }
 
@@ -52,7 +62,8 @@ INSTANTIATE_TEST_SUITE_P(DocsExamples, ExampleTest, ::testing::ValuesIn(ExampleF
                          ExampleName);
 
 TEST(DocsExamplesTest, TheDocumentedExamplesExist) {
-  for (const char* name : {"two_spheres.json", "sphere_on_plane.json", "random_box.json"}) {
+  for (const char* name : {"two_spheres.json", "sphere_on_plane.json", "random_box.json",
+                           "default.json", "gyratory_small.json"}) {
     EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(GYROCOMP_EXAMPLES_DIR) / name))
         << name;
   }

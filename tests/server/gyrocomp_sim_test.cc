@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "gyrocomp/v1/result.pb.h"
 #include "spec_json.h"
@@ -19,6 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 struct SimRun {
   int exit_code = -1;
@@ -73,6 +75,13 @@ class GyrocompSimTest : public ::testing::Test {
 
   static v1::FreeSceneResult ParseResult(const std::string& json) {
     v1::FreeSceneResult result;
+    std::string error;
+    EXPECT_TRUE(ParseJson(json, &result, &error)) << error;
+    return result;
+  }
+
+  static v1::GyratoryResult ParseGyratoryResult(const std::string& json) {
+    v1::GyratoryResult result;
     std::string error;
     EXPECT_TRUE(ParseJson(json, &result, &error)) << error;
     return result;
@@ -218,6 +227,219 @@ TEST_F(GyrocompSimTest, AMissingSpecFlagIsAUsageError) {
   const SimRun run = Run("--out -");
   EXPECT_EQ(run.exit_code, 64);
   EXPECT_THAT(run.err, HasSubstr("--spec"));
+}
+
+// ---------------------------------------------------------------------------
+// The gyratory scene.
+
+using Csv = std::vector<std::vector<std::string>>;
+
+Csv ParseCsv(const std::string& text) {
+  Csv rows;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t comma = line.find(',', start);
+      cells.push_back(line.substr(start, comma == std::string::npos ? comma : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+double Number(const std::string& cell) {
+  char* end = nullptr;
+  const double v = std::strtod(cell.c_str(), &end);
+  EXPECT_TRUE(end != cell.c_str() && *end == '\0') << "not a number: '" << cell << "'";
+  return v;
+}
+
+// The index of `name` in a header row; fails the test if it is missing.
+std::size_t Column(const std::vector<std::string>& header, const std::string& name) {
+  for (std::size_t k = 0; k < header.size(); ++k) {
+    if (header[k] == name) return k;
+  }
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+void ExpectRelativelyNear(double actual, double expected, double tolerance,
+                          const std::string& what) {
+  EXPECT_LE(std::abs(actual - expected), tolerance * std::abs(expected))
+      << what << ": " << actual << " vs " << expected;
+}
+
+// The small example end to end: the result, both tables, and the two read
+// back against the result.
+TEST_F(GyrocompSimTest, GyratorySmallWritesTheResultAndBothCsvs) {
+  const fs::path result_path = dir_ / "result.json";
+  const fs::path curve_path = dir_ / "curve.csv";
+  const fs::path gyrations_path = dir_ / "gyrations.csv";
+  const SimRun run =
+      Run("--spec " + Quoted((kExamples / "gyratory_small.json").string()) + " --out " +
+          Quoted(result_path.string()) + " --curve-csv " + Quoted(curve_path.string()) +
+          " --gyrations-csv " + Quoted(gyrations_path.string()));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+
+  const v1::GyratoryScene scene = ParseSpec(kExamples / "gyratory_small.json").gyratory();
+  const v1::GyratoryResult result = ParseGyratoryResult(ReadFile(result_path));
+  EXPECT_EQ(result.status(), v1::GyratoryResult::SUCCEEDED);
+  EXPECT_FALSE(result.has_failure());
+  EXPECT_EQ(result.stop_reason(), "duration");
+  EXPECT_EQ(result.particle_count(), scene.particle_count());
+  ASSERT_GE(result.samples_size(), 2);
+  EXPECT_EQ(result.samples(0).t(), 0.0);
+  EXPECT_NEAR(result.samples(result.samples_size() - 1).t(), scene.duration(),
+              1e-3 * scene.duration());
+  ASSERT_GE(result.gyrations_size(), 1);
+  EXPECT_EQ(result.gyrations(0).gyration(), 0);
+  ASSERT_TRUE(result.has_elastic());
+  ASSERT_TRUE(result.has_fits());
+  EXPECT_EQ(result.fits().laws_size(), 4);
+  EXPECT_GT(result.statistics().steps(), 0);
+  EXPECT_GT(result.time_scales().shear_time(), 0.0);
+
+  // The run spoke: stages, the summary.
+  EXPECT_THAT(run.err, HasSubstr("stage settle done"));
+  EXPECT_THAT(run.err, HasSubstr("stage load_and_gyrate done"));
+  EXPECT_THAT(run.err, HasSubstr("stopped: duration"));
+  EXPECT_THAT(run.err, HasSubstr("best law"));
+  EXPECT_THAT(run.err, HasSubstr("tau_s"));
+  EXPECT_THAT(run.err, HasSubstr("elastic correction"));
+
+  // The curve: one row per sample, the same numbers.
+  const Csv curve = ParseCsv(ReadFile(curve_path));
+  ASSERT_GE(curve.size(), 2u);
+  const std::vector<std::string>& header = curve[0];
+  EXPECT_EQ(header.size(), 12u);
+  const std::size_t t_col = Column(header, "t_s");
+  const std::size_t n_col = Column(header, "gyrations");
+  const std::size_t h_col = Column(header, "height_mm");
+  const std::size_t phi_col = Column(header, "solid_fraction");
+  const std::size_t vp_col = Column(header, "visco_plastic_solid_fraction");
+  const std::size_t p_col = Column(header, "pressure_kpa");
+  ASSERT_EQ(curve.size() - 1, static_cast<std::size_t>(result.samples_size()));
+  double previous_gyrations = -1.0;
+  for (int k = 0; k < result.samples_size(); ++k) {
+    const std::vector<std::string>& row = curve[static_cast<std::size_t>(k) + 1];
+    const v1::CompactionSample& s = result.samples(k);
+    const std::string at = "row " + std::to_string(k + 1);
+    ASSERT_EQ(row.size(), header.size()) << at;
+    ExpectRelativelyNear(Number(row[phi_col]), s.solid_fraction(), 1e-9, at + " solid_fraction");
+    ExpectRelativelyNear(Number(row[vp_col]), s.visco_plastic_solid_fraction(), 1e-9,
+                         at + " visco_plastic_solid_fraction");
+    ExpectRelativelyNear(Number(row[h_col]), s.height() * 1e3, 1e-9, at + " height_mm");
+    ExpectRelativelyNear(Number(row[p_col]), s.pressure() * 1e-3, 1e-9, at + " pressure_kpa");
+    EXPECT_NEAR(Number(row[t_col]), s.t(), 1e-12) << at;
+    const double gyrations = Number(row[n_col]);
+    EXPECT_GE(gyrations, previous_gyrations) << at << ": the gyrations column must not decrease";
+    previous_gyrations = gyrations;
+  }
+  EXPECT_GT(previous_gyrations, 0.0);
+
+  // The per-gyration table.
+  const Csv table = ParseCsv(ReadFile(gyrations_path));
+  ASSERT_EQ(table.size() - 1, static_cast<std::size_t>(result.gyrations_size()));
+  const std::size_t g_col = Column(table[0], "gyration");
+  const std::size_t g_phi_col = Column(table[0], "solid_fraction");
+  const std::size_t voids_col = Column(table[0], "air_voids_percent");
+  for (int k = 0; k < result.gyrations_size(); ++k) {
+    const std::vector<std::string>& row = table[static_cast<std::size_t>(k) + 1];
+    EXPECT_EQ(row[g_col], std::to_string(result.gyrations(k).gyration()));
+    ExpectRelativelyNear(Number(row[g_phi_col]), result.gyrations(k).solid_fraction(), 1e-9,
+                         "gyration row " + std::to_string(k));
+    EXPECT_NEAR(Number(row[voids_col]), 100.0 * (1.0 - Number(row[g_phi_col])), 1e-9);
+  }
+}
+
+TEST_F(GyrocompSimTest, InvalidGyratoryFieldsExitWithTwoAndAreAllNamedAsInTheJson) {
+  const fs::path spec = WriteSpec("invalid_gyratory.json", R"({"gyratory": {
+    "pressure_kpa": 0,
+    "tilt_deg": 45,
+    "speed_rpm": -30,
+    "mean_diameter_mm": 0,
+    "material": {"restitution": 0},
+    "particle_count": 0
+  }})");
+  const fs::path result_path = dir_ / "result.json";
+  const SimRun run = RunSpec(spec, result_path);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  // The JSON's names and units, not core's SI ones.
+  EXPECT_THAT(run.err, HasSubstr("gyratory.pressure_kpa = 0: allowed"));
+  EXPECT_THAT(run.err, HasSubstr("kPa"));
+  EXPECT_THAT(run.err, HasSubstr("gyratory.tilt_deg = 45: allowed >= 0 and <= 10 deg"));
+  EXPECT_THAT(run.err, HasSubstr("gyratory.speed_rpm = -30: allowed"));
+  EXPECT_THAT(run.err, HasSubstr("gyratory.mean_diameter_mm = 0: allowed"));
+  EXPECT_THAT(run.err, HasSubstr("gyratory.material.restitution = 0"));
+  EXPECT_THAT(run.err, HasSubstr("gyratory.particle_count = 0"));
+  EXPECT_THAT(run.err, HasSubstr("gyratory.duration"));  // no stop criterion
+  EXPECT_THAT(run.err, HasSubstr("7 violations"));
+  EXPECT_THAT(run.err, Not(HasSubstr("gyratory.pressure ")));
+  EXPECT_THAT(run.err, Not(HasSubstr("gyratory.tilt ")));
+  EXPECT_FALSE(fs::exists(result_path));
+}
+
+// Nothing can settle under a kinetic-energy cap of 1e-15 J: the first guard
+// check during settling stops the run.
+TEST_F(GyrocompSimTest, AGyratoryGuardTripExitsWithThreeAndLeavesNoCsv) {
+  const fs::path spec = WriteSpec("trip.json", R"({"gyratory": {
+    "particle_count": 40, "stiffness_scale": 0.01, "viscosity_cp": 0, "duration": 0.1,
+    "guards": {"kinetic_energy_limit": 1e-15}
+  }})");
+  const fs::path result_path = dir_ / "result.json";
+  const fs::path curve_path = dir_ / "curve.csv";
+  const fs::path gyrations_path = dir_ / "gyrations.csv";
+  // A table from an earlier run must not survive to pass for this one's.
+  std::ofstream(curve_path) << "t_s,solid_fraction\n0,0.6\n";
+  std::ofstream(gyrations_path) << "gyration,solid_fraction\n0,0.6\n";
+  const SimRun run =
+      Run("--spec " + Quoted(spec.string()) + " --out " + Quoted(result_path.string()) +
+          " --curve-csv " + Quoted(curve_path.string()) + " --gyrations-csv " +
+          Quoted(gyrations_path.string()));
+  EXPECT_EQ(run.exit_code, 3) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("run failed"));
+  EXPECT_FALSE(fs::exists(curve_path));
+  EXPECT_FALSE(fs::exists(gyrations_path));
+
+  const std::string json = ReadFile(result_path);
+  EXPECT_THAT(json, HasSubstr("\"status\": \"FAILED\""));
+  const v1::GyratoryResult result = ParseGyratoryResult(json);
+  EXPECT_EQ(result.status(), v1::GyratoryResult::FAILED);
+  ASSERT_TRUE(result.has_failure());
+  EXPECT_EQ(result.failure().guard(), "kinetic_energy");
+  EXPECT_THAT(run.err, HasSubstr(result.failure().guard()));
+  EXPECT_FALSE(result.has_fits());
+  EXPECT_FALSE(result.has_elastic());
+}
+
+TEST_F(GyrocompSimTest, SpecAndDefaultAreExclusive) {
+  const SimRun run =
+      Run("--default --spec " + Quoted((kExamples / "gyratory_small.json").string()));
+  EXPECT_EQ(run.exit_code, 64);
+  EXPECT_THAT(run.err, HasSubstr("--default"));
+}
+
+TEST_F(GyrocompSimTest, CsvFlagsNeedAGyratoryScene) {
+  const fs::path curve_path = dir_ / "curve.csv";
+  const SimRun run =
+      Run("--spec " + Quoted((kExamples / "two_spheres.json").string()) + " --out " +
+          Quoted((dir_ / "r.json").string()) + " --curve-csv " + Quoted(curve_path.string()));
+  EXPECT_EQ(run.exit_code, 64);
+  EXPECT_THAT(run.err, HasSubstr("gyratory"));
+  EXPECT_FALSE(fs::exists(curve_path));
+}
+
+TEST_F(GyrocompSimTest, HelpListsTheGyratoryOptions) {
+  const SimRun run = Run("--help");
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_THAT(run.out, HasSubstr("--default"));
+  EXPECT_THAT(run.out, HasSubstr("--curve-csv"));
+  EXPECT_THAT(run.out, HasSubstr("--gyrations-csv"));
 }
 
 }  // namespace

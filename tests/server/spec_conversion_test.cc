@@ -2,12 +2,17 @@
 // unset field takes core's default.
 #include "spec_conversion.h"
 
+#include <gmock/gmock.h>
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
+#include <numbers>
 #include <string>
+#include <vector>
 
 namespace gyrocomp::server {
 namespace {
@@ -402,6 +407,506 @@ TEST(ToProtoTest, NoParticleToBlameLeavesParticleUnset) {
   core::FreeSceneResult result;
   result.failure = core::GuardTrip{"energy_growth", 400, 4e-5, 2.0, 1.0, -1, "energy grew"};
   EXPECT_FALSE(ToProto(result).failure().has_particle());
+}
+
+// ---------------------------------------------------------------------------
+// The gyratory scene.
+
+// Every field set to a distinct value that is not its default, in the
+// message's units.
+v1::GyratoryScene EveryGyratoryFieldSet() {
+  v1::GyratoryScene g;
+  g.set_mean_diameter_mm(3.0);
+  g.set_size_spread(0.1);
+  v1::Material* m = g.mutable_material();
+  m->set_name("glass");
+  m->set_youngs_modulus(63e9);
+  m->set_poisson_ratio(0.23);
+  m->set_density(2500.0);
+  m->set_friction(0.31);
+  m->set_restitution(0.9);
+  g.set_wall_friction(0.4);
+  g.set_particle_count(777);
+  g.set_fill_height_mm(45.0);
+
+  g.set_mold_diameter_mm(70.0);
+  g.set_tilt_deg(1.25);
+  g.set_speed_rpm(90.0);
+  g.set_pressure_kpa(600.0);
+
+  g.set_viscosity_cp(250.0);
+  g.set_lubrication_cutoff_max_d(0.5);
+  g.set_lubrication_cutoff_min_d(0.02);
+  g.set_lubrication_walls(true);
+
+  g.set_rayleigh_fraction(0.3);
+  g.set_time_step(2e-7);
+  g.set_stiffness_scale(0.05);
+  g.set_skin(3e-4);
+  g.set_seed(99);
+
+  g.set_duration(2.5);
+  g.set_gyrations(40.0);
+  g.set_target_solid_fraction(0.63);
+
+  g.set_settle_energy_ratio(1e-5);
+  g.set_settle_max_time(1.5);
+  g.set_settle_in_fluid(true);
+  g.set_tilt_time(0.05);
+  g.set_load_time(0.03);
+  g.set_plate_mass(0.8);
+  g.set_plate_damping_ratio(0.7);
+
+  g.set_sample_interval(0.004);
+  g.add_histogram_times(0.5);
+  g.add_histogram_times(1.5);
+  g.set_histogram_bins(30);
+
+  v1::Guards* guards = g.mutable_guards();
+  guards->set_check_interval(50);
+  guards->set_max_overlap_ratio(0.02);
+  guards->set_domain_check(true);
+  Set(guards->mutable_domain_min(), -5, -6, -7);
+  Set(guards->mutable_domain_max(), 5, 6, 7);
+  guards->set_energy_growth_fraction(0.25);
+  guards->set_kinetic_energy_limit(3.0);
+  return g;
+}
+
+TEST(GyratoryFromProtoTest, FixtureSetsEveryField) {
+  ExpectEveryFieldSet(EveryGyratoryFieldSet(), "gyratory");
+}
+
+TEST(GyratoryFromProtoTest, EveryFieldReachesCoreInSIUnits) {
+  const core::GyratorySpec s = FromProto(EveryGyratoryFieldSet());
+
+  EXPECT_DOUBLE_EQ(s.mean_diameter, 3e-3);  // mm -> m
+  EXPECT_DOUBLE_EQ(s.size_spread, 0.1);
+  EXPECT_EQ(s.material.name, "glass");
+  EXPECT_DOUBLE_EQ(s.material.youngs_modulus, 63e9);
+  EXPECT_DOUBLE_EQ(s.material.poisson_ratio, 0.23);
+  EXPECT_DOUBLE_EQ(s.material.density, 2500.0);
+  EXPECT_DOUBLE_EQ(s.material.friction, 0.31);
+  EXPECT_DOUBLE_EQ(s.material.restitution, 0.9);
+  EXPECT_DOUBLE_EQ(s.wall_friction, 0.4);
+  EXPECT_EQ(s.particle_count, 777);
+  EXPECT_DOUBLE_EQ(s.fill_height, 0.045);  // mm -> m
+
+  EXPECT_DOUBLE_EQ(s.mold_diameter, 0.07);                    // mm -> m
+  EXPECT_DOUBLE_EQ(s.tilt, 1.25 * std::numbers::pi / 180.0);  // deg -> rad
+  EXPECT_DOUBLE_EQ(s.gyration_speed, 1.5);                    // rpm -> rev/s
+  EXPECT_DOUBLE_EQ(s.pressure, 6e5);                          // kPa -> Pa
+
+  EXPECT_DOUBLE_EQ(s.lubrication.viscosity, 0.25);     // cP -> Pa s
+  EXPECT_DOUBLE_EQ(s.lubrication.cutoff_max, 1.5e-3);  // 0.5 d, d = 3 mm
+  EXPECT_DOUBLE_EQ(s.lubrication.cutoff_min, 6e-5);    // 0.02 d
+  EXPECT_TRUE(s.lubrication.walls);
+
+  EXPECT_DOUBLE_EQ(s.rayleigh_fraction, 0.3);
+  EXPECT_DOUBLE_EQ(s.time_step, 2e-7);
+  EXPECT_DOUBLE_EQ(s.stiffness_scale, 0.05);
+  EXPECT_DOUBLE_EQ(s.skin, 3e-4);
+  EXPECT_EQ(s.seed, 99u);
+
+  EXPECT_DOUBLE_EQ(s.duration, 2.5);
+  EXPECT_DOUBLE_EQ(s.gyrations, 40.0);
+  EXPECT_DOUBLE_EQ(s.target_solid_fraction, 0.63);
+
+  EXPECT_DOUBLE_EQ(s.settle_energy_ratio, 1e-5);
+  EXPECT_DOUBLE_EQ(s.settle_max_time, 1.5);
+  EXPECT_TRUE(s.settle_in_fluid);
+  EXPECT_DOUBLE_EQ(s.tilt_time, 0.05);
+  EXPECT_DOUBLE_EQ(s.load_time, 0.03);
+  EXPECT_DOUBLE_EQ(s.plate_mass, 0.8);
+  EXPECT_DOUBLE_EQ(s.plate_damping_ratio, 0.7);
+
+  EXPECT_DOUBLE_EQ(s.sample_interval, 0.004);
+  EXPECT_EQ(s.histogram_times, (std::vector<double>{0.5, 1.5}));
+  EXPECT_EQ(s.histogram_bins, 30);
+
+  EXPECT_EQ(s.guards.check_interval, 50);
+  EXPECT_DOUBLE_EQ(s.guards.max_overlap_ratio, 0.02);
+  EXPECT_TRUE(s.guards.domain_check);
+  ExpectVec(s.guards.domain_min, -5, -6, -7);
+  ExpectVec(s.guards.domain_max, 5, 6, 7);
+  EXPECT_DOUBLE_EQ(s.guards.energy_growth_fraction, 0.25);
+  EXPECT_DOUBLE_EQ(s.guards.kinetic_energy_limit, 3.0);
+}
+
+// The proto documents the letter's baseline as its defaults; unset, every
+// field must come out as core's default, and those are that baseline.
+TEST(GyratoryFromProtoTest, UnsetFieldsTakeCoreDefaults) {
+  const core::GyratorySpec s = FromProto(v1::GyratoryScene());
+  const core::GyratorySpec d;
+  EXPECT_EQ(s.mean_diameter, d.mean_diameter);
+  EXPECT_EQ(s.size_spread, d.size_spread);
+  EXPECT_EQ(s.material.name, d.material.name);
+  EXPECT_EQ(s.material.youngs_modulus, d.material.youngs_modulus);
+  EXPECT_EQ(s.material.poisson_ratio, d.material.poisson_ratio);
+  EXPECT_EQ(s.material.density, d.material.density);
+  EXPECT_EQ(s.material.friction, d.material.friction);
+  EXPECT_EQ(s.material.restitution, d.material.restitution);
+  EXPECT_EQ(s.wall_friction, d.wall_friction);
+  EXPECT_EQ(s.particle_count, d.particle_count);
+  EXPECT_EQ(s.fill_height, d.fill_height);
+  EXPECT_EQ(s.mold_diameter, d.mold_diameter);
+  EXPECT_EQ(s.tilt, d.tilt);
+  EXPECT_EQ(s.gyration_speed, d.gyration_speed);
+  EXPECT_EQ(s.pressure, d.pressure);
+  EXPECT_EQ(s.lubrication.viscosity, d.lubrication.viscosity);
+  EXPECT_EQ(s.lubrication.cutoff_max, d.lubrication.cutoff_max);
+  EXPECT_EQ(s.lubrication.cutoff_min, d.lubrication.cutoff_min);
+  EXPECT_EQ(s.lubrication.walls, d.lubrication.walls);
+  EXPECT_EQ(s.rayleigh_fraction, d.rayleigh_fraction);
+  EXPECT_EQ(s.time_step, d.time_step);
+  EXPECT_EQ(s.stiffness_scale, d.stiffness_scale);
+  EXPECT_EQ(s.skin, d.skin);
+  EXPECT_EQ(s.seed, d.seed);
+  EXPECT_EQ(s.duration, d.duration);
+  EXPECT_EQ(s.gyrations, d.gyrations);
+  EXPECT_EQ(s.target_solid_fraction, d.target_solid_fraction);
+  EXPECT_EQ(s.settle_energy_ratio, d.settle_energy_ratio);
+  EXPECT_EQ(s.settle_max_time, d.settle_max_time);
+  EXPECT_EQ(s.settle_in_fluid, d.settle_in_fluid);
+  EXPECT_EQ(s.tilt_time, d.tilt_time);
+  EXPECT_EQ(s.load_time, d.load_time);
+  EXPECT_EQ(s.plate_mass, d.plate_mass);
+  EXPECT_EQ(s.plate_damping_ratio, d.plate_damping_ratio);
+  EXPECT_EQ(s.sample_interval, d.sample_interval);
+  EXPECT_TRUE(s.histogram_times.empty());
+  EXPECT_EQ(s.histogram_bins, d.histogram_bins);
+  EXPECT_EQ(s.guards.check_interval, d.guards.check_interval);
+  EXPECT_EQ(s.guards.max_overlap_ratio, d.guards.max_overlap_ratio);
+  EXPECT_EQ(s.guards.energy_growth_fraction, d.guards.energy_growth_fraction);
+  EXPECT_EQ(s.guards.kinetic_energy_limit, d.guards.kinetic_energy_limit);
+
+  // ... and the documented defaults, in the message's units.
+  EXPECT_DOUBLE_EQ(s.mean_diameter, 2e-3);                     // 2 mm
+  EXPECT_DOUBLE_EQ(s.tilt, 0.25 * std::numbers::pi / 180.0);   // 0.25 deg
+  EXPECT_DOUBLE_EQ(s.gyration_speed, 30.0 / 60.0);             // 30 rpm
+  EXPECT_DOUBLE_EQ(s.pressure, 100e3);                         // 100 kPa
+  EXPECT_DOUBLE_EQ(s.lubrication.viscosity, 100e-3);           // 100 cP
+  EXPECT_DOUBLE_EQ(core::GyratoryMoldDiameter(s), 20 * 2e-3);  // D = 20 d
+}
+
+TEST(GyratoryFromProtoTest, ExplicitZeroIsKept) {
+  v1::GyratoryScene g;
+  g.set_viscosity_cp(0.0);  // dry: the documented way to switch the fluid off
+  g.set_tilt_deg(0.0);
+  g.set_pressure_kpa(0.0);
+  g.set_stiffness_scale(0.0);
+  g.set_particle_count(0);
+  g.set_seed(0);
+  const core::GyratorySpec s = FromProto(g);
+  EXPECT_EQ(s.lubrication.viscosity, 0.0);
+  EXPECT_FALSE(s.lubrication.enabled());
+  EXPECT_EQ(s.tilt, 0.0);
+  EXPECT_EQ(s.pressure, 0.0);
+  EXPECT_EQ(s.stiffness_scale, 0.0);
+  EXPECT_EQ(s.particle_count, 0);
+  EXPECT_EQ(s.seed, 0u);
+}
+
+// Core checks the cut-offs as a pair once either is non-zero, so one set
+// alone must not leave the other at 0 ("> 0" would fail for a field the
+// user never wrote).
+TEST(GyratoryFromProtoTest, OneCutoffSetGivesTheOtherItsDefault) {
+  v1::GyratoryScene g;
+  g.set_duration(0.1);
+  g.set_mean_diameter_mm(4.0);
+  g.set_lubrication_cutoff_max_d(0.5);
+  core::GyratorySpec s = FromProto(g);
+  EXPECT_DOUBLE_EQ(s.lubrication.cutoff_max, 2e-3);
+  EXPECT_DOUBLE_EQ(s.lubrication.cutoff_min, 4e-4);  // 0.1 d
+  EXPECT_TRUE(ValidateGyratoryScene(g).empty()) << core::FormatViolations(ValidateGyratoryScene(g));
+
+  g.clear_lubrication_cutoff_max_d();
+  g.set_lubrication_cutoff_min_d(0.05);
+  s = FromProto(g);
+  EXPECT_DOUBLE_EQ(s.lubrication.cutoff_max, 4e-3);  // d
+  EXPECT_DOUBLE_EQ(s.lubrication.cutoff_min, 2e-4);
+}
+
+// Resolves a violation's field path ("gyratory.guards.check_interval",
+// "gyratory.histogram_times[1]") against the message, so a test can say that
+// every reported name is a field of the JSON.
+bool IsFieldPath(const std::string& path, const google::protobuf::Descriptor* descriptor) {
+  std::size_t start = 0;
+  while (descriptor != nullptr) {
+    const std::size_t dot = path.find('.', start);
+    std::string name =
+        path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (const std::size_t bracket = name.find('['); bracket != std::string::npos) {
+      name.resize(bracket);
+    }
+    const FieldDescriptor* field = descriptor->FindFieldByName(name);
+    if (field == nullptr) return false;
+    if (dot == std::string::npos) return true;
+    descriptor = field->message_type();
+    start = dot + 1;
+  }
+  return false;
+}
+
+using ::testing::HasSubstr;
+
+std::string FindViolation(const std::vector<core::Violation>& violations,
+                          const std::string& field) {
+  for (const core::Violation& v : violations) {
+    if (v.field == field) return v.ToString();
+  }
+  return "";
+}
+
+TEST(ValidateGyratorySceneTest, NamesEveryFieldAsTheJsonDoesInItsUnits) {
+  // Every non-SI field out of range, and a few SI ones.
+  v1::GyratoryScene g;
+  g.set_mean_diameter_mm(500.0);  // core: <= 0.1 m
+  g.set_fill_height_mm(-1.0);
+  g.set_tilt_deg(20.0);     // core: <= 10 deg, in rad
+  g.set_speed_rpm(0.0);     // core: > 1e-3 rev/s
+  g.set_pressure_kpa(0.0);  // core: >= 1 Pa
+  g.set_viscosity_cp(2e6);  // core: <= 1000 Pa s
+  g.set_lubrication_cutoff_max_d(0.05);
+  g.set_lubrication_cutoff_min_d(0.2);
+  g.set_stiffness_scale(0.0);
+  g.mutable_material()->set_restitution(2.0);
+  g.add_histogram_times(-1.0);
+  g.mutable_guards()->set_check_interval(0);
+  const std::vector<core::Violation> violations = ValidateGyratoryScene(g);
+
+  for (const core::Violation& v : violations) {
+    ASSERT_EQ(v.field.rfind("gyratory.", 0), 0u) << v.ToString();
+    EXPECT_TRUE(IsFieldPath(v.field.substr(9), v1::GyratoryScene::descriptor()))
+        << "not a field of the JSON: " << v.ToString();
+  }
+  // Values and ranges in the message's units.
+  EXPECT_THAT(FindViolation(violations, "gyratory.mean_diameter_mm"),
+              HasSubstr("= 500: allowed >= 0.01 and <= 100 mm"));
+  EXPECT_THAT(FindViolation(violations, "gyratory.fill_height_mm"), HasSubstr("= -1: "));
+  EXPECT_THAT(FindViolation(violations, "gyratory.tilt_deg"),
+              HasSubstr("= 20: allowed >= 0 and <= 10 deg"));
+  EXPECT_THAT(FindViolation(violations, "gyratory.speed_rpm"), HasSubstr("= 0: allowed > 0.06"));
+  EXPECT_THAT(FindViolation(violations, "gyratory.speed_rpm"), HasSubstr("rpm"));
+  EXPECT_THAT(FindViolation(violations, "gyratory.pressure_kpa"),
+              HasSubstr("= 0: allowed >= 0.001 and <= 1e+06 kPa"));
+  EXPECT_THAT(FindViolation(violations, "gyratory.viscosity_cp"),
+              HasSubstr("= 2e+06: allowed >= 0 and <= 1e+06 cP"));
+  EXPECT_THAT(FindViolation(violations, "gyratory.lubrication_cutoff_max_d"),
+              HasSubstr("= 0.05: allowed > "));
+  EXPECT_THAT(FindViolation(violations, "gyratory.lubrication_cutoff_max_d"), HasSubstr("0.2"));
+  EXPECT_THAT(FindViolation(violations, "gyratory.stiffness_scale"), HasSubstr("= 0: "));
+  EXPECT_THAT(FindViolation(violations, "gyratory.material.restitution"), HasSubstr("= 2: "));
+  EXPECT_THAT(FindViolation(violations, "gyratory.histogram_times[0]"), HasSubstr("= -1: "));
+  EXPECT_THAT(FindViolation(violations, "gyratory.guards.check_interval"), HasSubstr("= 0: "));
+  // No stop criterion set either.
+  EXPECT_THAT(FindViolation(violations, "gyratory.duration"), HasSubstr("= 0: "));
+  EXPECT_EQ(violations.size(), 12u) << core::FormatViolations(violations);
+}
+
+TEST(ValidateGyratorySceneTest, AMinimalSceneIsValid) {
+  v1::GyratoryScene g;
+  g.set_duration(0.1);
+  const std::vector<core::Violation> violations = ValidateGyratoryScene(g);
+  EXPECT_TRUE(violations.empty()) << core::FormatViolations(violations);
+}
+
+// A result (and analysis) with every field set to something non-zero.
+core::GyratoryResult SomeGyratoryResult() {
+  core::GyratoryResult r;
+  r.samples.push_back({0.0, 0.0, 0.0, 0.0, 0.03, 0.58, 1e5, 2e3, 4.5, 1e-6, 0.004});
+  r.samples.push_back({0.02, 2.8, 3.1, 0.01, 0.0299, 0.581, 1.01e5, 1.5e3, 4.6, 2e-6, 0.005});
+  r.gyrations.push_back({0, 0.0, 0.03, 0.58, 42.0});
+  r.gyrations.push_back({1, 2.0, 0.029, 0.6, 40.0});
+  r.stages.push_back({"settle", 0.4, 0.57, 1e-9, 3.5, "kinetic energy below 1e-06 N m g d"});
+  core::ForceHistogram h;
+  h.time = 0.02;
+  h.mean_force = 0.8;
+  h.contacts = 900;
+  h.edges = {1e-3, 1.0, 10.0};
+  h.density = {0.2, 0.05};
+  h.counts = {600, 300};
+  r.histograms.push_back(h);
+  r.time_scales = {0.0137, 73.0, 1e-6, 4e-4, 1.4e-8, 5.5e-3};
+  r.stop_reason = "duration";
+  r.particle_count = 300;
+  r.mold_diameter = 0.04;
+  r.youngs_modulus = 3e8;
+  r.statistics.steps = 1000;
+  r.statistics.particles = 300;
+  r.statistics.simulated_time = 0.5;
+  r.statistics.wall_seconds = 2.0;
+  r.statistics.ns_per_particle_step = 300.0;
+  r.statistics.neighbor_builds = 7;
+  r.statistics.time_step = {1e-6, 2e-6, 3e-6, 4e-6, 1e-6, "rayleigh"};
+  return r;
+}
+
+core::analysis::CompactionAnalysis SomeAnalysis() {
+  using core::analysis::CompactionLaw;
+  core::analysis::CompactionAnalysis a;
+  a.elastic = {2e-6, 2e-3, 1.5e-3, {1.49e-3, 2e-5, 2'000'000}};
+  a.visco_plastic = {0.5785, 0.5795};
+  a.fit_start = 0.01;
+  core::analysis::FitResult f;
+  f.law = CompactionLaw::kKnight;
+  f.converged = false;
+  f.message = "did not converge in 200 iterations";
+  f.parameters = {{"phi_f", 0.62, 0.01, 0.5, 0.74},
+                  {"tau", 0.1, std::numeric_limits<double>::infinity(), 1e-6, 1e3}};
+  f.rmse = 1e-4;
+  f.r_squared = 0.99;
+  f.aic = -300.0;
+  f.points = 40;
+  f.t_min = 0.01;
+  f.t_max = 0.5;
+  a.fits.fits = {f};
+  a.fits.best = "knight";
+  a.per_gyration = f;
+  a.per_gyration.law = CompactionLaw::kLogLinear;
+  a.per_gyration.t_min = 1.0;
+  a.per_gyration.t_max = 20.0;
+  return a;
+}
+
+TEST(GyratoryToProtoTest, EveryMessageFieldIsFilled) {
+  core::GyratoryResult result = SomeGyratoryResult();
+  // A failure too (with the analysis passed anyway), so that every field of
+  // the message, failure included, must be filled: a field added to the
+  // proto fails here until ToProto fills it.
+  result.failure = core::GuardTrip{"overlap", 200, 2e-5, 0.3, 0.05, 1, "too much overlap"};
+  // Row 0 holds the zeros of t = 0, which a presence check cannot tell from unset.
+  result.samples.erase(result.samples.begin());
+  result.gyrations.erase(result.gyrations.begin());
+  core::analysis::CompactionAnalysis analysis = SomeAnalysis();
+  analysis.visco_plastic.erase(analysis.visco_plastic.begin());
+  analysis.fits.fits[0].converged = true;
+  analysis.per_gyration.converged = true;
+  ExpectEveryFieldSet(ToProto(result, &analysis), "gyratory_result");
+}
+
+TEST(GyratoryToProtoTest, EveryValueReachesTheMessage) {
+  const core::analysis::CompactionAnalysis analysis = SomeAnalysis();
+  const v1::GyratoryResult r = ToProto(SomeGyratoryResult(), &analysis);
+  EXPECT_EQ(r.status(), v1::GyratoryResult::SUCCEEDED);
+  EXPECT_FALSE(r.has_failure());
+  EXPECT_EQ(r.stop_reason(), "duration");
+
+  ASSERT_EQ(r.samples_size(), 2);
+  const v1::CompactionSample& s = r.samples(1);
+  EXPECT_EQ(s.t(), 0.02);
+  EXPECT_EQ(s.t_hat(), 2.8);
+  EXPECT_EQ(s.t_tilde(), 3.1);
+  EXPECT_EQ(s.gyrations(), 0.01);
+  EXPECT_EQ(s.height(), 0.0299);
+  EXPECT_EQ(s.solid_fraction(), 0.581);
+  ASSERT_TRUE(s.has_visco_plastic_solid_fraction());
+  EXPECT_EQ(s.visco_plastic_solid_fraction(), 0.5795);
+  EXPECT_EQ(s.pressure(), 1.01e5);
+  EXPECT_EQ(s.pressure_rms(), 1.5e3);
+  EXPECT_EQ(s.coordination(), 4.6);
+  EXPECT_EQ(s.kinetic_energy(), 2e-6);
+  EXPECT_EQ(s.max_overlap_ratio(), 0.005);
+
+  ASSERT_EQ(r.gyrations_size(), 2);
+  EXPECT_EQ(r.gyrations(1).gyration(), 1);
+  EXPECT_EQ(r.gyrations(1).t(), 2.0);
+  EXPECT_EQ(r.gyrations(1).height(), 0.029);
+  EXPECT_EQ(r.gyrations(1).solid_fraction(), 0.6);
+  EXPECT_EQ(r.gyrations(1).air_voids_percent(), 40.0);
+
+  ASSERT_EQ(r.stages_size(), 1);
+  EXPECT_EQ(r.stages(0).name(), "settle");
+  EXPECT_EQ(r.stages(0).end_time(), 0.4);
+  EXPECT_EQ(r.stages(0).solid_fraction(), 0.57);
+  EXPECT_EQ(r.stages(0).kinetic_energy(), 1e-9);
+  EXPECT_EQ(r.stages(0).wall_seconds(), 3.5);
+  EXPECT_EQ(r.stages(0).note(), "kinetic energy below 1e-06 N m g d");
+
+  ASSERT_EQ(r.histograms_size(), 1);
+  const v1::ForceHistogram& h = r.histograms(0);
+  EXPECT_EQ(h.t(), 0.02);
+  EXPECT_EQ(h.mean_force(), 0.8);
+  EXPECT_EQ(h.contacts(), 900);
+  EXPECT_THAT(h.edges(), ::testing::ElementsAre(1e-3, 1.0, 10.0));
+  EXPECT_THAT(h.density(), ::testing::ElementsAre(0.2, 0.05));
+  EXPECT_THAT(h.counts(), ::testing::ElementsAre(600, 300));
+
+  const v1::TimeScales& ts = r.time_scales();
+  EXPECT_EQ(ts.shear_rate(), 0.0137);
+  EXPECT_EQ(ts.shear_time(), 73.0);
+  EXPECT_EQ(ts.viscous_time(), 1e-6);
+  EXPECT_EQ(ts.inertial_time(), 4e-4);
+  EXPECT_EQ(ts.viscous_number(), 1.4e-8);
+  EXPECT_EQ(ts.inertial_number(), 5.5e-3);
+
+  const v1::ElasticCorrection& e = r.elastic();
+  EXPECT_EQ(e.overlap(), 2e-6);
+  EXPECT_EQ(e.overlap_ratio(), 2e-3);
+  EXPECT_EQ(e.delta_phi(), 1.5e-3);
+  EXPECT_EQ(e.monte_carlo_delta_phi(), 1.49e-3);
+  EXPECT_EQ(e.monte_carlo_standard_error(), 2e-5);
+  EXPECT_EQ(e.monte_carlo_samples(), 2'000'000);
+
+  const v1::CompactionFits& fits = r.fits();
+  EXPECT_EQ(fits.best(), "knight");
+  EXPECT_EQ(fits.fit_start(), 0.01);
+  ASSERT_EQ(fits.laws_size(), 1);
+  const v1::CompactionFit& f = fits.laws(0);
+  EXPECT_EQ(f.law(), "knight");
+  EXPECT_FALSE(f.converged());
+  EXPECT_EQ(f.message(), "did not converge in 200 iterations");
+  ASSERT_EQ(f.parameters_size(), 2);
+  EXPECT_EQ(f.parameters(0).name(), "phi_f");
+  EXPECT_EQ(f.parameters(0).value(), 0.62);
+  EXPECT_EQ(f.parameters(0).standard_error(), 0.01);
+  EXPECT_EQ(f.parameters(0).lower(), 0.5);
+  EXPECT_EQ(f.parameters(0).upper(), 0.74);
+  EXPECT_TRUE(std::isinf(f.parameters(1).standard_error()));
+  EXPECT_EQ(f.rmse(), 1e-4);
+  EXPECT_EQ(f.r_squared(), 0.99);
+  EXPECT_EQ(f.aic(), -300.0);
+  EXPECT_EQ(f.points(), 40);
+  EXPECT_EQ(f.window_start(), 0.01);
+  EXPECT_EQ(f.window_end(), 0.5);
+  EXPECT_EQ(fits.per_gyration().law(), "log_linear");
+  EXPECT_EQ(fits.per_gyration().window_start(), 1.0);
+  EXPECT_EQ(fits.per_gyration().window_end(), 20.0);
+
+  EXPECT_EQ(r.particle_count(), 300);
+  EXPECT_EQ(r.mold_diameter(), 0.04);
+  EXPECT_EQ(r.youngs_modulus(), 3e8);
+  EXPECT_EQ(r.statistics().steps(), 1000);
+  EXPECT_EQ(r.statistics().particles(), 300);
+  EXPECT_EQ(r.statistics().simulated_time(), 0.5);
+  EXPECT_EQ(r.statistics().wall_seconds(), 2.0);
+  EXPECT_EQ(r.statistics().ns_per_particle_step(), 300.0);
+  EXPECT_EQ(r.statistics().neighbor_builds(), 7u);
+  EXPECT_EQ(r.statistics().time_step().time_step(), 1e-6);
+  EXPECT_EQ(r.statistics().time_step().lubrication(), 4e-6);
+  EXPECT_EQ(r.statistics().time_step().binding(), "rayleigh");
+}
+
+TEST(GyratoryToProtoTest, WithoutAnAnalysisTheAnalysedFieldsStayUnset) {
+  core::GyratoryResult result = SomeGyratoryResult();
+  result.stop_reason.clear();
+  result.failure = core::GuardTrip{"particle_lost", 400, 0.1, 0.021, 0.02, 7, "left the mold"};
+  const v1::GyratoryResult r = ToProto(result, nullptr);
+  EXPECT_EQ(r.status(), v1::GyratoryResult::FAILED);
+  ASSERT_TRUE(r.has_failure());
+  EXPECT_EQ(r.failure().guard(), "particle_lost");
+  EXPECT_EQ(r.failure().particle(), 7);
+  EXPECT_FALSE(r.has_elastic());
+  EXPECT_FALSE(r.has_fits());
+  ASSERT_EQ(r.samples_size(), 2);
+  EXPECT_FALSE(r.samples(0).has_visco_plastic_solid_fraction());
+  EXPECT_EQ(r.samples(1).solid_fraction(), 0.581);  // the partial curve is kept
+}
+
+TEST(GyratoryToProtoTest, ACancelledRunSaysSo) {
+  core::GyratoryResult result = SomeGyratoryResult();
+  result.stop_reason = "cancelled";
+  EXPECT_EQ(ToProto(result, nullptr).status(), v1::GyratoryResult::CANCELLED);
 }
 
 }  // namespace

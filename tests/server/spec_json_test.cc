@@ -6,6 +6,7 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 
 #include "gyrocomp/v1/result.pb.h"
@@ -31,6 +32,58 @@ TEST(ParseJobSpecJsonTest, ParsesAFreeScene) {
   EXPECT_EQ(scene.seed(), 9u);
   EXPECT_EQ(scene.output().trajectory_particles(0), 0);
   EXPECT_FALSE(scene.has_rayleigh_fraction());
+}
+
+// The message's own units, as a lab writes them.
+TEST(ParseJobSpecJsonTest, ParsesAGyratoryScene) {
+  v1::JobSpec spec;
+  std::string error;
+  ASSERT_TRUE(ParseJobSpecJson(R"({"gyratory": {
+      "pressure_kpa": 250, "speed_rpm": 60, "tilt_deg": 1.25, "viscosity_cp": 0,
+      "mean_diameter_mm": 3, "lubrication_cutoff_max_d": 0.5,
+      "material": {"friction": 0.4}, "particle_count": 500, "gyrations": 30,
+      "histogram_times": [0.5, 1], "guards": {"max_overlap_ratio": 0.03}}})",
+                               &spec, &error))
+      << error;
+  ASSERT_EQ(spec.scene_case(), v1::JobSpec::kGyratory);
+  const v1::GyratoryScene& g = spec.gyratory();
+  EXPECT_EQ(g.pressure_kpa(), 250.0);
+  EXPECT_EQ(g.speed_rpm(), 60.0);
+  EXPECT_EQ(g.tilt_deg(), 1.25);
+  ASSERT_TRUE(g.has_viscosity_cp());  // an explicit 0 (dry) is not "unset"
+  EXPECT_EQ(g.viscosity_cp(), 0.0);
+  EXPECT_EQ(g.mean_diameter_mm(), 3.0);
+  EXPECT_EQ(g.lubrication_cutoff_max_d(), 0.5);
+  EXPECT_FALSE(g.has_lubrication_cutoff_min_d());
+  EXPECT_EQ(g.material().friction(), 0.4);
+  EXPECT_EQ(g.particle_count(), 500);
+  EXPECT_EQ(g.gyrations(), 30.0);
+  EXPECT_EQ(g.histogram_times_size(), 2);
+  EXPECT_EQ(g.guards().max_overlap_ratio(), 0.03);
+  EXPECT_FALSE(g.has_stiffness_scale());
+}
+
+// A lab that writes the SI name of a unit-suffixed field learns the right one.
+TEST(ParseJobSpecJsonTest, AnSiNameInAGyratorySceneIsAnUnknownField) {
+  v1::JobSpec spec;
+  std::string error;
+  EXPECT_FALSE(ParseJobSpecJson(R"({"gyratory": {"pressure": 1e5}})", &spec, &error));
+  EXPECT_THAT(error, HasSubstr("pressure"));
+  EXPECT_THAT(error, HasSubstr("gyratory"));
+}
+
+TEST(ParseJobSpecJsonTest, AWrongTypeInAGyratorySceneNamesTheField) {
+  v1::JobSpec spec;
+  std::string error;
+  EXPECT_FALSE(ParseJobSpecJson(R"({"gyratory": {"speed_rpm": "fast"}})", &spec, &error));
+  EXPECT_THAT(error, HasSubstr("gyratory.speed_rpm"));
+}
+
+TEST(ParseJobSpecJsonTest, TwoScenesAreAnError) {
+  v1::JobSpec spec;
+  std::string error;
+  EXPECT_FALSE(ParseJobSpecJson(R"({"free_scene": {}, "gyratory": {}})", &spec, &error));
+  EXPECT_THAT(error, HasSubstr("invalid job spec: "));
 }
 
 TEST(ParseJobSpecJsonTest, MalformedJsonIsAnErrorThatQuotesTheText) {
@@ -77,6 +130,7 @@ TEST(ParseJobSpecJsonTest, ASpecWithoutASceneIsAnError) {
   std::string error;
   EXPECT_FALSE(ParseJobSpecJson("{}", &spec, &error));
   EXPECT_THAT(error, HasSubstr("sets no scene"));
+  EXPECT_THAT(error, HasSubstr("\"gyratory\""));
 }
 
 TEST(PrintJsonTest, UsesProtoFieldNamesAndPrintsZeros) {
@@ -115,6 +169,31 @@ TEST(PrintJsonTest, RoundTrips) {
   // Unset `optional` fields stay unset through the round trip.
   EXPECT_FALSE(again.free_scene().materials(0).has_density());
   EXPECT_FALSE(again.free_scene().guards().has_max_overlap_ratio());
+}
+
+TEST(PrintJsonTest, AGyratoryResultRoundTripsThroughAJobResult) {
+  v1::JobResult job;
+  v1::GyratoryResult* result = job.mutable_gyratory();
+  result->set_status(v1::GyratoryResult::SUCCEEDED);
+  result->set_stop_reason("gyrations");
+  v1::CompactionSample* sample = result->add_samples();
+  sample->set_solid_fraction(0.6123456789012345);
+  result->add_samples()->set_visco_plastic_solid_fraction(0.0);
+  v1::CompactionFit* fit = result->mutable_fits()->add_laws();
+  fit->add_parameters()->set_standard_error(std::numeric_limits<double>::infinity());
+  const std::string json = PrintJson(job);
+  EXPECT_THAT(json, HasSubstr("\"gyratory\""));
+  EXPECT_THAT(json, HasSubstr("\"status\": \"SUCCEEDED\""));
+  EXPECT_THAT(json, HasSubstr("\"standard_error\": \"Infinity\""));
+  // An unset optional stays out; a set one is printed even at zero.
+  EXPECT_EQ(json.find("\"visco_plastic_solid_fraction\""),
+            json.rfind("\"visco_plastic_solid_fraction\""));
+  v1::JobResult again;
+  std::string error;
+  ASSERT_TRUE(ParseJson(json, &again, &error)) << error;
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(job, again));
+  EXPECT_FALSE(again.gyratory().samples(0).has_visco_plastic_solid_fraction());
+  EXPECT_TRUE(again.gyratory().samples(1).has_visco_plastic_solid_fraction());
 }
 
 }  // namespace

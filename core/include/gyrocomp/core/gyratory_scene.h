@@ -55,7 +55,7 @@ struct GyratorySpec {
   double target_solid_fraction = 0.0;  // phi
 
   // Stages.
-  double settle_energy_ratio = 1e-6;  // settled: KE < ratio x N m g d
+  double settle_energy_ratio = 1e-4;  // settled: KE < ratio x N m g d (speeds ~ 2 mm/s)
   double settle_max_time = 3.0;       // s; settling stops here regardless (reported)
   bool settle_in_fluid = false;       // stages I-III dry (fast), the fluid on from loading
   double tilt_time = 0.02;            // s to tilt the mold to theta
@@ -123,7 +123,8 @@ struct GyratoryResult {
   int particle_count = 0;
   double mold_diameter = 0.0;
   double youngs_modulus = 0.0;  // as simulated (after stiffness_scale)
-  RunStatistics statistics;
+  RunStatistics statistics;             // time_step: that of stage IV
+  TimeStepLimits preparation_time_step;  // stages I-III (the fall binds it)
   std::optional<GuardTrip> failure;  // set: the run stopped early; the rest is partial
 };
 
@@ -132,10 +133,21 @@ struct GyratoryHooks {
   std::function<void(const CompactionSample&)> on_sample;
   std::function<void(const StageReport&)> on_stage;
   std::function<bool()> cancelled;  // polled every few hundred steps
+  // Every few hundred steps of stages II-III (no samples there): stage name
+  // ("settle", "tilt") and the engine clock, s.
+  std::function<void(const std::string& stage, double time)> on_progress;
+  // Checkpoints in stage IV: polled with the guards; when it answers true the
+  // run hands its full state and the number of samples taken so far to
+  // on_checkpoint. A run resumed from that state emits the later samples
+  // again and ends bit-identical to one never interrupted.
+  std::function<bool()> checkpoint_due;
+  std::function<void(std::string state, std::size_t samples)> on_checkpoint;
 };
 
-// Runs a validated spec (see ValidateGyratory).
-GyratoryResult RunGyratory(const GyratorySpec& spec, const GyratoryHooks& hooks = {});
+// Runs a validated spec (see ValidateGyratory); with `resume_from`, continues
+// from a checkpoint of the same spec (throws std::runtime_error if it is not one).
+GyratoryResult RunGyratory(const GyratorySpec& spec, const GyratoryHooks& hooks = {},
+                           const std::string* resume_from = nullptr);
 
 // The particle count a spec runs with (from fill_height when set).
 int GyratoryParticleCount(const GyratorySpec& spec);

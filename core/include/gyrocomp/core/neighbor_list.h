@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "gyrocomp/core/byte_stream.h"
 #include "gyrocomp/core/particles.h"
 #include "gyrocomp/core/vec3.h"
 
@@ -36,6 +37,9 @@ class NeighborList {
   // Tangential displacement of each pair, as seen by the row particle i.
   std::vector<Vec3>& history() { return history_; }
   const std::vector<Vec3>& history() const { return history_; }
+
+  void SaveState(ByteWriter& out) const;
+  void RestoreState(ByteReader& in);
 
   // Takes over another list's pairs and histories (same particles), so that a
   // list with a new range carries the contacts over at its first Build.

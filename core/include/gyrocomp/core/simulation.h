@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "gyrocomp/core/byte_stream.h"
 #include "gyrocomp/core/guards.h"
 #include "gyrocomp/core/hertz_mindlin.h"
 #include "gyrocomp/core/lubrication.h"
@@ -49,6 +50,9 @@ class Simulation {
   const EngineConfig& config() const { return config_; }
   // Guards may change between stages of a scene (e.g. a kinetic-energy cap once driven).
   void set_guards(const GuardConfig& guards) { config_.guards = guards; }
+  // A scene may change the step between stages (velocity Verlet restarts
+  // cleanly at a step boundary).
+  void set_time_step(double dt) { config_.time_step = dt; }
   // Switches the fluid on or off between stages (rebuilds the neighbour list
   // for the new interaction range, keeping contact histories).
   void SetLubrication(const LubricationParams& lubrication);
@@ -70,6 +74,14 @@ class Simulation {
   const HertzMindlinParams& WallParams(int material, std::size_t wall) const;
   // Tangential history of particle i against wall w.
   const Vec3& WallHistory(std::size_t wall, std::size_t i) const { return wall_history_[wall][i]; }
+
+  // The full dynamic state (particles, walls, neighbour list and contact
+  // histories, clock, guards): a Simulation built the same way and restored
+  // from it continues bit-identically. Materials and the derived contact
+  // constants are not saved; they come from the construction.
+  void SaveState(ByteWriter& out) const;
+  // Throws std::runtime_error if the state does not fit this simulation.
+  void RestoreState(ByteReader& in);
 
   // The force pass alone (used by Step; public for verification tests).
   void ComputeForces();

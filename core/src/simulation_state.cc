@@ -1,0 +1,161 @@
+// Checkpointing of the engine: every piece of dynamic state, in a fixed order.
+#include <stdexcept>
+
+#include "gyrocomp/core/simulation.h"
+
+namespace gyrocomp::core {
+namespace {
+
+constexpr std::uint64_t kEngineStateTag = 0x31454e49474e4547ULL;  // "GENGINE1"
+
+template <typename T>
+void PutOptional(ByteWriter& out, const std::optional<T>& v) {
+  out.Put<std::uint8_t>(v ? 1 : 0);
+  if (v) out.Put(*v);
+}
+template <typename T>
+std::optional<T> GetOptional(ByteReader& in) {
+  if (in.Get<std::uint8_t>() == 0) return std::nullopt;
+  return in.Get<T>();
+}
+
+void PutWall(ByteWriter& out, const Wall& w) {
+  out.Put(w.kind);
+  out.Put(w.material);
+  out.Put(w.friction);
+  out.Put(w.point);
+  out.Put(w.normal);
+  out.Put(w.velocity);
+  PutOptional(out, w.servo);
+  out.Put(w.center);
+  out.Put(w.axis);
+  out.Put(w.initial_axis);
+  out.Put(w.radius);
+  out.Put(w.angular_velocity);
+  PutOptional(out, w.rotation);
+  PutOptional(out, w.gyration);
+  out.Put(w.load);
+  out.Put(w.normal_load);
+  out.Put(w.contact_stiffness);
+  out.Put(w.contacts);
+}
+
+Wall GetWall(ByteReader& in) {
+  Wall w;
+  w.kind = in.Get<WallKind>();
+  w.material = in.Get<int>();
+  w.friction = in.Get<double>();
+  w.point = in.Get<Vec3>();
+  w.normal = in.Get<Vec3>();
+  w.velocity = in.Get<Vec3>();
+  w.servo = GetOptional<ServoControl>(in);
+  w.center = in.Get<Vec3>();
+  w.axis = in.Get<Vec3>();
+  w.initial_axis = in.Get<Vec3>();
+  w.radius = in.Get<double>();
+  w.angular_velocity = in.Get<Vec3>();
+  w.rotation = GetOptional<SteadyRotation>(in);
+  w.gyration = GetOptional<Gyration>(in);
+  w.load = in.Get<Vec3>();
+  w.normal_load = in.Get<double>();
+  w.contact_stiffness = in.Get<double>();
+  w.contacts = in.Get<int>();
+  return w;
+}
+
+}  // namespace
+
+void NeighborList::SaveState(ByteWriter& out) const {
+  out.Put(skin_);
+  out.Put(extra_range_);
+  out.Put(builds_);
+  out.PutVector(offsets_);
+  out.PutVector(partners_);
+  out.PutVector(history_);
+  out.PutVector(reference_positions_);
+}
+
+void NeighborList::RestoreState(ByteReader& in) {
+  skin_ = in.Get<double>();
+  extra_range_ = in.Get<double>();
+  builds_ = in.Get<std::uint64_t>();
+  offsets_ = in.GetVector<std::uint32_t>();
+  partners_ = in.GetVector<std::uint32_t>();
+  history_ = in.GetVector<Vec3>();
+  reference_positions_ = in.GetVector<Vec3>();
+}
+
+void Simulation::SaveState(ByteWriter& out) const {
+  out.Put(kEngineStateTag);
+  out.Put(time_);
+  out.Put(steps_);
+  out.Put(config_.time_step);
+  out.Put(config_.guards);
+  out.Put(config_.lubrication);
+  out.Put<std::uint8_t>(rotation_ ? 1 : 0);
+  out.Put<std::uint8_t>(predict_velocities_ ? 1 : 0);
+  const Particles& p = particles_;
+  out.PutVector(p.id);
+  out.PutVector(p.material);
+  out.PutVector(p.radius);
+  out.PutVector(p.inv_mass);
+  out.PutVector(p.inv_inertia);
+  out.PutVector(p.position);
+  out.PutVector(p.velocity);
+  out.PutVector(p.angular_velocity);
+  out.PutVector(p.force);
+  out.PutVector(p.torque);
+  out.Put<std::uint64_t>(walls_.size());
+  for (const Wall& w : walls_) PutWall(out, w);
+  for (const auto& h : wall_history_) out.PutVector(h);
+  neighbors_.SaveState(out);
+  out.Put(max_overlap_ratio_);
+  out.Put(max_overlap_particle_);
+  out.Put(sliding_contacts_);
+  out.Put(energy_reference_);
+  out.Put(energy_scale_);
+}
+
+void Simulation::RestoreState(ByteReader& in) {
+  if (!initialized_) throw std::logic_error("Simulation::RestoreState before Initialize");
+  if (in.Get<std::uint64_t>() != kEngineStateTag) {
+    throw std::runtime_error("not an engine state (bad tag)");
+  }
+  time_ = in.Get<double>();
+  steps_ = in.Get<std::int64_t>();
+  config_.time_step = in.Get<double>();
+  config_.guards = in.Get<GuardConfig>();
+  config_.lubrication = in.Get<LubricationParams>();
+  rotation_ = in.Get<std::uint8_t>() != 0;
+  predict_velocities_ = in.Get<std::uint8_t>() != 0;
+  Particles& p = particles_;
+  const std::size_t n = p.size();
+  p.id = in.GetVector<std::int64_t>();
+  p.material = in.GetVector<int>();
+  p.radius = in.GetVector<double>();
+  p.inv_mass = in.GetVector<double>();
+  p.inv_inertia = in.GetVector<double>();
+  p.position = in.GetVector<Vec3>();
+  p.velocity = in.GetVector<Vec3>();
+  p.angular_velocity = in.GetVector<Vec3>();
+  p.force = in.GetVector<Vec3>();
+  p.torque = in.GetVector<Vec3>();
+  if (p.size() != n || p.position.size() != n || p.torque.size() != n) {
+    throw std::runtime_error("engine state has another particle count");
+  }
+  const auto walls = in.Get<std::uint64_t>();
+  if (walls != walls_.size()) throw std::runtime_error("engine state has another wall count");
+  for (Wall& w : walls_) w = GetWall(in);
+  for (auto& h : wall_history_) {
+    h = in.GetVector<Vec3>();
+    if (h.size() != n) throw std::runtime_error("engine state has another particle count");
+  }
+  neighbors_.RestoreState(in);
+  max_overlap_ratio_ = in.Get<double>();
+  max_overlap_particle_ = in.Get<std::int64_t>();
+  sliding_contacts_ = in.Get<std::int64_t>();
+  energy_reference_ = in.Get<double>();
+  energy_scale_ = in.Get<double>();
+}
+
+}  // namespace gyrocomp::core

@@ -1,0 +1,192 @@
+#include "gyratory_output.h"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <initializer_list>
+#include <ostream>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <utility>
+
+namespace gyrocomp::server {
+namespace {
+
+constexpr double kMillimetresPerMetre = 1e3;
+constexpr double kKilopascalsPerPascal = 1e-3;
+
+// The shortest text that reads back as the same double.
+std::string Exact(double v) {
+  char buffer[64];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+  if (ec != std::errc()) return "nan";  // cannot happen with 64 characters
+  return std::string(buffer, end);
+}
+
+std::string Fixed(double v, int digits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
+  return buffer;
+}
+
+std::string General(double v, int digits = 4) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
+  return buffer;
+}
+
+void Row(std::string* out, std::initializer_list<std::string> cells) {
+  bool first = true;
+  for (const std::string& cell : cells) {
+    if (!first) *out += ',';
+    *out += cell;
+    first = false;
+  }
+  *out += '\n';
+}
+
+}  // namespace
+
+std::string CurveCsv(const v1::GyratoryResult& result) {
+  std::string out;
+  Row(&out, {"t_s", "t_hat", "t_tilde", "gyrations", "height_mm", "solid_fraction",
+             "visco_plastic_solid_fraction", "pressure_kpa", "pressure_rms_kpa", "coordination",
+             "kinetic_energy_j", "max_overlap_ratio"});
+  for (const v1::CompactionSample& s : result.samples()) {
+    Row(&out, {Exact(s.t()), Exact(s.t_hat()), Exact(s.t_tilde()), Exact(s.gyrations()),
+               Exact(s.height() * kMillimetresPerMetre), Exact(s.solid_fraction()),
+               s.has_visco_plastic_solid_fraction() ? Exact(s.visco_plastic_solid_fraction()) : "",
+               Exact(s.pressure() * kKilopascalsPerPascal),
+               Exact(s.pressure_rms() * kKilopascalsPerPascal), Exact(s.coordination()),
+               Exact(s.kinetic_energy()), Exact(s.max_overlap_ratio())});
+  }
+  return out;
+}
+
+std::string GyrationsCsv(const v1::GyratoryResult& result) {
+  std::string out;
+  Row(&out, {"gyration", "height_mm", "solid_fraction", "air_voids_percent"});
+  for (const v1::GyrationRow& g : result.gyrations()) {
+    Row(&out, {std::to_string(g.gyration()), Exact(g.height() * kMillimetresPerMetre),
+               Exact(g.solid_fraction()), Exact(g.air_voids_percent())});
+  }
+  return out;
+}
+
+double FractionDone(const core::GyratorySpec& spec, const core::CompactionSample& sample,
+                    double initial_solid_fraction) {
+  double done = 0.0;
+  if (spec.duration > 0.0) done = std::max(done, sample.time / spec.duration);
+  if (spec.gyrations > 0.0) done = std::max(done, sample.gyrations / spec.gyrations);
+  if (spec.target_solid_fraction > 0.0) {
+    const double span = spec.target_solid_fraction - initial_solid_fraction;
+    const double gained = sample.solid_fraction - initial_solid_fraction;
+    done = std::max(done, span > 0.0 ? gained / span : 1.0);
+  }
+  return std::clamp(done, 0.0, 1.0);
+}
+
+ProgressPrinter::ProgressPrinter(const core::GyratorySpec& spec, std::ostream& out, Clock clock,
+                                 double interval)
+    : spec_(spec),
+      out_(out),
+      clock_(std::move(clock)),
+      interval_(interval),
+      last_print_(clock_()) {}
+
+void ProgressPrinter::OnStage(const core::StageReport& stage) {
+  out_ << "stage " << stage.name << " done: clock " << General(stage.end_time) << " s, phi "
+       << Fixed(stage.solid_fraction, 4) << ", kinetic energy " << General(stage.kinetic_energy, 3)
+       << " J, " << Fixed(stage.wall_seconds, 1) << " s wall";
+  if (!stage.note.empty()) out_ << " (" << stage.note << ")";
+  out_ << "\n";
+  // Only stage IV samples, so say what the quiet stretch before it is.
+  if (stage.name == "fill") {
+    out_ << "settling under gravity (at most " << General(spec_.settle_max_time)
+         << " s simulated)\n";
+  } else if (stage.name == "tilt") {
+    out_ << "loading to " << General(spec_.pressure * kKilopascalsPerPascal)
+         << " kPa and gyrating at " << General(spec_.gyration_speed * 60.0) << " rpm\n";
+  }
+  out_.flush();
+}
+
+void ProgressPrinter::OnSample(const core::CompactionSample& sample) {
+  if (!have_initial_) {
+    have_initial_ = true;
+    initial_solid_fraction_ = sample.solid_fraction;
+  }
+  const double now = clock_();
+  if (now - last_print_ < interval_) return;
+  last_print_ = now;
+  const double percent = 100.0 * FractionDone(spec_, sample, initial_solid_fraction_);
+  out_ << "t = " << Fixed(sample.time, 4) << " s  gyrations " << Fixed(sample.gyrations, 3)
+       << "  phi " << Fixed(sample.solid_fraction, 4) << "  pressure "
+       << Fixed(sample.pressure * kKilopascalsPerPascal, 1) << " kPa  " << Fixed(percent, 0)
+       << "% done" << std::endl;
+}
+
+void ProgressPrinter::OnProgress(const std::string& stage, double engine_time) {
+  const double now = clock_();
+  if (now - last_print_ < interval_) return;
+  last_print_ = now;
+  out_ << stage << ": clock " << Fixed(engine_time, 4) << " s" << std::endl;
+}
+
+core::GyratoryHooks ProgressPrinter::Hooks() {
+  core::GyratoryHooks hooks;
+  hooks.on_sample = [this](const core::CompactionSample& s) { OnSample(s); };
+  hooks.on_stage = [this](const core::StageReport& s) { OnStage(s); };
+  hooks.on_progress = [this](const std::string& stage, double t) { OnProgress(stage, t); };
+  return hooks;
+}
+
+double WallSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string Summary(const v1::GyratoryResult& result) {
+  std::ostringstream out;
+  out << "stopped: " << (result.stop_reason().empty() ? "(none)" : result.stop_reason());
+  if (result.samples_size() > 0) {
+    const v1::CompactionSample& last = result.samples(result.samples_size() - 1);
+    out << " at t = " << General(last.t()) << " s, " << Fixed(last.gyrations(), 3)
+        << " gyrations; final phi = " << Fixed(last.solid_fraction(), 4);
+    if (last.has_visco_plastic_solid_fraction()) {
+      out << " (visco-plastic " << Fixed(last.visco_plastic_solid_fraction(), 4) << ")";
+    }
+  }
+  out << "\n";
+  if (result.has_fits()) {
+    const v1::CompactionFits& fits = result.fits();
+    out << "fits of phi(t), t >= " << General(fits.fit_start()) << " s:\n";
+    for (const v1::CompactionFit& f : fits.laws()) {
+      char line[128];
+      std::snprintf(line, sizeof line, "  %-22s R^2 = %-9s %s", f.law().c_str(),
+                    General(f.r_squared(), 5).c_str(),
+                    f.converged() ? "converged" : "not converged");
+      out << line;
+      if (!f.converged() && !f.message().empty()) out << ": " << f.message();
+      out << "\n";
+    }
+    out << "best law: " << (fits.best().empty() ? "none (no fit converged)" : fits.best()) << "\n";
+  }
+  const v1::TimeScales& ts = result.time_scales();
+  out << "time scales: tau_s = " << General(ts.shear_time())
+      << " s, tau_v = " << General(ts.viscous_time())
+      << " s, tau_i = " << General(ts.inertial_time())
+      << " s, I_v = " << General(ts.viscous_number()) << ", I = " << General(ts.inertial_number())
+      << "\n";
+  if (result.has_elastic()) {
+    const v1::ElasticCorrection& e = result.elastic();
+    out << "elastic correction: delta_n / r = " << General(e.overlap_ratio())
+        << ", delta_phi_e = " << General(e.delta_phi()) << " (Monte Carlo "
+        << General(e.monte_carlo_delta_phi()) << " +- "
+        << General(e.monte_carlo_standard_error(), 2) << ")\n";
+  }
+  return out.str();
+}
+
+}  // namespace gyrocomp::server
