@@ -1,0 +1,219 @@
+// Migrations: a fresh file is at the latest version; a file as the first
+// release (version 1) left it is upgraded with its data intact; a file from
+// a newer gyrocompd is refused, untouched, with a message saying what to do.
+#include "store/schema.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "store/job_store.h"
+#include "store_test_support.h"
+
+namespace gyrocomp::server::store {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Version 1 exactly as released. Frozen here on purpose: if schema.cc's
+// migration 1 ever changes, ReleasedMigrationOneIsFrozen fails, because files
+// in the field were made by this text.
+constexpr std::string_view kReleasedVersion1 = R"sql(
+PRAGMA application_id = 1736012387;
+CREATE TABLE jobs (
+  id               TEXT PRIMARY KEY NOT NULL,
+  request_id       TEXT UNIQUE,
+  state            TEXT NOT NULL
+                   CHECK (state IN ('QUEUED', 'RUNNING', 'SUCCEEDED', 'FAILED', 'CANCELLED')),
+  priority         INTEGER NOT NULL DEFAULT 0,
+  spec             BLOB NOT NULL,
+  failure_reason   TEXT NOT NULL DEFAULT '',
+  created_ms       INTEGER NOT NULL,
+  started_ms       INTEGER,
+  finished_ms      INTEGER,
+  cancel_requested INTEGER NOT NULL DEFAULT 0 CHECK (cancel_requested IN (0, 1)),
+  samples_count    INTEGER NOT NULL DEFAULT 0 CHECK (samples_count >= 0)
+);
+CREATE INDEX jobs_by_created ON jobs (created_ms, id);
+CREATE INDEX jobs_by_state ON jobs (state, created_ms, id);
+
+CREATE TABLE samples (
+  job_id       TEXT NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+  sample_index INTEGER NOT NULL CHECK (sample_index >= 0),
+  data         BLOB NOT NULL,
+  PRIMARY KEY (job_id, sample_index)
+) WITHOUT ROWID;
+
+CREATE TABLE results (
+  job_id     TEXT PRIMARY KEY NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+  data       BLOB NOT NULL,
+  updated_ms INTEGER NOT NULL
+);
+
+CREATE TABLE checkpoints (
+  job_id        TEXT PRIMARY KEY NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+  data          BLOB NOT NULL,
+  samples_count INTEGER NOT NULL CHECK (samples_count >= 0),
+  created_ms    INTEGER NOT NULL
+);
+)sql";
+
+// What a version-1 gyrocompd wrote: a finished job with samples and a
+// result, a running job with a checkpoint, a queued job.
+constexpr std::string_view kVersion1Data = R"sql(
+INSERT INTO jobs (id, request_id, state, priority, spec, failure_reason, created_ms, started_ms,
+                  finished_ms, cancel_requested, samples_count)
+VALUES ('done', 'req-done', 'SUCCEEDED', 1, X'0A0B', '', 1000, 1100, 1900, 0, 2),
+       ('running', NULL, 'RUNNING', 0, X'0C', '', 2000, 2100, NULL, 0, 3),
+       ('queued', 'req-queued', 'QUEUED', 5, X'0D', '', 3000, NULL, NULL, 0, 0);
+INSERT INTO samples VALUES ('done', 0, X'01'), ('done', 1, X'02'),
+                           ('running', 0, X'11'), ('running', 1, X'12'), ('running', 2, X'13');
+INSERT INTO results VALUES ('done', X'FF00FF', 1900);
+INSERT INTO checkpoints VALUES ('running', X'C0FFEE', 2, 2500);
+PRAGMA user_version = 1;
+)sql";
+
+class SchemaTest : public testing::StoreTest {
+ protected:
+  std::int64_t TableCount(const std::string& name) {
+    return Query("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = '" + name +
+                 "'");
+  }
+
+  void WriteVersion1File() {
+    Database db(path_);
+    db.Execute(kReleasedVersion1);
+    db.Execute(kVersion1Data);
+  }
+};
+
+TEST_F(SchemaTest, ReleasedMigrationOneIsFrozen) {
+  ASSERT_GE(Migrations().size(), 1u);
+  EXPECT_EQ(Migrations()[0], kReleasedVersion1);
+}
+
+TEST_F(SchemaTest, LatestVersionIsTheNumberOfMigrations) {
+  EXPECT_EQ(LatestSchemaVersion(), 2);
+  EXPECT_EQ(Migrations().size(), 2u);
+}
+
+TEST_F(SchemaTest, FreshFileIsAtTheLatestVersion) {
+  {
+    Database db(path_);
+    EXPECT_EQ(SchemaVersion(db), 0);
+    Migrate(db);
+    EXPECT_EQ(SchemaVersion(db), LatestSchemaVersion());
+    EXPECT_EQ(db.QueryInt64("PRAGMA application_id"), 0x67797263);
+  }
+  for (const char* table : {"jobs", "samples", "results", "checkpoints", "sweeps"}) {
+    EXPECT_EQ(TableCount(table), 1) << table;
+  }
+  EXPECT_EQ(Query("SELECT count(*) FROM pragma_table_info('jobs') WHERE name = 'sweep_id'"), 1);
+}
+
+TEST_F(SchemaTest, MigrateTwiceIsANoOp) {
+  Database db(path_);
+  Migrate(db);
+  Migrate(db);
+  EXPECT_EQ(SchemaVersion(db), LatestSchemaVersion());
+}
+
+TEST_F(SchemaTest, JobStoreOpensAFreshFileAtTheLatestVersion) {
+  Open();
+  EXPECT_EQ(Query("PRAGMA user_version"), LatestSchemaVersion());
+}
+
+TEST_F(SchemaTest, MigrateToStopsAtTheGivenVersion) {
+  {
+    Database db(path_);
+    MigrateTo(db, 1);
+    EXPECT_EQ(SchemaVersion(db), 1);
+  }
+  EXPECT_EQ(TableCount("jobs"), 1);
+  EXPECT_EQ(TableCount("sweeps"), 0);
+}
+
+TEST_F(SchemaTest, UpgradesAVersionOneFileWithItsDataIntact) {
+  WriteVersion1File();
+  auto store = Open();
+  EXPECT_EQ(Query("PRAGMA user_version"), LatestSchemaVersion());
+
+  const std::optional<Job> done = store->GetJob("done");
+  ASSERT_TRUE(done);
+  EXPECT_EQ(done->request_id, "req-done");
+  EXPECT_EQ(done->state, JobState::kSucceeded);
+  EXPECT_EQ(done->priority, 1);
+  EXPECT_EQ(done->spec, "\x0a\x0b");
+  EXPECT_EQ(done->created_ms, 1000);
+  EXPECT_EQ(done->started_ms, 1100);
+  EXPECT_EQ(done->finished_ms, 1900);
+  EXPECT_EQ(done->samples_count, 2);
+  EXPECT_EQ(done->sweep_id, std::nullopt);  // the new column reads as "no sweep"
+  EXPECT_EQ(store->ReadSamples("done", 0, 10), (std::vector<Bytes>{"\x01", "\x02"}));
+  EXPECT_EQ(store->GetResult("done"), Bytes("\xff\x00\xff", 3));
+
+  const std::optional<Checkpoint> checkpoint = store->GetCheckpoint("running");
+  ASSERT_TRUE(checkpoint);
+  EXPECT_EQ(*checkpoint, (Checkpoint{"\xc0\xff\xee", 2, 2500}));
+
+  // The old jobs take part in everything the new version does.
+  EXPECT_EQ(store->CreateJob("req-queued", "other").created, false);
+  EXPECT_EQ(store->NextQueued()->id, "queued");
+  EXPECT_EQ(store->RecoverAfterCrash(), std::vector<std::string>{"running"});
+  EXPECT_EQ(store->ListJobs({}).jobs.size(), 3u);
+  const CreateSweepResult sweep = store->CreateSweep("sweep", "s", {"a", "b"});
+  EXPECT_TRUE(sweep.created);
+  EXPECT_EQ(store->ListJobs(testing::JobsQuery(0, std::nullopt, sweep.sweep.id)).jobs.size(), 2u);
+}
+
+TEST_F(SchemaTest, RefusesAFileFromANewerGyrocompd) {
+  {
+    Database db(path_);
+    Migrate(db);
+    db.Execute("PRAGMA user_version = 3");
+  }
+  try {
+    Open();
+    FAIL() << "opened a newer file";
+  } catch (const SchemaError& error) {
+    EXPECT_THAT(error.what(),
+                HasSubstr("database schema version 3 is newer than this gyrocompd supports (2); "
+                          "upgrade gyrocompd"));
+    EXPECT_THAT(error.what(), HasSubstr(path_));
+  }
+  EXPECT_EQ(Query("PRAGMA user_version"), 3);  // left as it was
+}
+
+TEST_F(SchemaTest, RefusesAnotherProgramsDatabase) {
+  {
+    Database db(path_);
+    db.Execute("CREATE TABLE accounts (id INTEGER)");
+  }
+  EXPECT_THROW(Open(), SchemaError);
+  EXPECT_EQ(TableCount("jobs"), 0);
+
+  testing::TempDir other_dir;
+  const std::string other = other_dir.File("other.db");
+  { Database(other).Execute("PRAGMA application_id = 42"); }
+  try {
+    JobStore store(other, Options());
+    FAIL();
+  } catch (const SchemaError& error) {
+    EXPECT_THAT(error.what(), HasSubstr("not a gyrocompd database"));
+  }
+}
+
+TEST_F(SchemaTest, AFailedMigrationLeavesTheFileAtTheVersionBefore) {
+  WriteVersion1File();
+  // Something in the way of migration 2: it must fail as a whole.
+  { Database(path_).Execute("CREATE INDEX sweeps_by_created ON jobs (created_ms)"); }
+  EXPECT_THROW(Open(), SqliteError);
+  EXPECT_EQ(Query("PRAGMA user_version"), 1);
+  EXPECT_EQ(TableCount("sweeps"), 0);
+  EXPECT_EQ(Query("SELECT count(*) FROM pragma_table_info('jobs') WHERE name = 'sweep_id'"), 0);
+  EXPECT_EQ(Query("SELECT count(*) FROM jobs"), 3);
+}
+
+}  // namespace
+}  // namespace gyrocomp::server::store
