@@ -21,7 +21,13 @@ foreach(name ${CORE_TESTS})
   target_compile_definitions(test_core_${name} PRIVATE
     GYROCOMP_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
   gyrocomp_warnings(test_core_${name})
-  gtest_discover_tests(test_core_${name} DISCOVERY_TIMEOUT 60)
+  if(name STREQUAL "gyratory_scene_test")
+    # One process: its tests share one run of the tiny protocol (a static),
+    # which per-test processes would repeat for every test.
+    add_test(NAME test_core_${name} COMMAND test_core_${name})
+  else()
+    gtest_discover_tests(test_core_${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endforeach()
 
 # core/ must stay free of the service's dependencies (DESIGN.md, STYLE.md habit 3).
