@@ -388,7 +388,8 @@ void Compactor::Gyrate() {
     loop_.pressure_sq += p * p;
     loop_.pressure_n += 1.0;
 
-    if (sim_->step_count() % check == 0) {
+    if (sim_->step_count() % check == 0 ||
+        sim_->last_max_overlap_ratio() > sim_->config().guards.max_overlap_ratio) {
       if (auto trip = sim_->CheckGuards()) {
         result_.failure = trip;
         return;

@@ -136,7 +136,9 @@ std::optional<GuardTrip> Simulation::RunUntil(double end_time) {
   const int interval = std::max(1, config_.guards.check_interval);
   while (time_ < end_time - 0.5 * config_.time_step) {
     Step();
-    if (steps_ % interval == 0) {
+    // The overlap is measured by every force pass anyway: checking it each
+    // step names the first sign of a blow-up, not the NaN it becomes later.
+    if (steps_ % interval == 0 || max_overlap_ratio_ > config_.guards.max_overlap_ratio) {
       if (auto trip = CheckGuards()) return trip;
     }
   }

@@ -120,6 +120,10 @@ std::vector<Violation> ValidateFreeScene(const FreeSceneSpec& s, const std::stri
     }
     c.Range(f + ".target_pressure", w.target_pressure, 0.0, 1e10, false, ">= 0 and <= 1e10 Pa");
     if (w.target_pressure > 0.0) {
+      if (SquaredNorm(w.velocity) > 0.0) {
+        c.Add(f + ".velocity", Vec(w.velocity),
+              "zero for a stress-controlled plane (the servo sets its motion)");
+      }
       c.Range(f + ".area", w.area, 0.0, 1e6, true, "> 0 m^2 for a stress-controlled plane");
       c.Range(f + ".mass", w.mass, 0.0, 1e9, true, "> 0 kg for a stress-controlled plane");
       c.Range(f + ".damping_ratio", w.damping_ratio, 0.0, 100.0, false, ">= 0 and <= 100");

@@ -44,6 +44,21 @@ TEST(Guards, OverlapGuardNamesStepTimeValueAndParticle) {
   EXPECT_TRUE(trip->particle == 0 || trip->particle == 1);
 }
 
+TEST(Guards, OverlapIsCaughtTheStepItHappensNotAtTheNextCheck) {
+  Material m{"m", 1e7, 0.3, 1000.0, 0.0, 1.0};
+  EngineConfig config;
+  config.time_step = 2e-6;
+  config.guards.check_interval = 1000;
+  Simulation sim({m}, config);
+  sim.AddParticle(0, 1e-3, 0, {0, 0, 0}, {5.0, 0, 0});
+  sim.AddParticle(1, 1e-3, 0, {2.2e-3, 0, 0}, {-5.0, 0, 0});
+  sim.Initialize();
+  const auto trip = sim.RunUntil(1e-3);
+  ASSERT_TRUE(trip.has_value());
+  EXPECT_EQ(trip->guard, "overlap");
+  EXPECT_LT(trip->step, 1000);
+}
+
 TEST(Guards, LostParticleOutsideTheDomain) {
   Material m;
   EngineConfig config;

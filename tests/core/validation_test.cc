@@ -50,6 +50,12 @@ TEST(Validation, AllViolationsAtOnce) {
   EXPECT_NE(text.find("0 to 0"), std::string::npos) << text;  // the material index range
 }
 
+TEST(Validation, AServoPlaneMayNotAlsoMoveAtAGivenVelocity) {
+  FreeSceneSpec s = SettlingBox(1);
+  s.planes.back().velocity = {0, 0, -0.1};
+  EXPECT_TRUE(Names(ValidateFreeScene(s), "free_scene.planes[5].velocity"));
+}
+
 TEST(Validation, NoParticlesAtAll) {
   FreeSceneSpec s;
   s.duration = 1.0;
