@@ -226,6 +226,7 @@ struct SceneOptions {
   double pressure = 1e5;           // Pa, servo target (F = 1e5 pi 0.02^2 = 125.66 N)
   double plate_mass = 0.0;         // kg; 0: the total particle mass (the deck states none)
   double servo_damping_ratio = 0.5;
+  int threads = 1;
   double viscosity = 0.0;  // Pa s; > 0: lubrication with cut-offs 1 and 0.1 mean diameters
   // Geometry of the decks: zcylinder 0.020 0. 0. and zplane 0.0.
   double mold_radius = 0.020;  // m
@@ -284,6 +285,7 @@ std::unique_ptr<core::Simulation> BuildScene(const Bed& bed, const SceneOptions&
   config.time_step = o.time_step;
   config.gravity = {0.0, 0.0, -o.gravity};
   config.skin = o.skin;
+  config.threads = o.threads;
   if (o.viscosity > 0.0) {
     // The reference bed's mean diameter is 2 mm.
     config.lubrication = {o.viscosity, 2e-3, 2e-4, false};
@@ -497,6 +499,9 @@ int main(int argc, char** argv) {
   app.add_option("--plate-mass", o.plate_mass, "Servo plate mass, kg (0: total particle mass)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", o.threads, "Threads for the force pass")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   app.add_option("--viscosity", o.viscosity, "Interstitial fluid viscosity, Pa s (0: dry)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);

@@ -14,6 +14,7 @@ add_library(gyrocomp_core
   src/insertion.cc
   src/simulation.cc
   src/simulation_state.cc
+  src/thread_team.cc
   src/pair_forces.cc
   src/wall_forces.cc
   src/guards.cc
@@ -25,5 +26,7 @@ add_library(gyrocomp_core
 )
 target_include_directories(gyrocomp_core PUBLIC include)
 target_compile_features(gyrocomp_core PUBLIC cxx_std_20)
+find_package(Threads REQUIRED)
+target_link_libraries(gyrocomp_core PUBLIC Threads::Threads)
 gyrocomp_warnings(gyrocomp_core)
 add_subdirectory(analysis)

@@ -290,6 +290,7 @@ core::FreeSceneSpec FromProto(const v1::FreeScene& scene) {
   spec.lubrication = LubricationFromProto(scene.lubrication(), MeanParticleDiameter(scene));
   spec.guards = FromProto(scene.guards());
   if (scene.has_seed()) spec.seed = scene.seed();
+  if (scene.has_threads()) spec.threads = scene.threads();
   spec.output = FromProto(scene.output());
   return spec;
 }
@@ -341,6 +342,7 @@ core::GyratorySpec FromProto(const v1::GyratoryScene& scene) {
   if (scene.has_stiffness_scale()) spec.stiffness_scale = scene.stiffness_scale();
   spec.skin = scene.skin();
   if (scene.has_seed()) spec.seed = scene.seed();
+  if (scene.has_threads()) spec.threads = scene.threads();
 
   spec.duration = scene.duration();
   spec.gyrations = scene.gyrations();

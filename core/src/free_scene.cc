@@ -112,6 +112,7 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec) {
   config.skin = spec.skin;
   config.lubrication = spec.lubrication;
   config.guards = spec.guards;
+  config.threads = spec.threads;
   result.statistics.time_step = TimeStepFor(spec, materials, scene.particles);
   config.time_step = result.statistics.time_step.time_step;
 

@@ -220,6 +220,7 @@ bool Compactor::Fill() {
   config.time_step = limits.time_step;
   config.gravity = {0, 0, -kGravity};
   config.skin = s.skin;
+  config.threads = s.threads;
   fluid_ = lub;
   // Stages I-III run dry unless asked: the fluid only slows the settling.
   config.lubrication = s.settle_in_fluid ? lub : LubricationParams{};
@@ -449,7 +450,7 @@ std::vector<double> Fingerprint(const GyratorySpec& s) {
   return {static_cast<double>(GyratoryParticleCount(s)), static_cast<double>(s.seed),
           s.mean_diameter, s.size_spread, s.material.youngs_modulus * s.stiffness_scale,
           GyratoryMoldDiameter(s), s.tilt, s.gyration_speed, s.pressure, s.lubrication.viscosity,
-          s.rayleigh_fraction, s.time_step};
+          s.rayleigh_fraction, s.time_step, static_cast<double>(s.threads)};
 }
 }  // namespace
 

@@ -6,7 +6,7 @@
 
 namespace gyrocomp::core {
 
-void Simulation::ComputePairForces() {
+void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink) {
   Particles& p = particles_;
   const double dt = config_.time_step;
   const LubricationParams& lub = config_.lubrication;
@@ -14,13 +14,14 @@ void Simulation::ComputePairForces() {
   const auto& offsets = neighbors_.offsets();
   const auto& partners = neighbors_.partners();
   auto& history = neighbors_.history();
-  const std::size_t n = p.size();
   // Dampers see the velocities at the end of the step, springs the mid-step slip.
   const std::vector<Vec3>& vd = predict_velocities_ ? predicted_velocity_ : p.velocity;
   const std::vector<Vec3>& wd =
       predict_velocities_ ? predicted_angular_velocity_ : p.angular_velocity;
 
-  for (std::size_t i = 0; i < n; ++i) {
+  std::vector<Vec3>& force = *sink.force;
+  std::vector<Vec3>& torque = *sink.torque;
+  for (std::size_t i = row_begin; i < row_end; ++i) {
     const Vec3 xi = p.position[i];
     const double ri = p.radius[i];
     for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
@@ -57,18 +58,18 @@ void Simulation::ComputePairForces() {
         c.effective_mass = m_star;
         const ContactForce f =
             HertzMindlinForce(c, PairParams(p.material[i], p.material[j]), history[k]);
-        p.force[i] += f.force;
-        p.force[j] -= f.force;
+        force[i] += f.force;
+        force[j] -= f.force;
         if (rotation_) {
           const Vec3 t = Cross(f.tangential, normal);
-          p.torque[i] += t * ai;
-          p.torque[j] += t * aj;
+          torque[i] += t * ai;
+          torque[j] += t * aj;
         }
-        sliding_contacts_ += f.sliding ? 1 : 0;
+        sink.sliding += f.sliding ? 1 : 0;
         const double ratio = overlap / std::min(ri, rj);
-        if (ratio > max_overlap_ratio_) {
-          max_overlap_ratio_ = ratio;
-          max_overlap_particle_ = p.id[ri <= rj ? i : j];
+        if (ratio > sink.max_overlap_ratio) {
+          sink.max_overlap_ratio = ratio;
+          sink.max_overlap_particle = p.id[ri <= rj ? i : j];
         }
       } else {
         history[k] = Vec3{};
@@ -85,11 +86,11 @@ void Simulation::ComputePairForces() {
         s.relative_velocity = vd[i] - vd[j] - Cross(wd[i] * ai + wd[j] * aj, normal);
         s.effective_radius = r_star;
         const LubricationForce f = LubricationPairForce(s, lub);
-        p.force[i] += f.force;
-        p.force[j] -= f.force;
+        force[i] += f.force;
+        force[j] -= f.force;
         const Vec3 t = Cross(f.tangential, normal);
-        p.torque[i] += t * ai;
-        p.torque[j] += t * aj;
+        torque[i] += t * ai;
+        torque[j] += t * aj;
       }
     }
   }

@@ -79,6 +79,7 @@ void Simulation::Initialize() {
   if (config_.skin <= 0.0) config_.skin = 0.2 * max_radius;
   const double extra = config_.lubrication.enabled() ? config_.lubrication.cutoff_max : 0.0;
   neighbors_ = NeighborList(config_.skin, extra);
+  if (config_.threads > 1) team_ = std::make_unique<ThreadTeam>(config_.threads);
   wall_history_.assign(walls_.size(), std::vector<Vec3>(particles_.size()));
 
   for (Wall& w : walls_) UpdateCylinderMotion(w, time_);
@@ -148,32 +149,138 @@ std::optional<GuardTrip> Simulation::RunUntil(double end_time) {
 void Simulation::RebuildNeighbors() {
   const std::vector<std::size_t> order = neighbors_.Build(particles_);
   for (auto& history : wall_history_) ApplyOrder(history, order);
+  SplitRows();
 }
 
-void Simulation::ComputeForces() {
-  const std::size_t n = particles_.size();
+void Simulation::SplitRows() {
+  if (team_) {
+    // Rows split so that each member gets about the same number of pairs; a
+    // function of the list alone, so a restored run splits the same way.
+    const int members = team_->size();
+    const auto& offsets = neighbors_.offsets();
+    const std::size_t n = particles_.size();
+    row_split_.assign(static_cast<std::size_t>(members) + 1, n);
+    row_split_[0] = 0;
+    std::size_t row = 0;
+    for (int m = 1; m < members; ++m) {
+      const std::size_t target = neighbors_.pair_count() * static_cast<std::size_t>(m) /
+                                 static_cast<std::size_t>(members);
+      while (row < n && offsets[row] < target) ++row;
+      row_split_[m] = row;
+    }
+  }
+}
+
+void Simulation::StartForcePass(std::size_t begin, std::size_t end) {
   if (predict_velocities_) {
     // Still holding the previous step's forces here.
     const double half = 0.5 * config_.time_step;
-    predicted_velocity_.resize(n);
-    predicted_angular_velocity_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      predicted_velocity_[i] = particles_.velocity[i] + particles_.force[i] * (half * particles_.inv_mass[i]);
+    for (std::size_t i = begin; i < end; ++i) {
+      predicted_velocity_[i] =
+          particles_.velocity[i] + particles_.force[i] * (half * particles_.inv_mass[i]);
       predicted_angular_velocity_[i] =
           rotation_ ? particles_.angular_velocity[i] +
                           particles_.torque[i] * (half * particles_.inv_inertia[i])
                     : particles_.angular_velocity[i];
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     particles_.force[i] = config_.gravity * particles_.Mass(i);
     particles_.torque[i] = Vec3{};
   }
+}
+
+void Simulation::ComputeForces() {
+  const std::size_t n = particles_.size();
+  if (predict_velocities_) {
+    predicted_velocity_.resize(n);
+    predicted_angular_velocity_.resize(n);
+  }
+  if (team_ && team_->size() > 1 && n > 0) {
+    ComputeForcesThreaded();
+    return;
+  }
+  StartForcePass(0, n);
+  std::vector<ForceSink> sinks(1);
+  sinks[0].force = &particles_.force;
+  sinks[0].torque = &particles_.torque;
+  std::vector<std::vector<WallLoad>> loads(1);
+  ComputePairForces(0, n, sinks[0]);
+  ComputeWallForces(0, n, sinks[0], loads[0]);
+  FinishForcePass(sinks, loads);
+}
+
+void Simulation::ComputeForcesThreaded() {
+  const std::size_t n = particles_.size();
+  const int members = team_->size();
+  thread_force_.resize(members);
+  thread_torque_.resize(members);
+  for (int m = 0; m < members; ++m) {
+    thread_force_[m].resize(n);
+    thread_torque_[m].resize(n);
+  }
+  std::vector<ForceSink> sinks(members);
+  std::vector<std::vector<WallLoad>> loads(members);
+  auto share = [&](int m) {  // contiguous particle ranges of equal size
+    return std::pair<std::size_t, std::size_t>{n * m / members, n * (m + 1) / members};
+  };
+  team_->Run([&](int m) {
+    const auto [begin, end] = share(m);
+    StartForcePass(begin, end);
+    team_->Sync();  // every predicted velocity is ready
+    sinks[m].force = &thread_force_[m];
+    sinks[m].torque = &thread_torque_[m];
+    ComputePairForces(row_split_[m], row_split_[m + 1], sinks[m]);
+    team_->Sync();  // every pair force is in some buffer
+    // Merge this member's particles in member order, then clear the buffers.
+    for (int b = 0; b < members; ++b) {
+      std::vector<Vec3>& f = thread_force_[b];
+      std::vector<Vec3>& t = thread_torque_[b];
+      for (std::size_t i = begin; i < end; ++i) {
+        particles_.force[i] += f[i];
+        particles_.torque[i] += t[i];
+        f[i] = Vec3{};
+        t[i] = Vec3{};
+      }
+    }
+    ForceSink direct;
+    direct.force = &particles_.force;
+    direct.torque = &particles_.torque;
+    ComputeWallForces(begin, end, direct, loads[m]);
+    if (direct.max_overlap_ratio > sinks[m].max_overlap_ratio) {
+      sinks[m].max_overlap_ratio = direct.max_overlap_ratio;
+      sinks[m].max_overlap_particle = direct.max_overlap_particle;
+    }
+    sinks[m].sliding += direct.sliding;
+  });
+  FinishForcePass(sinks, loads);
+}
+
+void Simulation::FinishForcePass(const std::vector<ForceSink>& sinks,
+                                 const std::vector<std::vector<WallLoad>>& loads) {
   max_overlap_ratio_ = 0.0;
   max_overlap_particle_ = -1;
   sliding_contacts_ = 0;
-  ComputePairForces();
-  ComputeWallForces();
+  for (const ForceSink& s : sinks) {
+    if (s.max_overlap_ratio > max_overlap_ratio_) {
+      max_overlap_ratio_ = s.max_overlap_ratio;
+      max_overlap_particle_ = s.max_overlap_particle;
+    }
+    sliding_contacts_ += s.sliding;
+  }
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    Wall& wall = walls_[w];
+    wall.load = Vec3{};
+    wall.normal_load = 0.0;
+    wall.contact_stiffness = 0.0;
+    wall.contacts = 0;
+    for (const auto& member : loads) {
+      wall.load += member[w].load;
+      wall.normal_load += member[w].normal_load;
+      wall.contact_stiffness += member[w].contact_stiffness;
+      wall.contacts += member[w].contacts;
+    }
+  }
 }
 
 void Simulation::ServoHalfKick() {

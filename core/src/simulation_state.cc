@@ -151,6 +151,7 @@ void Simulation::RestoreState(ByteReader& in) {
     if (h.size() != n) throw std::runtime_error("engine state has another particle count");
   }
   neighbors_.RestoreState(in);
+  SplitRows();
   max_overlap_ratio_ = in.Get<double>();
   max_overlap_particle_ = in.Get<std::int64_t>();
   sliding_contacts_ = in.Get<std::int64_t>();

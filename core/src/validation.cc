@@ -148,6 +148,7 @@ std::vector<Violation> ValidateFreeScene(const FreeSceneSpec& s, const std::stri
   c.Range(p + ".rayleigh_fraction", s.rayleigh_fraction, 0.0, 1.0, true, "> 0 and <= 1");
   c.Range(p + ".impact_speed", s.impact_speed, 0.0, 1e4, false, ">= 0 (0: automatic) and <= 1e4 m/s");
   c.Range(p + ".skin", s.skin, 0.0, 10.0, false, ">= 0 (0: automatic) and <= 10 m");
+  c.Range(p + ".threads", s.threads, 1, 64, false, ">= 1 and <= 64");
 
   const LubricationParams& l = s.lubrication;
   c.Range(p + ".lubrication.viscosity", l.viscosity, 0.0, 1e3, false, ">= 0 and <= 1000 Pa s");
@@ -293,6 +294,7 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string
   c.Range("time_step", s.time_step, 0.0, 1e-3, false, "s", "0: automatic");
   c.Range("stiffness_scale", s.stiffness_scale, 1e-6, 1.0, false, "", "1: the material's E");
   c.Range("skin", s.skin, 0.0, 10.0 * s.mean_diameter, false, "m", "0: automatic");
+  c.Range("threads", s.threads, 1.0, 64.0, false, "");
 
   c.Range("duration", s.duration, 0.0, 1e5, false, "s", "0: no limit");
   c.Range("gyrations", s.gyrations, 0.0, 1e6, false, "", "0: no limit");

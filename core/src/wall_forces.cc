@@ -7,25 +7,28 @@
 
 namespace gyrocomp::core {
 
-void Simulation::ComputeWallForces() {
+void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink& sink,
+                                   std::vector<WallLoad>& loads) {
   Particles& p = particles_;
   const double dt = config_.time_step;
   const LubricationParams& lub = config_.lubrication;
   const bool fluid = lub.enabled() && lub.walls;
-  const std::size_t n = p.size();
   // Dampers see the velocities at the end of the step, springs the mid-step slip.
   const std::vector<Vec3>& vd = predict_velocities_ ? predicted_velocity_ : p.velocity;
   const std::vector<Vec3>& wd =
       predict_velocities_ ? predicted_angular_velocity_ : p.angular_velocity;
 
+  std::vector<Vec3>& force_out = *sink.force;
+  std::vector<Vec3>& torque_out = *sink.torque;
+  loads.assign(walls_.size(), WallLoad{});
   for (std::size_t w = 0; w < walls_.size(); ++w) {
-    Wall& wall = walls_[w];
+    const Wall& wall = walls_[w];
     std::vector<Vec3>& history = wall_history_[w];
     Vec3 load;
     double normal_load = 0.0;
     double stiffness = 0.0;
     int contacts = 0;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = begin; i < end; ++i) {
       const double ri = p.radius[i];
       if (!NearWall(wall, p.position[i], ri, fluid ? lub.cutoff_max : 0.0)) {
         history[i] = Vec3{};
@@ -51,15 +54,15 @@ void Simulation::ComputeWallForces() {
         c.effective_mass = p.Mass(i);
         const ContactForce f = HertzMindlinForce(c, params, history[i]);
         force = f.force;
-        if (rotation_) p.torque[i] += Cross(f.tangential, wc.normal) * ai;
-        sliding_contacts_ += f.sliding ? 1 : 0;
+        if (rotation_) torque_out[i] += Cross(f.tangential, wc.normal) * ai;
+        sink.sliding += f.sliding ? 1 : 0;
         // dF/d(delta) of the Hertz spring: 2 E* sqrt(R delta).
         stiffness += 2.0 * params.effective_youngs * std::sqrt(ri * wc.overlap);
         ++contacts;
         const double ratio = wc.overlap / ri;
-        if (ratio > max_overlap_ratio_) {
-          max_overlap_ratio_ = ratio;
-          max_overlap_particle_ = p.id[i];
+        if (ratio > sink.max_overlap_ratio) {
+          sink.max_overlap_ratio = ratio;
+          sink.max_overlap_particle = p.id[i];
         }
       }
       if (fluid) {
@@ -72,16 +75,13 @@ void Simulation::ComputeWallForces() {
         s.effective_radius = ri;
         const LubricationForce f = LubricationPairForce(s, lub);
         force += f.force;
-        p.torque[i] += Cross(f.tangential, wc.normal) * ai;
+        torque_out[i] += Cross(f.tangential, wc.normal) * ai;
       }
-      p.force[i] += force;
+      force_out[i] += force;
       load -= force;
       normal_load += Dot(force, wc.normal);
     }
-    wall.load = load;
-    wall.normal_load = normal_load;
-    wall.contact_stiffness = stiffness;
-    wall.contacts = contacts;
+    loads[w] = {load, normal_load, stiffness, contacts};
   }
 }
 

@@ -14,6 +14,7 @@ set(CORE_TESTS
   insertion_test
   timestep_test
   gyratory_scene_test
+  threads_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)

@@ -100,6 +100,7 @@ v1::FreeScene EveryFieldSet() {
   g->set_kinetic_energy_limit(3.0);
 
   s.set_seed(42);
+  s.set_threads(2);
   v1::Output* o = s.mutable_output();
   o->add_trajectory_particles(0);
   o->add_trajectory_particles(7);
@@ -212,6 +213,7 @@ TEST(FromProtoTest, EveryFieldReachesCore) {
   EXPECT_DOUBLE_EQ(s.guards.kinetic_energy_limit, 3.0);
 
   EXPECT_EQ(s.seed, 42u);
+  EXPECT_EQ(s.threads, 2);
   EXPECT_EQ(s.output.trajectory_particles, (std::vector<std::int64_t>{0, 7}));
   EXPECT_DOUBLE_EQ(s.output.trajectory_interval, 1e-3);
   EXPECT_TRUE(s.output.final_state);
@@ -249,6 +251,7 @@ TEST(FromProtoTest, UnsetFieldsTakeCoreDefaults) {
   EXPECT_EQ(s.impact_speed, defaults.impact_speed);
   EXPECT_EQ(s.skin, defaults.skin);
   EXPECT_EQ(s.seed, defaults.seed);
+  EXPECT_EQ(s.threads, 1);
   EXPECT_EQ(s.lubrication.viscosity, 0.0);
   EXPECT_FALSE(s.lubrication.walls);
 
@@ -444,6 +447,7 @@ v1::GyratoryScene EveryGyratoryFieldSet() {
   g.set_stiffness_scale(0.05);
   g.set_skin(3e-4);
   g.set_seed(99);
+  g.set_threads(2);
 
   g.set_duration(2.5);
   g.set_gyrations(40.0);
@@ -507,6 +511,7 @@ TEST(GyratoryFromProtoTest, EveryFieldReachesCoreInSIUnits) {
   EXPECT_DOUBLE_EQ(s.stiffness_scale, 0.05);
   EXPECT_DOUBLE_EQ(s.skin, 3e-4);
   EXPECT_EQ(s.seed, 99u);
+  EXPECT_EQ(s.threads, 2);
 
   EXPECT_DOUBLE_EQ(s.duration, 2.5);
   EXPECT_DOUBLE_EQ(s.gyrations, 40.0);
@@ -562,6 +567,7 @@ TEST(GyratoryFromProtoTest, UnsetFieldsTakeCoreDefaults) {
   EXPECT_EQ(s.stiffness_scale, d.stiffness_scale);
   EXPECT_EQ(s.skin, d.skin);
   EXPECT_EQ(s.seed, d.seed);
+  EXPECT_EQ(s.threads, 1);
   EXPECT_EQ(s.duration, d.duration);
   EXPECT_EQ(s.gyrations, d.gyrations);
   EXPECT_EQ(s.target_solid_fraction, d.target_solid_fraction);

@@ -78,6 +78,7 @@ struct FreeSceneSpec {
   LubricationParams lubrication;
   GuardConfig guards;
   std::uint64_t seed = 1;
+  int threads = 1;  // threads for the force pass (deterministic for a fixed count)
   OutputSpec output;
 };
 

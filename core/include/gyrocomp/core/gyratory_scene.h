@@ -48,6 +48,7 @@ struct GyratorySpec {
   double stiffness_scale = 1.0;  // opt-in softening: E x scale (1: the spec's E)
   double skin = 0.0;             // m; 0: automatic
   std::uint64_t seed = 1;
+  int threads = 1;  // threads for the force pass (deterministic for a fixed count)
 
   // When to stop stage IV: the first of these that is set (> 0) and reached.
   double duration = 0.0;               // s of gyration

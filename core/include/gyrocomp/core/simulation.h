@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "gyrocomp/core/material.h"
 #include "gyrocomp/core/neighbor_list.h"
 #include "gyrocomp/core/particles.h"
+#include "gyrocomp/core/thread_team.h"
 #include "gyrocomp/core/walls.h"
 
 namespace gyrocomp::core {
@@ -22,7 +24,10 @@ namespace gyrocomp::core {
 struct EngineConfig {
   double time_step = 1e-7;  // s
   Vec3 gravity;             // m/s^2 (zero: off)
-  double skin = 0.0;        // neighbour-list skin, m (0: 0.1 x the largest diameter)
+  double skin = 0.0;        // neighbour-list skin, m (0: 0.2 x the largest radius)
+  // Threads for the force pass. Results are deterministic for a fixed count;
+  // 1 and 2 threads sum forces in different orders, so their bits differ.
+  int threads = 1;
   LubricationParams lubrication;
   GuardConfig guards;
 };
@@ -91,9 +96,31 @@ class Simulation {
   std::int64_t sliding_contacts() const { return sliding_contacts_; }
 
  private:
+  // Where a force pass writes: the particles' own arrays, or one thread's
+  // buffers (merged in thread order, so the sum is deterministic).
+  struct ForceSink {
+    std::vector<Vec3>* force = nullptr;
+    std::vector<Vec3>* torque = nullptr;
+    double max_overlap_ratio = 0.0;
+    std::int64_t max_overlap_particle = -1;
+    std::int64_t sliding = 0;
+  };
+  struct WallLoad {
+    Vec3 load;
+    double normal_load = 0.0;
+    double contact_stiffness = 0.0;
+    int contacts = 0;
+  };
+
   void RebuildNeighbors();
-  void ComputePairForces();
-  void ComputeWallForces();
+  void SplitRows();
+  void StartForcePass(std::size_t begin, std::size_t end);
+  void ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
+  void ComputeWallForces(std::size_t begin, std::size_t end, ForceSink& sink,
+                         std::vector<WallLoad>& loads);
+  void ComputeForcesThreaded();
+  void FinishForcePass(const std::vector<ForceSink>& sinks,
+                       const std::vector<std::vector<WallLoad>>& loads);
   void ServoHalfKick();
   void MoveWalls();
 
@@ -111,6 +138,11 @@ class Simulation {
   bool predict_velocities_ = false;
   std::vector<Vec3> predicted_velocity_;
   std::vector<Vec3> predicted_angular_velocity_;
+  // Threaded force pass: the team, each member's buffers and its share of
+  // the rows (balanced by pair count at each rebuild) and of the particles.
+  std::unique_ptr<ThreadTeam> team_;
+  std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
+  std::vector<std::size_t> row_split_;
   bool rotation_ = true;
   bool initialized_ = false;
   double time_ = 0.0;

@@ -1,0 +1,91 @@
+// The threaded force pass: the same forces as one thread (to rounding), and
+// bit-identical results run after run for a fixed thread count.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "gyrocomp/core/random.h"
+#include "gyrocomp/core/simulation.h"
+#include "gyrocomp/core/thread_team.h"
+#include "scene_fixtures.h"
+
+namespace gyrocomp::core::testing {
+namespace {
+
+std::unique_ptr<Simulation> Lattice(int threads) {
+  Material m{"m", 1e7, 0.25, 2650.0, 0.4, 0.6};
+  EngineConfig config;
+  config.time_step = 2e-7;
+  config.threads = threads;
+  config.lubrication = {0.1, 2e-3, 2e-4, false};
+  auto sim = std::make_unique<Simulation>(std::vector<Material>{m}, config);
+  Random rng(11);
+  const double r = 1e-3, spacing = 1.99 * r;
+  std::int64_t id = 0;
+  for (int ix = 0; ix < 9; ++ix)
+    for (int iy = 0; iy < 9; ++iy)
+      for (int iz = 0; iz < 9; ++iz) {
+        const Vec3 x{ix * spacing, iy * spacing, iz * spacing};
+        const Vec3 v{rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05)};
+        sim->AddParticle(id++, r * rng.Uniform(0.97, 1.03), 0, x, v, {0, rng.Uniform(-9, 9), 0});
+      }
+  sim->AddWall(MakePlane({0, 0, -1e-3}, {0, 0, 1}, 0, 0.3));
+  sim->AddWall(MakeCylinder({8e-3, 8e-3, 0}, {0, 0, 1}, 9.5e-3, 0, 0.3));
+  sim->Initialize();
+  return sim;
+}
+
+TEST(ThreadTeam, RunsEveryMemberAndMeetsAtTheBarrier) {
+  ThreadTeam team(3);
+  std::vector<int> before(3, 0), after(3, 0);
+  for (int round = 0; round < 100; ++round) {
+    team.Run([&](int m) {
+      before[m] = round;
+      team.Sync();
+      // Everyone has written `before` for this round.
+      for (int k = 0; k < 3; ++k) after[m] += before[k] == round ? 1 : 0;
+    });
+  }
+  for (int m = 0; m < 3; ++m) EXPECT_EQ(after[m], 300);
+}
+
+TEST(ThreadedForces, EqualOneThreadToRounding) {
+  auto one = Lattice(1);
+  auto two = Lattice(2);
+  const Particles& a = one->particles();
+  const Particles& b = two->particles();
+  ASSERT_EQ(a.size(), b.size());
+  double scale = 0.0;
+  for (const Vec3& f : a.force) scale = std::max(scale, Norm(f));
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.id[i], b.id[i]);
+    EXPECT_NEAR(Norm(a.force[i] - b.force[i]), 0.0, 1e-12 * scale) << i;
+    EXPECT_NEAR(Norm(a.torque[i] - b.torque[i]), 0.0, 1e-9 * scale * 1e-3) << i;
+  }
+  for (std::size_t w = 0; w < one->walls().size(); ++w) {
+    EXPECT_NEAR(one->walls()[w].normal_load, two->walls()[w].normal_load,
+                1e-12 * (one->walls()[w].normal_load + 1e-30));
+    EXPECT_EQ(one->walls()[w].contacts, two->walls()[w].contacts);
+  }
+  EXPECT_EQ(one->sliding_contacts(), two->sliding_contacts());
+  EXPECT_DOUBLE_EQ(one->last_max_overlap_ratio(), two->last_max_overlap_ratio());
+}
+
+TEST(ThreadedForces, TwoThreadRunsAreBitIdentical) {
+  FreeSceneSpec s = SettlingBox(8);
+  s.threads = 2;
+  const FreeSceneResult a = RunFreeScene(s);
+  const FreeSceneResult b = RunFreeScene(s);
+  ASSERT_FALSE(a.failure.has_value());
+  ASSERT_EQ(a.final_state.size(), b.final_state.size());
+  for (std::size_t k = 0; k < a.final_state.size(); ++k) {
+    EXPECT_EQ(std::memcmp(&a.final_state[k].position, &b.final_state[k].position, sizeof(Vec3)), 0);
+  }
+  // And close to the one-thread run (same physics, other summation order).
+  s.threads = 1;
+  const FreeSceneResult c = RunFreeScene(s);
+  EXPECT_NEAR(a.walls.back().pressure, c.walls.back().pressure, 0.05 * c.walls.back().pressure + 1.0);
+}
+
+}  // namespace
+}  // namespace gyrocomp::core::testing
