@@ -13,6 +13,7 @@ find_package(Protobuf REQUIRED)
 set(GYROCOMP_PROTOS
   gyrocomp/v1/spec.proto
   gyrocomp/v1/result.proto
+  gyrocomp/v1/service.proto
 )
 
 add_library(gyrocomp_proto ${GYROCOMP_PROTOS})
@@ -24,3 +25,11 @@ protobuf_generate(TARGET gyrocomp_proto LANGUAGE cpp)
 target_include_directories(gyrocomp_proto SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(gyrocomp_proto PUBLIC protobuf::libprotobuf)
 target_compile_features(gyrocomp_proto PUBLIC cxx_std_20)
+
+# The gRPC stubs of service.proto, into the same target (message-only files
+# get empty .grpc.pb files).
+find_package(gRPC CONFIG REQUIRED)
+protobuf_generate(TARGET gyrocomp_proto LANGUAGE grpc
+  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>")
+target_link_libraries(gyrocomp_proto PUBLIC gRPC::grpc++)

@@ -26,3 +26,4 @@ target_compile_definitions(test_server_gyrocomp_sim PRIVATE
   GYROCOMP_SIM_PATH="$<TARGET_FILE:gyrocomp-sim>")
 add_dependencies(test_server_gyrocomp_sim gyrocomp-sim)
 add_subdirectory(store)
+add_subdirectory(daemon)

@@ -1,0 +1,27 @@
+# gyrocompd: the gRPC job service over the store and core. The library holds
+# everything but main, so the tests run the real server in-process.
+find_package(gRPC CONFIG REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+add_library(gyrocomp_daemon
+  service_error.cc
+  sample_proto.cc
+  job_proto.cc
+  spec_check.cc
+  event_hub.cc
+  job_runner.cc
+  watch_reactor.cc
+  compaction_service.cc
+  daemon.cc
+)
+# Includers write #include "daemon/daemon.h".
+target_include_directories(gyrocomp_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(gyrocomp_daemon PUBLIC
+  gyrocomp_spec gyrocomp_store gyrocomp_proto
+  gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog)
+gyrocomp_warnings(gyrocomp_daemon)
+
+add_executable(gyrocompd gyrocompd_main.cc)
+target_link_libraries(gyrocompd PRIVATE gyrocomp_daemon CLI11::CLI11)
+gyrocomp_warnings(gyrocompd)

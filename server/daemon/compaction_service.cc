@@ -1,0 +1,247 @@
+#include "daemon/compaction_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <string>
+#include <vector>
+
+#include "daemon/job_proto.h"
+#include "daemon/service_error.h"
+#include "daemon/watch_reactor.h"
+
+namespace gyrocomp::server::daemon {
+
+namespace {
+
+// Finishes a unary call with the status of `handler` (OK or the translation
+// of what it threw): the one place a unary handler's errors become a Status.
+template <typename Handler>
+grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* context, Handler&& handler) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(RunAndTranslate(std::forward<Handler>(handler)));
+  return reactor;
+}
+
+void RequireId(const std::string& id, const char* field) {
+  if (id.empty()) throw InvalidArgumentError({{field, "\"\"", "a non-empty id"}});
+}
+
+std::string Serialize(const google::protobuf::Message& message) {
+  std::string bytes;
+  message.SerializeToString(&bytes);
+  return bytes;
+}
+
+// A WatchJob that ends at once with an error (unknown job, bad index).
+class RefusedWatch : public grpc::ServerWriteReactor<v1::JobEvent> {
+ public:
+  explicit RefusedWatch(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
+};
+
+}  // namespace
+
+CompactionServiceImpl::CompactionServiceImpl(store::JobStore& store, EventHub& hub,
+                                             JobRunner& runner, ServiceLimits limits)
+    : store_(store), hub_(hub), runner_(runner), limits_(limits) {}
+
+store::Job CompactionServiceImpl::LoadJob(const std::string& job_id) {
+  RequireId(job_id, "job_id");
+  std::optional<store::Job> job = store_.GetJob(job_id);
+  if (!job) throw store::StoreError(store::StoreErrorCode::kNotFound, "no job \"" + job_id + "\"");
+  return *job;
+}
+
+void CompactionServiceImpl::CheckQueueRoom(std::size_t adding) {
+  store::ListJobsQuery query;
+  query.state = store::JobState::kQueued;
+  query.page_size = limits_.max_queue + 1;
+  const std::size_t queued = store_.ListJobs(query).jobs.size();
+  if (queued + adding > static_cast<std::size_t>(limits_.max_queue)) {
+    throw LimitError("the queue is full (" + std::to_string(queued) + " jobs queued, limit " +
+                     std::to_string(limits_.max_queue) + "); retry later");
+  }
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitJob(grpc::CallbackServerContext* context,
+                                                           const v1::SubmitJobRequest* request,
+                                                           v1::Job* response) {
+  return Unary(context, [&] {
+    CheckJobSpec(request->spec(), limits_.spec);
+    // Known limitation: a retried submit is refused too while the queue is
+    // full (the store cannot look a request_id up without creating).
+    CheckQueueRoom(1);
+    const store::CreateJobResult created =
+        store_.CreateJob(request->request_id(), Serialize(request->spec()), request->priority());
+    if (created.created) {
+      spdlog::info("job {}: queued (request_id \"{}\", priority {})", created.job.id,
+                   request->request_id(), request->priority());
+      runner_.Wake();
+    }
+    *response = JobToProto(created.job, store_);
+  });
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::GetJob(grpc::CallbackServerContext* context,
+                                                        const v1::GetJobRequest* request,
+                                                        v1::Job* response) {
+  return Unary(context, [&] { *response = JobToProto(LoadJob(request->job_id()), store_); });
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::ListJobs(grpc::CallbackServerContext* context,
+                                                          const v1::ListJobsRequest* request,
+                                                          v1::ListJobsResponse* response) {
+  return Unary(context, [&] {
+    if (request->page_size() < 0) {
+      throw InvalidArgumentError(
+          {{"page_size", std::to_string(request->page_size()), ">= 0 (0: the default)"}});
+    }
+    store::ListJobsQuery query;
+    query.page_size = request->page_size();
+    query.page_token = request->page_token();
+    query.state = StateFromProto(request->state());
+    if (!request->sweep_id().empty()) query.sweep_id = request->sweep_id();
+    const store::JobPage page = store_.ListJobs(query);
+    for (const store::Job& job : page.jobs) *response->add_jobs() = JobToProto(job, store_);
+    response->set_next_page_token(page.next_page_token);
+  });
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::CancelJob(grpc::CallbackServerContext* context,
+                                                           const v1::CancelJobRequest* request,
+                                                           v1::Job* response) {
+  return Unary(context, [&] {
+    RequireId(request->job_id(), "job_id");
+    const store::Job job = store_.RequestCancel(request->job_id());
+    spdlog::info("job {}: cancel requested (now {})", job.id, store::JobStateName(job.state));
+    // A queued job is final now: its watchers must hear it from us.
+    hub_.Notify(job.id);
+    *response = JobToProto(job, store_);
+  });
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::DeleteJob(grpc::CallbackServerContext* context,
+                                                           const v1::DeleteJobRequest* request,
+                                                           google::protobuf::Empty*) {
+  return Unary(context, [&] {
+    RequireId(request->job_id(), "job_id");
+    store_.DeleteJob(request->job_id());
+    spdlog::info("job {}: deleted", request->job_id());
+    hub_.Notify(request->job_id());
+  });
+}
+
+grpc::ServerWriteReactor<v1::JobEvent>* CompactionServiceImpl::WatchJob(
+    grpc::CallbackServerContext*, const v1::WatchJobRequest* request) {
+  store::Job job;
+  const grpc::Status status = RunAndTranslate([&] {
+    job = LoadJob(request->job_id());
+    if (request->from_sample() < 0) {
+      throw InvalidArgumentError({{"from_sample", std::to_string(request->from_sample()), ">= 0"}});
+    }
+  });
+  if (!status.ok()) return new RefusedWatch(status);
+  return new WatchReactor(store_, hub_, job, request->from_sample());
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::GetResult(grpc::CallbackServerContext* context,
+                                                           const v1::GetResultRequest* request,
+                                                           v1::JobResult* response) {
+  return Unary(context, [&] {
+    const store::Job job = LoadJob(request->job_id());
+    if (job.state == store::JobState::kQueued) {
+      throw store::StoreError(store::StoreErrorCode::kFailedPrecondition,
+                              "job \"" + job.id + "\" is QUEUED; it has no result yet");
+    }
+    if (std::optional<store::Bytes> result = store_.GetResult(job.id)) {
+      if (!response->ParseFromString(*result)) {
+        throw std::runtime_error("the stored result of job " + job.id + " is unreadable");
+      }
+      return;
+    }
+    // Running: a partial result, the samples so far (status unspecified).
+    v1::JobSpec spec;
+    spec.ParseFromString(job.spec);
+    if (spec.has_gyratory()) {
+      v1::GyratoryResult* partial = response->mutable_gyratory();
+      for (const store::Bytes& bytes : store_.ReadSamples(job.id, 0, job.samples_count)) {
+        partial->add_samples()->ParseFromString(bytes);
+      }
+    } else {
+      response->mutable_free_scene();
+    }
+  });
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitSweep(grpc::CallbackServerContext* context,
+                                                             const v1::SubmitSweepRequest* request,
+                                                             v1::Sweep* response) {
+  return Unary(context, [&] {
+    const std::vector<v1::JobSpec> points = SweepPoints(request->spec());
+    // Every violation of every point at once, each named by its point.
+    std::vector<core::Violation> violations;
+    std::vector<store::Bytes> specs;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      try {
+        CheckJobSpec(points[i], limits_.spec);
+      } catch (const InvalidArgumentError& e) {
+        for (core::Violation v : e.violations()) {
+          v.field = "points[" + std::to_string(i) + "]." + v.field;
+          violations.push_back(std::move(v));
+        }
+      }
+      specs.push_back(Serialize(points[i]));
+    }
+    if (!violations.empty()) throw InvalidArgumentError(std::move(violations));
+    CheckQueueRoom(points.size());
+    const store::CreateSweepResult created = store_.CreateSweep(
+        request->request_id(), Serialize(request->spec()), specs, request->priority());
+    if (created.created) {
+      spdlog::info("sweep {}: queued {} jobs", created.sweep.id, created.sweep.job_ids.size());
+      runner_.Wake();
+    }
+    *response = SweepToProto(created.sweep);
+  });
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::GetSweep(grpc::CallbackServerContext* context,
+                                                          const v1::GetSweepRequest* request,
+                                                          v1::Sweep* response) {
+  return Unary(context, [&] {
+    RequireId(request->sweep_id(), "sweep_id");
+    std::optional<store::Sweep> sweep = store_.GetSweep(request->sweep_id());
+    if (!sweep) {
+      throw store::StoreError(store::StoreErrorCode::kNotFound,
+                              "no sweep \"" + request->sweep_id() + "\"");
+    }
+    *response = SweepToProto(*sweep);
+  });
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::ListSweeps(grpc::CallbackServerContext* context,
+                                                            const v1::ListSweepsRequest* request,
+                                                            v1::ListSweepsResponse* response) {
+  return Unary(context, [&] {
+    if (request->page_size() < 0) {
+      throw InvalidArgumentError(
+          {{"page_size", std::to_string(request->page_size()), ">= 0 (0: the default)"}});
+    }
+    const store::SweepPage page = store_.ListSweeps({request->page_size(), request->page_token()});
+    for (const store::Sweep& sweep : page.sweeps) *response->add_sweeps() = SweepToProto(sweep);
+    response->set_next_page_token(page.next_page_token);
+  });
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::CancelSweep(grpc::CallbackServerContext* context,
+                                                             const v1::CancelSweepRequest* request,
+                                                             v1::Sweep* response) {
+  return Unary(context, [&] {
+    RequireId(request->sweep_id(), "sweep_id");
+    const store::Sweep sweep = store_.CancelSweep(request->sweep_id());
+    spdlog::info("sweep {}: cancel requested", sweep.id);
+    for (const std::string& id : sweep.job_ids) hub_.Notify(id);
+    *response = SweepToProto(sweep);
+  });
+}
+
+}  // namespace gyrocomp::server::daemon

@@ -1,0 +1,72 @@
+// CompactionServiceImpl: the gRPC face of the daemon, kept thin (the
+// TensorFlow Serving habit). Each unary handler is a few lines over the
+// store, with every error translated once, in service_error.h; WatchJob
+// hands the call to a WatchReactor. Handlers run on gRPC's callback threads
+// and call the store directly: its calls are short transactions.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include "daemon/event_hub.h"
+#include "daemon/job_runner.h"
+#include "daemon/spec_check.h"
+#include "gyrocomp/v1/service.grpc.pb.h"
+#include "store/job_store.h"
+
+namespace gyrocomp::server::daemon {
+
+struct ServiceLimits {
+  SpecLimits spec;
+  int max_queue = 1000;  // QUEUED jobs; a submit beyond it is RESOURCE_EXHAUSTED
+};
+
+class CompactionServiceImpl final : public v1::CompactionService::CallbackService {
+ public:
+  CompactionServiceImpl(store::JobStore& store, EventHub& hub, JobRunner& runner,
+                        ServiceLimits limits);
+
+  grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* context,
+                                      const v1::SubmitJobRequest* request,
+                                      v1::Job* response) override;
+  grpc::ServerUnaryReactor* GetJob(grpc::CallbackServerContext* context,
+                                   const v1::GetJobRequest* request, v1::Job* response) override;
+  grpc::ServerUnaryReactor* ListJobs(grpc::CallbackServerContext* context,
+                                     const v1::ListJobsRequest* request,
+                                     v1::ListJobsResponse* response) override;
+  grpc::ServerUnaryReactor* CancelJob(grpc::CallbackServerContext* context,
+                                      const v1::CancelJobRequest* request,
+                                      v1::Job* response) override;
+  grpc::ServerUnaryReactor* DeleteJob(grpc::CallbackServerContext* context,
+                                      const v1::DeleteJobRequest* request,
+                                      google::protobuf::Empty* response) override;
+  grpc::ServerWriteReactor<v1::JobEvent>* WatchJob(grpc::CallbackServerContext* context,
+                                                   const v1::WatchJobRequest* request) override;
+  grpc::ServerUnaryReactor* GetResult(grpc::CallbackServerContext* context,
+                                      const v1::GetResultRequest* request,
+                                      v1::JobResult* response) override;
+  grpc::ServerUnaryReactor* SubmitSweep(grpc::CallbackServerContext* context,
+                                        const v1::SubmitSweepRequest* request,
+                                        v1::Sweep* response) override;
+  grpc::ServerUnaryReactor* GetSweep(grpc::CallbackServerContext* context,
+                                     const v1::GetSweepRequest* request,
+                                     v1::Sweep* response) override;
+  grpc::ServerUnaryReactor* ListSweeps(grpc::CallbackServerContext* context,
+                                       const v1::ListSweepsRequest* request,
+                                       v1::ListSweepsResponse* response) override;
+  grpc::ServerUnaryReactor* CancelSweep(grpc::CallbackServerContext* context,
+                                        const v1::CancelSweepRequest* request,
+                                        v1::Sweep* response) override;
+
+ private:
+  // NOT_FOUND unless the job exists.
+  store::Job LoadJob(const std::string& job_id);
+  // RESOURCE_EXHAUSTED if `adding` more QUEUED jobs would exceed max_queue.
+  void CheckQueueRoom(std::size_t adding);
+
+  store::JobStore& store_;
+  EventHub& hub_;
+  JobRunner& runner_;
+  ServiceLimits limits_;
+};
+
+}  // namespace gyrocomp::server::daemon

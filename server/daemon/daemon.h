@@ -1,0 +1,58 @@
+// Daemon: gyrocompd assembled — the store, the event hub, the worker pool
+// and the gRPC server (the service, the standard health service and server
+// reflection) — with start-up recovery and graceful shutdown. gyrocompd's
+// main and the in-process tests both use it.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <memory>
+#include <string>
+
+#include "daemon/compaction_service.h"
+#include "daemon/event_hub.h"
+#include "daemon/job_runner.h"
+#include "store/job_store.h"
+
+namespace gyrocomp::server::daemon {
+
+struct DaemonOptions {
+  // host:port; port 0 picks a free port (Daemon::port() tells which).
+  // Loopback by default: there is no authentication yet.
+  std::string listen = "127.0.0.1:50051";
+  std::string database_path;  // the SQLite file; created if missing
+  JobRunnerOptions runner;
+  ServiceLimits limits;
+  int max_request_bytes = 4 << 20;  // larger requests are RESOURCE_EXHAUSTED (gRPC's own check)
+};
+
+class Daemon {
+ public:
+  explicit Daemon(DaemonOptions options);
+  ~Daemon();  // Shutdown()
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  // Opens the store, requeues the jobs a crash left RUNNING (they resume
+  // from their checkpoints), starts the server and the workers. Throws
+  // std::runtime_error if the address cannot be bound.
+  void Start();
+  int port() const { return port_; }
+
+  // Stops accepting calls (in-flight ones get `grace_s` to finish, then are
+  // cancelled), then stops the workers: running jobs checkpoint and are
+  // requeued, to resume at the next start. Idempotent.
+  void Shutdown(double grace_s = 1.0);
+
+ private:
+  DaemonOptions options_;
+  std::unique_ptr<store::JobStore> store_;
+  std::unique_ptr<EventHub> hub_;
+  std::unique_ptr<JobRunner> runner_;
+  std::unique_ptr<CompactionServiceImpl> service_;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+  bool shut_down_ = false;
+};
+
+}  // namespace gyrocomp::server::daemon

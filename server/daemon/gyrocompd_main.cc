@@ -1,0 +1,90 @@
+// gyrocompd: the gyratory-compaction job daemon (DESIGN.md "server/").
+// Runs until SIGTERM or SIGINT, then shuts down gracefully: no new calls,
+// running jobs checkpoint and are requeued to resume at the next start.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <exception>
+#include <filesystem>
+#include <string>
+#include <thread>
+
+#include "daemon/daemon.h"
+
+namespace {
+
+constexpr const char* kExamples =
+    "Examples:\n"
+    "  gyrocompd --data-dir /var/lib/gyrocomp\n"
+    "      serve on 127.0.0.1:50051, one job per core, jobs in /var/lib/gyrocomp/jobs.sqlite\n"
+    "  gyrocompd --data-dir ./data --listen 127.0.0.1:7000 --workers 2 --checkpoint-interval-s 60\n"
+    "  grpc_health_probe -addr 127.0.0.1:50051     (the standard health service)\n"
+    "  grpcurl -plaintext 127.0.0.1:50051 list       (server reflection)\n"
+    "Exit codes: 0 after a graceful shutdown (SIGTERM, SIGINT); 1 if the store cannot be\n"
+    "opened or the address bound; 64 for a bad command line.";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace daemon = gyrocomp::server::daemon;
+  CLI::App app{"gyrocompd: the gyrocomp job service (gRPC)."};
+  daemon::DaemonOptions options;
+  std::string data_dir = ".";
+  const unsigned cores = std::thread::hardware_concurrency();
+  options.runner.workers = cores > 0 ? static_cast<int>(cores) : 1;
+
+  app.add_option("--listen", options.listen, "host:port to serve on (port 0: any free port)")
+      ->capture_default_str();
+  app.add_option("--data-dir", data_dir,
+                 "Folder of the job store (jobs.sqlite); created if missing")
+      ->capture_default_str();
+  app.add_option("--workers", options.runner.workers, "Jobs run at once (default: the cores)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--checkpoint-interval-s", options.runner.checkpoint_interval_s,
+                 "Wall seconds between checkpoints of a running job")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-particles", options.limits.spec.max_particles,
+                 "Largest job accepted, in particles")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-duration-s", options.limits.spec.max_duration_s,
+                 "Longest job accepted, in simulated seconds")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-queue", options.limits.max_queue, "Most jobs waiting in the queue")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.footer(kExamples);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 64;
+  }
+
+  // Block the signals in every thread (gRPC's and the workers' inherit the
+  // mask), and take them synchronously here with sigwait.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  try {
+    std::filesystem::create_directories(data_dir);
+    options.database_path = (std::filesystem::path(data_dir) / "jobs.sqlite").string();
+    daemon::Daemon server(options);
+    server.Start();
+    int signal = 0;
+    sigwait(&signals, &signal);
+    spdlog::info("received signal {}", signal);
+    server.Shutdown();
+  } catch (const std::exception& e) {
+    spdlog::critical("gyrocompd: {}", e.what());
+    return 1;
+  }
+  return 0;
+}

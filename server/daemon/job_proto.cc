@@ -1,0 +1,104 @@
+#include "daemon/job_proto.h"
+
+#include "daemon/sample_proto.h"
+#include "gyratory_output.h"
+#include "spec_conversion.h"
+
+namespace gyrocomp::server::daemon {
+
+v1::Job::State StateToProto(store::JobState state) {
+  switch (state) {
+    case store::JobState::kQueued:
+      return v1::Job::QUEUED;
+    case store::JobState::kRunning:
+      return v1::Job::RUNNING;
+    case store::JobState::kSucceeded:
+      return v1::Job::SUCCEEDED;
+    case store::JobState::kFailed:
+      return v1::Job::FAILED;
+    case store::JobState::kCancelled:
+      break;
+  }
+  return v1::Job::CANCELLED;
+}
+
+std::optional<store::JobState> StateFromProto(v1::Job::State state) {
+  switch (state) {
+    case v1::Job::QUEUED:
+      return store::JobState::kQueued;
+    case v1::Job::RUNNING:
+      return store::JobState::kRunning;
+    case v1::Job::SUCCEEDED:
+      return store::JobState::kSucceeded;
+    case v1::Job::FAILED:
+      return store::JobState::kFailed;
+    case v1::Job::CANCELLED:
+      return store::JobState::kCancelled;
+    default:
+      return std::nullopt;
+  }
+}
+
+void SetTimestamp(std::int64_t unix_ms, google::protobuf::Timestamp* out) {
+  out->set_seconds(unix_ms / 1000);
+  out->set_nanos(static_cast<std::int32_t>((unix_ms % 1000) * 1000000));
+}
+
+double FractionDoneAt(const v1::JobSpec& spec, const v1::CompactionSample& sample,
+                      double initial_solid_fraction) {
+  if (!spec.has_gyratory()) return 0.0;
+  return FractionDone(FromProto(spec.gyratory()), SampleFromProto(sample), initial_solid_fraction);
+}
+
+v1::Job JobToProto(const store::Job& job, store::JobStore& store) {
+  v1::Job out;
+  out.set_id(job.id);
+  out.set_request_id(job.request_id);
+  if (job.sweep_id) out.set_sweep_id(*job.sweep_id);
+  out.set_state(StateToProto(job.state));
+  out.set_priority(job.priority);
+  out.mutable_spec()->ParseFromString(job.spec);
+  out.set_failure_reason(job.failure_reason);
+  out.set_cancel_requested(job.cancel_requested);
+  SetTimestamp(job.created_ms, out.mutable_create_time());
+  if (job.started_ms) SetTimestamp(*job.started_ms, out.mutable_start_time());
+  if (job.finished_ms) SetTimestamp(*job.finished_ms, out.mutable_finish_time());
+
+  v1::JobProgress* progress = out.mutable_progress();
+  progress->set_samples(job.samples_count);
+  if (job.samples_count > 0) {
+    const std::vector<store::Bytes> first = store.ReadSamples(job.id, 0, 1);
+    const std::vector<store::Bytes> last = store.ReadSamples(job.id, job.samples_count - 1, 1);
+    v1::CompactionSample first_sample;
+    v1::CompactionSample last_sample;
+    if (!first.empty() && !last.empty() && first_sample.ParseFromString(first[0]) &&
+        last_sample.ParseFromString(last[0])) {
+      progress->set_last_sample_t(last_sample.t());
+      progress->set_gyrations(last_sample.gyrations());
+      progress->set_solid_fraction(last_sample.solid_fraction());
+      progress->set_fraction_done(
+          FractionDoneAt(out.spec(), last_sample, first_sample.solid_fraction()));
+    }
+  }
+  if (job.state == store::JobState::kSucceeded) progress->set_fraction_done(1.0);
+  return out;
+}
+
+v1::Sweep SweepToProto(const store::Sweep& sweep) {
+  v1::Sweep out;
+  out.set_id(sweep.id);
+  out.set_request_id(sweep.request_id);
+  out.mutable_spec()->ParseFromString(sweep.spec);
+  SetTimestamp(sweep.created_ms, out.mutable_create_time());
+  for (const std::string& id : sweep.job_ids) out.add_job_ids(id);
+  v1::SweepCounts* counts = out.mutable_counts();
+  counts->set_queued(sweep.counts.queued);
+  counts->set_running(sweep.counts.running);
+  counts->set_succeeded(sweep.counts.succeeded);
+  counts->set_failed(sweep.counts.failed);
+  counts->set_cancelled(sweep.counts.cancelled);
+  out.set_done(sweep.finished());
+  return out;
+}
+
+}  // namespace gyrocomp::server::daemon

@@ -1,0 +1,28 @@
+// The store's plain records as API messages, and the state enum both ways.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "gyrocomp/v1/service.pb.h"
+#include "store/job_store.h"
+
+namespace gyrocomp::server::daemon {
+
+v1::Job::State StateToProto(store::JobState state);
+// STATE_UNSPECIFIED (and unknown values) -> nullopt: no filter.
+std::optional<store::JobState> StateFromProto(v1::Job::State state);
+
+// Progress is read from the store: the first sample (phi at t = 0, where
+// the fraction done of a solid-fraction target counts from) and the last.
+v1::Job JobToProto(const store::Job& job, store::JobStore& store);
+
+v1::Sweep SweepToProto(const store::Sweep& sweep);
+
+void SetTimestamp(std::int64_t unix_ms, google::protobuf::Timestamp* out);
+
+// The fraction done at `sample` for a job spec (0 for a non-gyratory spec).
+double FractionDoneAt(const v1::JobSpec& spec, const v1::CompactionSample& sample,
+                      double initial_solid_fraction);
+
+}  // namespace gyrocomp::server::daemon

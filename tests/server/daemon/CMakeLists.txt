@@ -1,0 +1,21 @@
+# gyrocompd in-process: the real server on 127.0.0.1 (a free port), a
+# temporary SQLite file and a real gRPC client.
+set(DAEMON_TESTS
+  service
+  watch
+  resume
+  gyrocompd
+)
+foreach(name ${DAEMON_TESTS})
+  add_executable(test_server_daemon_${name} ${name}_test.cc)
+  target_link_libraries(test_server_daemon_${name} PRIVATE
+    gyrocomp_daemon GTest::gmock GTest::gtest_main)
+  gyrocomp_warnings(test_server_daemon_${name})
+  gtest_discover_tests(test_server_daemon_${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS server TIMEOUT 60)
+endforeach()
+
+# The process tests run the binary itself, so it must be built first.
+target_compile_definitions(test_server_daemon_gyrocompd PRIVATE
+  GYROCOMPD_PATH="$<TARGET_FILE:gyrocompd>")
+add_dependencies(test_server_daemon_gyrocompd gyrocompd)

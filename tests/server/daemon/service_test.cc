@@ -1,0 +1,339 @@
+// The unary calls of CompactionService against the real in-process daemon.
+#include <gmock/gmock.h>
+#include <grpcpp/generic/generic_stub.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <future>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "daemon_fixture.h"
+
+namespace gyrocomp::server::daemon::testing {
+namespace {
+
+using ::testing::HasSubstr;
+
+class ServiceTest : public DaemonTest {};
+
+// No workers: jobs stay QUEUED, so queue-only behaviour is deterministic.
+class QueueOnlyTest : public DaemonTest {
+ protected:
+  void SetUp() override {
+    DaemonTest::SetUp();
+    options_.runner.workers = 0;
+  }
+};
+
+TEST_F(ServiceTest, SubmittedJobRunsToSucceededAndGetResultReturnsItsSamples) {
+  StartDaemon();
+  const v1::Job submitted = Submit(TinySpec());
+  EXPECT_FALSE(submitted.id().empty());
+  EXPECT_EQ(submitted.state(), v1::Job::QUEUED);
+  EXPECT_TRUE(submitted.has_create_time());
+
+  const v1::Job done = WaitFor(submitted.id(), Finished);
+  ASSERT_EQ(done.state(), v1::Job::SUCCEEDED) << done.failure_reason();
+  EXPECT_TRUE(done.has_start_time());
+  EXPECT_TRUE(done.has_finish_time());
+  EXPECT_DOUBLE_EQ(done.progress().fraction_done(), 1.0);
+  EXPECT_GE(done.progress().samples(), 10);
+  EXPECT_NEAR(done.progress().last_sample_t(), 0.02, 1e-3);
+
+  v1::GetResultRequest request;
+  request.set_job_id(submitted.id());
+  v1::JobResult result;
+  grpc::ClientContext context;
+  const grpc::Status status = stub_->GetResult(&context, request, &result);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_TRUE(result.has_gyratory());
+  EXPECT_EQ(result.gyratory().status(), v1::GyratoryResult::SUCCEEDED);
+  EXPECT_EQ(result.gyratory().samples_size(), done.progress().samples());
+  EXPECT_EQ(result.gyratory().stop_reason(), "duration");
+}
+
+TEST_F(QueueOnlyTest, TheStandardHealthServiceAnswersServing) {
+  StartDaemon();
+  // grpc.health.v1.Health/Check by hand, without its generated stubs: an
+  // empty HealthCheckRequest (the whole server) is zero bytes, and
+  // HealthCheckResponse{status: SERVING (1)} is field 1 = 1, bytes 08 01.
+  grpc::GenericStub generic(channel_);
+  grpc::ClientContext context;
+  const grpc::Slice empty(std::string{});
+  grpc::ByteBuffer request(&empty, 1);  // a default ByteBuffer is no message at all
+  grpc::ByteBuffer response;
+  std::promise<grpc::Status> done;
+  generic.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
+                    &response, [&](grpc::Status status) { done.set_value(status); });
+  const grpc::Status status = done.get_future().get();
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  std::vector<grpc::Slice> slices;
+  ASSERT_TRUE(response.Dump(&slices).ok());
+  std::string bytes;
+  for (const grpc::Slice& slice : slices) {
+    bytes.append(reinterpret_cast<const char*>(slice.begin()), slice.size());
+  }
+  EXPECT_EQ(bytes, std::string("\x08\x01", 2));
+}
+
+TEST_F(QueueOnlyTest, ResubmitWithTheSameRequestIdReturnsTheSameJob) {
+  StartDaemon();
+  const v1::Job first = Submit(TinySpec(), "request-1");
+  const v1::Job again = Submit(TinySpec(), "request-1");
+  const v1::Job other = Submit(TinySpec(), "request-2");
+  EXPECT_EQ(first.id(), again.id());
+  EXPECT_NE(first.id(), other.id());
+  EXPECT_EQ(again.request_id(), "request-1");
+}
+
+TEST_F(QueueOnlyTest, InvalidSpecIsInvalidArgumentNamingEveryBadField) {
+  StartDaemon();
+  v1::JobSpec spec = TinySpec();
+  spec.mutable_gyratory()->set_pressure_kpa(-1);
+  spec.mutable_gyratory()->set_speed_rpm(-5);
+  spec.mutable_gyratory()->set_size_spread(2);
+  grpc::Status status;
+  Submit(spec, "", &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("gyratory.pressure_kpa"));
+  EXPECT_THAT(status.error_message(), HasSubstr("gyratory.speed_rpm"));
+  EXPECT_THAT(status.error_message(), HasSubstr("gyratory.size_spread"));
+  EXPECT_THAT(status.error_message(), HasSubstr("allowed"));
+
+  Submit(v1::JobSpec(), "", &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("spec.scene"));
+}
+
+TEST_F(QueueOnlyTest, LimitsAreResourceExhausted) {
+  options_.limits.spec.max_particles = 100;
+  options_.limits.max_queue = 2;
+  StartDaemon();
+  grpc::Status status;
+  Submit(TinySpec(), "", &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(status.error_message(), HasSubstr("150 particles"));
+
+  v1::JobSpec small = TinySpec();
+  small.mutable_gyratory()->set_particle_count(80);
+  Submit(small);
+  Submit(small);
+  Submit(small, "", &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(status.error_message(), HasSubstr("queue is full"));
+}
+
+TEST_F(QueueOnlyTest, UnknownIdIsNotFound) {
+  StartDaemon();
+  v1::Job job;
+  EXPECT_EQ(GetJob("no-such-job", &job).error_code(), grpc::StatusCode::NOT_FOUND);
+  {
+    v1::CancelJobRequest request;
+    request.set_job_id("no-such-job");
+    grpc::ClientContext context;
+    EXPECT_EQ(stub_->CancelJob(&context, request, &job).error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  {
+    v1::GetResultRequest request;
+    request.set_job_id("no-such-job");
+    v1::JobResult result;
+    grpc::ClientContext context;
+    EXPECT_EQ(stub_->GetResult(&context, request, &result).error_code(),
+              grpc::StatusCode::NOT_FOUND);
+  }
+  {
+    v1::WatchJobRequest request;
+    request.set_job_id("no-such-job");
+    grpc::ClientContext context;
+    auto reader = stub_->WatchJob(&context, request);
+    v1::JobEvent event;
+    EXPECT_FALSE(reader->Read(&event));
+    EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  EXPECT_EQ(GetJob("", &job).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(QueueOnlyTest, QueuedJobHasNoResultAndCannotBeDeletedButCancelsAtOnce) {
+  StartDaemon();
+  const v1::Job job = Submit(TinySpec());
+  {
+    v1::GetResultRequest request;
+    request.set_job_id(job.id());
+    v1::JobResult result;
+    grpc::ClientContext context;
+    const grpc::Status status = stub_->GetResult(&context, request, &result);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+    EXPECT_THAT(status.error_message(), HasSubstr("QUEUED"));
+  }
+  v1::DeleteJobRequest remove;
+  remove.set_job_id(job.id());
+  google::protobuf::Empty empty;
+  {
+    grpc::ClientContext context;
+    EXPECT_EQ(stub_->DeleteJob(&context, remove, &empty).error_code(),
+              grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  v1::CancelJobRequest cancel;
+  cancel.set_job_id(job.id());
+  v1::Job cancelled;
+  {
+    grpc::ClientContext context;
+    ASSERT_TRUE(stub_->CancelJob(&context, cancel, &cancelled).ok());
+  }
+  EXPECT_EQ(cancelled.state(), v1::Job::CANCELLED);
+  {
+    grpc::ClientContext context;
+    EXPECT_TRUE(stub_->DeleteJob(&context, remove, &empty).ok());
+  }
+  v1::Job gone;
+  EXPECT_EQ(GetJob(job.id(), &gone).error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(QueueOnlyTest, ListJobsPagesThroughEveryJobOnceAndFiltersByState) {
+  StartDaemon();
+  std::vector<std::string> ids;
+  for (int i = 0; i < 5; ++i) ids.push_back(Submit(TinySpec()).id());
+  {
+    v1::CancelJobRequest cancel;
+    cancel.set_job_id(ids[1]);
+    v1::Job job;
+    grpc::ClientContext context;
+    ASSERT_TRUE(stub_->CancelJob(&context, cancel, &job).ok());
+  }
+  std::vector<std::string> listed;
+  std::string token;
+  int pages = 0;
+  do {
+    v1::ListJobsRequest request;
+    request.set_page_size(2);
+    request.set_page_token(token);
+    v1::ListJobsResponse response;
+    grpc::ClientContext context;
+    const grpc::Status status = stub_->ListJobs(&context, request, &response);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    EXPECT_LE(response.jobs_size(), 2);
+    for (const v1::Job& job : response.jobs()) listed.push_back(job.id());
+    token = response.next_page_token();
+    ++pages;
+  } while (!token.empty() && pages < 10);
+  EXPECT_EQ(pages, 3);
+  // Every job exactly once. (Not compared in submit order: the store orders
+  // by created_ms, then by the random id, so jobs created within one
+  // millisecond list in id order.)
+  EXPECT_THAT(listed, ::testing::UnorderedElementsAreArray(ids));
+
+  v1::ListJobsRequest request;
+  request.set_state(v1::Job::CANCELLED);
+  v1::ListJobsResponse response;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub_->ListJobs(&context, request, &response).ok());
+  ASSERT_EQ(response.jobs_size(), 1);
+  EXPECT_EQ(response.jobs(0).id(), ids[1]);
+
+  v1::ListJobsRequest bad;
+  bad.set_page_token("not-a-token");
+  grpc::ClientContext bad_context;
+  EXPECT_EQ(stub_->ListJobs(&bad_context, bad, &response).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(ServiceTest, CancellingARunningJobTakesEffectWithinASecond) {
+  StartDaemon();
+  const v1::Job job = Submit(TinySpec(/*duration=*/5.0));
+  // In stage IV (it has samples), where a run spends nearly all its time.
+  WaitFor(job.id(), [](const v1::Job& j) { return j.progress().samples() > 0; });
+
+  // Running and not finished: deleting it is refused.
+  v1::DeleteJobRequest remove;
+  remove.set_job_id(job.id());
+  google::protobuf::Empty empty;
+  {
+    grpc::ClientContext context;
+    EXPECT_EQ(stub_->DeleteJob(&context, remove, &empty).error_code(),
+              grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  v1::CancelJobRequest cancel;
+  cancel.set_job_id(job.id());
+  v1::Job acknowledged;
+  const auto start = std::chrono::steady_clock::now();
+  {
+    grpc::ClientContext context;
+    ASSERT_TRUE(stub_->CancelJob(&context, cancel, &acknowledged).ok());
+  }
+  const v1::Job done = WaitFor(job.id(), Finished, 5);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(done.state(), v1::Job::CANCELLED);
+  EXPECT_LT(seconds, 1.0);
+
+  v1::GetResultRequest request;
+  request.set_job_id(job.id());
+  v1::JobResult result;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub_->GetResult(&context, request, &result).ok());
+  EXPECT_EQ(result.gyratory().status(), v1::GyratoryResult::CANCELLED);
+}
+
+TEST_F(ServiceTest, AJobThatTripsAGuardEndsFailedWithTheGuardsReason) {
+  StartDaemon();
+  v1::JobSpec spec = TinySpec();
+  spec.mutable_gyratory()->mutable_guards()->set_kinetic_energy_limit(1e-12);
+  const v1::Job done = WaitFor(Submit(spec).id(), Finished);
+  EXPECT_EQ(done.state(), v1::Job::FAILED);
+  EXPECT_THAT(done.failure_reason(), HasSubstr("kinetic_energy"));
+
+  v1::GetResultRequest request;
+  request.set_job_id(done.id());
+  v1::JobResult result;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub_->GetResult(&context, request, &result).ok());
+  EXPECT_EQ(result.gyratory().status(), v1::GyratoryResult::FAILED);
+  EXPECT_EQ(result.gyratory().failure().guard(), "kinetic_energy");
+}
+
+TEST_F(ServiceTest, SweepQueuesOneJobPerPoint) {
+  options_.runner.workers = 0;
+  StartDaemon();
+  v1::SubmitSweepRequest request;
+  *request.mutable_spec()->mutable_base() = TinySpec();
+  request.mutable_spec()->add_pressures_kpa(10);
+  request.mutable_spec()->add_pressures_kpa(20);
+  request.mutable_spec()->add_speeds_rpm(30);
+  request.mutable_spec()->add_speeds_rpm(100);
+  request.mutable_spec()->add_speeds_rpm(-1);  // invalid: named by its point
+  v1::Sweep sweep;
+  {
+    grpc::ClientContext context;
+    const grpc::Status status = stub_->SubmitSweep(&context, request, &sweep);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(status.error_message(), HasSubstr("points[2].gyratory.speed_rpm"));
+    EXPECT_THAT(status.error_message(), HasSubstr("points[5].gyratory.speed_rpm"));
+  }
+  request.mutable_spec()->mutable_speeds_rpm()->RemoveLast();
+  request.set_request_id("sweep-1");
+  {
+    grpc::ClientContext context;
+    const grpc::Status status = stub_->SubmitSweep(&context, request, &sweep);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+  }
+  ASSERT_EQ(sweep.job_ids_size(), 4);
+  EXPECT_EQ(sweep.counts().queued(), 4);
+  v1::Job point;
+  ASSERT_TRUE(GetJob(sweep.job_ids(1), &point).ok());
+  EXPECT_EQ(point.sweep_id(), sweep.id());
+  EXPECT_DOUBLE_EQ(point.spec().gyratory().pressure_kpa(), 10);
+  EXPECT_DOUBLE_EQ(point.spec().gyratory().speed_rpm(), 100);
+
+  v1::CancelSweepRequest cancel;
+  cancel.set_sweep_id(sweep.id());
+  v1::Sweep cancelled;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub_->CancelSweep(&context, cancel, &cancelled).ok());
+  EXPECT_EQ(cancelled.counts().cancelled(), 4);
+  EXPECT_TRUE(cancelled.done());
+}
+
+}  // namespace
+}  // namespace gyrocomp::server::daemon::testing
