@@ -3,6 +3,7 @@
 find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
 
 add_library(gyrocomp_daemon
   service_error.cc
@@ -10,18 +11,23 @@ add_library(gyrocomp_daemon
   job_proto.cc
   spec_check.cc
   event_hub.cc
+  partial_result.cc
   job_runner.cc
   watch_reactor.cc
   compaction_service.cc
+  token_auth.cc
+  transport_security.cc
+  json_config.cc
   daemon.cc
 )
 # Includers write #include "daemon/daemon.h".
 target_include_directories(gyrocomp_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(gyrocomp_daemon PUBLIC
   gyrocomp_spec gyrocomp_store gyrocomp_proto
-  gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog)
+  gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog CLI11::CLI11)
+target_link_libraries(gyrocomp_daemon PRIVATE nlohmann_json::nlohmann_json)
 gyrocomp_warnings(gyrocomp_daemon)
 
 add_executable(gyrocompd gyrocompd_main.cc)
-target_link_libraries(gyrocompd PRIVATE gyrocomp_daemon CLI11::CLI11)
+target_link_libraries(gyrocompd PRIVATE gyrocomp_daemon)
 gyrocomp_warnings(gyrocompd)

@@ -2,10 +2,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "daemon/job_proto.h"
+#include "daemon/partial_result.h"
 #include "daemon/service_error.h"
 #include "daemon/watch_reactor.h"
 
@@ -53,10 +55,7 @@ store::Job CompactionServiceImpl::LoadJob(const std::string& job_id) {
 }
 
 void CompactionServiceImpl::CheckQueueRoom(std::size_t adding) {
-  store::ListJobsQuery query;
-  query.state = store::JobState::kQueued;
-  query.page_size = limits_.max_queue + 1;
-  const std::size_t queued = store_.ListJobs(query).jobs.size();
+  const auto queued = static_cast<std::size_t>(store_.CountJobs(store::JobState::kQueued));
   if (queued + adding > static_cast<std::size_t>(limits_.max_queue)) {
     throw LimitError("the queue is full (" + std::to_string(queued) + " jobs queued, limit " +
                      std::to_string(limits_.max_queue) + "); retry later");
@@ -68,8 +67,15 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitJob(grpc::CallbackServerC
                                                            v1::Job* response) {
   return Unary(context, [&] {
     CheckJobSpec(request->spec(), limits_.spec);
-    // Known limitation: a retried submit is refused too while the queue is
-    // full (the store cannot look a request_id up without creating).
+    // A retried submit answers with the job it made, full queue or not: the
+    // retry adds nothing to the queue, and refusing it would tell a client
+    // whose first answer got lost that its job does not exist.
+    if (std::optional<store::Job> existing = store_.FindJobByRequestId(request->request_id())) {
+      *response = JobToProto(*existing, store_);
+      return;
+    }
+    // Check-then-create is not atomic, so concurrent submits may overshoot
+    // max_queue by the number in flight; the limit is a guard, not a quota.
     CheckQueueRoom(1);
     const store::CreateJobResult created =
         store_.CreateJob(request->request_id(), Serialize(request->spec()), request->priority());
@@ -157,16 +163,14 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::GetResult(grpc::CallbackServerC
       if (!response->ParseFromString(*result)) {
         throw std::runtime_error("the stored result of job " + job.id + " is unreadable");
       }
-      return;
+      if (!IsPartial(*response)) return;  // the run's final result
     }
-    // Running: a partial result, the samples so far (status unspecified).
+    // Running (or ended without a final result): a partial result, status
+    // unspecified, with the stage reports, samples and gyration rows so far.
     v1::JobSpec spec;
     spec.ParseFromString(job.spec);
     if (spec.has_gyratory()) {
-      v1::GyratoryResult* partial = response->mutable_gyratory();
-      for (const store::Bytes& bytes : store_.ReadSamples(job.id, 0, job.samples_count)) {
-        partial->add_samples()->ParseFromString(bytes);
-      }
+      CompletePartial(store_, job, response->mutable_gyratory());
     } else {
       response->mutable_free_scene();
     }
@@ -193,6 +197,11 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitSweep(grpc::CallbackServe
       specs.push_back(Serialize(points[i]));
     }
     if (!violations.empty()) throw InvalidArgumentError(std::move(violations));
+    // A retried sweep answers with the sweep it made, full queue or not (as SubmitJob).
+    if (std::optional<store::Sweep> existing = store_.FindSweepByRequestId(request->request_id())) {
+      *response = SweepToProto(*existing);
+      return;
+    }
     CheckQueueRoom(points.size());
     const store::CreateSweepResult created = store_.CreateSweep(
         request->request_id(), Serialize(request->spec()), specs, request->priority());

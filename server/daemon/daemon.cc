@@ -15,6 +15,9 @@ Daemon::Daemon(DaemonOptions options) : options_(std::move(options)) {}
 Daemon::~Daemon() { Shutdown(); }
 
 void Daemon::Start() {
+  // First, so bad security settings fail before anything is opened.
+  const std::shared_ptr<grpc::ServerCredentials> credentials =
+      MakeServerCredentials(options_.security);
   store_ = std::make_unique<store::JobStore>(options_.database_path);
   for (const std::string& id : store_->RecoverAfterCrash()) {
     spdlog::warn("job {}: was RUNNING when the daemon stopped; queued to resume", id);
@@ -26,7 +29,7 @@ void Daemon::Start() {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options_.listen, grpc::InsecureServerCredentials(), &port_);
+  builder.AddListeningPort(options_.listen, credentials, &port_);
   builder.SetMaxReceiveMessageSize(options_.max_request_bytes);
   builder.RegisterService(service_.get());
   server_ = builder.BuildAndStart();
@@ -34,7 +37,11 @@ void Daemon::Start() {
     throw std::runtime_error("cannot listen on " + options_.listen);
   }
   runner_->Start();
-  spdlog::info("gyrocompd listening on {} (port {}), {} workers, store {}", options_.listen, port_,
+  // Says whether a token is required, never the token.
+  spdlog::info("gyrocompd listening on {} (port {}) over {}{}, {} workers, store {}",
+               options_.listen, port_,
+               options_.security.tls_cert_path.empty() ? "plaintext" : "TLS",
+               options_.security.token.empty() ? "" : ", bearer token required",
                options_.runner.workers, options_.database_path);
 }
 

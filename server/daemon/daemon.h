@@ -12,18 +12,20 @@
 #include "daemon/compaction_service.h"
 #include "daemon/event_hub.h"
 #include "daemon/job_runner.h"
+#include "daemon/transport_security.h"
 #include "store/job_store.h"
 
 namespace gyrocomp::server::daemon {
 
 struct DaemonOptions {
   // host:port; port 0 picks a free port (Daemon::port() tells which).
-  // Loopback by default: there is no authentication yet.
+  // Loopback by default: plaintext and no token, so only this host can call.
   std::string listen = "127.0.0.1:50051";
   std::string database_path;  // the SQLite file; created if missing
   JobRunnerOptions runner;
   ServiceLimits limits;
   int max_request_bytes = 4 << 20;  // larger requests are RESOURCE_EXHAUSTED (gRPC's own check)
+  TransportSecurity security;       // TLS and the bearer token; none by default
 };
 
 class Daemon {
@@ -35,7 +37,8 @@ class Daemon {
 
   // Opens the store, requeues the jobs a crash left RUNNING (they resume
   // from their checkpoints), starts the server and the workers. Throws
-  // std::runtime_error if the address cannot be bound.
+  // std::runtime_error if the address cannot be bound or the security
+  // settings are unusable (transport_security.h).
   void Start();
   int port() const { return port_; }
 

@@ -5,12 +5,15 @@
 
 #include <CLI/CLI.hpp>
 #include <csignal>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <string>
 #include <thread>
 
 #include "daemon/daemon.h"
+#include "daemon/json_config.h"
+#include "daemon/token_auth.h"
 
 namespace {
 
@@ -19,10 +22,20 @@ constexpr const char* kExamples =
     "  gyrocompd --data-dir /var/lib/gyrocomp\n"
     "      serve on 127.0.0.1:50051, one job per core, jobs in /var/lib/gyrocomp/jobs.sqlite\n"
     "  gyrocompd --data-dir ./data --listen 127.0.0.1:7000 --workers 2 --checkpoint-interval-s 60\n"
+    "  gyrocompd --config /etc/gyrocomp/gyrocompd.json --workers 8\n"
+    "      the file holds {\"listen\": \"0.0.0.0:50051\", \"data-dir\": \"/var/lib/gyrocomp\",\n"
+    "      \"tls-cert\": \"cert.pem\", \"tls-key\": \"key.pem\", ...}: keys are the long flag "
+    "names;\n"
+    "      a flag on the command line wins over the file; an unknown key is an error\n"
+    "  gyrocompd --listen 0.0.0.0:50051 --tls-cert cert.pem --tls-key key.pem \\\n"
+    "            --token-file /etc/gyrocomp/token\n"
+    "      remote use: TLS, and every call needs metadata \"authorization: Bearer <token>\"\n"
+    "      (or set the token in the environment: GYROCOMPD_TOKEN=... gyrocompd ...)\n"
     "  grpc_health_probe -addr 127.0.0.1:50051     (the standard health service)\n"
     "  grpcurl -plaintext 127.0.0.1:50051 list       (server reflection)\n"
     "Exit codes: 0 after a graceful shutdown (SIGTERM, SIGINT); 1 if the store cannot be\n"
-    "opened or the address bound; 64 for a bad command line.";
+    "opened, the address bound or the TLS/token settings used (a token needs TLS);\n"
+    "64 for a bad command line or config file, or an unreadable token file.";
 
 }  // namespace
 
@@ -57,12 +70,41 @@ int main(int argc, char** argv) {
   app.add_option("--max-queue", options.limits.max_queue, "Most jobs waiting in the queue")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--max-request-bytes", options.max_request_bytes,
+                 "Largest request message accepted, in bytes (larger: RESOURCE_EXHAUSTED)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--tls-cert", options.security.tls_cert_path,
+                 "PEM server certificate (chain); with --tls-key, serve TLS instead of plaintext")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", options.security.tls_key_path, "PEM private key of --tls-cert")
+      ->check(CLI::ExistingFile);
+  std::string token_file;
+  app.add_option("--token-file", token_file,
+                 "File holding a bearer token that every call must send as \"authorization: "
+                 "Bearer <token>\" (needs TLS). Without it, the token is taken from the "
+                 "environment variable GYROCOMPD_TOKEN, if set. The token is never logged")
+      ->check(CLI::ExistingFile);
+  // Last, so the formatter knows every other flag (the file's keys).
+  app.config_formatter(std::make_shared<daemon::JsonConfig>(app));
+  app.set_config("--config", "", "JSON file of settings: {\"long-flag-name\": value, ...}");
   app.footer(kExamples);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 64;
+  }
+
+  try {
+    if (!token_file.empty()) {
+      options.security.token = daemon::ReadTokenFile(token_file);
+    } else if (const char* token = std::getenv("GYROCOMPD_TOKEN"); token && *token) {
+      options.security.token = token;
+    }
+  } catch (const std::exception& e) {
+    spdlog::critical("gyrocompd: {}", e.what());
+    return 64;
   }
 
   // Block the signals in every thread (gRPC's and the workers' inherit the

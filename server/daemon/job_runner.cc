@@ -6,6 +6,7 @@
 #include <optional>
 #include <utility>
 
+#include "daemon/partial_result.h"
 #include "daemon/sample_proto.h"
 #include "gyrocomp/core/analysis/compaction_analysis.h"
 #include "gyrocomp/core/free_scene.h"
@@ -45,6 +46,8 @@ class JobRunner::Run {
     hooks.on_stage = [this](const core::StageReport& stage) {
       spdlog::info("job {}: stage {} done in {:.2f} s (phi {:.4f}) {}", job_.id, stage.name,
                    stage.wall_seconds, stage.solid_fraction, stage.note);
+      // For GetResult while the job runs; the final result replaces it.
+      RecordStage(runner_.store_, job_.id, stage);
     };
     hooks.cancelled = [this] { return Cancelled(); };
     hooks.checkpoint_due = [this] { return CheckpointDue(); };

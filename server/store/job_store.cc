@@ -16,7 +16,7 @@ namespace {
 
 constexpr const char* kJobColumns =
     "id, request_id, sweep_id, state, priority, spec, failure_reason, created_ms, started_ms, "
-    "finished_ms, cancel_requested, samples_count";
+    "finished_ms, cancel_requested, samples_count, sequence";
 
 std::string SelectJobsWhere(std::string_view condition) {
   return std::string("SELECT ") + kJobColumns + " FROM jobs WHERE " + std::string(condition);
@@ -40,6 +40,7 @@ Job ReadJob(const Statement& row) {
   if (!row.ColumnIsNull(9)) job.finished_ms = row.ColumnInt64(9);
   job.cancel_requested = row.ColumnInt64(10) != 0;
   job.samples_count = row.ColumnInt64(11);
+  job.sequence = row.ColumnInt64(12);
   return job;
 }
 
@@ -163,11 +164,26 @@ void JobStore::SaveJobState(const Job& job) {
   update->Run();
 }
 
-void JobStore::InsertJob(const Job& job, std::optional<std::int64_t> sweep_index) {
+std::int64_t JobStore::NextSequence(std::string_view name) {
+  // Inside the caller's write transaction, so numbers are handed out in
+  // commit order and a rolled-back insert gives its number back.
+  {
+    auto update = db_->Prepare("UPDATE sequences SET value = value + 1 WHERE name = :name");
+    update->BindText(":name", name);
+    update->Run();
+  }
+  auto select = db_->Prepare("SELECT value FROM sequences WHERE name = :name");
+  select->BindText(":name", name);
+  if (!select->Step()) throw std::runtime_error("sequence '" + std::string(name) + "' is missing");
+  return select->ColumnInt64(0);
+}
+
+void JobStore::InsertJob(Job& job, std::optional<std::int64_t> sweep_index) {
+  job.sequence = NextSequence("jobs");
   auto insert = db_->Prepare(
       "INSERT INTO jobs (id, request_id, sweep_id, sweep_index, state, priority, spec, "
-      "created_ms) VALUES (:id, :request_id, :sweep_id, :sweep_index, :state, :priority, :spec, "
-      ":created_ms)");
+      "created_ms, sequence) VALUES (:id, :request_id, :sweep_id, :sweep_index, :state, "
+      ":priority, :spec, :created_ms, :sequence)");
   insert->BindText(":id", job.id);
   if (job.request_id.empty()) {
     insert->BindNull(":request_id");  // no idempotency key; UNIQUE ignores NULLs
@@ -180,6 +196,7 @@ void JobStore::InsertJob(const Job& job, std::optional<std::int64_t> sweep_index
   insert->BindInt64(":priority", job.priority);
   insert->BindBlob(":spec", job.spec);
   insert->BindInt64(":created_ms", job.created_ms);
+  insert->BindInt64(":sequence", job.sequence);
   insert->Run();
 }
 
@@ -199,14 +216,15 @@ void JobStore::CancelLoaded(Job& job, std::int64_t now) {
 std::optional<Sweep> JobStore::LoadSweep(std::string_view id) {
   Sweep sweep;
   {
-    auto select =
-        db_->Prepare("SELECT id, request_id, spec, created_ms FROM sweeps WHERE id = :id");
+    auto select = db_->Prepare(
+        "SELECT id, request_id, spec, created_ms, sequence FROM sweeps WHERE id = :id");
     select->BindText(":id", id);
     if (!select->Step()) return std::nullopt;
     sweep.id = select->ColumnText(0);
     sweep.request_id = select->ColumnText(1);
     sweep.spec = select->ColumnBlob(2);
     sweep.created_ms = select->ColumnInt64(3);
+    sweep.sequence = select->ColumnInt64(4);
   }
   {
     auto select =
@@ -274,6 +292,27 @@ std::optional<Job> JobStore::GetJob(std::string_view id) {
   return LoadJob(id);
 }
 
+std::optional<Job> JobStore::FindJobByRequestId(std::string_view request_id) {
+  if (request_id.empty()) return std::nullopt;  // an empty request_id is stored as NULL
+  std::lock_guard lock(mutex_);
+  auto select = db_->Prepare(SelectJobsWhere("request_id = :request_id"));
+  select->BindText(":request_id", request_id);
+  if (!select->Step()) return std::nullopt;
+  return ReadJob(*select);
+}
+
+std::int64_t JobStore::CountJobs(std::optional<JobState> state) {
+  std::lock_guard lock(mutex_);
+  auto select = db_->Prepare("SELECT count(*) FROM jobs WHERE :state IS NULL OR state = :state");
+  if (state) {
+    select->BindText(":state", JobStateName(*state));
+  } else {
+    select->BindNull(":state");
+  }
+  select->Step();
+  return select->ColumnInt64(0);
+}
+
 JobPage JobStore::ListJobs(const ListJobsQuery& query) {
   const int page_size = PageSize(query.page_size);
   // The filter is part of the token's scope: a token only continues the
@@ -286,10 +325,10 @@ JobPage JobStore::ListJobs(const ListJobsQuery& query) {
   std::lock_guard lock(mutex_);
   JobPage page;
   auto select = db_->Prepare(SelectJobsWhere(
-      "(created_ms, id) > (:after_created_ms, :after_id) "
+      "(sequence, id) > (:after_sequence, :after_id) "
       "AND (:state IS NULL OR state = :state) AND (:sweep_id IS NULL OR sweep_id = :sweep_id) "
-      "ORDER BY created_ms, id LIMIT :limit"));
-  select->BindInt64(":after_created_ms", after.created_ms);
+      "ORDER BY sequence, id LIMIT :limit"));
+  select->BindInt64(":after_sequence", after.sequence);
   select->BindText(":after_id", after.id);
   if (query.state) {
     select->BindText(":state", JobStateName(*query.state));
@@ -303,7 +342,7 @@ JobPage JobStore::ListJobs(const ListJobsQuery& query) {
   if (page.jobs.size() > static_cast<std::size_t>(page_size)) {
     page.jobs.pop_back();
     const Job& last = page.jobs.back();
-    page.next_page_token = EncodePageToken(scope, PageCursor{last.created_ms, last.id});
+    page.next_page_token = EncodePageToken(scope, PageCursor{last.sequence, last.id});
   }
   return page;
 }
@@ -364,9 +403,9 @@ void JobStore::DeleteJob(std::string_view id) {
 
 std::optional<Job> JobStore::NextQueued() {
   std::lock_guard lock(mutex_);
-  // The literal 'QUEUED' lets SQLite use the partial index jobs_queue.
+  // The literal 'QUEUED' lets SQLite use the partial index jobs_queue_by_sequence.
   auto select = db_->Prepare(SelectJobsWhere(
-      "state = 'QUEUED' AND cancel_requested = 0 ORDER BY priority DESC, created_ms, id LIMIT 1"));
+      "state = 'QUEUED' AND cancel_requested = 0 ORDER BY priority DESC, sequence LIMIT 1"));
   if (!select->Step()) return std::nullopt;
   return ReadJob(*select);
 }
@@ -376,7 +415,7 @@ std::vector<std::string> JobStore::RecoverAfterCrash() {
   Transaction transaction(*db_);
   std::vector<Job> running;
   {
-    auto select = db_->Prepare(SelectJobsWhere("state = 'RUNNING' ORDER BY created_ms, id"));
+    auto select = db_->Prepare(SelectJobsWhere("state = 'RUNNING' ORDER BY sequence"));
     while (select->Step()) running.push_back(ReadJob(*select));
   }
   const std::int64_t now = options_.clock();
@@ -597,10 +636,11 @@ CreateSweepResult JobStore::CreateSweep(std::string_view request_id, std::string
   sweep.request_id = std::string(request_id);
   sweep.spec = std::string(spec);
   sweep.created_ms = options_.clock();
+  sweep.sequence = NextSequence("sweeps");
   {
     auto insert = db_->Prepare(
-        "INSERT INTO sweeps (id, request_id, spec, created_ms) "
-        "VALUES (:id, :request_id, :spec, :created_ms)");
+        "INSERT INTO sweeps (id, request_id, spec, created_ms, sequence) "
+        "VALUES (:id, :request_id, :spec, :created_ms, :sequence)");
     insert->BindText(":id", sweep.id);
     if (request_id.empty()) {
       insert->BindNull(":request_id");
@@ -609,6 +649,7 @@ CreateSweepResult JobStore::CreateSweep(std::string_view request_id, std::string
     }
     insert->BindBlob(":spec", spec);
     insert->BindInt64(":created_ms", sweep.created_ms);
+    insert->BindInt64(":sequence", sweep.sequence);
     insert->Run();
   }
   for (std::size_t i = 0; i < job_specs.size(); ++i) {
@@ -634,6 +675,21 @@ std::optional<Sweep> JobStore::GetSweep(std::string_view id) {
   return sweep;
 }
 
+std::optional<Sweep> JobStore::FindSweepByRequestId(std::string_view request_id) {
+  if (request_id.empty()) return std::nullopt;
+  std::lock_guard lock(mutex_);
+  Transaction transaction(*db_, Transaction::Mode::kDeferred);
+  std::optional<std::string> id;
+  {
+    auto select = db_->Prepare("SELECT id FROM sweeps WHERE request_id = :request_id");
+    select->BindText(":request_id", request_id);
+    if (select->Step()) id = select->ColumnText(0);
+  }
+  std::optional<Sweep> sweep = id ? LoadSweep(*id) : std::nullopt;
+  transaction.Commit();
+  return sweep;
+}
+
 SweepPage JobStore::ListSweeps(const ListSweepsQuery& query) {
   const int page_size = PageSize(query.page_size);
   constexpr std::string_view kScope = "sweeps";
@@ -644,9 +700,9 @@ SweepPage JobStore::ListSweeps(const ListSweepsQuery& query) {
   std::vector<std::string> ids;
   {
     auto select = db_->Prepare(
-        "SELECT id FROM sweeps WHERE (created_ms, id) > (:after_created_ms, :after_id) "
-        "ORDER BY created_ms, id LIMIT :limit");
-    select->BindInt64(":after_created_ms", after.created_ms);
+        "SELECT id FROM sweeps WHERE (sequence, id) > (:after_sequence, :after_id) "
+        "ORDER BY sequence, id LIMIT :limit");
+    select->BindInt64(":after_sequence", after.sequence);
     select->BindText(":after_id", after.id);
     select->BindInt64(":limit", std::int64_t{page_size} + 1);
     while (select->Step()) ids.push_back(select->ColumnText(0));
@@ -658,7 +714,7 @@ SweepPage JobStore::ListSweeps(const ListSweepsQuery& query) {
   transaction.Commit();
   if (more) {
     const Sweep& last = page.sweeps.back();
-    page.next_page_token = EncodePageToken(kScope, PageCursor{last.created_ms, last.id});
+    page.next_page_token = EncodePageToken(kScope, PageCursor{last.sequence, last.id});
   }
   return page;
 }

@@ -68,7 +68,7 @@ struct ListJobsQuery {
 };
 
 struct JobPage {
-  std::vector<Job> jobs;        // ordered by created_ms, then id
+  std::vector<Job> jobs;        // in submission order (Job::sequence)
   std::string next_page_token;  // empty: this is the last page
 };
 
@@ -78,7 +78,7 @@ struct ListSweepsQuery {
 };
 
 struct SweepPage {
-  std::vector<Sweep> sweeps;  // ordered by created_ms, then id
+  std::vector<Sweep> sweeps;  // in submission order (Sweep::sequence)
   std::string next_page_token;
 };
 
@@ -99,6 +99,14 @@ class JobStore {
   CreateJobResult CreateJob(std::string_view request_id, std::string_view spec, int priority = 0,
                             const std::optional<std::string>& sweep_id = std::nullopt);
   std::optional<Job> GetJob(std::string_view id);
+  // The job created with this request_id, if any (nullopt for an empty one),
+  // without creating: lets a caller answer a retried submit before checking
+  // limits that only a new job must pass.
+  std::optional<Job> FindJobByRequestId(std::string_view request_id);
+  // Jobs in `state` (all jobs for nullopt), counted exactly in one query.
+  std::int64_t CountJobs(std::optional<JobState> state = std::nullopt);
+  // A page of jobs in submission order. A page token from a gyrocompd
+  // before schema version 3 is refused with kInvalidArgument (page_token.h).
   JobPage ListJobs(const ListJobsQuery& query);
 
   // Moves a job from `from` to `to`, atomically checking that it is in
@@ -117,7 +125,7 @@ class JobStore {
   void DeleteJob(std::string_view id);
 
   // The job the scheduler should run next: QUEUED, not cancel_requested,
-  // highest priority first, then oldest.
+  // highest priority first, then the first submitted (Job::sequence).
   std::optional<Job> NextQueued();
 
   // At daemon start, before any worker: every job left RUNNING by a crash
@@ -160,6 +168,9 @@ class JobStore {
   CreateSweepResult CreateSweep(std::string_view request_id, std::string_view spec,
                                 const std::vector<Bytes>& job_specs, int priority = 0);
   std::optional<Sweep> GetSweep(std::string_view id);
+  // The sweep created with this request_id, if any (nullopt for an empty
+  // one), without creating: as FindJobByRequestId.
+  std::optional<Sweep> FindSweepByRequestId(std::string_view request_id);
   SweepPage ListSweeps(const ListSweepsQuery& query);
   // RequestCancel on every unfinished job of the sweep, in one transaction.
   Sweep CancelSweep(std::string_view id);
@@ -168,7 +179,10 @@ class JobStore {
   std::optional<Job> LoadJob(std::string_view id);
   Job LoadJobOrThrow(std::string_view id);
   void SaveJobState(const Job& job);
-  void InsertJob(const Job& job, std::optional<std::int64_t> sweep_index);
+  // The next number of the named counter (table `sequences`).
+  std::int64_t NextSequence(std::string_view name);
+  // Sets job.sequence.
+  void InsertJob(Job& job, std::optional<std::int64_t> sweep_index);
   void CancelLoaded(Job& job, std::int64_t now);
   std::optional<Sweep> LoadSweep(std::string_view id);
   int PageSize(int requested) const;

@@ -11,7 +11,9 @@ namespace {
 
 constexpr std::string_view kAlphabet =
     "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
-constexpr char kFormatVersion = '1';
+constexpr char kFormatVersion = '2';
+// Keyed by created_ms; issued before schema version 3 (page_token.h).
+constexpr char kRetiredFormatVersion = '1';
 
 std::string Base64UrlEncode(std::string_view bytes) {
   std::string out;
@@ -83,25 +85,30 @@ std::optional<std::string_view> TakeField(std::string_view& in) {
 std::string EncodePageToken(std::string_view scope, const PageCursor& after) {
   std::string record(1, kFormatVersion);
   AppendField(record, scope);
-  AppendField(record, std::to_string(after.created_ms));
+  AppendField(record, std::to_string(after.sequence));
   AppendField(record, after.id);
   return Base64UrlEncode(record);
 }
 
 PageCursor DecodePageToken(std::string_view scope, std::string_view token) {
   const std::optional<std::string> record = Base64UrlDecode(token);
+  if (record && !record->empty() && (*record)[0] == kRetiredFormatVersion) {
+    InvalidToken(
+        "it was issued by an older gyrocompd, before listings were ordered by submission "
+        "sequence; list again from the first page (an empty page_token)");
+  }
   if (!record || record->empty() || (*record)[0] != kFormatVersion) InvalidToken("not one of ours");
   std::string_view in(*record);
   in.remove_prefix(1);
   const auto token_scope = TakeField(in);
-  const auto created = TakeField(in);
+  const auto sequence = TakeField(in);
   const auto id = TakeField(in);
-  if (!token_scope || !created || !id || !in.empty()) InvalidToken("malformed");
+  if (!token_scope || !sequence || !id || !in.empty()) InvalidToken("malformed");
   if (*token_scope != scope) InvalidToken("it was issued for a different listing or filter");
   PageCursor cursor;
   const auto [end, error] =
-      std::from_chars(created->data(), created->data() + created->size(), cursor.created_ms);
-  if (error != std::errc() || end != created->data() + created->size()) InvalidToken("malformed");
+      std::from_chars(sequence->data(), sequence->data() + sequence->size(), cursor.sequence);
+  if (error != std::errc() || end != sequence->data() + sequence->size()) InvalidToken("malformed");
   cursor.id = std::string(*id);
   return cursor;
 }

@@ -28,6 +28,10 @@ struct Job {
   std::optional<std::int64_t> finished_ms;  // when it reached a final state
   bool cancel_requested = false;
   std::int64_t samples_count = 0;  // samples stored; the next one has this index
+  // Submission order: 1, 2, ... across all jobs, never reused. Orders
+  // listings and breaks priority ties in the queue (created_ms cannot: many
+  // jobs share a millisecond).
+  std::int64_t sequence = 0;
 
   bool operator==(const Job&) const = default;
 };
@@ -79,6 +83,7 @@ struct Sweep {
   std::string request_id;  // empty: submitted without one
   Bytes spec;
   std::int64_t created_ms = 0;
+  std::int64_t sequence = 0;         // submission order among sweeps, as Job::sequence
   std::vector<std::string> job_ids;  // one per point, in the order submitted
   JobCounts counts;
 

@@ -71,7 +71,39 @@ CREATE INDEX jobs_by_sweep ON jobs (sweep_id, sweep_index) WHERE sweep_id IS NOT
 CREATE INDEX jobs_queue ON jobs (priority DESC, created_ms, id) WHERE state = 'QUEUED';
 )sql";
 
-constexpr std::array<std::string_view, 2> kMigrations = {kVersion1, kVersion2};
+// Version 3: submission order. created_ms cannot order jobs submitted in
+// the same millisecond (ties fell back to the random id), so each job and
+// sweep gets a sequence number from a counter that only grows: a deleted
+// row's number is never handed out again, which keeps page tokens (keyed by
+// it) meaning the same point of a listing. Existing rows are numbered in
+// the (created_ms, id) order that earlier versions listed them in.
+constexpr std::string_view kVersion3 = R"sql(
+CREATE TABLE sequences (
+  name  TEXT PRIMARY KEY NOT NULL,
+  value INTEGER NOT NULL
+);
+
+ALTER TABLE jobs ADD COLUMN sequence INTEGER NOT NULL DEFAULT 0;
+UPDATE jobs SET sequence = numbered.n
+  FROM (SELECT id, row_number() OVER (ORDER BY created_ms, id) AS n FROM jobs) AS numbered
+  WHERE numbered.id = jobs.id;
+CREATE UNIQUE INDEX jobs_by_sequence ON jobs (sequence);
+CREATE INDEX jobs_by_state_sequence ON jobs (state, sequence);
+DROP INDEX jobs_queue;
+CREATE INDEX jobs_queue_by_sequence ON jobs (priority DESC, sequence) WHERE state = 'QUEUED';
+
+ALTER TABLE sweeps ADD COLUMN sequence INTEGER NOT NULL DEFAULT 0;
+UPDATE sweeps SET sequence = numbered.n
+  FROM (SELECT id, row_number() OVER (ORDER BY created_ms, id) AS n FROM sweeps) AS numbered
+  WHERE numbered.id = sweeps.id;
+CREATE UNIQUE INDEX sweeps_by_sequence ON sweeps (sequence);
+
+INSERT INTO sequences (name, value) VALUES
+  ('jobs', (SELECT coalesce(max(sequence), 0) FROM jobs)),
+  ('sweeps', (SELECT coalesce(max(sequence), 0) FROM sweeps));
+)sql";
+
+constexpr std::array<std::string_view, 3> kMigrations = {kVersion1, kVersion2, kVersion3};
 
 constexpr std::int64_t kApplicationId = 0x67797263;  // "gyrc"
 

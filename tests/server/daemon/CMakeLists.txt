@@ -4,7 +4,10 @@ set(DAEMON_TESTS
   service
   watch
   resume
+  security
+  partial_result
   gyrocompd
+  sweep_run
 )
 foreach(name ${DAEMON_TESTS})
   add_executable(test_server_daemon_${name} ${name}_test.cc)

@@ -107,8 +107,10 @@ TEST_F(GyrocompdTest, HelpShowsTheFlagsAndExamples) {
   std::ifstream in(dir_ / "help.log");
   std::stringstream text;
   text << in.rdbuf();
-  for (const char* flag : {"--listen", "--data-dir", "--workers", "--checkpoint-interval-s",
-                           "--max-particles", "--max-queue", "Examples:"}) {
+  for (const char* flag :
+       {"--listen", "--data-dir", "--workers", "--checkpoint-interval-s", "--max-particles",
+        "--max-queue", "--max-request-bytes", "--tls-cert", "--tls-key", "--token-file",
+        "GYROCOMPD_TOKEN", "--config", "Examples:"}) {
     EXPECT_THAT(text.str(), HasSubstr(flag));
   }
 }
@@ -159,6 +161,54 @@ TEST_F(GyrocompdTest, AfterKillNineARestartedDaemonResumesTheRunningJob) {
   }
   second.Signal(SIGTERM);
   EXPECT_EQ(second.Wait(), 0);
+}
+
+std::string ReadLog(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST_F(GyrocompdTest, AConfigFileSetsTheSettingsAndFlagsOverrideIt) {
+  const std::filesystem::path data = dir_ / "from-config";
+  {
+    std::ofstream config(dir_ / "gyrocompd.json");
+    config << R"({"listen": "127.0.0.1:0", "data-dir": ")" << data.string()
+           << R"(", "workers": 3, "max-queue": 7})";
+  }
+  Process process({"--config", (dir_ / "gyrocompd.json").string(), "--workers", "1"},
+                  dir_ / "daemon.log");
+  Connect(process.Port());
+  EXPECT_FALSE(Submit(TinySpec()).id().empty());
+  process.Signal(SIGTERM);
+  EXPECT_EQ(process.Wait(), 0);
+  EXPECT_TRUE(std::filesystem::exists(data / "jobs.sqlite"));          // the file's data-dir
+  EXPECT_THAT(ReadLog(dir_ / "daemon.log"), HasSubstr(" 1 workers"));  // the flag won
+}
+
+TEST_F(GyrocompdTest, AConfigFileWithAnUnknownKeyIsRefusedNamingIt) {
+  {
+    std::ofstream config(dir_ / "bad.json");
+    config << R"({"listen": "127.0.0.1:0", "wokers": 2})";
+  }
+  Process process({"--config", (dir_ / "bad.json").string()}, dir_ / "bad.log");
+  EXPECT_EQ(process.Wait(), 64);
+  EXPECT_THAT(ReadLog(dir_ / "bad.log"), HasSubstr("unknown key \"wokers\""));
+}
+
+TEST_F(GyrocompdTest, ATokenWithoutTlsIsRefusedAtStart) {
+  {
+    std::ofstream token(dir_ / "token");
+    token << "s3cret-token-value\n";
+  }
+  std::vector<std::string> args = Args();
+  args.insert(args.end(), {"--token-file", (dir_ / "token").string()});
+  Process process(args, dir_ / "token.log");
+  EXPECT_EQ(process.Wait(), 1);
+  const std::string log = ReadLog(dir_ / "token.log");
+  EXPECT_THAT(log, HasSubstr("needs TLS"));
+  EXPECT_THAT(log, ::testing::Not(HasSubstr("s3cret")));  // never logged
 }
 
 }  // namespace

@@ -123,6 +123,66 @@ TEST_F(QueueOnlyTest, LimitsAreResourceExhausted) {
   Submit(small, "", &status);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_THAT(status.error_message(), HasSubstr("queue is full"));
+  EXPECT_THAT(status.error_message(), HasSubstr("2 jobs queued"));
+}
+
+TEST_F(QueueOnlyTest, ARetriedSubmitSucceedsEvenWhenTheQueueIsFull) {
+  options_.limits.max_queue = 2;
+  StartDaemon();
+  const v1::Job first = Submit(TinySpec(), "request-1");
+  Submit(TinySpec(), "request-2");
+  grpc::Status status;
+  Submit(TinySpec(), "request-3", &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  const v1::Job again = Submit(TinySpec(), "request-1", &status);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(again.id(), first.id());
+}
+
+TEST_F(QueueOnlyTest, ARetriedSweepSucceedsEvenWhenTheQueueIsFull) {
+  options_.limits.max_queue = 2;
+  StartDaemon();
+  v1::SubmitSweepRequest request;
+  *request.mutable_spec()->mutable_base() = TinySpec();
+  request.mutable_spec()->add_pressures_kpa(10);
+  request.mutable_spec()->add_pressures_kpa(20);
+  request.set_request_id("sweep-1");
+  v1::Sweep first;
+  v1::Sweep again;
+  {
+    grpc::ClientContext context;
+    ASSERT_TRUE(stub_->SubmitSweep(&context, request, &first).ok());
+  }
+  {
+    grpc::ClientContext context;
+    const grpc::Status status = stub_->SubmitSweep(&context, request, &again);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+  }
+  EXPECT_EQ(again.id(), first.id());
+  grpc::Status status;
+  Submit(TinySpec(), "", &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+}
+
+TEST_F(QueueOnlyTest, TheQueueLimitCountsExactlyBeyondAListingPage) {
+  // More than a listing's default page (50), so a count by paging would stop short.
+  options_.limits.max_queue = 60;
+  StartDaemon();
+  for (int i = 0; i < 60; ++i) Submit(TinySpec());
+  grpc::Status status;
+  Submit(TinySpec(), "", &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(status.error_message(), HasSubstr("60 jobs queued"));
+}
+
+TEST_F(QueueOnlyTest, ARequestOverMaxRequestBytesIsResourceExhausted) {
+  options_.max_request_bytes = 4096;
+  StartDaemon();
+  grpc::Status status;
+  Submit(TinySpec(), std::string(8192, 'x'), &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+  Submit(TinySpec(), "small", &status);
+  EXPECT_TRUE(status.ok()) << status.error_message();
 }
 
 TEST_F(QueueOnlyTest, UnknownIdIsNotFound) {
@@ -237,6 +297,44 @@ TEST_F(QueueOnlyTest, ListJobsPagesThroughEveryJobOnceAndFiltersByState) {
   grpc::ClientContext bad_context;
   EXPECT_EQ(stub_->ListJobs(&bad_context, bad, &response).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(ServiceTest, GetResultOfARunningJobHasTheSamplesGyrationsAndStagesSoFar) {
+  StartDaemon();
+  const v1::Job submitted = Submit(TinySpec(/*duration=*/5.0));
+  const v1::Job running = WaitFor(submitted.id(), [](const v1::Job& job) {
+    return Finished(job) || job.progress().samples() >= 5;
+  });
+  ASSERT_EQ(running.state(), v1::Job::RUNNING);
+
+  v1::GetResultRequest request;
+  request.set_job_id(submitted.id());
+  v1::JobResult result;
+  {
+    grpc::ClientContext context;
+    const grpc::Status status = stub_->GetResult(&context, request, &result);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+  }
+  ASSERT_TRUE(result.has_gyratory());
+  const v1::GyratoryResult& partial = result.gyratory();
+  EXPECT_EQ(partial.status(), v1::GyratoryResult::STATUS_UNSPECIFIED);
+  EXPECT_GE(partial.samples_size(), 5);
+  // Stages I-III are done, stage IV is not.
+  ASSERT_EQ(partial.stages_size(), 3);
+  EXPECT_EQ(partial.stages(0).name(), "fill");
+  EXPECT_EQ(partial.stages(2).name(), "tilt");
+  // Gyration 0 is the start of loading: the first sample.
+  ASSERT_GE(partial.gyrations_size(), 1);
+  EXPECT_EQ(partial.gyrations(0).gyration(), 0);
+  EXPECT_DOUBLE_EQ(partial.gyrations(0).t(), 0.0);
+  EXPECT_DOUBLE_EQ(partial.gyrations(0).solid_fraction(), partial.samples(0).solid_fraction());
+
+  v1::CancelJobRequest cancel;
+  cancel.set_job_id(submitted.id());
+  v1::Job cancelled;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub_->CancelJob(&context, cancel, &cancelled).ok());
+  EXPECT_EQ(WaitFor(submitted.id(), Finished).state(), v1::Job::CANCELLED);
 }
 
 TEST_F(ServiceTest, CancellingARunningJobTakesEffectWithinASecond) {

@@ -70,7 +70,8 @@ TEST_F(JobsTest, CreateJobStoresEverything) {
                      .started_ms = std::nullopt,
                      .finished_ms = std::nullopt,
                      .cancel_requested = false,
-                     .samples_count = 0};
+                     .samples_count = 0,
+                     .sequence = 1};
   EXPECT_EQ(result.job, expected);
   EXPECT_EQ(store_->GetJob("job-0000"), expected);
   EXPECT_EQ(store_->GetJob("no-such-job"), std::nullopt);
@@ -237,10 +238,75 @@ TEST_F(JobsTest, NextQueuedIsTheHighestPriorityThenTheOldest) {
   EXPECT_EQ(store_->NextQueued()->id, low.id);
 }
 
+// Jobs submitted within one millisecond keep their submission order in the
+// queue and in listings, even when their ids sort the other way.
+class SameMillisecondTest : public JobsTest {
+ protected:
+  void SetUp() override {
+    store_.reset();
+    JobStoreOptions options = Options();
+    options.new_id = [this] { return "job-" + std::to_string(900 - next_id_++); };
+    store_ = std::make_unique<JobStore>(path_, options);
+  }
+};
+
+TEST_F(SameMillisecondTest, QueueAndListingsFollowSubmissionOrder) {
+  std::vector<std::string> submitted;
+  for (int i = 0; i < 5; ++i) submitted.push_back(store_->CreateJob("", "spec", 1).job.id);
+  store_->CreateJob("", "low", 0);
+  ASSERT_GT(submitted.front(), submitted.back());  // ids sort against submission order
+  std::vector<std::string> listed;
+  for (const Job& job : store_->ListJobs(testing::JobsQuery(5)).jobs) listed.push_back(job.id);
+  EXPECT_EQ(listed, submitted);
+  for (const std::string& id : submitted) {
+    EXPECT_EQ(store_->NextQueued()->id, id);
+    store_->TransitionJob(id, JobState::kQueued, JobState::kRunning);
+  }
+}
+
+TEST_F(SameMillisecondTest, SequenceNumbersOnlyGrowEvenAfterADelete) {
+  const Job first = store_->CreateJob("", "a").job;
+  Job second = store_->CreateJob("", "b").job;
+  EXPECT_EQ(second.sequence, first.sequence + 1);
+  store_->TransitionJob(second.id, JobState::kQueued, JobState::kCancelled);
+  store_->DeleteJob(second.id);
+  // A reused number would put the new job before a page token naming the old one.
+  EXPECT_EQ(store_->CreateJob("", "c").job.sequence, second.sequence + 1);
+  const Sweep sweep_one = store_->CreateSweep("", "s", {"p"}).sweep;
+  const Sweep sweep_two = store_->CreateSweep("", "s", {"p"}).sweep;
+  EXPECT_EQ(sweep_two.sequence, sweep_one.sequence + 1);
+  const SweepPage sweeps = store_->ListSweeps({});
+  ASSERT_EQ(sweeps.sweeps.size(), 2u);
+  EXPECT_EQ(sweeps.sweeps[0].id, sweep_one.id);
+}
+
+TEST_F(JobsTest, FindJobByRequestIdFindsWithoutCreating) {
+  EXPECT_EQ(store_->FindJobByRequestId("req-1"), std::nullopt);
+  EXPECT_EQ(store_->FindJobByRequestId(""), std::nullopt);
+  const Job job = store_->CreateJob("req-1", "spec").job;
+  store_->CreateJob("", "no request id");
+  EXPECT_EQ(store_->FindJobByRequestId("req-1"), job);
+  EXPECT_EQ(store_->FindJobByRequestId(""), std::nullopt);  // empty is "none", not a key
+  EXPECT_EQ(store_->CountJobs(), 2);
+}
+
+TEST_F(JobsTest, CountJobsCountsExactlyByState) {
+  for (const JobState state : kAllStates) EXPECT_EQ(store_->CountJobs(state), 0);
+  for (int i = 0; i < 3; ++i) JobIn(JobState::kQueued);
+  for (int i = 0; i < 2; ++i) JobIn(JobState::kRunning);
+  JobIn(JobState::kFailed);
+  EXPECT_EQ(store_->CountJobs(JobState::kQueued), 3);
+  EXPECT_EQ(store_->CountJobs(JobState::kRunning), 2);
+  EXPECT_EQ(store_->CountJobs(JobState::kFailed), 1);
+  EXPECT_EQ(store_->CountJobs(JobState::kSucceeded), 0);
+  EXPECT_EQ(store_->CountJobs(), 6);
+}
+
 class PagingTest : public JobsTest {
  protected:
-  // 25 jobs; the clock ticks every third job, so created_ms ties are broken
-  // by id, and ids are handed out in an order unrelated to creation order.
+  // 25 jobs; the clock ticks every third job, so created_ms ties, and ids
+  // are handed out in an order unrelated to creation order: listings follow
+  // submission order all the same.
   void SetUp() override {
     store_.reset();
     JobStoreOptions options = Options();
@@ -256,9 +322,6 @@ class PagingTest : public JobsTest {
       if (i % 4 == 0)
         store_->TransitionJob(created_.back().id, JobState::kQueued, JobState::kRunning);
     }
-    std::sort(created_.begin(), created_.end(), [](const Job& a, const Job& b) {
-      return std::tie(a.created_ms, a.id) < std::tie(b.created_ms, b.id);
-    });
   }
 
   std::vector<std::string> ListAllIds(ListJobsQuery query, std::vector<std::size_t>* page_sizes) {
@@ -281,7 +344,7 @@ TEST_F(PagingTest, PagesThroughAllJobsWithoutGapsOrDuplicates) {
   EXPECT_EQ(page_sizes, (std::vector<std::size_t>{10, 10, 5}));
   std::vector<std::string> expected;
   for (const Job& job : created_) expected.push_back(job.id);
-  EXPECT_EQ(ids, expected);  // every job once, in (created_ms, id) order
+  EXPECT_EQ(ids, expected);  // every job once, in submission order
 }
 
 TEST_F(PagingTest, ExactlyFullLastPageHasNoNextToken) {

@@ -29,7 +29,7 @@ TEST(PageTokenTest, RoundTrips) {
         PageCursor{-5, std::string("\0\xff", 2)}}) {
     const std::string token = EncodePageToken("jobs?state=QUEUED", cursor);
     const PageCursor decoded = DecodePageToken("jobs?state=QUEUED", token);
-    EXPECT_EQ(decoded.created_ms, cursor.created_ms);
+    EXPECT_EQ(decoded.sequence, cursor.sequence);
     EXPECT_EQ(decoded.id, cursor.id);
   }
 }
@@ -54,6 +54,18 @@ TEST(PageTokenTest, RefusesMalformedTokens) {
   const std::string token = EncodePageToken("jobs", PageCursor{1, "x"});
   ExpectInvalid("jobs", token.substr(0, token.size() - 2));
   ExpectInvalid("jobs", token + "AA");
+}
+
+TEST(PageTokenTest, RefusesATokenFromBeforeSchemaVersionThreeSayingWhatToDo) {
+  // Format "1" keyed pages by created_ms: base64url of "1" "4:jobs" "4:1000" "1:x".
+  const std::string old_token = "MTQ6am9iczQ6MTAwMDE6eA";
+  try {
+    DecodePageToken("jobs", old_token);
+    ADD_FAILURE() << "accepted a format-1 token";
+  } catch (const StoreError& error) {
+    EXPECT_EQ(error.code(), StoreErrorCode::kInvalidArgument);
+    EXPECT_NE(std::string(error.what()).find("first page"), std::string::npos) << error.what();
+  }
 }
 
 }  // namespace

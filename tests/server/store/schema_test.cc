@@ -94,8 +94,8 @@ TEST_F(SchemaTest, ReleasedMigrationOneIsFrozen) {
 }
 
 TEST_F(SchemaTest, LatestVersionIsTheNumberOfMigrations) {
-  EXPECT_EQ(LatestSchemaVersion(), 2);
-  EXPECT_EQ(Migrations().size(), 2u);
+  EXPECT_EQ(LatestSchemaVersion(), 3);
+  EXPECT_EQ(Migrations().size(), 3u);
 }
 
 TEST_F(SchemaTest, FreshFileIsAtTheLatestVersion) {
@@ -150,6 +150,10 @@ TEST_F(SchemaTest, UpgradesAVersionOneFileWithItsDataIntact) {
   EXPECT_EQ(done->finished_ms, 1900);
   EXPECT_EQ(done->samples_count, 2);
   EXPECT_EQ(done->sweep_id, std::nullopt);  // the new column reads as "no sweep"
+  // Version 3 numbered the old jobs in the (created_ms, id) order they were listed in.
+  EXPECT_EQ(done->sequence, 1);
+  EXPECT_EQ(store->GetJob("running")->sequence, 2);
+  EXPECT_EQ(store->GetJob("queued")->sequence, 3);
   EXPECT_EQ(store->ReadSamples("done", 0, 10), (std::vector<Bytes>{"\x01", "\x02"}));
   EXPECT_EQ(store->GetResult("done"), Bytes("\xff\x00\xff", 3));
 
@@ -165,24 +169,72 @@ TEST_F(SchemaTest, UpgradesAVersionOneFileWithItsDataIntact) {
   const CreateSweepResult sweep = store->CreateSweep("sweep", "s", {"a", "b"});
   EXPECT_TRUE(sweep.created);
   EXPECT_EQ(store->ListJobs(testing::JobsQuery(0, std::nullopt, sweep.sweep.id)).jobs.size(), 2u);
+  EXPECT_EQ(store->GetJob(sweep.sweep.job_ids[0])->sequence, 4);  // the counter went on from 3
+}
+
+// What a version-2 gyrocompd wrote: a sweep of two points and two plain
+// jobs, three of them in one millisecond with ids in no particular order.
+constexpr std::string_view kVersion2Data = R"sql(
+INSERT INTO sweeps (id, request_id, spec, created_ms)
+VALUES ('sweep-b', 'req-sweep', X'5A', 500), ('sweep-a', NULL, X'5B', 500);
+INSERT INTO jobs (id, request_id, state, priority, spec, created_ms, samples_count, sweep_id,
+                  sweep_index)
+VALUES ('zeta', 'req-zeta', 'QUEUED', 0, X'01', 1000, 0, NULL, NULL),
+       ('alpha', NULL, 'QUEUED', 0, X'02', 1000, 0, NULL, NULL),
+       ('point-1', NULL, 'SUCCEEDED', 2, X'03', 500, 1, 'sweep-b', 1),
+       ('point-0', NULL, 'QUEUED', 2, X'04', 500, 0, 'sweep-b', 0);
+INSERT INTO samples VALUES ('point-1', 0, X'AA');
+)sql";
+
+TEST_F(SchemaTest, UpgradesAVersionTwoFileWithItsDataIntact) {
+  {
+    Database db(path_);
+    MigrateTo(db, 2);
+    db.Execute(kVersion2Data);
+  }
+  auto store = Open();
+  EXPECT_EQ(Query("PRAGMA user_version"), LatestSchemaVersion());
+
+  // Numbered in (created_ms, id) order: the order version 2 listed them in.
+  std::vector<std::string> listed;
+  for (const Job& job : store->ListJobs({}).jobs) listed.push_back(job.id);
+  EXPECT_EQ(listed, (std::vector<std::string>{"point-0", "point-1", "alpha", "zeta"}));
+  EXPECT_EQ(store->GetJob("zeta")->sequence, 4);
+  EXPECT_EQ(store->GetJob("zeta")->request_id, "req-zeta");
+  EXPECT_EQ(store->ReadSamples("point-1", 0, 10), std::vector<Bytes>{"\xaa"});
+
+  const std::optional<Sweep> sweep = store->GetSweep("sweep-b");
+  ASSERT_TRUE(sweep);
+  EXPECT_EQ(sweep->job_ids, (std::vector<std::string>{"point-0", "point-1"}));
+  EXPECT_EQ(sweep->counts.queued, 1);
+  EXPECT_EQ(sweep->counts.succeeded, 1);
+  EXPECT_EQ(sweep->sequence, 2);  // after sweep-a, which shares its millisecond
+  EXPECT_EQ(store->CreateSweep("req-sweep", "x", {"y"}).created, false);
+
+  // New rows continue both counters; the queue is by priority, then sequence.
+  EXPECT_EQ(store->CreateJob("", "new").job.sequence, 5);
+  EXPECT_EQ(store->CreateSweep("", "s", {"p"}).sweep.sequence, 3);
+  EXPECT_EQ(store->NextQueued()->id, "point-0");
+  store->TransitionJob("point-0", JobState::kQueued, JobState::kRunning);
+  EXPECT_EQ(store->NextQueued()->id, "alpha");
 }
 
 TEST_F(SchemaTest, RefusesAFileFromANewerGyrocompd) {
   {
     Database db(path_);
     Migrate(db);
-    db.Execute("PRAGMA user_version = 3");
+    db.Execute("PRAGMA user_version = 4");
   }
   try {
     Open();
     FAIL() << "opened a newer file";
   } catch (const SchemaError& error) {
     EXPECT_THAT(error.what(),
-                HasSubstr("database schema version 3 is newer than this gyrocompd supports (2); "
+                HasSubstr("database schema version 4 is newer than this gyrocompd supports (3); "
                           "upgrade gyrocompd"));
     EXPECT_THAT(error.what(), HasSubstr(path_));
   }
-  EXPECT_EQ(Query("PRAGMA user_version"), 3);  // left as it was
+  EXPECT_EQ(Query("PRAGMA user_version"), 4);  // left as it was
 }
 
 TEST_F(SchemaTest, RefusesAnotherProgramsDatabase) {

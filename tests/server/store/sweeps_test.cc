@@ -175,5 +175,16 @@ TEST_F(SweepsTest, AJobCanJoinAnExistingSweep) {
                    [&] { store_->CreateJob("", "c", 0, std::string("nope")); });
 }
 
+TEST_F(SweepsTest, FindSweepByRequestIdFindsWithoutCreating) {
+  EXPECT_EQ(store_->FindSweepByRequestId("sweep-req"), std::nullopt);
+  EXPECT_EQ(store_->FindSweepByRequestId(""), std::nullopt);
+  const Sweep sweep = store_->CreateSweep("sweep-req", "s", {"a", "b"}).sweep;
+  const std::optional<Sweep> found = store_->FindSweepByRequestId("sweep-req");
+  ASSERT_TRUE(found);
+  EXPECT_EQ(found->id, sweep.id);
+  EXPECT_EQ(found->job_ids, sweep.job_ids);
+  EXPECT_EQ(found->counts.queued, 2);
+}
+
 }  // namespace
 }  // namespace gyrocomp::server::store
