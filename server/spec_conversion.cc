@@ -297,7 +297,9 @@ core::FreeSceneSpec FromProto(const v1::FreeScene& scene) {
 
 v1::FreeSceneResult ToProto(const core::FreeSceneResult& result) {
   v1::FreeSceneResult out;
-  out.set_status(result.failure ? v1::FreeSceneResult::FAILED : v1::FreeSceneResult::SUCCEEDED);
+  out.set_status(result.failure     ? v1::FreeSceneResult::FAILED
+                 : result.cancelled ? v1::FreeSceneResult::CANCELLED
+                                    : v1::FreeSceneResult::SUCCEEDED);
   if (result.failure) ToProto(*result.failure, out.mutable_failure());
   for (const core::ParticleState& s : result.trajectory) ToProto(s, out.add_trajectory());
   for (const core::ParticleState& s : result.final_state) ToProto(s, out.add_final_state());

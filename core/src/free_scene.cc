@@ -94,7 +94,7 @@ void RecordStates(const Simulation& sim, const std::vector<std::int64_t>& ids,
 
 }  // namespace
 
-FreeSceneResult RunFreeScene(const FreeSceneSpec& spec) {
+FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool()>& cancelled) {
   FreeSceneResult result;
   std::vector<Material> materials = spec.materials;
   if (materials.empty()) materials.emplace_back();
@@ -149,12 +149,20 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec) {
 
   const double interval = spec.output.trajectory_interval;
   double next_sample = interval > 0.0 ? interval : spec.duration;
-  while (sim.time() < spec.duration - 0.5 * sim.time_step()) {
+  const double chunk = 1000.0 * sim.time_step();  // between polls of `cancelled`
+  while (sim.time() < spec.duration - 0.5 * sim.time_step() && !result.failure) {
     const double target = std::min(next_sample, spec.duration);
-    if (auto trip = sim.RunUntil(target)) {
-      result.failure = trip;
-      break;
+    while (sim.time() < target - 0.5 * sim.time_step()) {
+      if (auto trip = sim.RunUntil(std::min(target, sim.time() + chunk))) {
+        result.failure = trip;
+        break;
+      }
+      if (cancelled && cancelled()) {
+        result.cancelled = true;
+        break;
+      }
     }
+    if (result.failure || result.cancelled) break;
     RecordStates(sim, ids, result.trajectory);
     next_sample += interval > 0.0 ? interval : spec.duration;
   }

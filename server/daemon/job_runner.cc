@@ -65,6 +65,8 @@ class JobRunner::Run {
   }
 
   bool cancel_requested() const { return cancel_requested_; }
+  // The same poll as the gyratory hook, for runs that take a bare callback.
+  bool PollCancelled() { return Cancelled(); }
   bool stopped_for_shutdown() const { return stopped_for_shutdown_; }
 
  private:
@@ -227,11 +229,15 @@ void JobRunner::RunJob(const store::Job& job) {
       requeue = run.stopped_for_shutdown();
       cancelled = !requeue && gyratory.stop_reason == "cancelled";
     } else if (spec.has_free_scene()) {
-      // Free scenes are short verification runs: core gives them no hooks,
-      // so they run to the end (no cancel, no samples).
-      const core::FreeSceneResult free = core::RunFreeScene(FromProto(spec.free_scene()));
+      // Free scenes are verification runs: no samples or checkpoints, but
+      // they cancel (and stop for a shutdown, to rerun from the start).
+      Run run(*this, job, 0);
+      const core::FreeSceneResult free =
+          core::RunFreeScene(FromProto(spec.free_scene()), [&run] { return run.PollCancelled(); });
       *result.mutable_free_scene() = ToProto(free);
       if (free.failure) failure = free.failure->message;
+      requeue = run.stopped_for_shutdown();
+      cancelled = !requeue && free.cancelled;
     } else {
       throw std::runtime_error("the spec sets no scene");
     }

@@ -61,6 +61,15 @@ TEST(FreeScene, TrajectorySamplesAtTheRequestedInterval) {
   EXPECT_EQ(r.statistics.time_step.binding, "impact");
 }
 
+TEST(FreeScene, CancellationStopsTheRun) {
+  int polls = 0;
+  const FreeSceneResult r = RunFreeScene(SettlingBox(1), [&] { return ++polls >= 3; });
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_FALSE(r.failure.has_value());
+  EXPECT_EQ(polls, 3);
+  EXPECT_LT(r.statistics.simulated_time, SettlingBox(1).duration);
+}
+
 TEST(FreeScene, TwoSpheresReboundWithTheRestitution) {
   const FreeSceneResult r = RunFreeScene(TwoSpheres(0.5));
   ASSERT_FALSE(r.failure.has_value());

@@ -7,6 +7,7 @@
 #include <future>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "daemon_fixture.h"
@@ -431,6 +432,59 @@ TEST_F(ServiceTest, SweepQueuesOneJobPerPoint) {
   ASSERT_TRUE(stub_->CancelSweep(&context, cancel, &cancelled).ok());
   EXPECT_EQ(cancelled.counts().cancelled(), 4);
   EXPECT_TRUE(cancelled.done());
+}
+
+}  // namespace
+}  // namespace gyrocomp::server::daemon::testing
+
+namespace gyrocomp::server::daemon::testing {
+namespace {
+
+// A free scene long enough to be cancelled while it runs: a soft bed of
+// spheres settling in a box for ten simulated seconds.
+v1::JobSpec LongFreeScene() {
+  v1::JobSpec spec;
+  v1::FreeScene* f = spec.mutable_free_scene();
+  v1::Material* m = f->add_materials();
+  m->set_youngs_modulus(1e8);
+  v1::RandomFill* fill = f->mutable_random_fill();
+  fill->set_count(60);
+  fill->set_radius_min(0.8e-3);
+  fill->set_radius_max(1.2e-3);
+  fill->mutable_box_max()->set_x(0.01);
+  fill->mutable_box_max()->set_y(0.01);
+  fill->mutable_box_max()->set_z(0.02);
+  v1::Plane* floor = f->add_planes();
+  floor->mutable_normal()->set_z(1.0);
+  f->mutable_gravity()->set_z(-9.81);
+  f->set_duration(10.0);
+  return spec;
+}
+
+TEST_F(ServiceTest, CancellingARunningFreeSceneTakesEffectWithinASecond) {
+  StartDaemon();
+  const v1::Job job = Submit(LongFreeScene());
+  WaitFor(job.id(), [](const v1::Job& j) { return j.state() == v1::Job::RUNNING; });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  v1::CancelJobRequest cancel;
+  cancel.set_job_id(job.id());
+  v1::Job acknowledged;
+  const auto start = std::chrono::steady_clock::now();
+  {
+    grpc::ClientContext context;
+    ASSERT_TRUE(stub_->CancelJob(&context, cancel, &acknowledged).ok());
+  }
+  const v1::Job done = WaitFor(job.id(), Finished, 5);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(done.state(), v1::Job::CANCELLED);
+  EXPECT_LT(seconds, 1.0);
+  v1::GetResultRequest request;
+  request.set_job_id(job.id());
+  v1::JobResult result;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub_->GetResult(&context, request, &result).ok());
+  EXPECT_EQ(result.free_scene().status(), v1::FreeSceneResult::CANCELLED);
 }
 
 }  // namespace

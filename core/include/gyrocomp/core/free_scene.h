@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -116,9 +117,12 @@ struct FreeSceneResult {
   Energies final_energy;
   RunStatistics statistics;
   std::optional<GuardTrip> failure;  // set: the run stopped early, the rest is partial
+  bool cancelled = false;            // stopped early on request; the rest is partial
 };
 
-// Runs a validated spec (see ValidateFreeScene) to its duration.
-FreeSceneResult RunFreeScene(const FreeSceneSpec& spec);
+// Runs a validated spec (see ValidateFreeScene) to its duration; `cancelled`
+// (optional) is polled every thousand steps and stops the run when it says so.
+FreeSceneResult RunFreeScene(const FreeSceneSpec& spec,
+                             const std::function<bool()>& cancelled = {});
 
 }  // namespace gyrocomp::core
