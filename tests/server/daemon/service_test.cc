@@ -17,7 +17,31 @@ namespace {
 
 using ::testing::HasSubstr;
 
-class ServiceTest : public DaemonTest {};
+class ServiceTest : public DaemonTest {
+ protected:
+  // Cancels a running job, expects CANCELLED within a second, returns its result.
+  v1::JobResult CancelWithinASecond(const std::string& id) {
+    v1::CancelJobRequest cancel;
+    cancel.set_job_id(id);
+    v1::Job acknowledged;
+    const auto start = std::chrono::steady_clock::now();
+    {
+      grpc::ClientContext context;
+      EXPECT_TRUE(stub_->CancelJob(&context, cancel, &acknowledged).ok());
+    }
+    const v1::Job done = WaitFor(id, Finished, 5);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_EQ(done.state(), v1::Job::CANCELLED);
+    EXPECT_LT(seconds, 1.0);
+    v1::GetResultRequest request;
+    request.set_job_id(id);
+    v1::JobResult result;
+    grpc::ClientContext context;
+    EXPECT_TRUE(stub_->GetResult(&context, request, &result).ok());
+    return result;
+  }
+};
 
 // No workers: jobs stay QUEUED, so queue-only behaviour is deterministic.
 class QueueOnlyTest : public DaemonTest {
@@ -353,25 +377,7 @@ TEST_F(ServiceTest, CancellingARunningJobTakesEffectWithinASecond) {
     EXPECT_EQ(stub_->DeleteJob(&context, remove, &empty).error_code(),
               grpc::StatusCode::FAILED_PRECONDITION);
   }
-  v1::CancelJobRequest cancel;
-  cancel.set_job_id(job.id());
-  v1::Job acknowledged;
-  const auto start = std::chrono::steady_clock::now();
-  {
-    grpc::ClientContext context;
-    ASSERT_TRUE(stub_->CancelJob(&context, cancel, &acknowledged).ok());
-  }
-  const v1::Job done = WaitFor(job.id(), Finished, 5);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_EQ(done.state(), v1::Job::CANCELLED);
-  EXPECT_LT(seconds, 1.0);
-
-  v1::GetResultRequest request;
-  request.set_job_id(job.id());
-  v1::JobResult result;
-  grpc::ClientContext context;
-  ASSERT_TRUE(stub_->GetResult(&context, request, &result).ok());
+  const v1::JobResult result = CancelWithinASecond(job.id());
   EXPECT_EQ(result.gyratory().status(), v1::GyratoryResult::CANCELLED);
 }
 
@@ -466,24 +472,7 @@ TEST_F(ServiceTest, CancellingARunningFreeSceneTakesEffectWithinASecond) {
   const v1::Job job = Submit(LongFreeScene());
   WaitFor(job.id(), [](const v1::Job& j) { return j.state() == v1::Job::RUNNING; });
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  v1::CancelJobRequest cancel;
-  cancel.set_job_id(job.id());
-  v1::Job acknowledged;
-  const auto start = std::chrono::steady_clock::now();
-  {
-    grpc::ClientContext context;
-    ASSERT_TRUE(stub_->CancelJob(&context, cancel, &acknowledged).ok());
-  }
-  const v1::Job done = WaitFor(job.id(), Finished, 5);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_EQ(done.state(), v1::Job::CANCELLED);
-  EXPECT_LT(seconds, 1.0);
-  v1::GetResultRequest request;
-  request.set_job_id(job.id());
-  v1::JobResult result;
-  grpc::ClientContext context;
-  ASSERT_TRUE(stub_->GetResult(&context, request, &result).ok());
+  const v1::JobResult result = CancelWithinASecond(job.id());
   EXPECT_EQ(result.free_scene().status(), v1::FreeSceneResult::CANCELLED);
 }
 
