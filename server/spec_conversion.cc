@@ -390,6 +390,12 @@ std::vector<core::Violation> ValidateGyratoryScene(const v1::GyratoryScene& scen
   return core::ValidateGyratory(spec, "gyratory", GyratoryFieldDisplays(spec));
 }
 
+v1::CompactionSample ToProto(const core::CompactionSample& sample) {
+  v1::CompactionSample out;
+  ToProto(sample, &out);
+  return out;
+}
+
 v1::GyratoryResult ToProto(const core::GyratoryResult& result,
                            const core::analysis::CompactionAnalysis* analysis) {
   v1::GyratoryResult out;

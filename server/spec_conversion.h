@@ -52,6 +52,9 @@ std::vector<core::Violation> ValidateGyratoryScene(const v1::GyratoryScene& scen
 // CANCELLED when the caller did, SUCCEEDED otherwise. `analysis` may be null
 // (a failed run is not analysed): then the elastic correction, the fits and
 // each sample's visco_plastic_solid_fraction are left unset.
+// One stage IV sample (also what the daemon stores and streams).
+v1::CompactionSample ToProto(const core::CompactionSample& sample);
+
 v1::GyratoryResult ToProto(const core::GyratoryResult& result,
                            const core::analysis::CompactionAnalysis* analysis);
 
