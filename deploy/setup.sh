@@ -11,6 +11,7 @@ PACKAGES=(
   libeigen3-dev libsqlite3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   python3-grpcio python3-protobuf python3-numpy python3-matplotlib python3-pytest
+  openssl  # the daemon's TLS tests make a self-signed certificate
 )
 
 missing=()
