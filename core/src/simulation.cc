@@ -201,13 +201,13 @@ void Simulation::ComputeForces() {
     return;
   }
   StartForcePass(0, n);
-  std::vector<ForceSink> sinks(1);
-  sinks[0].force = &particles_.force;
-  sinks[0].torque = &particles_.torque;
-  std::vector<std::vector<WallLoad>> loads(1);
-  ComputePairForces(0, n, sinks[0]);
-  ComputeWallForces(0, n, sinks[0], loads[0]);
-  FinishForcePass(sinks, loads);
+  sinks_.assign(1, ForceSink{});
+  sinks_[0].force = &particles_.force;
+  sinks_[0].torque = &particles_.torque;
+  loads_.resize(1);
+  ComputePairForces(0, n, sinks_[0]);
+  ComputeWallForces(0, n, sinks_[0], loads_[0]);
+  FinishForcePass(sinks_, loads_);
 }
 
 void Simulation::ComputeForcesThreaded() {
@@ -219,8 +219,10 @@ void Simulation::ComputeForcesThreaded() {
     thread_force_[m].resize(n);
     thread_torque_[m].resize(n);
   }
-  std::vector<ForceSink> sinks(members);
-  std::vector<std::vector<WallLoad>> loads(members);
+  sinks_.assign(static_cast<std::size_t>(members), ForceSink{});
+  loads_.resize(static_cast<std::size_t>(members));
+  std::vector<ForceSink>& sinks = sinks_;
+  std::vector<std::vector<WallLoad>>& loads = loads_;
   auto share = [&](int m) {  // contiguous particle ranges of equal size
     return std::pair<std::size_t, std::size_t>{n * m / members, n * (m + 1) / members};
   };
@@ -253,7 +255,7 @@ void Simulation::ComputeForcesThreaded() {
     }
     sinks[m].sliding += direct.sliding;
   });
-  FinishForcePass(sinks, loads);
+  FinishForcePass(sinks_, loads_);
 }
 
 void Simulation::FinishForcePass(const std::vector<ForceSink>& sinks,

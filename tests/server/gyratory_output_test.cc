@@ -1,6 +1,7 @@
 // The gyratory outputs of gyrocomp-sim: the CSV tables read back to the
 // result's numbers, the progress printer does not flood, and the summary
 // says what a person looks for.
+#include "csv_reader.h"
 #include "gyratory_output.h"
 
 #include <gmock/gmock.h>
@@ -19,30 +20,9 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-std::vector<std::vector<std::string>> ParseCsv(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::size_t start = 0;
-    for (;;) {
-      const std::size_t comma = line.find(',', start);
-      cells.push_back(line.substr(start, comma == std::string::npos ? comma : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
-double Number(const std::string& cell) {
-  char* end = nullptr;
-  const double v = std::strtod(cell.c_str(), &end);
-  EXPECT_TRUE(end != cell.c_str() && *end == '\0') << "not a number: '" << cell << "'";
-  return v;
-}
+using testing::Csv;
+using testing::Number;
+using testing::ParseCsv;
 
 v1::GyratoryResult SomeResult() {
   v1::GyratoryResult r;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "csv_reader.h"
 #include "gyrocomp/v1/result.pb.h"
 #include "spec_json.h"
 
@@ -232,32 +233,9 @@ TEST_F(GyrocompSimTest, AMissingSpecFlagIsAUsageError) {
 // ---------------------------------------------------------------------------
 // The gyratory scene.
 
-using Csv = std::vector<std::vector<std::string>>;
-
-Csv ParseCsv(const std::string& text) {
-  Csv rows;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::size_t start = 0;
-    for (;;) {
-      const std::size_t comma = line.find(',', start);
-      cells.push_back(line.substr(start, comma == std::string::npos ? comma : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
-double Number(const std::string& cell) {
-  char* end = nullptr;
-  const double v = std::strtod(cell.c_str(), &end);
-  EXPECT_TRUE(end != cell.c_str() && *end == '\0') << "not a number: '" << cell << "'";
-  return v;
-}
+using testing::Csv;
+using testing::Number;
+using testing::ParseCsv;
 
 // The index of `name` in a header row; fails the test if it is missing.
 std::size_t Column(const std::vector<std::string>& header, const std::string& name) {
