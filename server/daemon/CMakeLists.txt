@@ -27,6 +27,7 @@ target_link_libraries(gyrocomp_daemon PUBLIC
   gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog CLI11::CLI11)
 target_link_libraries(gyrocomp_daemon PRIVATE nlohmann_json::nlohmann_json)
 gyrocomp_warnings(gyrocomp_daemon)
+target_compile_definitions(gyrocomp_daemon PRIVATE GYROCOMP_VERSION="${PROJECT_VERSION}")
 
 add_executable(gyrocompd gyrocompd_main.cc)
 target_link_libraries(gyrocompd PRIVATE gyrocomp_daemon)

@@ -1,6 +1,9 @@
 #include "daemon/compaction_service.h"
 
+#include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
+
+#include <utility>
 
 #include <optional>
 #include <string>
@@ -44,8 +47,9 @@ class RefusedWatch : public grpc::ServerWriteReactor<v1::JobEvent> {
 }  // namespace
 
 CompactionServiceImpl::CompactionServiceImpl(store::JobStore& store, EventHub& hub,
-                                             JobRunner& runner, ServiceLimits limits)
-    : store_(store), hub_(hub), runner_(runner), limits_(limits) {}
+                                             JobRunner& runner, ServiceLimits limits,
+                                             ServerFacts facts)
+    : store_(store), hub_(hub), runner_(runner), limits_(limits), facts_(std::move(facts)) {}
 
 store::Job CompactionServiceImpl::LoadJob(const std::string& job_id) {
   RequireId(job_id, "job_id");
@@ -250,6 +254,28 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::CancelSweep(grpc::CallbackServe
     spdlog::info("sweep {}: cancel requested", sweep.id);
     for (const std::string& id : sweep.job_ids) hub_.Notify(id);
     *response = SweepToProto(sweep);
+  });
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::GetServerInfo(
+    grpc::CallbackServerContext* context, const v1::GetServerInfoRequest* /*request*/,
+    v1::ServerInfo* response) {
+  return Unary(context, [&] {
+    response->set_version(facts_.version);
+    *response->mutable_start_time() = google::protobuf::util::TimeUtil::TimeTToTimestamp(
+        std::chrono::system_clock::to_time_t(facts_.start_time));
+    response->set_workers(facts_.workers);
+    v1::ServerLimits* limits = response->mutable_limits();
+    limits->set_max_particles(limits_.spec.max_particles);
+    limits->set_max_duration_s(limits_.spec.max_duration_s);
+    limits->set_max_queue(limits_.max_queue);
+    limits->set_max_request_bytes(facts_.max_request_bytes);
+    v1::SweepCounts* counts = response->mutable_job_counts();
+    counts->set_queued(store_.CountJobs(store::JobState::kQueued));
+    counts->set_running(store_.CountJobs(store::JobState::kRunning));
+    counts->set_succeeded(store_.CountJobs(store::JobState::kSucceeded));
+    counts->set_failed(store_.CountJobs(store::JobState::kFailed));
+    counts->set_cancelled(store_.CountJobs(store::JobState::kCancelled));
   });
 }
 

@@ -7,6 +7,9 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <chrono>
+#include <string>
+
 #include "daemon/event_hub.h"
 #include "daemon/job_runner.h"
 #include "daemon/spec_check.h"
@@ -20,10 +23,18 @@ struct ServiceLimits {
   int max_queue = 1000;  // QUEUED jobs; a submit beyond it is RESOURCE_EXHAUSTED
 };
 
+// What GetServerInfo reports beyond the limits; fixed when the server starts.
+struct ServerFacts {
+  std::string version;
+  int workers = 1;
+  int max_request_bytes = 0;
+  std::chrono::system_clock::time_point start_time;
+};
+
 class CompactionServiceImpl final : public v1::CompactionService::CallbackService {
  public:
   CompactionServiceImpl(store::JobStore& store, EventHub& hub, JobRunner& runner,
-                        ServiceLimits limits);
+                        ServiceLimits limits, ServerFacts facts = {});
 
   grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* context,
                                       const v1::SubmitJobRequest* request,
@@ -56,6 +67,9 @@ class CompactionServiceImpl final : public v1::CompactionService::CallbackServic
   grpc::ServerUnaryReactor* CancelSweep(grpc::CallbackServerContext* context,
                                         const v1::CancelSweepRequest* request,
                                         v1::Sweep* response) override;
+  grpc::ServerUnaryReactor* GetServerInfo(grpc::CallbackServerContext* context,
+                                          const v1::GetServerInfoRequest* request,
+                                          v1::ServerInfo* response) override;
 
  private:
   // NOT_FOUND unless the job exists.
@@ -67,6 +81,7 @@ class CompactionServiceImpl final : public v1::CompactionService::CallbackServic
   EventHub& hub_;
   JobRunner& runner_;
   ServiceLimits limits_;
+  ServerFacts facts_;
 };
 
 }  // namespace gyrocomp::server::daemon

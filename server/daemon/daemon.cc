@@ -24,7 +24,10 @@ void Daemon::Start() {
   }
   hub_ = std::make_unique<EventHub>();
   runner_ = std::make_unique<JobRunner>(*store_, *hub_, options_.runner);
-  service_ = std::make_unique<CompactionServiceImpl>(*store_, *hub_, *runner_, options_.limits);
+  ServerFacts facts{GYROCOMP_VERSION, options_.runner.workers, options_.max_request_bytes,
+                    std::chrono::system_clock::now()};
+  service_ = std::make_unique<CompactionServiceImpl>(*store_, *hub_, *runner_, options_.limits,
+                                                     std::move(facts));
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

@@ -113,6 +113,25 @@ TEST_F(QueueOnlyTest, ResubmitWithTheSameRequestIdReturnsTheSameJob) {
   EXPECT_EQ(again.request_id(), "request-1");
 }
 
+TEST_F(QueueOnlyTest, GetServerInfoReportsVersionLimitsAndJobCounts) {
+  options_.limits.spec.max_particles = 1234;
+  options_.limits.max_queue = 7;
+  StartDaemon();
+  Submit(TinySpec());
+  Submit(TinySpec());
+  v1::ServerInfo info;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub_->GetServerInfo(&context, v1::GetServerInfoRequest(), &info).ok());
+  EXPECT_FALSE(info.version().empty());
+  EXPECT_EQ(info.workers(), 0);
+  EXPECT_EQ(info.limits().max_particles(), 1234);
+  EXPECT_EQ(info.limits().max_queue(), 7);
+  EXPECT_EQ(info.limits().max_request_bytes(), options_.max_request_bytes);
+  EXPECT_EQ(info.job_counts().queued(), 2);
+  EXPECT_EQ(info.job_counts().succeeded(), 0);
+  EXPECT_GT(info.start_time().seconds(), 1600000000);
+}
+
 TEST_F(QueueOnlyTest, InvalidSpecIsInvalidArgumentNamingEveryBadField) {
   StartDaemon();
   v1::JobSpec spec = TinySpec();
