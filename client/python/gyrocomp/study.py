@@ -1,0 +1,352 @@
+"""A study preset: the letter's parametric study as three sweeps, submitted
+and found again through a manifest.
+
+The letter (Man, "Gyratory Shearing Compaction of Granular Materials") varies
+one parameter at a time around 100 kPa, 30 rpm, 100 cP:
+
+- ``speeds``: 3, 10, 30, 100 rpm at 100 kPa and 100 cP (Fig. 2a);
+- ``viscosities``: 0, 1, 10, 100, 500, 1000 cP at 100 kPa (Fig. 2b) and at
+  600 kPa (Fig. 2c), 30 rpm;
+- ``pressures``: 10, 50, 100, 600, 1000 kPa at 30 rpm and 100 cP (Fig. 2d).
+
+The API's sweep is a cartesian product over one base spec, so the study is
+three sweeps of one base (a *size*: ``reduced`` or ``quick``). Each sweep's
+request id is ``study-<name>-<size>-<group>-<digest of its spec>``: running
+the same preset again returns the same sweeps (it resumes, it does not
+duplicate), and a changed preset makes new ones. :data:`LETTER_STUDY` is
+the preset; ``docs/study/letter_study.json`` holds the same data for a user
+to edit and pass back (``--preset FILE``).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import datetime
+import hashlib
+import json
+import os
+import time
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence, Union
+
+from gyrocomp.errors import WaitTimeout
+from gyrocomp.spec import load_spec
+from gyrocomp.sweep import Counts, Sweep
+from gyrocomp.v1 import service_pb2
+
+if TYPE_CHECKING:  # pragma: no cover
+    from gyrocomp.client import Client
+    from gyrocomp.result import Result
+
+# The letter's study. Sizes: the base spec of every point (the sweep sets
+# pressure_kpa, speed_rpm and viscosity_cp). Why these sizes: docs/study/README.md.
+LETTER_STUDY: dict[str, Any] = {
+    "name": "letter",
+    "title": "Parametric study of the letter (Man, Gyratory Shearing Compaction of Granular Materials)",
+    "groups": [
+        {"name": "speeds", "figures": ["2a"],
+         "varies": "gyration speed n at 100 kPa and 100 cP",
+         "pressures_kpa": [100], "speeds_rpm": [3, 10, 30, 100], "viscosities_cp": [100]},
+        {"name": "viscosities", "figures": ["2b", "2c"],
+         "varies": "fluid viscosity eta_f at 100 kPa (2b) and 600 kPa (2c), 30 rpm",
+         "pressures_kpa": [100, 600], "speeds_rpm": [30], "viscosities_cp": [0, 1, 10, 100, 500, 1000]},
+        {"name": "pressures", "figures": ["2d"],
+         "varies": "pressure sigma_n at 30 rpm and 100 cP",
+         "pressures_kpa": [10, 50, 100, 600, 1000], "speeds_rpm": [30], "viscosities_cp": [100]},
+    ],
+    "sizes": {
+        "reduced": {
+            "description": (
+                "1000 spheres (d = 2 mm, 0.8-1.2 d) in a 20 mm (10 d) mold, the letter's material "
+                "(30 GPa, nu 0.2, 2650 kg/m^3, friction 0.2, e 0.5) softened to E = 15 GPa "
+                "(stiffness_scale 0.5, one stiffness for every point: safe for the overlap guard "
+                "at 1000 kPa), time step 0.2 of the Rayleigh time, 0.5 s of gyration (a quarter of a "
+                "gyration at 30 rpm; T_hat up to 50), sampled every 2 ms, force histograms at 0.1 s and the end"),
+            "base": {"gyratory": {
+                "mean_diameter_mm": 2, "size_spread": 0.2,
+                "particle_count": 1000, "mold_diameter_mm": 20, "tilt_deg": 0.25,
+                "stiffness_scale": 0.5, "rayleigh_fraction": 0.2, "seed": 1,
+                "duration": 0.5, "sample_interval": 0.002, "histogram_times": [0.1],
+                "settle_energy_ratio": 1e-3, "settle_max_time": 0.3,
+            }},
+        },
+        "quick": {
+            "description": (
+                "150 spheres (d = 2 mm) in a 16 mm (8 d) mold, a specimen about 3 d tall, softened to "
+                "E = 6 GPa (stiffness_scale 0.2: the overlap guard holds at 1000 kPa), time step 0.2 of "
+                "the Rayleigh time, settled for at most 50 ms, 10 ms of gyration (loaded in the first 4 ms) "
+                "sampled every 0.5 ms: for CI, not for physics"),
+            "base": {"gyratory": {
+                "mean_diameter_mm": 2, "size_spread": 0.2,
+                "particle_count": 150, "mold_diameter_mm": 16, "tilt_deg": 0.25,
+                "stiffness_scale": 0.2, "rayleigh_fraction": 0.2, "seed": 1,
+                "duration": 0.01, "sample_interval": 0.0005, "histogram_times": [0.005],
+                "settle_energy_ratio": 1e-3, "settle_max_time": 0.05,
+                "tilt_time": 0.005, "load_time": 0.004,
+            }},
+        },
+    },
+}
+
+SWEEP_AXES = ("pressures_kpa", "speeds_rpm", "viscosities_cp")
+MANIFEST_VERSION = 1
+
+
+def load_preset(preset: Union[str, os.PathLike, Mapping[str, Any], None] = None) -> dict[str, Any]:
+    """The preset: :data:`LETTER_STUDY` (None or ``"letter"``), a dict, or a
+    JSON file of the same form; checked, so a broken file says what is wrong."""
+    if preset is None or preset == "letter":
+        data: Any = copy.deepcopy(LETTER_STUDY)
+    elif isinstance(preset, Mapping):
+        data = copy.deepcopy(dict(preset))
+    else:
+        with open(preset, encoding="utf-8") as file:
+            data = json.load(file)
+    problems = []
+    if not isinstance(data.get("name"), str) or not data["name"]:
+        problems.append("'name' must be a non-empty string")
+    groups = data.get("groups")
+    if not isinstance(groups, list) or not groups:
+        problems.append("'groups' must be a non-empty list")
+        groups = []
+    for i, group in enumerate(groups):
+        if not isinstance(group, dict) or not group.get("name"):
+            problems.append(f"groups[{i}] needs a 'name'")
+            continue
+        for axis in SWEEP_AXES:
+            values = group.get(axis)
+            if not isinstance(values, list) or not values or not all(isinstance(v, (int, float)) for v in values):
+                problems.append(f"groups[{i}] ({group['name']}): '{axis}' must be a non-empty list of numbers")
+    sizes = data.get("sizes")
+    if not isinstance(sizes, dict) or not sizes:
+        problems.append("'sizes' must map a size name to {'description': ..., 'base': {gyratory spec}}")
+        sizes = {}
+    for name, size in sizes.items():
+        if not isinstance(size, dict) or not isinstance(size.get("base"), dict) or "gyratory" not in size["base"]:
+            problems.append(f"sizes.{name}.base must be a job spec with a 'gyratory' scene")
+            continue
+        load_spec(size["base"])  # raises InvalidSpec naming the bad field
+    if problems:
+        raise ValueError("study preset: " + "; ".join(problems))
+    return data
+
+
+def sweep_spec(preset: Mapping[str, Any], size: str, group: Mapping[str, Any]) -> service_pb2.SweepSpec:
+    """The SweepSpec of one group at one size."""
+    if size not in preset["sizes"]:
+        raise ValueError(f"size must be one of {', '.join(preset['sizes'])}, not {size!r}")
+    return service_pb2.SweepSpec(
+        base=load_spec(preset["sizes"][size]["base"]),
+        pressures_kpa=[float(v) for v in group["pressures_kpa"]],
+        speeds_rpm=[float(v) for v in group["speeds_rpm"]],
+        viscosities_cp=[float(v) for v in group["viscosities_cp"]],
+    )
+
+
+def request_id(preset: Mapping[str, Any], size: str, group: Mapping[str, Any]) -> str:
+    """``study-<name>-<size>-<group>-<digest>``: the same for the same sweep spec."""
+    spec = sweep_spec(preset, size, group)
+    digest = hashlib.sha256(spec.SerializeToString(deterministic=True)).hexdigest()[:12]
+    return f"{request_prefix(preset['name'], size)}{group['name']}-{digest}"
+
+
+def request_prefix(name: str, size: str) -> str:
+    return f"study-{name}-{size}-"
+
+
+@dataclasses.dataclass
+class GroupEntry:
+    """One group of a submitted study: its sweep."""
+
+    name: str
+    sweep_id: str
+    request_id: str
+    figures: list[str]
+    points: int
+
+
+@dataclasses.dataclass
+class Manifest:
+    """What ``study letter`` submitted: the preset, the size and a sweep per group."""
+
+    study: str
+    size: str
+    groups: list[GroupEntry]
+    preset: dict[str, Any]
+    address: str = ""
+    created: str = ""
+
+    def group(self, name: str) -> Optional[GroupEntry]:
+        return next((g for g in self.groups if g.name == name), None)
+
+    @property
+    def sweep_ids(self) -> list[str]:
+        return [g.sweep_id for g in self.groups]
+
+    @property
+    def base(self) -> dict[str, Any]:
+        """The base spec of this size (the JSON form)."""
+        return self.preset["sizes"][self.size]["base"]
+
+    @property
+    def size_description(self) -> str:
+        return self.preset["sizes"][self.size].get("description", "")
+
+    def to_json(self) -> dict[str, Any]:
+        return {"manifest_version": MANIFEST_VERSION, "study": self.study, "size": self.size,
+                "address": self.address, "created": self.created,
+                "groups": [dataclasses.asdict(g) for g in self.groups], "preset": self.preset}
+
+    def save(self, path: Union[str, os.PathLike]) -> str:
+        directory = os.path.dirname(os.fspath(path))
+        if directory:
+            os.makedirs(directory, exist_ok=True)
+        with open(path, "w", encoding="utf-8") as file:
+            json.dump(self.to_json(), file, indent=2)
+            file.write("\n")
+        return os.fspath(path)
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> "Manifest":
+        if data.get("manifest_version") != MANIFEST_VERSION:
+            raise ValueError(f"not a study manifest of version {MANIFEST_VERSION}: "
+                             f"manifest_version = {data.get('manifest_version')!r}")
+        return cls(study=data["study"], size=data["size"], preset=data["preset"],
+                   groups=[GroupEntry(**g) for g in data["groups"]],
+                   address=data.get("address", ""), created=data.get("created", ""))
+
+    @classmethod
+    def load(cls, path: Union[str, os.PathLike]) -> "Manifest":
+        with open(path, encoding="utf-8") as file:
+            return cls.from_json(json.load(file))
+
+
+def submit(client: "Client", preset: Union[str, os.PathLike, Mapping[str, Any], None] = None,
+           size: str = "reduced", *, priority: int = 0) -> Manifest:
+    """Submits one sweep per group (idempotent: the same preset returns the
+    same sweeps) and returns the manifest."""
+    data = load_preset(preset)
+    if size not in data["sizes"]:
+        raise ValueError(f"size must be one of {', '.join(data['sizes'])}, not {size!r}")
+    groups = []
+    for group in data["groups"]:
+        rid = request_id(data, size, group)
+        sweep = client.sweep(data["sizes"][size]["base"], pressures=group["pressures_kpa"],
+                             speeds=group["speeds_rpm"], viscosities=group["viscosities_cp"],
+                             request_id=rid, priority=priority)
+        groups.append(GroupEntry(group["name"], sweep.id, rid, list(group.get("figures", [])), len(sweep.job_ids)))
+    created = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    return Manifest(data["name"], size, groups, data, client.address, created)
+
+
+def find(client: "Client", preset: Union[str, os.PathLike, Mapping[str, Any], None] = None,
+         size: str = "reduced") -> Manifest:
+    """The manifest of a study already submitted with this preset and size,
+    from the daemon's sweeps (by request id); ValueError if a group has none."""
+    data = load_preset(preset)
+    wanted = {request_id(data, size, g): g for g in data["groups"]}
+    found = {s.proto.request_id: s for s in client.list_sweeps() if s.proto.request_id in wanted}
+    missing = [g["name"] for rid, g in wanted.items() if rid not in found]
+    if missing:
+        raise ValueError(f"no sweep of study {data['name']!r} at size {size!r} for: {', '.join(missing)} "
+                         f"(submit it with: study {data['name']} --size {size})")
+    groups = [GroupEntry(g["name"], found[rid].id, rid, list(g.get("figures", [])), len(found[rid].job_ids))
+              for rid, g in wanted.items()]
+    return Manifest(data["name"], size, groups, data, client.address, "")
+
+
+def from_sweeps(client: "Client", sweep_ids: Sequence[str], preset: Union[str, os.PathLike, Mapping[str, Any], None] = None,
+                size: Optional[str] = None) -> Manifest:
+    """A manifest of given sweeps: each is matched to a group by its request id,
+    else by its values (the axes it varies)."""
+    data = load_preset(preset)
+    groups = []
+    sizes = set()
+    for sid in sweep_ids:
+        sweep = client.get_sweep(sid)
+        rid = sweep.proto.request_id
+        group = _group_of(data, sweep, rid)
+        for name in data["sizes"]:
+            if rid.startswith(request_prefix(data["name"], name)):
+                sizes.add(name)
+        groups.append(GroupEntry(group["name"], sweep.id, rid, list(group.get("figures", [])), len(sweep.job_ids)))
+    chosen = size or (sizes.pop() if len(sizes) == 1 else None)
+    if chosen is None:
+        chosen = "reduced" if "reduced" in data["sizes"] else next(iter(data["sizes"]))
+    return Manifest(data["name"], chosen, groups, data, client.address, "")
+
+
+def _group_of(data: Mapping[str, Any], sweep: Sweep, rid: str) -> Mapping[str, Any]:
+    for group in data["groups"]:
+        if rid.startswith(f"study-{data['name']}-") and f"-{group['name']}-" in rid:
+            return group
+    for group in data["groups"]:
+        if (sorted(group["pressures_kpa"]) == sorted(sweep.pressures_kpa)
+                and sorted(group["speeds_rpm"]) == sorted(sweep.speeds_rpm)
+                and sorted(group["viscosities_cp"]) == sorted(sweep.viscosities_cp)):
+            return group
+    raise ValueError(f"sweep {sweep.id} matches no group of study {data['name']!r} "
+                     f"(pressures {sweep.pressures_kpa}, speeds {sweep.speeds_rpm}, "
+                     f"viscosities {sweep.viscosities_cp})")
+
+
+def counts(client: "Client", manifest: Manifest) -> dict[str, Counts]:
+    """Each group's jobs by state, now."""
+    return {g.name: client.get_sweep(g.sweep_id).counts for g in manifest.groups}
+
+
+def wait(client: "Client", manifest: Manifest, timeout: Optional[float] = None, poll_interval: float = 1.0,
+         on_progress: Optional[Callable[[dict[str, Counts]], None]] = None) -> dict[str, Counts]:
+    """Waits until every point of every group is finished; calls ``on_progress``
+    with the counts whenever they change. Returns the final counts."""
+    deadline = None if timeout is None else time.monotonic() + timeout
+    last: Optional[dict[str, Counts]] = None
+    while True:
+        sweeps = {g.name: client.get_sweep(g.sweep_id) for g in manifest.groups}
+        now = {name: s.counts for name, s in sweeps.items()}
+        if now != last and on_progress is not None:
+            on_progress(now)
+        last = now
+        if all(s.done for s in sweeps.values()):
+            return now
+        if deadline is not None and time.monotonic() >= deadline:
+            raise WaitTimeout(f"study {manifest.study} ({manifest.size}) did not finish within {timeout:g} s")
+        time.sleep(poll_interval)
+
+
+@dataclasses.dataclass
+class StudyRun:
+    """One point of the study: its group, the job's state and its result."""
+
+    group: str
+    job_id: str
+    state: str
+    failure_reason: str
+    result: Optional["Result"]  # None when it has none (queued, or cancelled before running)
+
+    @property
+    def ok(self) -> bool:
+        return self.state == "SUCCEEDED" and self.result is not None
+
+    def parameter(self, name: str) -> Optional[float]:
+        return self.result.parameter(name) if self.result is not None else None
+
+
+def collect(client: "Client", manifest: Manifest) -> list[StudyRun]:
+    """Every point of every group, in the sweeps' order, with its result."""
+    runs = []
+    for group in manifest.groups:
+        sweep = client.get_sweep(group.sweep_id)
+        if not sweep.done:
+            c = sweep.counts
+            raise ValueError(f"sweep {sweep.id} ({group.name}) is not finished: {c.queued} queued, "
+                             f"{c.running} running; wait for it (study {manifest.study} --wait)")
+        for jid in sweep.job_ids:
+            job = client.get(jid)
+            result = client.result(job) if job.state in ("SUCCEEDED", "FAILED") else None
+            runs.append(StudyRun(group.name, jid, job.state, job.failure_reason, result))
+    return runs
+
+
+__all__ = ["LETTER_STUDY", "load_preset", "sweep_spec", "request_id", "Manifest", "GroupEntry", "submit",
+           "find", "from_sweeps", "counts", "wait", "StudyRun", "collect"]

@@ -1,0 +1,617 @@
+"""The report of a study: the letter's Figures 2-5 as PNG files, the four
+findings as numbers, and ``summary.md`` with a table of runs and their fits.
+
+:func:`write_report` takes the manifest and the runs (``gyrocomp.study``)
+and writes into a folder:
+
+- ``fig2a_speeds.png``, ``fig2b_viscosities_100kPa.png``,
+  ``fig2c_viscosities_600kPa.png``, ``fig2d_pressures.png``: phi against T_hat;
+- ``fig3_force_histograms.png``: P(f/<f>) at the end of every run, a panel per group;
+- ``fig4a_phi_T_tilde.png``, ``fig4b_visco_plastic_T_tilde.png``: phi and
+  phi - Delta phi_e against T_tilde, every run, coloured by pressure;
+- ``fig5_elastic_compaction.png``: Delta phi_e against delta_n / r (HCP cell);
+- ``summary.md`` and ``findings.json``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import json
+import math
+import os
+from typing import Any, Callable, Optional, Sequence
+
+import numpy as np
+
+from gyrocomp import plot
+from gyrocomp import study_findings as sf
+from gyrocomp.fits import TITLES
+from gyrocomp.result import Result
+from gyrocomp.study import Manifest, StudyRun
+
+import matplotlib  # noqa: E402  (gyrocomp.plot selected the Agg backend)
+
+# The letter's statements the findings are compared with.
+LETTER_MERGE_PHI = 0.59
+MERGE_PHI_TOLERANCE = 0.02  # |phi_merge - 0.59| within this: agrees
+SPEED_SPREAD_AGREE = 0.25  # speed spread <= this x pressure spread: agrees
+SPEED_SPREAD_DISAGREE = 0.5
+TAIL_SPREAD_AGREE = 0.3  # relative spread of the tail rate across pressures
+TAIL_SPREAD_DISAGREE = 0.5
+COLLAPSE_AGREE = 0.5  # RMS spread of phi - Delta phi_e <= this x that of phi
+HCP_PHI = math.pi / (3 * math.sqrt(2))
+LETTER_YOUNGS_MODULUS = 30e9  # Pa, unsoftened
+
+SYMBOLS = {"pressure_kpa": (r"$\sigma_n$", "kPa"), "speed_rpm": ("$n$", "rpm"), "viscosity_cp": (r"$\eta_f$", "cP")}
+NAMES = {"pressure_kpa": "pressure", "speed_rpm": "gyration speed", "viscosity_cp": "fluid viscosity"}
+
+
+# Physics of Fig. 5 (PHYSICS.md section 7), closed form -------------------------------------------
+
+def hcp_delta_phi(overlap_ratio: np.ndarray | float) -> np.ndarray | float:
+    """Delta phi_e of an HCP cell whose 12 contacts per sphere all overlap by
+    delta_n = overlap_ratio x r: the cell shrinks by (1 - delta_n / 2r)^3 and
+    each sphere loses 6 lens volumes pi delta^2 (6 r - delta) / 12."""
+    x = np.asarray(overlap_ratio, dtype=float)
+    lens = math.pi * x**2 * (6 - x) / 12  # / r^3
+    phi = HCP_PHI * (1 - 6 * lens / (4 * math.pi / 3)) / (1 - x / 2) ** 3
+    return phi - HCP_PHI
+
+
+def hertz_overlap_ratio(pressure_pa: float, youngs_modulus: float, poisson: float = 0.2,
+                        diameter: float = 2e-3) -> float:
+    """delta_n / r of equal spheres in a close-packed cell under sigma_n:
+    0.25 sigma_n pi d^2 = (4/3) E* sqrt(R*) delta^1.5, R* = d / 4."""
+    force = 0.25 * pressure_pa * math.pi * diameter**2
+    e_star = youngs_modulus / (2 * (1 - poisson**2))
+    k_n = 4 / 3 * e_star * math.sqrt(diameter / 4)
+    return (force / k_n) ** (2 / 3) / (diameter / 2)
+
+
+# The runs of each figure --------------------------------------------------------------------------
+
+@dataclasses.dataclass
+class Panel:
+    """A family of runs that one figure (or panel) shows."""
+
+    key: str  # e.g. "2b"
+    file: str
+    title: str
+    varies: str  # the spec parameter that varies between its curves
+    runs: list[StudyRun]
+    fixed: dict[str, float]
+
+
+def _key(run: StudyRun) -> tuple[float, float, float]:
+    return (run.parameter("pressure_kpa") or 0.0, run.parameter("speed_rpm") or 0.0,
+            run.parameter("viscosity_cp") or 0.0)
+
+
+def panels(runs: Sequence[StudyRun]) -> list[Panel]:
+    """Fig. 2(a)-(d): the speeds, the viscosities at each pressure, the pressures."""
+    ok = [r for r in runs if r.ok]
+    out = []
+    speeds = sorted((r for r in ok if r.group == "speeds"), key=lambda r: _key(r)[1])
+    out.append(Panel("2a", "fig2a_speeds.png", "Fig. 2(a): gyration speed", "speed_rpm", speeds,
+                     _fixed(speeds, ("pressure_kpa", "viscosity_cp"))))
+    viscous = [r for r in ok if r.group == "viscosities"]
+    for letter, pressure in zip("bcefgh", sorted({_key(r)[0] for r in viscous})):
+        family = sorted((r for r in viscous if _key(r)[0] == pressure), key=lambda r: _key(r)[2])
+        out.append(Panel(f"2{letter}", f"fig2{letter}_viscosities_{pressure:g}kPa.png",
+                         f"Fig. 2({letter}): fluid viscosity", "viscosity_cp", family,
+                         _fixed(family, ("pressure_kpa", "speed_rpm"))))
+    pressures = sorted((r for r in ok if r.group == "pressures"), key=lambda r: _key(r)[0])
+    out.append(Panel("2d", "fig2d_pressures.png", "Fig. 2(d): pressure", "pressure_kpa", pressures,
+                     _fixed(pressures, ("speed_rpm", "viscosity_cp"))))
+    return out
+
+
+def _fixed(runs: Sequence[StudyRun], names: Sequence[str]) -> dict[str, float]:
+    return {n: runs[0].parameter(n) for n in names} if runs else {}  # type: ignore[misc]
+
+
+def unique_runs(runs: Sequence[StudyRun]) -> list[StudyRun]:
+    """The succeeded runs with distinct (pressure, speed, viscosity), first of each."""
+    seen: dict[tuple[float, float, float], StudyRun] = {}
+    for run in runs:
+        if run.ok and _key(run) not in seen:
+            seen[_key(run)] = run
+    return list(seen.values())
+
+
+def repeats(runs: Sequence[StudyRun]) -> list[tuple[tuple[float, float, float], int, float]]:
+    """Points that several groups ran (the same spec): (point, how many, the
+    largest |phi difference| between them over their samples)."""
+    by_point: dict[tuple[float, float, float], list[StudyRun]] = {}
+    for run in runs:
+        if run.ok:
+            by_point.setdefault(_key(run), []).append(run)
+    out = []
+    for point, same in by_point.items():
+        if len(same) > 1:
+            n = min(len(r.result.phi) for r in same)  # type: ignore[union-attr]
+            phis = np.vstack([r.result.phi[:n] for r in same])  # type: ignore[union-attr]
+            out.append((point, len(same), float((phis.max(axis=0) - phis.min(axis=0)).max()) if n else 0.0))
+    return out
+
+
+# Figures --------------------------------------------------------------------------------------------
+
+def _value(name: str, value: Optional[float]) -> str:
+    symbol, unit = SYMBOLS[name]
+    return f"{symbol} = {value:g} {unit}" if value is not None else f"{symbol} = ?"
+
+
+def _colours(count: int, cmap: str = "viridis") -> list:
+    mapping = matplotlib.colormaps[cmap]
+    return [mapping(0.05 + 0.85 * k / max(count - 1, 1)) for k in range(count)]
+
+
+def _footnote(figure: Any, manifest: Manifest) -> None:
+    figure.text(0.995, 0.005, f"study {manifest.study}, size {manifest.size}", ha="right", va="bottom",
+                fontsize=8, color="0.4")
+
+
+def _curve_figure(path: str, manifest: Manifest, runs: Sequence[StudyRun], x: str,
+                  y: Callable[[Result], np.ndarray], ylabel: str, title: str, legend_title: str,
+                  label: Callable[[StudyRun], str], colour: Callable[[StudyRun], Any],
+                  style_key: Callable[[StudyRun], int], legend_key: Optional[Callable[[StudyRun], str]] = None) -> str:
+    attribute, xlabel = plot.X_AXES[x]
+    with matplotlib.rc_context(plot.STYLE):
+        figure = plot._figure(7.4, 5.0)
+        axes = figure.add_subplot()
+        shown: list[float] = []
+        labelled: set[str] = set()
+        for run in runs:
+            result = run.result
+            assert result is not None
+            xs, ys = plot._positive(getattr(result, attribute), y(result))
+            shown.extend(xs)
+            name = label(run)
+            group_label = legend_key(run) if legend_key else name
+            style = plot._style(style_key(run), len(xs))
+            style["markerfacecolor"] = "none"
+            axes.plot(xs, ys, color=colour(run), label=None if group_label in labelled else group_label,
+                      **style)
+            labelled.add(group_label)
+        axes.set_xscale("log")
+        if shown:
+            plot._log_axis(axes.xaxis, shown)
+        axes.set_xlabel(xlabel)
+        axes.set_ylabel(ylabel)
+        axes.set_title(title)
+        if runs:
+            axes.legend(title=legend_title, loc="upper left")
+        else:
+            axes.text(0.5, 0.5, "no succeeded runs", transform=axes.transAxes, ha="center")
+        _footnote(figure, manifest)
+        figure.savefig(path, dpi=figure.dpi)
+    return path
+
+
+def figure2(path: str, manifest: Manifest, panel: Panel) -> str:
+    """phi against T_hat, one curve per run of the panel."""
+    symbol, unit = SYMBOLS[panel.varies]
+    fixed = ", ".join(_value(n, v) for n, v in panel.fixed.items())
+    cols = _colours(len(panel.runs))
+    index = {id(r): k for k, r in enumerate(panel.runs)}
+    return _curve_figure(
+        path, manifest, panel.runs, "T_hat", lambda r: r.solid_fraction, plot.PHI_LABEL,
+        f"{panel.title}\n({fixed}, " + r"$\theta$ = 0.25°)", f"{NAMES[panel.varies]} {symbol}",
+        lambda r: f"{r.parameter(panel.varies):g} {unit}", lambda r: cols[index[id(r)]],
+        lambda r: index[id(r)])
+
+
+def figure4(path: str, manifest: Manifest, runs: Sequence[StudyRun], visco_plastic: bool) -> str:
+    """phi (4a) or phi - Delta phi_e (4b) against T_tilde, every run, one colour per pressure."""
+    pressures = sorted({_key(r)[0] for r in runs})
+    cols = dict(zip(pressures, _colours(len(pressures), "plasma")))
+    counts = {p: sum(1 for r in runs if _key(r)[0] == p) for p in pressures}
+    order = sorted(runs, key=_key)
+    title = ("Fig. 4(b): visco-plastic solid fraction against the inertial time" if visco_plastic
+             else "Fig. 4(a): solid fraction against the inertial time")
+    title += "\n(every run: speeds and viscosities vary within a colour)"
+    return _curve_figure(
+        path, manifest, order, "T_tilde",
+        (lambda r: r.visco_plastic_solid_fraction) if visco_plastic else (lambda r: r.solid_fraction),
+        plot.COLLAPSE_LABEL if visco_plastic else plot.PHI_LABEL, title, r"pressure $\sigma_n$ (runs)",
+        lambda r: "", lambda r: cols[_key(r)[0]], lambda r: pressures.index(_key(r)[0]),
+        legend_key=lambda r: f"{_key(r)[0]:g} kPa ({counts[_key(r)[0]]})")
+
+
+def figure3(path: str, manifest: Manifest, family: Sequence[Panel]) -> str:
+    """P(f/<f>) at the end of each run, log-log, a panel per family; the
+    exponential exp(-f/<f>) as a guide."""
+    with matplotlib.rc_context({**plot.STYLE, "legend.fontsize": 8}):
+        columns = 2
+        rows = (len(family) + 1) // 2
+        figure = plot._figure(11.0, 4.2 * rows)
+        axes_list = figure.subplots(rows, columns, sharex=True, sharey=True, squeeze=False).ravel()
+        for axes, panel in zip(axes_list, family):
+            symbol, unit = SYMBOLS[panel.varies]
+            cols = _colours(len(panel.runs))
+            for k, run in enumerate(panel.runs):
+                hists = run.result.histograms if run.result is not None else []
+                if not hists:
+                    continue
+                h = hists[-1]
+                density = np.where(h.density[: len(h.centers)] > 0, h.density[: len(h.centers)], np.nan)
+                style = plot._style(k, 10)
+                style["markerfacecolor"] = "none"
+                axes.plot(h.centers, density, color=cols[k], label=f"{run.parameter(panel.varies):g} {unit}", **style)
+            guide = np.geomspace(0.05, 6, 100)
+            axes.plot(guide, np.exp(-guide), color="0.4", linestyle="--", linewidth=1,
+                      label=r"$e^{-f/\langle f\rangle}$")
+            axes.axvline(1.0, color="0.6", linestyle=":", linewidth=1)
+            axes.set_xscale("log")
+            axes.set_yscale("log")
+            fixed = ", ".join(_value(n, v) for n, v in panel.fixed.items())
+            axes.set_title(f"{NAMES[panel.varies]} ({fixed})", fontsize=11)
+            axes.legend(title=symbol, loc="upper right", ncol=2)
+        for axes in axes_list[len(family):]:
+            axes.set_visible(False)
+        for axes in axes_list[-columns:]:
+            axes.set_xlabel(r"normal contact force $f\,/\,\langle f\rangle$")
+        for axes in axes_list[::columns]:
+            axes.set_ylabel(r"$P(f/\langle f\rangle)$")
+        figure.suptitle("Fig. 3: distribution of the normal contact forces at the end of each run")
+        _footnote(figure, manifest)
+        figure.savefig(path, dpi=figure.dpi)
+    return path
+
+
+def figure5(path: str, manifest: Manifest, runs: Sequence[StudyRun]) -> str:
+    """Delta phi_e against delta_n / r: the HCP closed form, each run's value
+    (closed form and Monte Carlo with its error), and where the unsoftened
+    material (E = 30 GPa) would sit at the same pressures."""
+    with matplotlib.rc_context(plot.STYLE):
+        figure = plot._figure(7.4, 5.0)
+        axes = figure.add_subplot()
+        points = {}
+        for run in runs:
+            e = run.result.elastic if run.result is not None else None
+            if e is not None and e.overlap_ratio > 0:
+                points[_key(run)[0]] = e
+        ratios = [e.overlap_ratio for e in points.values()]
+        real = {p: hertz_overlap_ratio(p * 1e3, LETTER_YOUNGS_MODULUS) for p in points}
+        low = min(ratios + list(real.values()) + [1e-3]) / 3
+        high = max(ratios + [0.02]) * 3
+        x = np.geomspace(low, high, 200)
+        axes.plot(x, hcp_delta_phi(x), color="0.2", linewidth=1.6, label="HCP cell, closed form")
+        if points:
+            ps = sorted(points)
+            axes.errorbar([points[p].overlap_ratio for p in ps], [points[p].monte_carlo_delta_phi for p in ps],
+                          yerr=[points[p].monte_carlo_standard_error for p in ps], fmt="o", color="tab:blue",
+                          markersize=7, label=f"runs, Monte Carlo (E = {runs[0].result.youngs_modulus / 1e9:g} GPa)")
+            for p in ps:
+                axes.annotate(f"{p:g} kPa", (points[p].overlap_ratio, points[p].monte_carlo_delta_phi),
+                              textcoords="offset points", xytext=(-8, 8), ha="right", fontsize=9, color="tab:blue")
+            axes.plot([real[p] for p in ps], [hcp_delta_phi(real[p]) for p in ps], "s", color="tab:orange",
+                      markerfacecolor="none", markersize=7, label="the same pressures at E = 30 GPa (letter)")
+        axes.set_xscale("log")
+        axes.set_yscale("log")
+        axes.set_xlabel(r"relative contact deformation $\delta_n\,/\,r$")
+        axes.set_ylabel(r"elastic compaction $\Delta\varphi_e$")
+        axes.set_title("Fig. 5: elastic compaction of a close-packed cell\n"
+                       r"($F_c = 0.25\,\sigma_n \pi d^2 = k_n \delta_n^{3/2}$)")
+        axes.legend(loc="upper left")
+        _footnote(figure, manifest)
+        figure.savefig(path, dpi=figure.dpi)
+    return path
+
+
+# Findings -------------------------------------------------------------------------------------------
+
+@dataclasses.dataclass
+class Finding:
+    """One of the letter's findings, measured."""
+
+    number: int
+    title: str
+    letter: str  # what the letter says
+    method: str
+    measured: str  # the numbers, in words
+    verdict: str  # "agree", "partly", "disagree" or "cannot tell"
+    values: dict[str, Any]
+
+
+def _curves(runs: Sequence[StudyRun], x: str, y: str = "solid_fraction") -> list[sf.Curve]:
+    return [(getattr(r.result, x), getattr(r.result, y)) for r in runs if r.result is not None]
+
+
+def _fmt(value: float, digits: int = 4) -> str:
+    return "n/a" if value is None or not np.isfinite(value) else f"{value:.{digits}f}"
+
+
+def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) -> list[Finding]:
+    """The four findings of the letter, each as numbers with a verdict."""
+    family = {p.key: p for p in panels(runs)}
+    out = []
+
+    # 1. Speed hardly matters, pressure does (Fig. 2a against 2d).
+    speed = sf.spread(_curves(family["2a"].runs, "t_hat"))
+    pressure = sf.spread(_curves(family["2d"].runs, "t_hat"))
+    ratio = speed.max / pressure.max if speed.valid and pressure.valid and pressure.max > 0 else np.nan
+    verdict = ("cannot tell" if not np.isfinite(ratio) else "agree" if ratio <= SPEED_SPREAD_AGREE
+               else "disagree" if ratio >= SPEED_SPREAD_DISAGREE else "partly")
+    out.append(Finding(
+        1, "Gyration speed has little effect; pressure a large one (Fig. 2a vs 2d)",
+        "changing the gyration speed does not have a large effect on the compaction; the pressure changes it dramatically",
+        (f"spread = max - min of phi across the curves at fixed T_hat, on {sf.GRID_POINTS} log-spaced T_hat over "
+         f"the range all curves of the group cover; agree if the speed spread is at most {SPEED_SPREAD_AGREE:g} x "
+         f"the pressure spread, disagree from {SPEED_SPREAD_DISAGREE:g} x"),
+        (f"speeds ({speed.curves} curves, T_hat {_fmt(speed.x_min, 3)}-{_fmt(speed.x_max, 1)}): max spread "
+         f"{_fmt(speed.max)} (at T_hat {_fmt(speed.x_at_max, 2)}), RMS {_fmt(speed.rms)}; pressures "
+         f"({pressure.curves} curves): max {_fmt(pressure.max)}, RMS {_fmt(pressure.rms)}; ratio of the maxima "
+         f"{_fmt(ratio, 3)}"),
+        verdict,
+        {"speed_spread_max": speed.max, "speed_spread_rms": speed.rms, "pressure_spread_max": pressure.max,
+         "pressure_spread_rms": pressure.rms, "ratio": ratio}))
+
+    # 2. The viscosity curves merge at phi ~ 0.59, the same at both pressures (Fig. 2b, 2c).
+    merges = {}
+    for key, panel in family.items():
+        if panel.varies == "viscosity_cp" and panel.runs:
+            merges[panel.fixed.get("pressure_kpa")] = sf.merge_point(_curves(panel.runs, "t_hat"), tolerance)
+    parts = []
+    for p, m in merges.items():
+        if m.merged and not m.always:
+            parts.append(f"{p:g} kPa: merge at phi = {_fmt(m.phi)} (T_hat {_fmt(m.x, 2)}; apart by up to "
+                         f"{_fmt(m.max_spread)} before)")
+        elif m.always:
+            parts.append(f"{p:g} kPa: never apart by more than {tolerance:g} (max spread {_fmt(m.max_spread)})")
+        else:
+            parts.append(f"{p:g} kPa: not merged by the end (spread {_fmt(m.end_spread)} at the end, up to "
+                         f"{_fmt(m.max_spread)})")
+    real = [m for m in merges.values() if m.merged and not m.always]
+    if len(merges) < 1 or any(m.always for m in merges.values()):
+        verdict = "cannot tell"
+    elif len(real) < len(merges):
+        verdict = "disagree"
+    else:
+        near = all(abs(m.phi - LETTER_MERGE_PHI) <= MERGE_PHI_TOLERANCE for m in real)
+        same = max(m.phi for m in real) - min(m.phi for m in real) <= MERGE_PHI_TOLERANCE
+        verdict = "agree" if near and same else "partly" if same or near else "disagree"
+    out.append(Finding(
+        2, "Viscosity only matters before phi ~ 0.59, at either pressure (Fig. 2b, 2c)",
+        "above phi ~ 0.59 the viscosity has no effect, whatever its value; the same solid fraction at 100 and 600 kPa",
+        (f"the viscosity curves of one pressure merge at the first T_hat from which their spread (max - min of "
+         f"phi at fixed T_hat) stays within {tolerance:g} to the end; the merge phi is their mean there; agree if "
+         f"each merge phi is within {MERGE_PHI_TOLERANCE:g} of {LETTER_MERGE_PHI} and of each other, partly if "
+         f"only one of the two holds"),
+        "; ".join(parts) or "no viscosity runs", verdict,
+        {f"{p:g}kPa": dataclasses.asdict(m) for p, m in merges.items()}))
+
+    # 3. The force statistics hardly change with pressure (Fig. 3).
+    tails = {}
+    for run in unique_runs(runs):
+        if run.result is not None and run.result.histograms:
+            h = run.result.histograms[-1]
+            tails[_key(run)] = sf.force_tail(h.centers, h.density, h.counts)
+    pressure_tails = [tails[_key(r)] for r in family["2d"].runs if _key(r) in tails]
+    speed_tails = [tails[_key(r)] for r in family["2a"].runs if _key(r) in tails]
+    spread_p = sf.relative_spread([t.beta for t in pressure_tails])
+    spread_n = sf.relative_spread([t.beta for t in speed_tails])
+    r2 = np.nanmean([t.beta_r_squared for t in tails.values()]) if tails else np.nan
+    verdict = ("cannot tell" if not np.isfinite(spread_p) else
+               "agree" if spread_p <= TAIL_SPREAD_AGREE and r2 >= 0.8 else
+               "disagree" if spread_p >= TAIL_SPREAD_DISAGREE else "partly")
+    betas = ", ".join(f"{_key(r)[0]:g} kPa: {_fmt(tails[_key(r)].beta, 2)}" for r in family["2d"].runs
+                      if _key(r) in tails)
+    alphas = ", ".join(f"{_key(r)[0]:g} kPa: {_fmt(tails[_key(r)].alpha, 2)}" for r in family["2d"].runs
+                       if _key(r) in tails)
+    out.append(Finding(
+        3, "Pressure hardly changes the contact-force statistics (Fig. 3)",
+        "P(f/<f>) decays exponentially above the mean and as a power law below it, much the same at every pressure",
+        ("the last histogram of each run: beta = -slope of ln P against f/<f> over 1 <= f/<f> <= 4, alpha = slope of "
+         "ln P against ln f/<f> over 0.05 <= f/<f> < 1 (bins with >= 5 contacts); relative spread = (max - min) / "
+         f"mean of beta; agree if it is at most {TAIL_SPREAD_AGREE:g} across the pressures and the exponential "
+         f"fits have a mean R^2 >= 0.8, disagree from {TAIL_SPREAD_DISAGREE:g}"),
+        (f"beta by pressure: {betas or 'n/a'} (relative spread {_fmt(spread_p, 3)}; across speeds "
+         f"{_fmt(spread_n, 3)}); mean R^2 of the exponential fits {_fmt(r2, 3)}; power-law exponent alpha below "
+         f"the mean: {alphas or 'n/a'}"),
+        verdict,
+        {"beta_relative_spread_pressures": spread_p, "beta_relative_spread_speeds": spread_n,
+         "exponential_r_squared_mean": r2,
+         "tails": {f"{k[0]:g}kPa,{k[1]:g}rpm,{k[2]:g}cP": dataclasses.asdict(t) for k, t in tails.items()}}))
+
+    # 4. phi - Delta phi_e collapses against T_tilde; phi does not (Fig. 4a vs 4b).
+    press = family["2d"].runs
+    c_press = sf.collapse(_curves(press, "t_tilde"), _curves(press, "t_tilde", "visco_plastic_solid_fraction"))
+    every = unique_runs(runs)
+    c_all = sf.collapse(_curves(every, "t_tilde"), _curves(every, "t_tilde", "visco_plastic_solid_fraction"))
+    ratio = c_press.rms_ratio
+    verdict = ("cannot tell" if not np.isfinite(ratio) else "agree" if ratio <= COLLAPSE_AGREE
+               else "partly" if ratio < 1 else "disagree")
+    out.append(Finding(
+        4, "phi - Delta phi_e collapses against T_tilde (Fig. 4b), phi does not (Fig. 4a)",
+        "the curves of different pressures deviate against T_tilde in the logarithmic stage; phi - Delta phi_e collapses them",
+        (f"spread of phi and of phi - Delta phi_e across the pressure runs at fixed T_tilde, over the T_tilde range "
+         f"they all cover ({sf.GRID_POINTS} log-spaced points), RMS and max; agree if the RMS spread of "
+         f"phi - Delta phi_e is at most {COLLAPSE_AGREE:g} x that of phi, partly if smaller, disagree if not"),
+        (f"pressures ({c_press.raw.curves} runs, T_tilde {_fmt(c_press.raw.x_min, 1)}-{_fmt(c_press.raw.x_max, 1)}): "
+         f"phi RMS {_fmt(c_press.raw.rms)}, max {_fmt(c_press.raw.max)}; phi - Delta phi_e RMS "
+         f"{_fmt(c_press.corrected.rms)}, max {_fmt(c_press.corrected.max)}; ratio RMS {_fmt(c_press.rms_ratio, 3)}, "
+         f"max {_fmt(c_press.max_ratio, 3)}. Every distinct run ({c_all.raw.curves}): phi RMS {_fmt(c_all.raw.rms)}, "
+         f"phi - Delta phi_e RMS {_fmt(c_all.corrected.rms)}, ratio {_fmt(c_all.rms_ratio, 3)}"),
+        verdict,
+        {"pressures": {"raw_rms": c_press.raw.rms, "raw_max": c_press.raw.max, "corrected_rms": c_press.corrected.rms,
+                       "corrected_max": c_press.corrected.max, "rms_ratio": c_press.rms_ratio,
+                       "max_ratio": c_press.max_ratio, "t_tilde_range": [c_press.raw.x_min, c_press.raw.x_max]},
+         "all": {"raw_rms": c_all.raw.rms, "corrected_rms": c_all.corrected.rms, "rms_ratio": c_all.rms_ratio,
+                 "runs": c_all.raw.curves}}))
+    return out
+
+
+# Summary --------------------------------------------------------------------------------------------
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return lines
+
+
+def _run_row(run: StudyRun) -> list[str]:
+    p, n, eta = _key(run)
+    r = run.result
+    if r is None or not len(r):
+        return [run.group, f"{p:g}", f"{n:g}", f"{eta:g}", f"`{run.job_id[:8]}`", run.state, "", "", "", "", "", "",
+                run.failure_reason]
+    e = r.elastic
+    return [run.group, f"{p:g}", f"{n:g}", f"{eta:g}", f"`{run.job_id[:8]}`", run.state,
+            f"{r.phi[0]:.4f}", f"{r.phi[-1]:.4f}",
+            f"{r.t_hat[-1]:.3g}", f"{r.t_tilde[-1]:.3g}",
+            f"{e.overlap_ratio:.3g} / {e.delta_phi:.4f}" if e is not None else "",
+            f"{np.nanmax(r.max_overlap_ratio):.3f}", f"{r.stats.wall_seconds:.0f}"
+            + (f" — {run.failure_reason}" if run.failure_reason else "")]
+
+
+def _fit_rows(runs: Sequence[StudyRun], law: str) -> tuple[list[str], list[list[str]]]:
+    names: list[str] = []
+    for run in runs:
+        fit = run.result.fits.get(law) if run.result is not None else None
+        if fit is not None:
+            names = list(fit.parameters)
+            break
+    rows = []
+    for run in runs:
+        fit = run.result.fits.get(law) if run.result is not None else None
+        p, n, eta = _key(run)
+        if fit is None:
+            continue
+        if not fit.converged:
+            rows.append([f"{p:g}", f"{n:g}", f"{eta:g}", f"no: {fit.message}"] + [""] * (len(names) + 2))
+            continue
+        cells = [f"{fit.parameters[k]:.4g} ± {fit.standard_errors[k]:.2g}" for k in names]
+        best = " (best)" if law == run.result.best_fit else ""  # type: ignore[union-attr]
+        rows.append([f"{p:g}", f"{n:g}", f"{eta:g}", "yes" + best] + cells + [f"{fit.r_squared:.4f}", f"{fit.rmse:.2g}"])
+    return ["σ_n kPa", "n rpm", "η_f cP", "converged"] + names + ["R²", "RMSE"], rows
+
+
+FORMULAS = {
+    "mehta": "phi = a0 - a1 exp(-a3 t) - a4 exp(-a5 t) (Eq. 1)",
+    "knight": "phi = phi_f - dphi_inf / (1 + B ln(1 + t/tau)) (Eq. 2)",
+    "stretched_exponential": "phi = phi_f - (phi_f - phi_0) exp(-(t/tau)^beta) (Eq. 3)",
+    "log_linear": "phi = a + k log10(t), the logarithmic stage",
+}
+
+
+def summary(manifest: Manifest, runs: Sequence[StudyRun], found: Sequence[Finding], files: Sequence[str]) -> str:
+    """summary.md: the size, the figures, the findings, the runs, the fits."""
+    ok = [r for r in runs if r.ok]
+    base = manifest.base.get("gyratory", {})
+    lines = [f"# {manifest.preset.get('title', 'Study ' + manifest.study)}", "",
+             f"Size **{manifest.size}**, {len(ok)} of {len(runs)} runs succeeded; written "
+             f"{datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')} by "
+             f"`python3 -m gyrocomp study report` from the daemon at `{manifest.address}`. "
+             f"Sweeps: " + ", ".join(f"{g.name} `{g.sweep_id}`" for g in manifest.groups) + ".", ""]
+    if manifest.size == "quick":
+        lines += [f"> **Quick size.** A CI-sized check of the pipeline ({base.get('particle_count', '?')} spheres, "
+                  f"{1e3 * float(base.get('duration', 0)):g} ms of gyration): the curves hardly get past",
+                  "> the loading transient, so the findings below test the code, not the letter.", ""]
+    lines += ["## Size and acceleration", "", manifest.size_description + ".", ""]
+    lines += _table(["field", "value"], [[f"`{k}`", json.dumps(v)] for k, v in base.items()])
+    if ok:
+        st = [r.result.stats for r in ok]  # type: ignore[union-attr]
+        wall = sum(s.wall_seconds for s in st)
+        steps = sum(s.steps for s in st)
+        e = ok[0].result.youngs_modulus  # type: ignore[union-attr]
+        lines += ["", f"As simulated: E = {e / 1e9:g} GPa (the letter: 30 GPa; `stiffness_scale` softens it, and "
+                  "Delta phi_e of Fig. 4(b) and 5 is computed at the simulated stiffness, which is what removes "
+                  "the softening from the collapse), time step "
+                  + ", ".join(sorted({f"{s.time_step:.3g} s ({s.time_step_binding})" for s in st}))
+                  + f". Cost: {wall:.0f} s of wall time in all ({wall / len(ok):.0f} s a run on one core, "
+                  f"{steps / len(ok):.3g} steps a run, {np.mean([s.ns_per_particle_step for s in st]):.0f} ns "
+                  "per particle-step)."]
+    lines += ["", "## Figures", ""]
+    captions = {
+        "fig2a": "Fig. 2(a): phi against T_hat = t sqrt(g/r) for the gyration speeds (100 kPa, 100 cP).",
+        "fig2b": "Fig. 2(b): phi against T_hat for the viscosities at 100 kPa, 30 rpm.",
+        "fig2c": "Fig. 2(c): phi against T_hat for the viscosities at 600 kPa, 30 rpm.",
+        "fig2d": "Fig. 2(d): phi against T_hat for the pressures (30 rpm, 100 cP).",
+        "fig3_": "Fig. 3: P(f/<f>) of the normal contact forces at the end of each run, a panel per group.",
+        "fig4a": "Fig. 4(a): phi against T_tilde = t sqrt(sigma_n/rho)/d, every run, coloured by pressure.",
+        "fig4b": "Fig. 4(b): phi - Delta phi_e against T_tilde, every run, coloured by pressure.",
+        "fig5_": "Fig. 5: Delta phi_e against delta_n/r, the HCP closed form, each pressure's run, and the "
+                 "unsoftened (30 GPa) values.",
+    }
+    for f in files:
+        name = os.path.basename(f)
+        lines.append(f"- [`{name}`]({name}): {captions.get(name[:5], '')}")
+    lines += ["", "## Findings", "",
+              "Each of the letter's four findings, measured on these runs (method and tolerance stated; "
+              "`findings.json` holds the numbers).", ""]
+    lines += _table(["#", "finding", "verdict"], [[str(f.number), f.title, f"**{f.verdict}**"] for f in found])
+    for f in found:
+        lines += ["", f"### {f.number}. {f.title}", "", f"- The letter: {f.letter}.", f"- Method: {f.method}.",
+                  f"- Measured: {f.measured}.", f"- Verdict: **{f.verdict}**"
+                  + (" (at this size)" if f.verdict != "cannot tell" else " at this size") + "."]
+    same = repeats(runs)
+    if same:
+        lines += ["", "Repeated points (the same spec in several groups, a determinism check): "
+                  + "; ".join(f"{p:g} kPa, {n:g} rpm, {eta:g} cP: {k} runs, largest phi difference {d:.2g}"
+                              for (p, n, eta), k, d in same) + "."]
+    lines += ["", "## Runs", "",
+              "phi at the first and last sample; T_hat and T_tilde at the end; delta_n/r and Delta phi_e of the "
+              "elastic correction (closed form); the largest overlap / R over the run (the guard stops at 0.05); "
+              "wall seconds.", ""]
+    lines += _table(["group", "σ_n kPa", "n rpm", "η_f cP", "job", "state", "φ start", "φ end", "T̂ end", "T̃ end",
+                     "δ_n/r / Δφ_e", "max overlap/R", "wall s"], [_run_row(r) for r in runs])
+    lines += ["", "## Fitted parameters", "",
+              "Fitted by the daemon to phi(t) with t in s from the fit start (after the loading transient); ± is "
+              "the standard error. One row per distinct run.", ""]
+    distinct = unique_runs(runs)
+    for law in ("mehta", "knight", "stretched_exponential", "log_linear"):
+        header, rows = _fit_rows(distinct, law)
+        if rows:
+            lines += [f"### {TITLES.get(law, law)}: {FORMULAS[law]}", ""]
+            lines += _table(header, rows)
+            lines.append("")
+    failed = [r for r in runs if not r.ok]
+    if failed:
+        lines += ["## Runs that did not succeed", ""]
+        lines += [f"- {r.group} {_key(r)[0]:g} kPa, {_key(r)[1]:g} rpm, {_key(r)[2]:g} cP (`{r.job_id}`): "
+                  f"{r.state}: {r.failure_reason}" for r in failed]
+        lines.append("")
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if np.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def write_report(manifest: Manifest, runs: Sequence[StudyRun], out_dir: str | os.PathLike,
+                 tolerance: float = sf.MERGE_TOLERANCE) -> list[str]:
+    """Writes the figures, summary.md and findings.json into ``out_dir``;
+    returns the paths written."""
+    out = os.fspath(out_dir)
+    os.makedirs(out, exist_ok=True)
+    family = panels(runs)
+    files = [figure2(os.path.join(out, p.file), manifest, p) for p in family]
+    files.append(figure3(os.path.join(out, "fig3_force_histograms.png"), manifest, family))
+    every = unique_runs(runs)
+    files.append(figure4(os.path.join(out, "fig4a_phi_T_tilde.png"), manifest, every, visco_plastic=False))
+    files.append(figure4(os.path.join(out, "fig4b_visco_plastic_T_tilde.png"), manifest, every, visco_plastic=True))
+    files.append(figure5(os.path.join(out, "fig5_elastic_compaction.png"), manifest, every))
+    found = findings(runs, tolerance)
+    text = summary(manifest, runs, found, files)
+    with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as file:
+        file.write(text)
+    with open(os.path.join(out, "findings.json"), "w", encoding="utf-8") as file:
+        json.dump(_jsonable({"study": manifest.study, "size": manifest.size, "tolerance": tolerance,
+                             "findings": [dataclasses.asdict(f) for f in found]}), file, indent=2)
+        file.write("\n")
+    return files + [os.path.join(out, "summary.md"), os.path.join(out, "findings.json")]
+
+
+__all__ = ["write_report", "findings", "summary", "panels", "Finding", "Panel", "hcp_delta_phi",
+           "hertz_overlap_ratio", "unique_runs", "repeats"]

@@ -1,0 +1,3 @@
+# The clients against a real gyrocompd (in-process or a real process on loopback).
+add_subdirectory(cli)
+add_subdirectory(python)

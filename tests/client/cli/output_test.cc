@@ -1,0 +1,122 @@
+// What gyrocomp prints: the progress line (terminal and log forms, ETA from
+// the injected clock), tables, one-line errors and the exit-code mapping.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <sstream>
+
+#include "errors.h"
+#include "format.h"
+#include "progress_bar.h"
+#include "result_csv.h"
+#include "table.h"
+
+namespace gyrocomp::cli {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+TEST(ProgressBar, OffATerminalItPrintsOneLinePerTenthOfTheRun) {
+  std::ostringstream out;
+  double now = 0;
+  ProgressBar bar(out, /*terminal=*/false, [&now] { return now; });
+  for (int i = 0; i <= 100; ++i) {
+    now = i * 0.1;
+    bar.Update({i / 100.0, 0.5 + i * 1e-3, i * 0.01, i * 1e-3});
+  }
+  bar.Finish();
+  const std::string text = out.str();
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 11) << text;
+  EXPECT_THAT(text, Not(HasSubstr("\r")));
+  EXPECT_THAT(text, HasSubstr("100%  phi 0.6000  gyr 1.00"));
+}
+
+TEST(ProgressBar, OnATerminalItRedrawsOneLineAndEndsIt) {
+  std::ostringstream out;
+  double now = 0;
+  ProgressBar bar(out, /*terminal=*/true, [&now] { return now; });
+  bar.Update({0.0, 0.5, 0, 0});
+  now = 1;
+  bar.Update({0.5, 0.55, 0.5, 0.01});
+  bar.Finish();
+  const std::string text = out.str();
+  EXPECT_THAT(text, HasSubstr("\r"));
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1);
+  EXPECT_THAT(text, HasSubstr(" 50%  phi 0.5500"));
+}
+
+TEST(ProgressBar, TheEtaComesFromTheWallClockRate) {
+  std::ostringstream out;
+  double now = 10;
+  ProgressBar bar(out, /*terminal=*/false, [&now] { return now; });
+  bar.Update({0.2, 0.5, 0, 0});
+  EXPECT_THAT(bar.Line({0.2, 0.5, 0, 0}), HasSubstr("ETA --"));
+  now = 20;  // 0.2 -> 0.4 in 10 s: 0.6 left takes 30 s
+  bar.Update({0.4, 0.5, 0, 0});
+  EXPECT_THAT(bar.Line({0.4, 0.5, 0, 0}), HasSubstr("ETA 30s"));
+}
+
+TEST(Table, ColumnsAreAlignedWithoutTrailingSpaces) {
+  Table table({"ID", "STATE"});
+  table.AddRow({"a", "QUEUED"});
+  table.AddRow({"longer-id", "RUNNING"});
+  EXPECT_EQ(table.ToString(),
+            "ID         STATE\n"
+            "a          QUEUED\n"
+            "longer-id  RUNNING\n");
+}
+
+TEST(Errors, MultiLineServerMessagesBecomeOneLineAndCodesMapToExitCodes) {
+  EXPECT_EQ(OneLine("invalid spec (2 violations):\na = 0: allowed > 0\nb = 1: allowed < 1\n"),
+            "invalid spec (2 violations): a = 0: allowed > 0; b = 1: allowed < 1");
+  const CliError e =
+      RpcError("cannot submit", grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "x\ny"));
+  EXPECT_EQ(e.code(), kRefused);
+  EXPECT_STREQ(e.what(), "cannot submit: INVALID_ARGUMENT: x; y");
+  EXPECT_EQ(ExitCodeFor(grpc::StatusCode::NOT_FOUND), kNotFound);
+  EXPECT_EQ(ExitCodeFor(grpc::StatusCode::UNAVAILABLE), kUnavailable);
+  EXPECT_EQ(ExitCodeFor(grpc::StatusCode::DEADLINE_EXCEEDED), kUnavailable);
+  EXPECT_EQ(ExitCodeFor(grpc::StatusCode::RESOURCE_EXHAUSTED), kRefused);
+  EXPECT_EQ(ExitCodeFor(grpc::StatusCode::UNAUTHENTICATED), kRefused);
+  EXPECT_EQ(ExitCodeFor(grpc::StatusCode::FAILED_PRECONDITION), kRefused);
+  EXPECT_EQ(ExitCodeFor(grpc::StatusCode::INTERNAL), kError);
+}
+
+TEST(Format, StatesParseInAnyCaseAndScenesSummariseWithDefaults) {
+  EXPECT_EQ(ParseState("running"), v1::Job::RUNNING);
+  EXPECT_EQ(ParseState("Cancelled"), v1::Job::CANCELLED);
+  EXPECT_EQ(ParseState("canceled"), v1::Job::CANCELLED);
+  EXPECT_EQ(ParseState("done"), std::nullopt);
+  EXPECT_EQ(ParseState(""), std::nullopt);
+  v1::JobSpec spec;
+  spec.mutable_gyratory()->set_particle_count(150);
+  spec.mutable_gyratory()->set_viscosity_cp(0);
+  EXPECT_EQ(SceneSummary(spec), "gyratory N=150 100kPa 30rpm 0cP");
+  EXPECT_EQ(FormatDuration(187), "3m07s");
+  EXPECT_EQ(FormatDuration(42), "42s");
+}
+
+TEST(ResultCsv, TheCurveHasAHeaderWithUnitsAndExactNumbers) {
+  v1::GyratoryResult result;
+  v1::CompactionSample* s = result.add_samples();
+  s->set_t(0.1);
+  s->set_height(0.0075);
+  s->set_solid_fraction(0.6123456789012345);
+  s->set_pressure(10000);
+  const std::string csv = CurveCsv(result);
+  EXPECT_THAT(csv, HasSubstr("t_s,t_hat,t_tilde,gyrations,height_mm,solid_fraction,"
+                             "visco_plastic_solid_fraction,pressure_kpa,"));
+  // %.17g: strtod gives back the same double.
+  EXPECT_THAT(csv, HasSubstr("\n0.10000000000000001,0,0,0,"));
+  EXPECT_THAT(csv, HasSubstr("," + Exact(0.6123456789012345) + ",,10,"));
+  EXPECT_EQ(std::strtod(Exact(0.6123456789012345).c_str(), nullptr), 0.6123456789012345);
+  v1::GyrationRow* g = result.add_gyrations();
+  g->set_gyration(1);
+  EXPECT_THAT(GyrationsCsv(result),
+              HasSubstr("gyration,t_s,height_mm,solid_fraction,air_voids_percent\n1,0,"));
+}
+
+}  // namespace
+}  // namespace gyrocomp::cli

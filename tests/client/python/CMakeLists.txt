@@ -1,0 +1,21 @@
+# pytest suites of the Python client (client/python), against a real gyrocompd
+# process each suite starts on loopback. One ctest test per file, so they run
+# in parallel; they need the gyrocomp_python and gyrocompd targets built.
+set(python_suites
+  test_offline      # units, specs, errors, results and plots without a daemon
+  test_jobs         # submit, watch, result, wait, cancel, list, delete, server info
+  test_sweep_plot   # a sweep of a few points, and every plot of real results
+  test_cli          # python3 -m gyrocomp end to end, with its exit codes
+  test_resume       # watch across a daemon killed (SIGKILL) or stopped mid-job
+  test_study        # the letter's study: findings on synthetic curves, the quick study end to end
+)
+foreach(suite IN LISTS python_suites)
+  add_test(NAME python_${suite}
+    COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+            ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python_${suite} PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GYROCOMPD=$<TARGET_FILE:gyrocompd>;PYTHONDONTWRITEBYTECODE=1"
+    LABELS client
+    TIMEOUT 150)
+endforeach()
