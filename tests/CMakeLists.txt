@@ -3,3 +3,5 @@ include(GoogleTest)
 
 add_subdirectory(core)
 add_subdirectory(server)
+add_subdirectory(client)
+add_subdirectory(e2e)
