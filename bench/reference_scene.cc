@@ -33,6 +33,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <sys/resource.h>
 
 #include "gyrocomp/core/material.h"
 #include "gyrocomp/core/observables.h"
@@ -226,6 +227,16 @@ struct SceneOptions {
   double pressure = 1e5;           // Pa, servo target (F = 1e5 pi 0.02^2 = 125.66 N)
   double plate_mass = 0.0;         // kg; 0: the total particle mass (the deck states none)
   double servo_damping_ratio = 0.5;
+  // Gyration (implies --servo): the mold gyrates at gyrate_speed_rpm about
+  // the bed's mid-height, its tilt ramping from 0 at the rate of the
+  // gyratory scene (tilt_deg over tilt_time_s) from the start of the warm-up.
+  bool gyrate = false;
+  double gyrate_tilt_deg = 0.25;
+  double gyrate_speed_rpm = 30.0;
+  double gyrate_tilt_time_s = 0.02;
+  // The bed stacked this many times along z (each copy on the one below,
+  // the plate on top): larger N from the same packing, for the N scan.
+  int stack = 1;
   int threads = 1;
   double viscosity = 0.0;  // Pa s; > 0: lubrication with cut-offs 1 and 0.1 mean diameters
   // Geometry of the decks: zcylinder 0.020 0. 0. and zplane 0.0.
@@ -295,10 +306,20 @@ std::unique_ptr<core::Simulation> BuildScene(const Bed& bed, const SceneOptions&
     sim->AddParticle(p.id, 0.5 * p.diameter, material_of_density.at(p.density), p.position);
   }
   // Walls take material 0: same E and nu as every bed material.
-  sim->AddWall(core::MakeCylinder({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, o.mold_radius, 0, o.friction));
+  core::Wall mold = core::MakeCylinder({0.0, 0.0, 0.5 * o.plate_z}, {0.0, 0.0, 1.0}, o.mold_radius, 0,
+                                       o.friction);
+  if (o.gyrate) {
+    const double tilt = o.gyrate_tilt_deg * std::numbers::pi / 180.0;
+    core::Gyration g;
+    g.tilt = tilt;
+    g.speed = o.gyrate_speed_rpm / 60.0;
+    g.tilt_rate = tilt / o.gyrate_tilt_time_s;
+    mold.gyration = g;
+  }
+  sim->AddWall(mold);
   sim->AddWall(core::MakePlane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, 0, o.friction));
   core::Wall plate = core::MakePlane({0.0, 0.0, o.plate_z}, {0.0, 0.0, -1.0}, 0, o.friction);
-  if (o.servo) {
+  if (o.servo || o.gyrate) {
     plate.servo = core::ServoControl{o.pressure, MoldArea(o), PlateMass(bed, o), o.servo_damping_ratio};
   }
   sim->AddWall(plate);
@@ -398,6 +419,29 @@ RepeatResult RunRepeat(const Bed& bed, const SceneOptions& o) {
   return r;
 }
 
+// `copies` of the bed, copy k raised by k x height (its bottom layer rests
+// where the plate held the copy below), with fresh ids.
+Bed StackBed(const Bed& bed, int copies, double height) {
+  Bed out;
+  std::int64_t max_id = 0;
+  for (const BedParticle& p : bed.particles) max_id = std::max(max_id, p.id);
+  for (int k = 0; k < copies; ++k) {
+    for (BedParticle p : bed.particles) {
+      p.id += k * max_id;
+      p.position.z += k * height;
+      out.particles.push_back(p);
+    }
+  }
+  return out;
+}
+
+// Peak resident memory of this process so far, MB.
+double PeakResidentMegabytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t m = v.size() / 2;
@@ -419,6 +463,11 @@ void PrintHeader(const Bed& bed, const SceneOptions& o, const GeometryCheck& g) 
               o.youngs_modulus, o.poisson_ratio, o.restitution, o.friction, o.gravity);
   std::printf("# walls: cylinder R %.4g m about x = y = 0; bottom plane z = 0; top plate z = %.9g m, %s\n",
               o.mold_radius, o.plate_z, o.servo ? "servo" : "fixed");
+  if (o.gyrate) {
+    std::printf("# mold gyrating: %.3g rpm about z = %.6g m, tilt ramping to %.3g deg over %.3g s from t = 0\n",
+                o.gyrate_speed_rpm, 0.5 * o.plate_z, o.gyrate_tilt_deg, o.gyrate_tilt_time_s);
+  }
+  if (o.stack > 1) std::printf("# bed stacked %d times along z\n", o.stack);
   if (o.servo) {
     std::printf("# servo: %.6g Pa x %.6g m^2 = %.5g N, plate mass %.6g kg (%s), damping ratio %.3g\n",
                 o.pressure, MoldArea(o), o.pressure * MoldArea(o), PlateMass(bed, o),
@@ -430,13 +479,19 @@ void PrintHeader(const Bed& bed, const SceneOptions& o, const GeometryCheck& g) 
   std::printf("# initial wall contacts (cylinder/bottom/plate): %d/%d/%d, max overlap/R %.3g/%.3g/%.3g\n",
               g.contacts[0], g.contacts[1], g.contacts[2], g.max_overlap_ratio[0],
               g.max_overlap_ratio[1], g.max_overlap_ratio[2]);
-  std::printf("# warm-up %d steps untimed, then %d timed steps, %d repeat(s), 1 thread\n",
-              o.warmup_steps, o.steps, o.repeats);
+  std::printf("# warm-up %d steps untimed, then %d timed steps, %d repeat(s), %d thread(s)%s\n",
+              o.warmup_steps, o.steps, o.repeats, o.threads,
+              o.viscosity > 0.0 ? ", lubrication on" : "");
   std::fflush(stdout);
 }
 
-int Run(const SceneOptions& o) {
-  const Bed bed = ReadGranularData(o.data_path);
+int Run(SceneOptions o) {
+  Bed bed = ReadGranularData(o.data_path);
+  if (o.stack > 1) {
+    bed = StackBed(bed, o.stack, o.plate_z);
+    o.plate_z *= o.stack;
+  }
+  o.servo = o.servo || o.gyrate;
   const GeometryCheck g = CheckGeometry(bed, o);
   PrintHeader(bed, o, g);
   std::vector<double> ns;
@@ -461,9 +516,9 @@ int Run(const SceneOptions& o) {
     std::fflush(stdout);
   }
   std::printf("median n=%zu steps=%d repeats=%d wall_s=%.6f ns_per_particle_step=%.2f "
-              "min_ns_per_particle_step=%.2f\n",
+              "min_ns_per_particle_step=%.2f peak_rss_mb=%.1f\n",
               bed.particles.size(), o.steps, o.repeats, Median(walls), Median(ns),
-              *std::min_element(ns.begin(), ns.end()));
+              *std::min_element(ns.begin(), ns.end()), PeakResidentMegabytes());
   return 0;
 }
 
@@ -508,6 +563,17 @@ int main(int argc, char** argv) {
   app.add_option("--servo-damping", o.servo_damping_ratio, "Servo damping ratio")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_flag("--gyrate", o.gyrate,
+               "Gyrate the mold (implies --servo): tilt ramping to --tilt-deg, at --speed-rpm");
+  app.add_option("--tilt-deg", o.gyrate_tilt_deg, "Gyration tilt, degrees")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 5.0));
+  app.add_option("--speed-rpm", o.gyrate_speed_rpm, "Gyration speed, rpm")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--stack", o.stack, "Stack the bed this many times along z (N x stack particles)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

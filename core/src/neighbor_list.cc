@@ -162,9 +162,17 @@ void NeighborList::AdoptHistory(const NeighborList& other) {
 }
 
 bool NeighborList::NeedsRebuild(const Particles& p) const {
-  if (reference_positions_.size() != p.size()) return true;
+  return CountChanged(p) || MovedBeyondHalfSkin(p, 0, p.size());
+}
+
+bool NeighborList::CountChanged(const Particles& p) const {
+  return reference_positions_.size() != p.size();
+}
+
+bool NeighborList::MovedBeyondHalfSkin(const Particles& p, std::size_t begin,
+                                       std::size_t end) const {
   const double limit2 = 0.25 * skin_ * skin_;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     if (SquaredNorm(p.position[i] - reference_positions_[i]) > limit2) return true;
   }
   return false;

@@ -9,37 +9,56 @@ namespace gyrocomp::core {
 void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink) {
   Particles& p = particles_;
   const double dt = config_.time_step;
+  const double inv_dt = 1.0 / dt;
   const LubricationParams& lub = config_.lubrication;
   const bool fluid = lub.enabled();
-  const auto& offsets = neighbors_.offsets();
-  const auto& partners = neighbors_.partners();
-  auto& history = neighbors_.history();
+  const double reach = fluid ? lub.cutoff_max : 0.0;
+  const bool rotation = rotation_;
+  const bool predict = predict_velocities_;
+  // Raw pointers to distinct arrays: the compiler may then keep them in
+  // registers instead of reloading them after every store to a force.
+  const std::uint32_t* __restrict offsets = neighbors_.offsets().data();
+  const std::uint32_t* __restrict partners = neighbors_.partners().data();
+  Vec3* __restrict history = neighbors_.history().data();
+  const Vec3* __restrict x = p.position.data();
+  const Vec3* __restrict v = p.velocity.data();
+  const Vec3* __restrict w = p.angular_velocity.data();
+  const double* __restrict radius = p.radius.data();
+  const double* __restrict inv_mass = p.inv_mass.data();
+  const int* __restrict material = p.material.data();
   // Dampers see the velocities at the end of the step, springs the mid-step slip.
-  const std::vector<Vec3>& vd = predict_velocities_ ? predicted_velocity_ : p.velocity;
-  const std::vector<Vec3>& wd =
-      predict_velocities_ ? predicted_angular_velocity_ : p.angular_velocity;
+  const Vec3* __restrict vd = predict ? predicted_velocity_.data() : v;
+  const Vec3* __restrict wd = predict ? predicted_angular_velocity_.data() : w;
+  Vec3* __restrict force = sink.force->data();
+  Vec3* __restrict torque = sink.torque->data();
+  const std::size_t material_count = materials_.size();
+  const HertzMindlinParams* params = pair_params_.data();
 
-  std::vector<Vec3>& force = *sink.force;
-  std::vector<Vec3>& torque = *sink.torque;
+  double max_overlap_ratio = sink.max_overlap_ratio;
+  std::int64_t max_overlap_particle = sink.max_overlap_particle;
+  std::int64_t sliding = 0;
   for (std::size_t i = row_begin; i < row_end; ++i) {
-    const Vec3 xi = p.position[i];
-    const double ri = p.radius[i];
+    const Vec3 xi = x[i];
+    const double ri = radius[i];
+    const HertzMindlinParams* params_i =
+        params + static_cast<std::size_t>(material[i]) * material_count;
+    Vec3 force_i;
+    Vec3 torque_i;
     for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
       const std::size_t j = partners[k];
-      const Vec3 d = xi - p.position[j];
-      const double rsum = ri + p.radius[j];
-      const double range = fluid ? rsum + lub.cutoff_max : rsum;
+      const Vec3 d = xi - x[j];
+      const double rj = radius[j];
+      const double rsum = ri + rj;
+      const double range = rsum + reach;
       const double dist2 = SquaredNorm(d);
       if (dist2 >= range * range) {
-        history[k] = Vec3{};
+        ClearTangentialHistory(history[k]);
         continue;
       }
       const double dist = std::sqrt(dist2);
-      const Vec3 normal = d / dist;
+      const Vec3 normal = d * (1.0 / dist);
       const double overlap = rsum - dist;
-      const double rj = p.radius[j];
       const double r_star = ri * rj / rsum;
-      const double m_star = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
 
       if (overlap > 0.0) {
         const double ai = ri - 0.5 * overlap;
@@ -47,32 +66,28 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
         ContactState c;
         c.normal = normal;
         c.overlap = overlap;
-        c.slip = (p.velocity[i] - p.velocity[j] -
-                  Cross(p.angular_velocity[i] * ai + p.angular_velocity[j] * aj, normal)) *
-                 dt;
+        c.slip = (v[i] - v[j] - Cross(w[i] * ai + w[j] * aj, normal)) * dt;
         c.relative_velocity =
-            predict_velocities_
-                ? vd[i] - vd[j] - Cross(wd[i] * ai + wd[j] * aj, normal)
-                : c.slip / dt;
+            predict ? vd[i] - vd[j] - Cross(wd[i] * ai + wd[j] * aj, normal) : c.slip * inv_dt;
         c.effective_radius = r_star;
-        c.effective_mass = m_star;
-        const ContactForce f =
-            HertzMindlinForce(c, PairParams(p.material[i], p.material[j]), history[k]);
-        force[i] += f.force;
+        c.effective_mass = 1.0 / (inv_mass[i] + inv_mass[j]);
+        const ContactForce f = HertzMindlinForce(c, params_i[material[j]], history[k]);
+        force_i += f.force;
         force[j] -= f.force;
-        if (rotation_) {
+        if (rotation) {
           const Vec3 t = Cross(f.tangential, normal);
-          torque[i] += t * ai;
+          torque_i += t * ai;
           torque[j] += t * aj;
         }
-        sink.sliding += f.sliding ? 1 : 0;
-        const double ratio = overlap / std::min(ri, rj);
-        if (ratio > sink.max_overlap_ratio) {
-          sink.max_overlap_ratio = ratio;
-          sink.max_overlap_particle = p.id[ri <= rj ? i : j];
+        sliding += f.sliding ? 1 : 0;
+        // The ratio's division only when it can be a new maximum.
+        const double r_min = std::min(ri, rj);
+        if (overlap > max_overlap_ratio * r_min) {
+          max_overlap_ratio = overlap / r_min;
+          max_overlap_particle = p.id[ri <= rj ? i : j];
         }
       } else {
-        history[k] = Vec3{};
+        ClearTangentialHistory(history[k]);
       }
 
       if (fluid) {
@@ -86,14 +101,19 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
         s.relative_velocity = vd[i] - vd[j] - Cross(wd[i] * ai + wd[j] * aj, normal);
         s.effective_radius = r_star;
         const LubricationForce f = LubricationPairForce(s, lub);
-        force[i] += f.force;
+        force_i += f.force;
         force[j] -= f.force;
         const Vec3 t = Cross(f.tangential, normal);
-        torque[i] += t * ai;
+        torque_i += t * ai;
         torque[j] += t * aj;
       }
     }
+    force[i] += force_i;
+    torque[i] += torque_i;
   }
+  sink.max_overlap_ratio = max_overlap_ratio;
+  sink.max_overlap_particle = max_overlap_particle;
+  sink.sliding += sliding;
 }
 
 }  // namespace gyrocomp::core

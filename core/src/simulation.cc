@@ -121,14 +121,39 @@ void Simulation::SetLubrication(const LubricationParams& lubrication) {
 void Simulation::Step() {
   if (!initialized_) throw std::logic_error("Simulation::Step before Initialize");
   const double dt = config_.time_step;
-  HalfKick(particles_, dt, rotation_);
+  bool rebuild = false;
+  if (team_) {
+    // Each member kicks, drifts and checks its own share of the particles.
+    const int members = team_->size();
+    const std::size_t n = particles_.size();
+    moved_.assign(static_cast<std::size_t>(members), 0);
+    team_->Run([&](int m) {
+      const std::size_t begin = n * m / members, end = n * (m + 1) / members;
+      HalfKick(particles_, dt, rotation_, begin, end);
+      Drift(particles_, dt, begin, end);
+      moved_[m] = neighbors_.MovedBeyondHalfSkin(particles_, begin, end) ? 1 : 0;
+    });
+    rebuild = neighbors_.CountChanged(particles_) ||
+              std::find(moved_.begin(), moved_.end(), 1) != moved_.end();
+  } else {
+    HalfKick(particles_, dt, rotation_);
+    Drift(particles_, dt);
+    rebuild = neighbors_.NeedsRebuild(particles_);
+  }
   ServoHalfKick();
-  Drift(particles_, dt);
   time_ += dt;
   MoveWalls();
-  if (neighbors_.NeedsRebuild(particles_)) RebuildNeighbors();
+  if (rebuild) RebuildNeighbors();
   ComputeForces();
-  HalfKick(particles_, dt, rotation_);
+  if (team_) {
+    const int members = team_->size();
+    const std::size_t n = particles_.size();
+    team_->Run([&](int m) {
+      HalfKick(particles_, dt, rotation_, n * m / members, n * (m + 1) / members);
+    });
+  } else {
+    HalfKick(particles_, dt, rotation_);
+  }
   ServoHalfKick();
   ++steps_;
 }

@@ -31,12 +31,12 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
     for (std::size_t i = begin; i < end; ++i) {
       const double ri = p.radius[i];
       if (!NearWall(wall, p.position[i], ri, fluid ? lub.cutoff_max : 0.0)) {
-        history[i] = Vec3{};
+        ClearTangentialHistory(history[i]);
         continue;
       }
       const WallContact wc = SphereWallContact(wall, p.position[i], ri);
       if (wc.overlap <= 0.0) {
-        history[i] = Vec3{};
+        ClearTangentialHistory(history[i]);
         if (!fluid || wc.gap >= lub.cutoff_max) continue;
       }
       Vec3 force;

@@ -107,6 +107,11 @@ inline ContactForce HertzMindlinForce(const ContactState& c, const HertzMindlinP
   return out;
 }
 
+// Clears a contact's tangential history once it has opened. Most open pairs
+// hold none already, and reading costs less than dirtying the cache line.
+inline void ClearTangentialHistory(Vec3& history) {
+  if (history.x != 0.0 || history.y != 0.0 || history.z != 0.0) history = Vec3{};
+}
 
 // Elastic energy stored in the normal spring: (2/5) k_n delta^(5/2).
 double HertzNormalEnergy(double effective_youngs, double effective_radius, double overlap);

@@ -25,6 +25,10 @@ class NeighborList {
 
   // True once some particle moved more than half the skin since the build.
   bool NeedsRebuild(const Particles& particles) const;
+  // The same test split for a thread team: the particle count differs from
+  // the build's, or a particle in [begin, end) moved more than half the skin.
+  bool CountChanged(const Particles& particles) const;
+  bool MovedBeyondHalfSkin(const Particles& particles, std::size_t begin, std::size_t end) const;
 
   std::size_t pair_count() const { return partners_.size(); }
   std::uint64_t build_count() const { return builds_; }

@@ -143,6 +143,7 @@ class Simulation {
   std::unique_ptr<ThreadTeam> team_;
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
   std::vector<std::size_t> row_split_;
+  std::vector<char> moved_;  // per member: a particle moved beyond half the skin
   // Per-member results of the force pass, kept to avoid allocating each step.
   std::vector<ForceSink> sinks_;
   std::vector<std::vector<WallLoad>> loads_;
