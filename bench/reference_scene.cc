@@ -563,6 +563,9 @@ int main(int argc, char** argv) {
   app.add_option("--servo-damping", o.servo_damping_ratio, "Servo damping ratio")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--friction", o.friction, "Friction coefficient, particles and walls (0: frictionless)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--gyrate", o.gyrate,
                "Gyrate the mold (implies --servo): tilt ramping to --tilt-deg, at --speed-rpm");
   app.add_option("--tilt-deg", o.gyrate_tilt_deg, "Gyration tilt, degrees")

@@ -104,15 +104,21 @@ def main() -> int:
         rows.setdefault((kind, n, procs), Row(code, plate, n, procs)).runs.append(run)
 
     def ratio(row: Row) -> str:
+        # A peer on p processes against gyrocomp on p threads (1 if not run);
+        # gyrocomp on p threads against itself on 1 thread (its speed-up).
         if row.code == "gyrocomp":
-            return "1"
-        ref = rows.get((row.plate, row.n, 1))
+            one = rows.get((row.plate, row.n, 1))
+            if row.procs == 1 or not one:
+                return "1"
+            return "speed-up %.2f (%.2f)" % (one.median_ns() / row.median_ns(),
+                                             one.min_ns() / row.min_ns())
+        ref = rows.get((row.plate, row.n, row.procs)) or rows.get((row.plate, row.n, 1))
         if not ref:
             return "?"
         return "%.2f (%.2f)" % (row.median_ns() / ref.median_ns(), row.min_ns() / ref.min_ns())
 
     order = {"servo": 0, "lig": 1, "fixed": 2, "lmp": 3}
-    print("| code | top plate | N | processes | runs | ns / particle-step, median (min) "
+    print("| code | top plate | N | processes (gyrocomp: threads) | runs | ns / particle-step, median (min) "
           "| CPU use, median (min) | contacts / particle | neighbour builds (timed) "
           "| gyrocomp speed ratio, median (min) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -128,7 +134,9 @@ def main() -> int:
             fmt(statistics.median(contacts) if contacts else None, ".2f"),
             fmt(statistics.median(builds) if builds else None, ".0f"), ratio(row)))
     print()
-    print("gyrocomp speed ratio = peer ns / gyrocomp ns (1 thread) for the same scene "
+    print("gyrocomp speed ratio = peer ns / gyrocomp ns for the same scene, gyrocomp on as many "
+          "threads as the peer has processes; on gyrocomp's 2-thread rows, its speed-up over 1 "
+          "thread. Scenes: "
           "(LIGGGHTS: servo plate, LAMMPS: fixed plate), of the medians (of the minima); "
           "> 1: gyrocomp is faster. CPU use = CPU time / wall time of the timed run "
           "(LIGGGHTS 3.8 does not report it); contacts / particle = 2 x touching "

@@ -1,5 +1,5 @@
 #!/bin/bash
-# The reference scene side by side: gyrocomp (1 thread), LIGGGHTS and LAMMPS
+# The reference scene side by side: gyrocomp (1 and 2 threads), LIGGGHTS and LAMMPS
 # (1 and 2 MPI processes) on the same starting bed, with the shared peer
 # decks (shared/bench/peers/decks), the same dt (1e-7 s), warm-up (1000
 # steps) and timed step counts as shared/bench/peers/run_timing.sh.
@@ -14,6 +14,7 @@
 #   GYROCOMP_BUILD_DIR  CMake build folder (default: <repo>/build)
 #   GYROCOMP_BENCH_BIN  a prebuilt gyrocomp-bench-scene (skips the build)
 #   GYROCOMP_WORK_DIR   where to copy the data and write logs (default: mktemp)
+#   GYROCOMP_THREADS    gyrocomp thread counts (default "1 2")
 #
 # gyrocomp runs the scene twice: with the servo plate (LIGGGHTS's scene) and
 # with the fixed plate (LAMMPS's scene); each peer is compared with the
@@ -30,6 +31,7 @@ NS=${1:-"1000 5000"}
 REPS=${2:-3}
 PEER_REPS=${3:-$REPS}
 PROCS=${4:-"1 2"}
+THREADS=${GYROCOMP_THREADS:-"1 2"}
 build=${GYROCOMP_BUILD_DIR:-"$repo/build"}
 bin=${GYROCOMP_BENCH_BIN:-"$build/bench/gyrocomp-bench-scene"}
 python=/usr/bin/python3
@@ -93,7 +95,7 @@ run_logged() {  # log-file command...: runs, keeps stdout+stderr in the log
 
 rounds=$(( REPS > PEER_REPS ? REPS : PEER_REPS ))
 echo "# $(date -u '+%F %T UTC'); $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
-echo "# NS=\"$NS\" gyrocomp repeats $REPS, peer repeats $PEER_REPS, peer processes \"$PROCS\"; dt 1e-7 s, warm-up 1000 steps"
+echo "# NS=\"$NS\" gyrocomp threads \"$THREADS\", gyrocomp repeats $REPS, peer repeats $PEER_REPS, peer processes \"$PROCS\"; dt 1e-7 s, warm-up 1000 steps"
 peer_version() {  # the banner of `$1 -h`, matched by $2
   { "$1" -h </dev/null 2>/dev/null || true; } | grep -o -m1 "$2" || true
 }
@@ -106,14 +108,16 @@ for rep in $(seq 1 "$rounds"); do
     st=$(steps_for "$n")
     zp=$(cat "dense_$n.plate")
     if [ "$rep" -le "$REPS" ]; then
-      for plate in servo fixed; do
-        flag=""; [ $plate = servo ] && flag="--servo"
-        echo "round $rep: gyrocomp $plate N=$n" >&2
-        log="../logs/g_${plate}_N${n}_p1_r${rep}.log"
-        if ! "$bin" --data "dense_$n.data" --plate-z "$zp" --warmup 1000 --steps "$st" \
-             --repeats 1 --dt 1e-7 $flag >"$log" 2>&1; then
-          echo "FAILED ($log):" >&2; tail -5 "$log" >&2; failed=1
-        fi
+      for t in $THREADS; do
+        for plate in servo fixed; do
+          flag=""; [ $plate = servo ] && flag="--servo"
+          echo "round $rep: gyrocomp $plate N=$n, $t thread(s)" >&2
+          log="../logs/g_${plate}_N${n}_p${t}_r${rep}.log"
+          if ! "$bin" --data "dense_$n.data" --plate-z "$zp" --warmup 1000 --steps "$st" \
+               --repeats 1 --dt 1e-7 --threads "$t" $flag >"$log" 2>&1; then
+            echo "FAILED ($log):" >&2; tail -5 "$log" >&2; failed=1
+          fi
+        done
       done
     fi
     if [ "$rep" -le "$PEER_REPS" ]; then

@@ -175,6 +175,34 @@ void Simulation::RebuildNeighbors() {
   const std::vector<std::size_t> order = neighbors_.Build(particles_);
   for (auto& history : wall_history_) ApplyOrder(history, order);
   SplitRows();
+  RebuildWallCandidates();
+}
+
+double Simulation::WallCandidateRange() const {
+  const LubricationParams& lub = config_.lubrication;
+  return 2.0 * neighbors_.skin() + (lub.enabled() && lub.walls ? lub.cutoff_max : 0.0);
+}
+
+void Simulation::RebuildWallCandidates() {
+  wall_candidates_.clear();
+  for (const Wall& wall : walls_) {
+    wall_candidates_.push_back(FindWallCandidates(wall, particles_, WallCandidateRange()));
+  }
+  wall_candidates_count_ = particles_.size();
+}
+
+void Simulation::RefreshWallCandidates() {
+  if (wall_candidates_.size() != walls_.size() || wall_candidates_count_ != particles_.size()) {
+    RebuildWallCandidates();
+    return;
+  }
+  const double limit = 0.5 * neighbors_.skin();
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const WallCandidates& c = wall_candidates_[w];
+    if (WallDisplacementBound(walls_[w], c.reference, c.extent) > limit) {
+      wall_candidates_[w] = FindWallCandidates(walls_[w], particles_, WallCandidateRange());
+    }
+  }
 }
 
 void Simulation::SplitRows() {
@@ -217,6 +245,7 @@ void Simulation::StartForcePass(std::size_t begin, std::size_t end) {
 
 void Simulation::ComputeForces() {
   const std::size_t n = particles_.size();
+  RefreshWallCandidates();
   if (predict_velocities_) {
     predicted_velocity_.resize(n);
     predicted_angular_velocity_.resize(n);

@@ -152,6 +152,7 @@ void Simulation::RestoreState(ByteReader& in) {
   }
   neighbors_.RestoreState(in);
   SplitRows();
+  RebuildWallCandidates();
   max_overlap_ratio_ = in.Get<double>();
   max_overlap_particle_ = in.Get<std::int64_t>();
   sliding_contacts_ = in.Get<std::int64_t>();

@@ -1,5 +1,5 @@
-// The particle-wall force loop: every particle against every wall (walls
-// are few; no list needed). Accumulates each wall's load for the servo.
+// The particle-wall force loop: each wall against the particles near it
+// (wall_candidates.h). Accumulates each wall's load for the servo.
 #include <algorithm>
 #include <cmath>
 
@@ -28,7 +28,12 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
     double normal_load = 0.0;
     double stiffness = 0.0;
     int contacts = 0;
-    for (std::size_t i = begin; i < end; ++i) {
+    // This pass's share of the wall's candidates, in index order as before.
+    const std::vector<std::uint32_t>& near = wall_candidates_[w].particles;
+    const auto first = std::lower_bound(near.begin(), near.end(), begin);
+    const auto last = std::lower_bound(first, near.end(), end);
+    for (auto it = first; it != last; ++it) {
+      const std::size_t i = *it;
       const double ri = p.radius[i];
       if (!NearWall(wall, p.position[i], ri, fluid ? lub.cutoff_max : 0.0)) {
         ClearTangentialHistory(history[i]);

@@ -16,6 +16,7 @@
 #include "gyrocomp/core/neighbor_list.h"
 #include "gyrocomp/core/particles.h"
 #include "gyrocomp/core/thread_team.h"
+#include "gyrocomp/core/wall_candidates.h"
 #include "gyrocomp/core/walls.h"
 
 namespace gyrocomp::core {
@@ -113,6 +114,11 @@ class Simulation {
   };
 
   void RebuildNeighbors();
+  void RebuildWallCandidates();
+  // Rebuilds the candidates of each wall that moved half a skin (or all of
+  // them if walls or particles were added since).
+  void RefreshWallCandidates();
+  double WallCandidateRange() const;
   void SplitRows();
   void StartForcePass(std::size_t begin, std::size_t end);
   void ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
@@ -132,6 +138,10 @@ class Simulation {
   std::vector<HertzMindlinParams> pair_params_;               // [mi * nmat + mj]
   std::vector<std::vector<HertzMindlinParams>> wall_params_;  // [wall][material]
   std::vector<std::vector<Vec3>> wall_history_;               // [wall][particle]
+  // Per wall, the particles near it (wall_candidates.h): rebuilt with the
+  // neighbour list and whenever the wall has moved half a skin since.
+  std::vector<WallCandidates> wall_candidates_;
+  std::size_t wall_candidates_count_ = 0;  // particles when they were built
   // Velocities predicted to the end of the step (v + dt/2 F_old / m) for the
   // dampers: the mid-step velocity would lag them by half a step, which
   // shifts the restitution of strongly damped impacts by a few percent.
