@@ -1,6 +1,7 @@
 // The stability checks of PHYSICS.md section 8.
 #include <cmath>
 #include <sstream>
+#include <string>
 
 #include "gyrocomp/core/observables.h"
 #include "gyrocomp/core/simulation.h"
@@ -22,7 +23,13 @@ GuardTrip Trip(const Simulation& sim, const char* guard, double value, double li
   m << "guard '" << guard << "' tripped at step " << t.step << " (t = " << t.time
     << " s): " << what << " = " << value << ", limit " << limit;
   if (particle >= 0) m << " (particle " << particle << ")";
-  m << "; the time step may be too large for this scene";
+  // What usually causes it, so the reader knows what to change.
+  if (std::string(guard) == "overlap") {
+    m << "; the spheres are too soft for the load (raise stiffness_scale or lower the pressure)"
+         " or the time step is too large";
+  } else {
+    m << "; the time step may be too large for this scene";
+  }
   t.message = m.str();
   return t;
 }

@@ -5,7 +5,10 @@
 #include <cstdio>
 #include <cmath>
 #include <memory>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "gyrocomp/core/byte_stream.h"
 #include "gyrocomp/core/insertion.h"
@@ -54,7 +57,12 @@ class Compactor {
   bool Fill();
   bool Settle();
   bool Tilt();
-  void StartLoading();
+  // False (with the failure set) if a hand-set time step cannot resolve the loaded contacts.
+  bool StartLoading();
+  // A guard trip if spec_.time_step exceeds kMaxTimeStepOverAutomatic x the automatic step.
+  std::optional<GuardTrip> UnresolvedTimeStep(const TimeStepLimits& automatic,
+                                              const char* what) const;
+  TimeStepInputs LoadingTimeStepInputs() const;
   void Gyrate();
   double SampleInterval() const;
   TimeStepLimits LoadingTimeStep() const;
@@ -288,8 +296,12 @@ bool Compactor::Tilt() {
   return true;
 }
 
-void Compactor::StartLoading() {
+bool Compactor::StartLoading() {
   const GyratorySpec& s = spec_;
+  TimeStepInputs automatic = LoadingTimeStepInputs();
+  if (auto trip = UnresolvedTimeStep(ChooseTimeStep(automatic), "loading (stage IV)")) {
+    return Fail(*trip);
+  }
   result_.statistics.time_step = LoadingTimeStep();
   sim_->set_time_step(result_.statistics.time_step.time_step);
   loop_.t0 = sim_->time();
@@ -316,16 +328,49 @@ void Compactor::StartLoading() {
   AddGyrationRow(0, 0.0);
   Sample(0.0);
   loop_.next_sample = SampleInterval();
+  return true;
 }
 
-TimeStepLimits Compactor::LoadingTimeStep() const {
+std::optional<GuardTrip> Compactor::UnresolvedTimeStep(const TimeStepLimits& automatic,
+                                                       const char* what) const {
+  // A step set by hand may exceed the automatic one a little (it resolves
+  // contacts in 40 steps), not so far that contacts pass in a few steps: at
+  // 5x the run stays finite but heats up and gives a wrong curve with no
+  // other guard noticing (bench/RESULTS.md, stability). Checked for stage
+  // IV only: the fall's automatic bound assumes the free-fall impact speed,
+  // well above the real one, and a too-large step there trips the overlap
+  // guard.
+  const double limit = kMaxTimeStepOverAutomatic * automatic.time_step;
+  if (!(spec_.time_step > limit)) return std::nullopt;
+  GuardTrip t;
+  t.guard = "time_step";
+  t.step = sim_ ? sim_->step_count() : 0;
+  t.time = sim_ ? sim_->time() : 0.0;
+  t.value = spec_.time_step;
+  t.limit = limit;
+  std::ostringstream m;
+  m.precision(4);
+  m << "guard 'time_step' stopped the run before " << what << ": time_step " << spec_.time_step
+    << " s is " << spec_.time_step / automatic.time_step << " times the automatic step "
+    << automatic.time_step << " s (bound by " << automatic.binding << "), so a contact would last "
+    << "fewer than " << kStepsPerContact / kMaxTimeStepOverAutomatic
+    << " steps; set time_step <= " << limit << " s, or 0 for the automatic step";
+  t.message = m.str();
+  return t;
+}
+
+TimeStepInputs Compactor::LoadingTimeStepInputs() const {
   // Under load the binding limits are the loaded contacts and the fluid; the
   // slow gyration makes no fast impacts like the fall of stage II.
   TimeStepInputs in = step_inputs_;
   in.impact_speed = 0.0;
   in.contact_force =
       0.25 * spec_.pressure * std::numbers::pi * spec_.mean_diameter * spec_.mean_diameter;
-  TimeStepLimits limits = ChooseTimeStep(in);
+  return in;
+}
+
+TimeStepLimits Compactor::LoadingTimeStep() const {
+  TimeStepLimits limits = ChooseTimeStep(LoadingTimeStepInputs());
   if (spec_.time_step > 0.0) {
     limits.time_step = spec_.time_step;
     limits.binding = "spec";
@@ -543,8 +588,7 @@ void Compactor::Run(const std::string* resume_from) {
     RestoreCheckpoint(*resume_from);
     result_.statistics.time_step = LoadingTimeStep();
     Gyrate();
-  } else if (Fill() && Settle() && Tilt()) {
-    StartLoading();
+  } else if (Fill() && Settle() && Tilt() && StartLoading()) {
     Gyrate();
   }
   if (cancelled_ && result_.stop_reason.empty()) result_.stop_reason = "cancelled";

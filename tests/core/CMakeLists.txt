@@ -35,3 +35,10 @@ endforeach()
 add_test(NAME core_has_no_grpc_protobuf_or_sqlite_includes
   COMMAND sh -c "! grep -rnE '#include *[<\"](grpc|grpcpp|google/protobuf|sqlite3)' '${PROJECT_SOURCE_DIR}/core'")
 add_subdirectory(analysis)
+
+# Stability stress tests (issue 6, item 4): the letter's extremes and too-large
+# steps at a small size, stable or stopped by a guard (`ctest -L core`).
+add_executable(test_core_stability_test stability_test.cc)
+target_link_libraries(test_core_stability_test PRIVATE gyrocomp_core gyrocomp_analysis GTest::gtest_main)
+gyrocomp_warnings(test_core_stability_test)
+gtest_discover_tests(test_core_stability_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)

@@ -44,6 +44,11 @@ struct TimeStepLimits {
 // velocities, 40 steps keep the mean restitution error under 1% (tests/core/restitution_test.cc).
 inline constexpr double kStepsPerContact = 40.0;
 
+// How far a time step set by hand may exceed the automatic one before a run
+// refuses it: 2.5x still resolves a contact in 16 steps and gives the same
+// curve; at 5x (8 steps) a gyratory run heats up and silently drifts.
+inline constexpr double kMaxTimeStepOverAutomatic = 2.5;
+
 TimeStepLimits ChooseTimeStep(const TimeStepInputs& in);
 
 }  // namespace gyrocomp::core
