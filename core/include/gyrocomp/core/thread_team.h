@@ -1,9 +1,10 @@
 // A fixed team of threads that run one function together and can meet at a
 // barrier inside it: the engine's force pass with threads_per_job > 1.
+// Waiting members poll briefly before they sleep, since a run is short.
 // The caller's thread is member 0, so a team of one starts no thread.
 #pragma once
 
-#include <barrier>
+#include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -23,19 +24,22 @@ class ThreadTeam {
   // Runs work(member) on every member and returns when all are done.
   void Run(const std::function<void(int member)>& work);
   // Called by every member inside work: waits until all members arrive.
-  void Sync() { barrier_.arrive_and_wait(); }
+  // A counting barrier that polls (then yields): std::barrier sleeps in the
+  // kernel, and its wake-up alone cost more than a small force pass.
+  void Sync();
 
  private:
   void Worker(int member);
 
   int size_;
-  std::barrier<> barrier_;
+  std::atomic<int> arrived_{0};                     // members at the barrier
+  std::atomic<unsigned long> barrier_generation_{0};  // bumped by the last to arrive
   std::mutex mutex_;
   std::condition_variable wake_;
   std::condition_variable done_;
-  const std::function<void(int)>* work_ = nullptr;
-  unsigned long generation_ = 0;
-  int running_ = 0;
+  const std::function<void(int)>* work_ = nullptr;       // guarded by mutex_
+  std::atomic<unsigned long> generation_{0};  // bumped (under mutex_) for each run
+  std::atomic<int> running_{0};               // workers still in the current run
   bool stop_ = false;
   std::vector<std::thread> threads_;
 };
