@@ -6,7 +6,11 @@
 #   lubrication 100 cP lubrication vs dry
 #   threads     2 threads vs 1
 #   scaling     ns per particle-step and peak memory for N = 1000 ... 100000
-#               (N > 5000: the 5000 bed stacked along z, see --stack)
+#               (N = 20000: its own bed if shared/bench/peers/run_setup.sh made
+#               it, else the 5000 bed stacked 4 times; N = 100000: the 20000 bed
+#               stacked 5 times, or the 5000 bed 20 times; see --stack). A
+#               stacked bed loses contacts while its copies settle on each
+#               other: compare contacts / particle before reading a ratio.
 #   skips       what a dry or frictionless scene skips, shown by not skipping it:
 #               a vanishing viscosity (1e-9 Pa s) runs the lubrication pass and
 #               its long list; a vanishing friction (1e-9) runs the tangential
@@ -29,6 +33,13 @@ STEPS=${2:-2000}
 z1000=$(cat "$data/dense_1000.plate")
 z5000=$(cat "$data/dense_5000.plate")
 bed5000=(--data "$data/dense_5000.data" --plate-z "$z5000")
+if [ -f "$data/dense_20000.data" ]; then
+  bed20000=(--data "$data/dense_20000.data" --plate-z "$(cat "$data/dense_20000.plate")")
+  bed100000=("${bed20000[@]}" --stack 5)
+else
+  bed20000=("${bed5000[@]}" --stack 4)
+  bed100000=("${bed5000[@]}" --stack 20)
+fi
 # name|arguments
 cases=(
   "static_servo|${bed5000[*]} --servo"
@@ -42,8 +53,8 @@ cases=(
   "friction_1e-9|${bed5000[*]} --friction 1e-9"
   "N1000|--data $data/dense_1000.data --plate-z $z1000"
   "N5000|${bed5000[*]}"
-  "N20000|${bed5000[*]} --stack 4"
-  "N100000|${bed5000[*]} --stack 20"
+  "N20000|${bed20000[*]}"
+  "N100000|${bed100000[*]}"
 )
 out=$(mktemp -d /tmp/gyrocomp-targets.XXXXXX)
 echo "# $(date -u '+%F %T UTC'); $(nproc) cores; gyrocomp $(git -C "$repo" describe --always --dirty); $STEPS timed steps, $ROUNDS rounds; logs in $out"

@@ -76,10 +76,10 @@ def main() -> int:
     ratio("friction_1e-9", "frictionless", "friction 1e-9 / 0 (tangential + rotation skipped)", "(saving)")
     ratio("N100000", "N1000", "cost per particle-step, N = 100000 / 1000", "<= 1.5")
     ratio("N20000", "N1000", "cost per particle-step, N = 20000 / 1000", "<= 1.5")
-    # The 1000 bed is looser (fewer contacts per particle) than the 5000 bed
-    # the larger N are stacked from: against N = 5000 the packing is the same.
-    ratio("N100000", "N5000", "cost per particle-step, N = 100000 / 5000 (same packing)", "<= 1.5")
-    ratio("N20000", "N5000", "cost per particle-step, N = 20000 / 5000 (same packing)", "<= 1.5")
+    # The beds differ in contacts per particle (see the table): read these
+    # with that column.
+    ratio("N100000", "N5000", "cost per particle-step, N = 100000 / 5000", "<= 1.5")
+    ratio("N100000", "N20000", "cost per particle-step, N = 100000 / 20000", "<= 1.5")
     return 0
 
 
