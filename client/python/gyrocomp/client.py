@@ -120,6 +120,16 @@ class Client:
         except Unavailable as error:
             raise Unavailable(f"cannot reach gyrocompd at {self.address}: {error.message}", error.code) from None
 
+    def _pages(self, method: str, request: Any, field: str) -> list[Any]:
+        """Every item of a paged list call (AIP-158), following next_page_token."""
+        items: list[Any] = []
+        while True:
+            response = self._call(method, request)
+            items.extend(getattr(response, field))
+            if not response.next_page_token:
+                return items
+            request.page_token = response.next_page_token
+
     def server_info(self) -> ServerInfo:
         """The daemon's version, workers, limits and jobs by state."""
         info = self._call("GetServerInfo", service_pb2.GetServerInfoRequest())
@@ -161,13 +171,7 @@ class Client:
         """Every job (oldest first), optionally of one state or one sweep; follows the pages."""
         request = service_pb2.ListJobsRequest(page_size=page_size, state=_state_value(state),
                                               sweep_id=sweep_id or "")
-        jobs: list[Job] = []
-        while True:
-            response = self._call("ListJobs", request)
-            jobs.extend(Job.from_proto(j, self) for j in response.jobs)
-            if not response.next_page_token:
-                return jobs
-            request.page_token = response.next_page_token
+        return [Job.from_proto(j, self) for j in self._pages("ListJobs", request, "jobs")]
 
     def cancel(self, job: Union[Job, str]) -> Job:
         """Asks the daemon to cancel the job (QUEUED: at once; RUNNING: within about a second)."""
@@ -300,14 +304,8 @@ class Client:
 
     def list_sweeps(self) -> list[Sweep]:
         """Every sweep; follows the pages."""
-        request = service_pb2.ListSweepsRequest()
-        sweeps: list[Sweep] = []
-        while True:
-            response = self._call("ListSweeps", request)
-            sweeps.extend(Sweep.from_proto(s, self) for s in response.sweeps)
-            if not response.next_page_token:
-                return sweeps
-            request.page_token = response.next_page_token
+        pages = self._pages("ListSweeps", service_pb2.ListSweepsRequest(), "sweeps")
+        return [Sweep.from_proto(s, self) for s in pages]
 
     def cancel_sweep(self, sweep: Union[Sweep, str]) -> Sweep:
         """Cancels every unfinished point."""
