@@ -33,6 +33,9 @@ v1::JobSpec DefaultJobSpec() {
   g->set_stiffness_scale(0.05);
   g->set_rayleigh_fraction(0.2);
   g->set_duration(0.2);
+  // A sample every 2 ms (100 in all): the default, 1/100 gyration, gives
+  // only 10 at 0.2 s and none inside the 10 ms load ramp.
+  g->set_sample_interval(0.002);
   g->set_seed(1);
   return job;
 }
