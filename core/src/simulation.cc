@@ -124,11 +124,9 @@ void Simulation::Step() {
   bool rebuild = false;
   if (team_) {
     // Each member kicks, drifts and checks its own share of the particles.
-    const int members = team_->size();
-    const std::size_t n = particles_.size();
-    moved_.assign(static_cast<std::size_t>(members), 0);
+    moved_.assign(static_cast<std::size_t>(team_->size()), 0);
     team_->Run([&](int m) {
-      const std::size_t begin = n * m / members, end = n * (m + 1) / members;
+      const auto [begin, end] = MemberShare(m);
       HalfKick(particles_, dt, rotation_, begin, end);
       Drift(particles_, dt, begin, end);
       moved_[m] = neighbors_.MovedBeyondHalfSkin(particles_, begin, end) ? 1 : 0;
@@ -146,10 +144,9 @@ void Simulation::Step() {
   if (rebuild) RebuildNeighbors();
   ComputeForces();
   if (team_) {
-    const int members = team_->size();
-    const std::size_t n = particles_.size();
     team_->Run([&](int m) {
-      HalfKick(particles_, dt, rotation_, n * m / members, n * (m + 1) / members);
+      const auto [begin, end] = MemberShare(m);
+      HalfKick(particles_, dt, rotation_, begin, end);
     });
   } else {
     HalfKick(particles_, dt, rotation_);
@@ -203,6 +200,13 @@ void Simulation::RefreshWallCandidates() {
       wall_candidates_[w] = FindWallCandidates(walls_[w], particles_, WallCandidateRange());
     }
   }
+}
+
+std::pair<std::size_t, std::size_t> Simulation::MemberShare(int member) const {
+  const std::size_t n = particles_.size();
+  const auto members = static_cast<std::size_t>(team_->size());
+  const auto m = static_cast<std::size_t>(member);
+  return {n * m / members, n * (m + 1) / members};
 }
 
 void Simulation::SplitRows() {
@@ -277,11 +281,8 @@ void Simulation::ComputeForcesThreaded() {
   loads_.resize(static_cast<std::size_t>(members));
   std::vector<ForceSink>& sinks = sinks_;
   std::vector<std::vector<WallLoad>>& loads = loads_;
-  auto share = [&](int m) {  // contiguous particle ranges of equal size
-    return std::pair<std::size_t, std::size_t>{n * m / members, n * (m + 1) / members};
-  };
   team_->Run([&](int m) {
-    const auto [begin, end] = share(m);
+    const auto [begin, end] = MemberShare(m);
     StartForcePass(begin, end);
     team_->Sync();  // every predicted velocity is ready
     sinks[m].force = &thread_force_[m];

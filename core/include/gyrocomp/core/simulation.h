@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "gyrocomp/core/byte_stream.h"
@@ -120,6 +121,9 @@ class Simulation {
   void RefreshWallCandidates();
   double WallCandidateRange() const;
   void SplitRows();
+  // Member m's contiguous range of particles [first, second) in a threaded
+  // pass: equal shares, the same split for the integrator and the forces.
+  std::pair<std::size_t, std::size_t> MemberShare(int member) const;
   void StartForcePass(std::size_t begin, std::size_t end);
   void ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
   void ComputeWallForces(std::size_t begin, std::size_t end, ForceSink& sink,
