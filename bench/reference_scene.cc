@@ -238,6 +238,7 @@ struct SceneOptions {
   // the plate on top): larger N from the same packing, for the N scan.
   int stack = 1;
   int threads = 1;
+  bool scalar_kernel = false;  // the scalar pair loop instead of the AVX2 one
   double viscosity = 0.0;  // Pa s; > 0: lubrication with cut-offs 1 and 0.1 mean diameters
   // Geometry of the decks: zcylinder 0.020 0. 0. and zplane 0.0.
   double mold_radius = 0.020;  // m
@@ -297,6 +298,7 @@ std::unique_ptr<core::Simulation> BuildScene(const Bed& bed, const SceneOptions&
   config.gravity = {0.0, 0.0, -o.gravity};
   config.skin = o.skin;
   config.threads = o.threads;
+  config.vector_kernel = !o.scalar_kernel;
   if (o.viscosity > 0.0) {
     // The reference bed's mean diameter is 2 mm.
     config.lubrication = {o.viscosity, 2e-3, 2e-4, false};
@@ -479,9 +481,10 @@ void PrintHeader(const Bed& bed, const SceneOptions& o, const GeometryCheck& g) 
   std::printf("# initial wall contacts (cylinder/bottom/plate): %d/%d/%d, max overlap/R %.3g/%.3g/%.3g\n",
               g.contacts[0], g.contacts[1], g.contacts[2], g.max_overlap_ratio[0],
               g.max_overlap_ratio[1], g.max_overlap_ratio[2]);
-  std::printf("# warm-up %d steps untimed, then %d timed steps, %d repeat(s), %d thread(s)%s\n",
+  const bool vector = !o.scalar_kernel && gyrocomp::core::Simulation::VectorKernelAvailable();
+  std::printf("# warm-up %d steps untimed, then %d timed steps, %d repeat(s), %d thread(s)%s, %s pair loop\n",
               o.warmup_steps, o.steps, o.repeats, o.threads,
-              o.viscosity > 0.0 ? ", lubrication on" : "");
+              o.viscosity > 0.0 ? ", lubrication on" : "", vector ? "AVX2" : "scalar");
   std::fflush(stdout);
 }
 
@@ -557,6 +560,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "Threads for the force pass")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
+  app.add_flag("--scalar-kernel", o.scalar_kernel,
+               "The scalar pair loop (same bits) instead of the AVX2 one, to measure its saving");
   app.add_option("--viscosity", o.viscosity, "Interstitial fluid viscosity, Pa s (0: dry)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);

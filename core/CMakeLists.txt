@@ -16,6 +16,7 @@ add_library(gyrocomp_core
   src/simulation_state.cc
   src/thread_team.cc
   src/pair_forces.cc
+  src/pair_forces_vector.cc
   src/wall_candidates.cc
   src/wall_forces.cc
   src/guards.cc

@@ -3,10 +3,15 @@
 #include <cmath>
 
 #include "gyrocomp/core/simulation.h"
+#include "pair_kernel.h"
 
 namespace gyrocomp::core {
 
 void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink) {
+  if (vector_kernel_) {
+    ComputePairForcesVectorized(row_begin, row_end, sink);
+    return;
+  }
   Particles& p = particles_;
   const double dt = config_.time_step;
   const double inv_dt = 1.0 / dt;
@@ -114,6 +119,39 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
   sink.max_overlap_ratio = max_overlap_ratio;
   sink.max_overlap_particle = max_overlap_particle;
   sink.sliding += sliding;
+}
+
+bool Simulation::VectorKernelAvailable() { return VectorPairKernelAvailable(); }
+
+void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end,
+                                             ForceSink& sink) {
+  PairKernelInput in;
+  in.offsets = neighbors_.offsets().data();
+  in.partners = neighbors_.partners().data();
+  in.history = neighbors_.history().data();
+  in.position = particles_.position.data();
+  in.velocity = particles_.velocity.data();
+  in.angular_velocity = particles_.angular_velocity.data();
+  in.damper_velocity = predict_velocities_ ? predicted_velocity_.data() : in.velocity;
+  in.damper_angular_velocity =
+      predict_velocities_ ? predicted_angular_velocity_.data() : in.angular_velocity;
+  in.radius = particles_.radius.data();
+  in.inv_mass = particles_.inv_mass.data();
+  in.material = particles_.material.data();
+  in.id = particles_.id.data();
+  in.params = pair_params_.data();
+  in.material_count = materials_.size();
+  in.force = sink.force->data();
+  in.torque = sink.torque->data();
+  in.time_step = config_.time_step;
+  in.lubrication = config_.lubrication;
+  in.rotation = rotation_;
+  in.predict = predict_velocities_;
+  PairKernelTotals totals{sink.max_overlap_ratio, sink.max_overlap_particle, sink.sliding};
+  ComputePairForcesVector(in, row_begin, row_end, totals);
+  sink.max_overlap_ratio = totals.max_overlap_ratio;
+  sink.max_overlap_particle = totals.max_overlap_particle;
+  sink.sliding = totals.sliding;
 }
 
 }  // namespace gyrocomp::core

@@ -73,6 +73,7 @@ void Simulation::Initialize() {
     for (const auto& q : wall) any_damping |= q.damping_factor > 0.0;
   }
   predict_velocities_ = any_damping;
+  vector_kernel_ = config_.vector_kernel && VectorKernelAvailable();
 
   double max_radius = 0.0;
   for (double r : particles_.radius) max_radius = std::max(max_radius, r);

@@ -15,6 +15,7 @@ set(CORE_TESTS
   timestep_test
   gyratory_scene_test
   threads_test
+  vector_kernel_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)

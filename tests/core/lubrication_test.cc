@@ -2,10 +2,14 @@
 // beyond both cut-offs, and through the engine for a pair in fluid.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
+#include "gyrocomp/core/log_positive.h"
 #include "gyrocomp/core/lubrication.h"
+#include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
 
 namespace gyrocomp::core {
@@ -23,6 +27,36 @@ Vec3 Expected(double gap, const Vec3& n, const Vec3& v, double r_star, const Lub
   const Vec3 normal = n * (-6 * std::numbers::pi * p.viscosity * r_star * r_star * vn / h);
   const double bracket = std::max(0.0, 8.0 / 15.0 * std::log(r_star / h) + 0.9588);
   return normal + vt * (-6 * std::numbers::pi * p.viscosity * r_star * bracket);
+}
+
+// Units in the last place between two doubles of the same sign.
+std::int64_t UlpDistance(double a, double b) {
+  const auto ia = std::bit_cast<std::int64_t>(a), ib = std::bit_cast<std::int64_t>(b);
+  return ia > ib ? ia - ib : ib - ia;
+}
+
+TEST(LogPositive, WithinFourUlpOfLibm) {
+  Random rng(3);
+  std::int64_t worst = 0;
+  for (int k = 0; k < 200000; ++k) {
+    // Across 40 decades, and densely near 1 (where ln x is small) and sqrt(2).
+    const double x = k % 3 == 0   ? std::pow(10.0, rng.Uniform(-20.0, 20.0))
+                     : k % 3 == 1 ? rng.Uniform(0.5, 2.0)
+                                  : 1.4142135623730951 * (1.0 + rng.Uniform(-1e-12, 1e-12));
+    const double want = std::log(x);
+    const double got = LogPositive(x);
+    if (std::abs(want) < 1e-300) continue;
+    ASSERT_EQ(std::signbit(got), std::signbit(want)) << x;
+    worst = std::max(worst, UlpDistance(got, want));
+  }
+  EXPECT_LE(worst, 4);  // 3 seen, near x = 1 where ln x is small
+  EXPECT_EQ(LogPositive(1.0), 0.0);
+  EXPECT_EQ(LogPositive(2.0), std::log(2.0));
+  // Outside the positive normal range it is libm's.
+  EXPECT_TRUE(std::isnan(LogPositive(-1.0)));
+  EXPECT_EQ(LogPositive(0.0), -INFINITY);
+  EXPECT_EQ(LogPositive(5e-324), std::log(5e-324));
+  EXPECT_EQ(LogPositive(INFINITY), INFINITY);
 }
 
 TEST(LubricationKernel, MatchesFormulasAcrossTheCutoffs) {

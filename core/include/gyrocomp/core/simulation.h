@@ -30,6 +30,9 @@ struct EngineConfig {
   // Threads for the force pass. Results are deterministic for a fixed count;
   // 1 and 2 threads sum forces in different orders, so their bits differ.
   int threads = 1;
+  // The AVX2 pair loop where the CPU has it. It gives the scalar loop's
+  // bits, four pairs at a time; off only to compare the two.
+  bool vector_kernel = true;
   LubricationParams lubrication;
   GuardConfig guards;
 };
@@ -65,6 +68,9 @@ class Simulation {
   void SetLubrication(const LubricationParams& lubrication);
   bool rotation_enabled() const { return rotation_; }
   bool driven() const;
+  // Whether this build and CPU have the AVX2 pair loop, and whether it runs.
+  static bool VectorKernelAvailable();
+  bool vector_kernel() const { return vector_kernel_; }
 
   Particles& particles() { return particles_; }
   const Particles& particles() const { return particles_; }
@@ -126,6 +132,7 @@ class Simulation {
   std::pair<std::size_t, std::size_t> MemberShare(int member) const;
   void StartForcePass(std::size_t begin, std::size_t end);
   void ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
+  void ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
   void ComputeWallForces(std::size_t begin, std::size_t end, ForceSink& sink,
                          std::vector<WallLoad>& loads);
   void ComputeForcesThreaded();
@@ -162,6 +169,7 @@ class Simulation {
   std::vector<ForceSink> sinks_;
   std::vector<std::vector<WallLoad>> loads_;
   bool rotation_ = true;
+  bool vector_kernel_ = false;
   bool initialized_ = false;
   double time_ = 0.0;
   std::int64_t steps_ = 0;

@@ -1,0 +1,51 @@
+// A natural logarithm made of plain arithmetic, so that the AVX2 pair loop
+// can compute it four lanes at a time with the same operations and get
+// the same bits as the scalar loop (a call to libm's log from vector code
+// costs more than the rest of a lubrication pair). Within 4 ulp of
+// std::log (tested); outside the positive normal range it is std::log.
+#pragma once
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace gyrocomp::core {
+
+namespace log_positive {
+inline constexpr std::uint64_t kMantissaBits = 0x000fffffffffffffULL;
+inline constexpr std::uint64_t kExponentOfOne = 0x3ff0000000000000ULL;
+inline constexpr std::uint64_t kTwoPow52Bits = 0x4330000000000000ULL;  // 2^52
+inline constexpr double kTwoPow52PlusBias = 4503599627370496.0 + 1023.0;
+inline constexpr double kSqrt2 = 1.4142135623730951;
+// ln 2 split so that e * kLn2High is exact for every exponent e.
+inline constexpr double kLn2High = 6.93147180369123816490e-01;
+inline constexpr double kLn2Low = 1.90821492927058770002e-10;
+// ln m = 2 s (1 + s^2/3 + s^4/5 + ...), s = (m - 1) / (m + 1), |s| < 0.172.
+inline constexpr int kTerms = 10;
+inline constexpr double kSeries[kTerms] = {1.0,        1.0 / 3.0,  1.0 / 5.0,  1.0 / 7.0,
+                                           1.0 / 9.0,  1.0 / 11.0, 1.0 / 13.0, 1.0 / 15.0,
+                                           1.0 / 17.0, 1.0 / 19.0};
+}  // namespace log_positive
+
+// ln x: x = 2^e m with m in [sqrt(1/2), sqrt(2)), then the series in s.
+inline double LogPositive(double x) {
+  using namespace log_positive;
+  if (!(x >= std::numeric_limits<double>::min()) || x > std::numeric_limits<double>::max()) {
+    return std::log(x);
+  }
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
+  double m = std::bit_cast<double>((bits & kMantissaBits) | kExponentOfOne);  // [1, 2)
+  double e = std::bit_cast<double>((bits >> 52) | kTwoPow52Bits) - kTwoPow52PlusBias;
+  if (m > kSqrt2) {
+    m = m * 0.5;
+    e = e + 1.0;
+  }
+  const double s = (m - 1.0) / (m + 1.0);
+  const double z = s * s;
+  double p = kSeries[kTerms - 1];
+  for (int k = kTerms - 2; k >= 0; --k) p = p * z + kSeries[k];
+  return e * kLn2High + (2.0 * s * p + e * kLn2Low);
+}
+
+}  // namespace gyrocomp::core

@@ -1,0 +1,410 @@
+// The pair force loop with AVX2 (pair_kernel.h). A scalar pre-pass keeps
+// the pairs within interaction range (most list entries of a wet run are
+// not); they are computed four at a time, each lane with the operations of
+// hertz_mindlin.h and lubrication.h in their order and without fused
+// multiply-adds, and the results are added serially in list order.
+#include "pair_kernel.h"
+
+#include "gyrocomp/core/log_positive.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define GYROCOMP_PAIR_KERNEL_AVX2 1
+#include <immintrin.h>
+#else
+#define GYROCOMP_PAIR_KERNEL_AVX2 0
+#endif
+
+namespace gyrocomp::core {
+
+#if GYROCOMP_PAIR_KERNEL_AVX2
+
+bool VectorPairKernelAvailable() { return __builtin_cpu_supports("avx2"); }
+
+namespace {
+
+constexpr int kLanes = 4;
+static_assert(sizeof(Vec3) == 3 * sizeof(double));
+static_assert(sizeof(HertzMindlinParams) == 4 * sizeof(double));
+
+// Only these functions are compiled for AVX2; nothing shared with the rest
+// of the engine is, so no AVX2 code can reach a CPU without it.
+#define GYROCOMP_AVX2 [[gnu::target("avx2"), gnu::always_inline]] inline
+
+struct V3 {
+  __m256d x, y, z;
+};
+
+GYROCOMP_AVX2 __m256d Add(__m256d a, __m256d b) { return _mm256_add_pd(a, b); }
+GYROCOMP_AVX2 __m256d Sub(__m256d a, __m256d b) { return _mm256_sub_pd(a, b); }
+GYROCOMP_AVX2 __m256d Mul(__m256d a, __m256d b) { return _mm256_mul_pd(a, b); }
+GYROCOMP_AVX2 __m256d Div(__m256d a, __m256d b) { return _mm256_div_pd(a, b); }
+GYROCOMP_AVX2 __m256d Set(double a) { return _mm256_set1_pd(a); }
+// b where mask, else a.
+GYROCOMP_AVX2 __m256d Pick(__m256d a, __m256d b, __m256d mask) { return _mm256_blendv_pd(a, b, mask); }
+
+GYROCOMP_AVX2 V3 Add(const V3& a, const V3& b) { return {Add(a.x, b.x), Add(a.y, b.y), Add(a.z, b.z)}; }
+GYROCOMP_AVX2 V3 Sub(const V3& a, const V3& b) { return {Sub(a.x, b.x), Sub(a.y, b.y), Sub(a.z, b.z)}; }
+GYROCOMP_AVX2 V3 Mul(const V3& a, __m256d s) { return {Mul(a.x, s), Mul(a.y, s), Mul(a.z, s)}; }
+GYROCOMP_AVX2 __m256d Dot(const V3& a, const V3& b) {
+  return Add(Add(Mul(a.x, b.x), Mul(a.y, b.y)), Mul(a.z, b.z));
+}
+GYROCOMP_AVX2 V3 Cross(const V3& a, const V3& b) {
+  return {Sub(Mul(a.y, b.z), Mul(a.z, b.y)), Sub(Mul(a.z, b.x), Mul(a.x, b.z)),
+          Sub(Mul(a.x, b.y), Mul(a.y, b.x))};
+}
+GYROCOMP_AVX2 V3 Pick(const V3& a, const V3& b, __m256d mask) {
+  return {Pick(a.x, b.x, mask), Pick(a.y, b.y, mask), Pick(a.z, b.z, mask)};
+}
+GYROCOMP_AVX2 V3 Zero3() { return {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()}; }
+
+// The Vec3s at four indices, as x, y and z columns (a masked load reads
+// just the three doubles, also at the end of an array).
+GYROCOMP_AVX2 V3 Gather(const Vec3* a, const std::uint32_t* idx) {
+  const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+  const __m256d r0 = _mm256_maskload_pd(&a[idx[0]].x, xyz);
+  const __m256d r1 = _mm256_maskload_pd(&a[idx[1]].x, xyz);
+  const __m256d r2 = _mm256_maskload_pd(&a[idx[2]].x, xyz);
+  const __m256d r3 = _mm256_maskload_pd(&a[idx[3]].x, xyz);
+  const __m256d x0x1z0z1 = _mm256_unpacklo_pd(r0, r1);
+  const __m256d y0y1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d x2x3z2z3 = _mm256_unpacklo_pd(r2, r3);
+  const __m256d y2y3 = _mm256_unpackhi_pd(r2, r3);
+  return {_mm256_permute2f128_pd(x0x1z0z1, x2x3z2z3, 0x20), _mm256_permute2f128_pd(y0y1, y2y3, 0x20),
+          _mm256_permute2f128_pd(x0x1z0z1, x2x3z2z3, 0x31)};
+}
+
+GYROCOMP_AVX2 __m256d Gather(const double* a, const std::uint32_t* idx) {
+  return _mm256_set_pd(a[idx[3]], a[idx[2]], a[idx[1]], a[idx[0]]);
+}
+
+// The contact constants of the four pairs, one column per field.
+struct Params4 {
+  __m256d youngs, shear, damping, friction;
+};
+GYROCOMP_AVX2 Params4 GatherParams(const HertzMindlinParams* const* p) {
+  const __m256d r0 = _mm256_loadu_pd(&p[0]->effective_youngs);
+  const __m256d r1 = _mm256_loadu_pd(&p[1]->effective_youngs);
+  const __m256d r2 = _mm256_loadu_pd(&p[2]->effective_youngs);
+  const __m256d r3 = _mm256_loadu_pd(&p[3]->effective_youngs);
+  const __m256d e01b01 = _mm256_unpacklo_pd(r0, r1);
+  const __m256d g01m01 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d e23b23 = _mm256_unpacklo_pd(r2, r3);
+  const __m256d g23m23 = _mm256_unpackhi_pd(r2, r3);
+  return {_mm256_permute2f128_pd(e01b01, e23b23, 0x20), _mm256_permute2f128_pd(g01m01, g23m23, 0x20),
+          _mm256_permute2f128_pd(e01b01, e23b23, 0x31), _mm256_permute2f128_pd(g01m01, g23m23, 0x31)};
+}
+
+struct Columns {
+  alignas(32) double x[kLanes], y[kLanes], z[kLanes];
+};
+GYROCOMP_AVX2 void Store(Columns& c, const V3& v) {
+  _mm256_store_pd(c.x, v.x);
+  _mm256_store_pd(c.y, v.y);
+  _mm256_store_pd(c.z, v.z);
+}
+inline Vec3 Lane(const Columns& c, int l) { return {c.x[l], c.y[l], c.z[l]}; }
+
+// Up to four pairs in range, computed together, then added in order.
+struct Block {
+  std::uint32_t i[kLanes], j[kLanes], k[kLanes];
+  int count = 0;
+  // Results per lane.
+  int contact_mask = 0, sliding_mask = 0;
+  alignas(32) double overlap[kLanes];
+  Columns contact_force, contact_torque_i, contact_torque_j, history;
+  Columns fluid_force, fluid_torque_i, fluid_torque_j;
+};
+
+// The serial half: sums forces in the scalar loop's order. The current
+// row's own sums are carried between blocks and added to its particle when
+// the row changes, as the scalar loop does at the end of a row.
+struct Accumulator {
+  std::size_t row = SIZE_MAX;
+  Vec3 force_i, torque_i;
+  PairKernelTotals totals;
+
+  void Flush(const PairKernelInput& in) {
+    if (row == SIZE_MAX) return;
+    in.force[row] += force_i;
+    in.torque[row] += torque_i;
+    force_i = Vec3{};
+    torque_i = Vec3{};
+  }
+
+  void Add(const PairKernelInput& in, const Block& b) {
+    // Locals and restrict pointers: the stores to the forces cannot change
+    // the block's results or the running sums, so they stay in registers.
+    Vec3* __restrict force = in.force;
+    Vec3* __restrict torque = in.torque;
+    Vec3* __restrict history = in.history;
+    const double* __restrict radius = in.radius;
+    const bool fluid = in.lubrication.enabled();
+    const bool rotation = in.rotation;
+    std::size_t current = row;
+    Vec3 fi = force_i, ti = torque_i;
+    PairKernelTotals t = totals;
+    for (int l = 0; l < b.count; ++l) {
+      const std::size_t i = b.i[l];
+      const std::size_t j = b.j[l];
+      if (i != current) {
+        if (current != SIZE_MAX) {
+          force[current] += fi;
+          torque[current] += ti;
+        }
+        fi = Vec3{};
+        ti = Vec3{};
+        current = i;
+      }
+      if (b.contact_mask & (1 << l)) {
+        const Vec3 f = Lane(b.contact_force, l);
+        fi += f;
+        force[j] -= f;
+        if (rotation) {
+          ti += Lane(b.contact_torque_i, l);
+          torque[j] += Lane(b.contact_torque_j, l);
+        }
+        t.sliding += (b.sliding_mask >> l) & 1;
+        const double r_min = std::min(radius[i], radius[j]);
+        if (b.overlap[l] > t.max_overlap_ratio * r_min) {
+          t.max_overlap_ratio = b.overlap[l] / r_min;
+          t.max_overlap_particle = in.id[radius[i] <= radius[j] ? i : j];
+        }
+        history[b.k[l]] = Lane(b.history, l);
+      } else {
+        ClearTangentialHistory(history[b.k[l]]);
+      }
+      if (fluid) {
+        const Vec3 f = Lane(b.fluid_force, l);
+        fi += f;
+        force[j] -= f;
+        ti += Lane(b.fluid_torque_i, l);
+        torque[j] += Lane(b.fluid_torque_j, l);
+      }
+    }
+    row = current;
+    force_i = fi;
+    torque_i = ti;
+    totals = t;
+  }
+};
+
+constexpr double kTwoThirds = 2.0 / 3.0;
+constexpr double kEightFifteenths = 8.0 / 15.0;
+
+// Hertz-Mindlin (hertz_mindlin.h, HertzMindlinForce) in four lanes.
+GYROCOMP_AVX2 void ContactLanes(const PairKernelInput& in, Block& b, const V3& n,
+                                __m256d overlap, __m256d r_star, __m256d ri, __m256d rj,
+                                __m256d contact) {
+  const __m256d half_overlap = Mul(Set(0.5), overlap);
+  const __m256d ai = Sub(ri, half_overlap);
+  const __m256d aj = Sub(rj, half_overlap);
+  const V3 vi = Gather(in.velocity, b.i);
+  const V3 vj = Gather(in.velocity, b.j);
+  const V3 wi = Gather(in.angular_velocity, b.i);
+  const V3 wj = Gather(in.angular_velocity, b.j);
+  const V3 slip =
+      Mul(Sub(Sub(vi, vj), Cross(Add(Mul(wi, ai), Mul(wj, aj)), n)), Set(in.time_step));
+  V3 rel;
+  if (in.predict) {
+    const V3 vdi = Gather(in.damper_velocity, b.i);
+    const V3 vdj = Gather(in.damper_velocity, b.j);
+    const V3 wdi = Gather(in.damper_angular_velocity, b.i);
+    const V3 wdj = Gather(in.damper_angular_velocity, b.j);
+    rel = Sub(Sub(vdi, vdj), Cross(Add(Mul(wdi, ai), Mul(wdj, aj)), n));
+  } else {
+    rel = Mul(slip, Set(1.0 / in.time_step));
+  }
+  const __m256d mass =
+      Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
+  const HertzMindlinParams* pp[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    pp[l] = in.params + static_cast<std::size_t>(in.material[b.i[l]]) * in.material_count +
+            static_cast<std::size_t>(in.material[b.j[l]]);
+  }
+  const Params4 p = GatherParams(pp);
+
+  const __m256d sqrt_rd = _mm256_sqrt_pd(Mul(r_star, overlap));
+  const __m256d vn = Dot(rel, n);
+  const __m256d sn = Mul(Mul(Set(2.0), p.youngs), sqrt_rd);
+  const __m256d kn_delta = Mul(Mul(Set(kTwoThirds), sn), overlap);
+  const __m256d damping = Mul(Set(kHertzDampingPrefactor), p.damping);
+  const __m256d gamma_n = Mul(damping, _mm256_sqrt_pd(Mul(sn, mass)));
+  __m256d fn = Sub(kn_delta, Mul(gamma_n, vn));
+  const __m256d zero = _mm256_setzero_pd();
+  fn = Pick(fn, zero, _mm256_cmp_pd(fn, zero, _CMP_LT_OQ));
+  const V3 normal_force = Mul(n, fn);
+
+  // Tangential: the history rotated into the tangent plane at its length.
+  const V3 vt = Sub(rel, Mul(n, vn));
+  V3 h = Gather(in.history, b.k);
+  const __m256d h2 = Dot(h, h);
+  const V3 projected = Sub(h, Mul(n, Dot(h, n)));
+  const __m256d p2 = Dot(projected, projected);
+  const V3 rotated = Pick(Zero3(), Mul(projected, _mm256_sqrt_pd(Div(h2, p2))),
+                          _mm256_cmp_pd(p2, zero, _CMP_GT_OQ));
+  h = Pick(h, rotated, _mm256_cmp_pd(h2, zero, _CMP_GT_OQ));
+  h = Add(h, Sub(slip, Mul(n, Dot(slip, n))));
+
+  const __m256d st = Mul(Mul(Set(8.0), p.shear), sqrt_rd);
+  const __m256d gamma_t = Mul(damping, _mm256_sqrt_pd(Mul(st, mass)));
+  // -st as the scalar code negates it: flip the sign bit (0 - st differs at 0).
+  V3 ft = Sub(Mul(h, _mm256_xor_pd(st, Set(-0.0))), Mul(vt, gamma_t));
+
+  const __m256d limit = Mul(p.friction, fn);
+  const __m256d ft2 = Dot(ft, ft);
+  const __m256d sliding = _mm256_and_pd(_mm256_cmp_pd(ft2, Mul(limit, limit), _CMP_GT_OQ), contact);
+  const V3 ft_limited = Mul(ft, Div(limit, _mm256_sqrt_pd(ft2)));
+  ft = Pick(ft, ft_limited, sliding);
+  h = Pick(h, Mul(ft_limited, Div(Set(-1.0), st)), sliding);
+
+  // Without friction: no history and no tangential force.
+  const __m256d frictionless = _mm256_cmp_pd(p.friction, zero, _CMP_LE_OQ);
+  ft = Pick(ft, Zero3(), frictionless);
+  h = Pick(h, Zero3(), frictionless);
+  const V3 force = Pick(Add(normal_force, ft), normal_force, frictionless);
+  const V3 torque = Cross(ft, n);
+
+  b.contact_mask = _mm256_movemask_pd(contact);
+  b.sliding_mask = _mm256_movemask_pd(_mm256_andnot_pd(frictionless, sliding));
+  _mm256_store_pd(b.overlap, overlap);
+  Store(b.contact_force, force);
+  Store(b.contact_torque_i, Mul(torque, ai));
+  Store(b.contact_torque_j, Mul(torque, aj));
+  Store(b.history, h);
+}
+
+// LogPositive (log_positive.h) in four lanes, for lanes in its fast range
+// (the ratio R* / h_eff always is).
+GYROCOMP_AVX2 __m256d LogPositive(__m256d x) {
+  using namespace log_positive;
+  const __m256i bits = _mm256_castpd_si256(x);
+  __m256d m = _mm256_castsi256_pd(_mm256_or_si256(
+      _mm256_and_si256(bits, _mm256_set1_epi64x(static_cast<long long>(kMantissaBits))),
+      _mm256_set1_epi64x(static_cast<long long>(kExponentOfOne))));
+  __m256d e = Sub(_mm256_castsi256_pd(_mm256_or_si256(
+                      _mm256_srli_epi64(bits, 52), _mm256_set1_epi64x(static_cast<long long>(kTwoPow52Bits)))),
+                  Set(kTwoPow52PlusBias));
+  const __m256d high = _mm256_cmp_pd(m, Set(kSqrt2), _CMP_GT_OQ);
+  m = Pick(m, Mul(m, Set(0.5)), high);
+  e = Pick(e, Add(e, Set(1.0)), high);
+  const __m256d one = Set(1.0);
+  const __m256d s = Div(Sub(m, one), Add(m, one));
+  const __m256d z = Mul(s, s);
+  __m256d p = Set(kSeries[kTerms - 1]);
+  for (int k = kTerms - 2; k >= 0; --k) p = Add(Mul(p, z), Set(kSeries[k]));
+  return Add(Mul(e, Set(kLn2High)), Add(Mul(Mul(Set(2.0), s), p), Mul(e, Set(kLn2Low))));
+}
+
+// Lubrication (lubrication.h, LubricationPairForce) in four lanes.
+GYROCOMP_AVX2 void FluidLanes(const PairKernelInput& in, Block& b, const V3& n,
+                              __m256d overlap, __m256d r_star, __m256d ri, __m256d rj) {
+  const LubricationParams& lub = in.lubrication;
+  const __m256d gap = _mm256_xor_pd(overlap, Set(-0.0));
+  const __m256d h_min = Set(lub.cutoff_min);
+  const __m256d h_eff = Pick(h_min, gap, _mm256_cmp_pd(gap, h_min, _CMP_GT_OQ));
+  const __m256d half_gap = Mul(Set(0.5), h_eff);
+  const __m256d ai = Add(ri, half_gap);
+  const __m256d aj = Add(rj, half_gap);
+  const V3 vdi = Gather(in.damper_velocity, b.i);
+  const V3 vdj = Gather(in.damper_velocity, b.j);
+  const V3 wdi = Gather(in.damper_angular_velocity, b.i);
+  const V3 wdj = Gather(in.damper_angular_velocity, b.j);
+  const V3 rel = Sub(Sub(vdi, vdj), Cross(Add(Mul(wdi, ai), Mul(wdj, aj)), n));
+  // Beyond h_max the force is zero (and still added, as the scalar loop does).
+  const __m256d active = _mm256_cmp_pd(gap, Set(lub.cutoff_max), _CMP_NGE_UQ);
+
+  const double six_pi_eta = 6.0 * std::numbers::pi * lub.viscosity;
+  const __m256d minus_six_pi_eta_r = Mul(Set(-six_pi_eta), r_star);
+  const __m256d dh_dt = Dot(rel, n);
+  const V3 squeeze = Mul(n, Div(Mul(Mul(minus_six_pi_eta_r, r_star), dh_dt), h_eff));
+
+  const __m256d zero = _mm256_setzero_pd();
+  __m256d bracket = Add(Mul(Set(kEightFifteenths), LogPositive(Div(r_star, h_eff))), Set(0.9588));
+  bracket = Pick(bracket, zero, _mm256_cmp_pd(bracket, zero, _CMP_LT_OQ));
+  const V3 vt = Sub(rel, Mul(n, dh_dt));
+  const V3 tangential = Pick(Zero3(), Mul(vt, Mul(minus_six_pi_eta_r, bracket)), active);
+  const V3 force = Pick(Zero3(), Add(squeeze, tangential), active);
+  const V3 torque = Cross(tangential, n);
+  Store(b.fluid_force, force);
+  Store(b.fluid_torque_i, Mul(torque, ai));
+  Store(b.fluid_torque_j, Mul(torque, aj));
+}
+
+// The geometry of the block's pairs, then the laws that apply.
+GYROCOMP_AVX2 void ComputeBlock(const PairKernelInput& in, Block& b) {
+  for (int l = b.count; l < kLanes; ++l) {  // idle lanes repeat lane 0
+    b.i[l] = b.i[0];
+    b.j[l] = b.j[0];
+    b.k[l] = b.k[0];
+  }
+  const V3 d = Sub(Gather(in.position, b.i), Gather(in.position, b.j));
+  const __m256d ri = Gather(in.radius, b.i);
+  const __m256d rj = Gather(in.radius, b.j);
+  const __m256d rsum = Add(ri, rj);
+  const __m256d dist = _mm256_sqrt_pd(Dot(d, d));
+  const V3 n = Mul(d, Div(Set(1.0), dist));
+  const __m256d overlap = Sub(rsum, dist);
+  const __m256d r_star = Div(Mul(ri, rj), rsum);
+  const __m256d contact = _mm256_cmp_pd(overlap, _mm256_setzero_pd(), _CMP_GT_OQ);
+  const int lanes = (1 << b.count) - 1;
+  b.contact_mask = 0;
+  b.sliding_mask = 0;
+  if (_mm256_movemask_pd(contact) & lanes) {
+    ContactLanes(in, b, n, overlap, r_star, ri, rj, contact);
+    b.contact_mask &= lanes;
+  }
+  if (in.lubrication.enabled()) FluidLanes(in, b, n, overlap, r_star, ri, rj);
+}
+
+}  // namespace
+
+[[gnu::target("avx2")]] void ComputePairForcesVector(const PairKernelInput& in,
+                                                     std::size_t row_begin, std::size_t row_end,
+                                                     PairKernelTotals& totals) {
+  const double reach = in.lubrication.enabled() ? in.lubrication.cutoff_max : 0.0;
+  Accumulator sum;
+  sum.totals = totals;
+  Block block;
+  for (std::size_t i = row_begin; i < row_end; ++i) {
+    const Vec3 xi = in.position[i];
+    const double ri = in.radius[i];
+    for (std::uint32_t k = in.offsets[i]; k < in.offsets[i + 1]; ++k) {
+      const std::uint32_t j = in.partners[k];
+      const Vec3 d = xi - in.position[j];
+      const double range = ri + in.radius[j] + reach;
+      if (SquaredNorm(d) >= range * range) {
+        ClearTangentialHistory(in.history[k]);
+        continue;
+      }
+      block.i[block.count] = static_cast<std::uint32_t>(i);
+      block.j[block.count] = j;
+      block.k[block.count] = k;
+      if (++block.count == kLanes) {
+        ComputeBlock(in, block);
+        sum.Add(in, block);
+        block.count = 0;
+      }
+    }
+  }
+  if (block.count > 0) {
+    ComputeBlock(in, block);
+    sum.Add(in, block);
+  }
+  sum.Flush(in);
+  totals = sum.totals;
+}
+
+#undef GYROCOMP_AVX2
+
+#else  // no AVX2 kernel in this build
+
+bool VectorPairKernelAvailable() { return false; }
+void ComputePairForcesVector(const PairKernelInput&, std::size_t, std::size_t, PairKernelTotals&) {}
+
+#endif
+
+}  // namespace gyrocomp::core

@@ -1,0 +1,55 @@
+// The particle-particle force loop with AVX2, four pairs at a time, for
+// CPUs that have it (internal to the engine; Simulation::ComputePairForces
+// picks it). It does exactly the scalar loop's arithmetic in each lane and
+// adds the forces in the scalar loop's order, so its results are the same
+// bits: a test runs both and compares them.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "gyrocomp/core/hertz_mindlin.h"
+#include "gyrocomp/core/lubrication.h"
+#include "gyrocomp/core/vec3.h"
+
+namespace gyrocomp::core {
+
+// What one pass reads and where it writes (pointers into the engine's arrays).
+struct PairKernelInput {
+  const std::uint32_t* offsets = nullptr;  // half neighbour list, CSR rows
+  const std::uint32_t* partners = nullptr;
+  Vec3* history = nullptr;                 // per list entry
+  const Vec3* position = nullptr;
+  const Vec3* velocity = nullptr;
+  const Vec3* angular_velocity = nullptr;
+  const Vec3* damper_velocity = nullptr;   // predicted, or velocity itself
+  const Vec3* damper_angular_velocity = nullptr;
+  const double* radius = nullptr;
+  const double* inv_mass = nullptr;
+  const int* material = nullptr;
+  const std::int64_t* id = nullptr;
+  const HertzMindlinParams* params = nullptr;  // [mi * material_count + mj]
+  std::size_t material_count = 0;
+  Vec3* force = nullptr;
+  Vec3* torque = nullptr;
+  double time_step = 0.0;
+  LubricationParams lubrication;
+  bool rotation = true;
+  bool predict = false;
+};
+
+// The pass's running maxima and counts (as in Simulation::ForceSink).
+struct PairKernelTotals {
+  double max_overlap_ratio = 0.0;
+  std::int64_t max_overlap_particle = -1;
+  std::int64_t sliding = 0;
+};
+
+// True where this build has the kernel and the CPU runs AVX2.
+bool VectorPairKernelAvailable();
+
+// Rows [row_begin, row_end) of the list; call only when available.
+void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin,
+                             std::size_t row_end, PairKernelTotals& totals);
+
+}  // namespace gyrocomp::core

@@ -1,0 +1,104 @@
+// The AVX2 pair loop gives the scalar loop's bits: positions, velocities,
+// spins, forces, torques and contact histories after hundreds of steps of a
+// dense, spinning, partly sliding lattice, dry and wet, with and without
+// friction and damping, with mixed materials and on two threads.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <memory>
+
+#include "gyrocomp/core/random.h"
+#include "gyrocomp/core/simulation.h"
+
+namespace gyrocomp::core::testing {
+namespace {
+
+struct Variant {
+  const char* name;
+  double friction = 0.4;
+  double restitution = 0.6;
+  double viscosity = 0.0;   // Pa s
+  bool mixed = false;       // every third sphere frictionless and elastic
+  int threads = 1;
+};
+void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
+
+std::unique_ptr<Simulation> Lattice(const Variant& v, bool vector_kernel) {
+  std::vector<Material> materials{
+      Material{"a", 1e7, 0.25, 2650.0, v.friction, v.restitution},
+      Material{"b", 2e7, 0.3, 2500.0, 0.0, 1.0}};
+  EngineConfig config;
+  config.time_step = 2e-7;
+  config.threads = v.threads;
+  config.vector_kernel = vector_kernel;
+  config.gravity = {0, 0, -9.81};
+  if (v.viscosity > 0.0) config.lubrication = {v.viscosity, 2e-3, 2e-4, false};
+  auto sim = std::make_unique<Simulation>(materials, config);
+  Random rng(7);
+  const double r = 1e-3, spacing = 1.97 * r;  // most neighbours overlap
+  std::int64_t id = 0;
+  for (int ix = 0; ix < 8; ++ix)
+    for (int iy = 0; iy < 8; ++iy)
+      for (int iz = 0; iz < 8; ++iz) {
+        const Vec3 x{ix * spacing, iy * spacing, iz * spacing};
+        const Vec3 vel{rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2)};
+        const Vec3 spin{rng.Uniform(-50, 50), rng.Uniform(-50, 50), rng.Uniform(-50, 50)};
+        const int material = v.mixed && id % 3 == 0 ? 1 : 0;
+        sim->AddParticle(id++, r * rng.Uniform(0.9, 1.1), material, x, vel, spin);
+      }
+  sim->AddWall(MakePlane({0, 0, -1e-3}, {0, 0, 1}, 0, 0.3));
+  sim->AddWall(MakeCylinder({7e-3, 7e-3, 0}, {0, 0, 1}, 9e-3, 0, 0.3));
+  sim->Initialize();
+  return sim;
+}
+
+template <typename T>
+bool SameBits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+class VectorKernel : public ::testing::TestWithParam<Variant> {};
+
+TEST_P(VectorKernel, GivesTheScalarLoopsBits) {
+  if (!Simulation::VectorKernelAvailable()) GTEST_SKIP() << "no AVX2 on this CPU";
+  const Variant& v = GetParam();
+  auto scalar = Lattice(v, false);
+  auto vector = Lattice(v, true);
+  ASSERT_FALSE(scalar->vector_kernel());
+  ASSERT_TRUE(vector->vector_kernel());
+  std::int64_t sliding_seen = 0;
+  for (int step = 0; step < 400; ++step) {
+    scalar->Step();
+    vector->Step();
+    sliding_seen += scalar->sliding_contacts();
+    ASSERT_EQ(scalar->sliding_contacts(), vector->sliding_contacts()) << "step " << step;
+    ASSERT_EQ(scalar->last_max_overlap_ratio(), vector->last_max_overlap_ratio()) << step;
+    ASSERT_EQ(scalar->last_max_overlap_particle(), vector->last_max_overlap_particle()) << step;
+  }
+  const Particles& a = scalar->particles();
+  const Particles& b = vector->particles();
+  EXPECT_TRUE(SameBits(a.position, b.position));
+  EXPECT_TRUE(SameBits(a.velocity, b.velocity));
+  EXPECT_TRUE(SameBits(a.angular_velocity, b.angular_velocity));
+  EXPECT_TRUE(SameBits(a.force, b.force));
+  EXPECT_TRUE(SameBits(a.torque, b.torque));
+  EXPECT_TRUE(SameBits(scalar->neighbor_list().history(), vector->neighbor_list().history()));
+  // The scene exercises what it claims: contacts, and sliding where there is friction.
+  EXPECT_GT(scalar->last_max_overlap_ratio(), 0.0);
+  if (v.friction > 0.0) {
+    EXPECT_GT(sliding_seen, 0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, VectorKernel,
+    ::testing::Values(Variant{"dry"}, Variant{"frictionless", 0.0},
+                      Variant{"undamped", 0.4, 1.0}, Variant{"wet", 0.4, 0.6, 0.1},
+                      Variant{"wet_frictionless", 0.0, 0.6, 0.1},
+                      Variant{"mixed", 0.4, 0.6, 0.0, true},
+                      Variant{"mixed_wet", 0.4, 0.6, 0.05, true},
+                      Variant{"two_threads_wet", 0.4, 0.6, 0.1, false, 2}),
+    [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
+
+}  // namespace
+}  // namespace gyrocomp::core::testing
