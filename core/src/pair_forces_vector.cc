@@ -1,8 +1,9 @@
 // The pair force loop with AVX2 (pair_kernel.h). A scalar pre-pass keeps
-// the pairs within interaction range (most list entries of a wet run are
-// not); they are computed four at a time, each lane with the operations of
-// hertz_mindlin.h and lubrication.h in their order and without fused
-// multiply-adds, and the results are added serially in list order.
+// the pairs within interaction range (the list also holds pairs up to a
+// skin beyond it); they are computed four at a time, each lane with the
+// operations of hertz_mindlin.h and lubrication.h in their order and
+// without fused multiply-adds, and the results are added serially in list
+// order.
 #include "pair_kernel.h"
 
 #include "gyrocomp/core/log_positive.h"
