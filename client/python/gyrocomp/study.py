@@ -58,14 +58,14 @@ LETTER_STUDY: dict[str, Any] = {
         "reduced": {
             "description": (
                 "1000 spheres (d = 2 mm, 0.8-1.2 d) in a 20 mm (10 d) mold, the letter's material "
-                "(30 GPa, nu 0.2, 2650 kg/m^3, friction 0.2, e 0.5) softened to E = 15 GPa "
-                "(stiffness_scale 0.5, one stiffness for every point: safe for the overlap guard "
+                "(30 GPa, nu 0.2, 2650 kg/m^3, friction 0.2, e 0.5) softened to E = 6 GPa "
+                "(stiffness_scale 0.2, one stiffness for every point: the overlap guard holds, 3.6% of R "
                 "at 1000 kPa), time step 0.2 of the Rayleigh time, 0.5 s of gyration (a quarter of a "
                 "gyration at 30 rpm; T_hat up to 50), sampled every 2 ms, force histograms at 0.1 s and the end"),
             "base": {"gyratory": {
                 "mean_diameter_mm": 2, "size_spread": 0.2,
                 "particle_count": 1000, "mold_diameter_mm": 20, "tilt_deg": 0.25,
-                "stiffness_scale": 0.5, "rayleigh_fraction": 0.2, "seed": 1,
+                "stiffness_scale": 0.2, "rayleigh_fraction": 0.2, "seed": 1,
                 "duration": 0.5, "sample_interval": 0.002, "histogram_times": [0.1],
                 "settle_energy_ratio": 1e-3, "settle_max_time": 0.3,
             }},

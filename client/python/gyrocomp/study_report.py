@@ -324,6 +324,23 @@ def _fmt(value: float, digits: int = 4) -> str:
     return "n/a" if value is None or not np.isfinite(value) else f"{value:.{digits}f}"
 
 
+def merge_verdict(merges: dict[float, sf.Merge], reached: dict[float, float]) -> str:
+    """Finding 2's verdict from each pressure's merge and the largest final phi
+    of its viscosity runs: unmerged curves that all end below the letter's
+    merge (0.59 - tolerance) cannot tell, since the letter has them apart there too."""
+    if not merges or any(m.always for m in merges.values()):
+        return "cannot tell"
+    real = [m for m in merges.values() if m.merged]
+    unmerged = [p for p, m in merges.items() if not m.merged]
+    near = all(abs(m.phi - LETTER_MERGE_PHI) <= MERGE_PHI_TOLERANCE for m in real)
+    if unmerged:
+        if not all(reached.get(p, math.inf) < LETTER_MERGE_PHI - MERGE_PHI_TOLERANCE for p in unmerged):
+            return "disagree"  # apart where the letter has them merged
+        return "cannot tell" if not real else "partly" if near else "disagree"
+    same = max(m.phi for m in real) - min(m.phi for m in real) <= MERGE_PHI_TOLERANCE
+    return "agree" if near and same else "partly" if same or near else "disagree"
+
+
 def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) -> list[Finding]:
     """The four findings of the letter, each as numbers with a verdict."""
     family = {p.key: p for p in panels(runs)}
@@ -350,10 +367,12 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
          "pressure_spread_rms": pressure.rms, "ratio": ratio}))
 
     # 2. The viscosity curves merge at phi ~ 0.59, the same at both pressures (Fig. 2b, 2c).
-    merges = {}
+    merges, reached = {}, {}
     for key, panel in family.items():
         if panel.varies == "viscosity_cp" and panel.runs:
-            merges[panel.fixed.get("pressure_kpa")] = sf.merge_point(_curves(panel.runs, "t_hat"), tolerance)
+            curves = _curves(panel.runs, "t_hat")
+            merges[panel.fixed.get("pressure_kpa")] = sf.merge_point(curves, tolerance)
+            reached[panel.fixed.get("pressure_kpa")] = max(float(y[-1]) for _, y in curves if len(y))
     parts = []
     for p, m in merges.items():
         if m.merged and not m.always:
@@ -363,23 +382,19 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
             parts.append(f"{p:g} kPa: never apart by more than {tolerance:g} (max spread {_fmt(m.max_spread)})")
         else:
             parts.append(f"{p:g} kPa: not merged by the end (spread {_fmt(m.end_spread)} at the end, up to "
-                         f"{_fmt(m.max_spread)})")
-    real = [m for m in merges.values() if m.merged and not m.always]
-    if len(merges) < 1 or any(m.always for m in merges.values()):
-        verdict = "cannot tell"
-    elif len(real) < len(merges):
-        verdict = "disagree"
-    else:
-        near = all(abs(m.phi - LETTER_MERGE_PHI) <= MERGE_PHI_TOLERANCE for m in real)
-        same = max(m.phi for m in real) - min(m.phi for m in real) <= MERGE_PHI_TOLERANCE
-        verdict = "agree" if near and same else "partly" if same or near else "disagree"
+                         f"{_fmt(m.max_spread)}; the densest run ends at phi = {_fmt(reached[p])})")
+    verdict = merge_verdict(merges, reached)
+    if verdict == "cannot tell" and merges and not any(m.merged for m in merges.values()):
+        parts.append(f"every run ends below {LETTER_MERGE_PHI} - {MERGE_PHI_TOLERANCE:g}, where the letter too "
+                     f"has the viscosity curves apart: the merge lies beyond this size")
     out.append(Finding(
         2, "Viscosity only matters before phi ~ 0.59, at either pressure (Fig. 2b, 2c)",
         "above phi ~ 0.59 the viscosity has no effect, whatever its value; the same solid fraction at 100 and 600 kPa",
         (f"the viscosity curves of one pressure merge at the first T_hat from which their spread (max - min of "
          f"phi at fixed T_hat) stays within {tolerance:g} to the end; the merge phi is their mean there; agree if "
          f"each merge phi is within {MERGE_PHI_TOLERANCE:g} of {LETTER_MERGE_PHI} and of each other, partly if "
-         f"only one of the two holds"),
+         f"only one of the two holds; cannot tell if the curves have not merged but every run ends below "
+         f"{LETTER_MERGE_PHI} - {MERGE_PHI_TOLERANCE:g} (the merge would lie beyond the runs)"),
         "; ".join(parts) or "no viscosity runs", verdict,
         {f"{p:g}kPa": dataclasses.asdict(m) for p, m in merges.items()}))
 
