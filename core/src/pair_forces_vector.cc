@@ -193,6 +193,14 @@ struct Accumulator {
   }
 };
 
+// The velocity of i's surface point minus j's, lever arms ai and aj:
+// (v_i - v_j) - (w_i ai + w_j aj) x n, as both kernels write it.
+GYROCOMP_AVX2 V3 SurfaceVelocity(const Vec3* v, const Vec3* w, const Block& b, __m256d ai,
+                                 __m256d aj, const V3& n) {
+  const V3 arms = Add(Mul(Gather(w, b.i), ai), Mul(Gather(w, b.j), aj));
+  return Sub(Sub(Gather(v, b.i), Gather(v, b.j)), Cross(arms, n));
+}
+
 constexpr double kTwoThirds = 2.0 / 3.0;
 constexpr double kEightFifteenths = 8.0 / 15.0;
 
@@ -203,22 +211,11 @@ GYROCOMP_AVX2 void ContactLanes(const PairKernelInput& in, Block& b, const V3& n
   const __m256d half_overlap = Mul(Set(0.5), overlap);
   const __m256d ai = Sub(ri, half_overlap);
   const __m256d aj = Sub(rj, half_overlap);
-  const V3 vi = Gather(in.velocity, b.i);
-  const V3 vj = Gather(in.velocity, b.j);
-  const V3 wi = Gather(in.angular_velocity, b.i);
-  const V3 wj = Gather(in.angular_velocity, b.j);
-  const V3 slip =
-      Mul(Sub(Sub(vi, vj), Cross(Add(Mul(wi, ai), Mul(wj, aj)), n)), Set(in.time_step));
-  V3 rel;
-  if (in.predict) {
-    const V3 vdi = Gather(in.damper_velocity, b.i);
-    const V3 vdj = Gather(in.damper_velocity, b.j);
-    const V3 wdi = Gather(in.damper_angular_velocity, b.i);
-    const V3 wdj = Gather(in.damper_angular_velocity, b.j);
-    rel = Sub(Sub(vdi, vdj), Cross(Add(Mul(wdi, ai), Mul(wdj, aj)), n));
-  } else {
-    rel = Mul(slip, Set(1.0 / in.time_step));
-  }
+  const V3 slip = Mul(SurfaceVelocity(in.velocity, in.angular_velocity, b, ai, aj, n),
+                      Set(in.time_step));
+  const V3 rel = in.predict
+                     ? SurfaceVelocity(in.damper_velocity, in.damper_angular_velocity, b, ai, aj, n)
+                     : Mul(slip, Set(1.0 / in.time_step));
   const __m256d mass =
       Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
   const HertzMindlinParams* pp[kLanes];
@@ -310,11 +307,7 @@ GYROCOMP_AVX2 void FluidLanes(const PairKernelInput& in, Block& b, const V3& n,
   const __m256d half_gap = Mul(Set(0.5), h_eff);
   const __m256d ai = Add(ri, half_gap);
   const __m256d aj = Add(rj, half_gap);
-  const V3 vdi = Gather(in.damper_velocity, b.i);
-  const V3 vdj = Gather(in.damper_velocity, b.j);
-  const V3 wdi = Gather(in.damper_angular_velocity, b.i);
-  const V3 wdj = Gather(in.damper_angular_velocity, b.j);
-  const V3 rel = Sub(Sub(vdi, vdj), Cross(Add(Mul(wdi, ai), Mul(wdj, aj)), n));
+  const V3 rel = SurfaceVelocity(in.damper_velocity, in.damper_angular_velocity, b, ai, aj, n);
   // Beyond h_max the force is zero (and still added, as the scalar loop does).
   const __m256d active = _mm256_cmp_pd(gap, Set(lub.cutoff_max), _CMP_NGE_UQ);
 
