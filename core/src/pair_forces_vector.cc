@@ -137,59 +137,40 @@ struct Accumulator {
   }
 
   void Add(const PairKernelInput& in, const Block& b) {
-    // Locals and restrict pointers: the stores to the forces cannot change
-    // the block's results or the running sums, so they stay in registers.
-    Vec3* __restrict force = in.force;
-    Vec3* __restrict torque = in.torque;
-    Vec3* __restrict history = in.history;
-    const double* __restrict radius = in.radius;
     const bool fluid = in.lubrication.enabled();
-    const bool rotation = in.rotation;
-    std::size_t current = row;
-    Vec3 fi = force_i, ti = torque_i;
-    PairKernelTotals t = totals;
     for (int l = 0; l < b.count; ++l) {
       const std::size_t i = b.i[l];
       const std::size_t j = b.j[l];
-      if (i != current) {
-        if (current != SIZE_MAX) {
-          force[current] += fi;
-          torque[current] += ti;
-        }
-        fi = Vec3{};
-        ti = Vec3{};
-        current = i;
+      if (i != row) {
+        Flush(in);
+        row = i;
       }
       if (b.contact_mask & (1 << l)) {
         const Vec3 f = Lane(b.contact_force, l);
-        fi += f;
-        force[j] -= f;
-        if (rotation) {
-          ti += Lane(b.contact_torque_i, l);
-          torque[j] += Lane(b.contact_torque_j, l);
+        force_i += f;
+        in.force[j] -= f;
+        if (in.rotation) {
+          torque_i += Lane(b.contact_torque_i, l);
+          in.torque[j] += Lane(b.contact_torque_j, l);
         }
-        t.sliding += (b.sliding_mask >> l) & 1;
-        const double r_min = std::min(radius[i], radius[j]);
-        if (b.overlap[l] > t.max_overlap_ratio * r_min) {
-          t.max_overlap_ratio = b.overlap[l] / r_min;
-          t.max_overlap_particle = in.id[radius[i] <= radius[j] ? i : j];
+        totals.sliding += (b.sliding_mask >> l) & 1;
+        const double r_min = std::min(in.radius[i], in.radius[j]);
+        if (b.overlap[l] > totals.max_overlap_ratio * r_min) {
+          totals.max_overlap_ratio = b.overlap[l] / r_min;
+          totals.max_overlap_particle = in.id[in.radius[i] <= in.radius[j] ? i : j];
         }
-        history[b.k[l]] = Lane(b.history, l);
+        in.history[b.k[l]] = Lane(b.history, l);
       } else {
-        ClearTangentialHistory(history[b.k[l]]);
+        ClearTangentialHistory(in.history[b.k[l]]);
       }
       if (fluid) {
         const Vec3 f = Lane(b.fluid_force, l);
-        fi += f;
-        force[j] -= f;
-        ti += Lane(b.fluid_torque_i, l);
-        torque[j] += Lane(b.fluid_torque_j, l);
+        force_i += f;
+        in.force[j] -= f;
+        torque_i += Lane(b.fluid_torque_i, l);
+        in.torque[j] += Lane(b.fluid_torque_j, l);
       }
     }
-    row = current;
-    force_i = fi;
-    torque_i = ti;
-    totals = t;
   }
 };
 
