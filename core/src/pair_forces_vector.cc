@@ -111,7 +111,8 @@ inline Vec3 Lane(const Columns& c, int l) { return {c.x[l], c.y[l], c.z[l]}; }
 
 // Up to four pairs in range, computed together, then added in order.
 struct Block {
-  std::uint32_t i[kLanes], j[kLanes], k[kLanes];
+  // Four entries each, in the hit list (idle lanes repeat a real pair).
+  const std::uint32_t *i, *j, *k;
   int count = 0;
   // Results per lane.
   int contact_mask = 0, sliding_mask = 0;
@@ -311,11 +312,6 @@ GYROCOMP_AVX2 void FluidLanes(const PairKernelInput& in, Block& b, const V3& n,
 
 // The geometry of the block's pairs, then the laws that apply.
 GYROCOMP_AVX2 void ComputeBlock(const PairKernelInput& in, Block& b) {
-  for (int l = b.count; l < kLanes; ++l) {  // idle lanes repeat lane 0
-    b.i[l] = b.i[0];
-    b.j[l] = b.j[0];
-    b.k[l] = b.k[0];
-  }
   const V3 d = Sub(Gather(in.position, b.i), Gather(in.position, b.j));
   const __m256d ri = Gather(in.radius, b.i);
   const __m256d rj = Gather(in.radius, b.j);
@@ -337,38 +333,68 @@ GYROCOMP_AVX2 void ComputeBlock(const PairKernelInput& in, Block& b) {
 
 }  // namespace
 
+// The pairs in range, gathered a chunk at a time by a pre-pass without
+// data-dependent branches, so that the four-lane blocks then run back to
+// back (a mispredicted range test in between would cost more than a pair).
+struct Hits {
+  static constexpr int kCapacity = 64;  // a multiple of kLanes; 16 blocks fit in L1
+  std::uint32_t i[kCapacity + kLanes], j[kCapacity + kLanes], k[kCapacity + kLanes];
+  int count = 0;
+};
+
+// Computes the hits four at a time, then adds them in order: the blocks are
+// independent, so the CPU overlaps one's long chain of divisions and roots
+// with the next. Kept out of line so that the pre-pass stays a tight loop.
+[[gnu::target("avx2"), gnu::noinline]] void ComputeHits(const PairKernelInput& in, Hits& hits,
+                                                        Block* blocks, Accumulator& sum) {
+  int n = 0;
+  for (int h = 0; h < hits.count; h += kLanes, ++n) {
+    Block& block = blocks[n];
+    block.count = std::min(kLanes, hits.count - h);
+    for (int l = block.count; l < kLanes; ++l) {  // idle lanes repeat lane 0
+      hits.i[h + l] = hits.i[h];
+      hits.j[h + l] = hits.j[h];
+      hits.k[h + l] = hits.k[h];
+    }
+    block.i = &hits.i[h];
+    block.j = &hits.j[h];
+    block.k = &hits.k[h];
+    ComputeBlock(in, block);
+  }
+  for (int b = 0; b < n; ++b) sum.Add(in, blocks[b]);
+  hits.count = 0;
+}
+
 [[gnu::target("avx2")]] void ComputePairForcesVector(const PairKernelInput& in,
                                                      std::size_t row_begin, std::size_t row_end,
                                                      PairKernelTotals& totals) {
   const double reach = in.lubrication.enabled() ? in.lubrication.cutoff_max : 0.0;
   Accumulator sum;
   sum.totals = totals;
-  Block block;
+  Block blocks[Hits::kCapacity / kLanes + 1];
+  Hits hits;
   for (std::size_t i = row_begin; i < row_end; ++i) {
     const Vec3 xi = in.position[i];
     const double ri = in.radius[i];
-    for (std::uint32_t k = in.offsets[i]; k < in.offsets[i + 1]; ++k) {
+    const std::uint32_t end = in.offsets[i + 1];
+    for (std::uint32_t k = in.offsets[i]; k < end; ++k) {
+      if (hits.count == Hits::kCapacity) ComputeHits(in, hits, blocks, sum);
       const std::uint32_t j = in.partners[k];
       const Vec3 d = xi - in.position[j];
       const double range = ri + in.radius[j] + reach;
-      if (SquaredNorm(d) >= range * range) {
-        ClearTangentialHistory(in.history[k]);
-        continue;
-      }
-      block.i[block.count] = static_cast<std::uint32_t>(i);
-      block.j[block.count] = j;
-      block.k[block.count] = k;
-      if (++block.count == kLanes) {
-        ComputeBlock(in, block);
-        sum.Add(in, block);
-        block.count = 0;
-      }
+      const bool hit = SquaredNorm(d) < range * range;
+      hits.i[hits.count] = static_cast<std::uint32_t>(i);
+      hits.j[hits.count] = j;
+      hits.k[hits.count] = k;
+      hits.count += hit ? 1 : 0;
+      // An open pair's history is cleared; it rarely holds any (one branch
+      // that is almost never taken instead of one on the range test).
+      Vec3& history = in.history[k];
+      const bool stale = (history.x != 0.0) | (history.y != 0.0) | (history.z != 0.0);
+      if (stale & !hit) history = Vec3{};
     }
   }
-  if (block.count > 0) {
-    ComputeBlock(in, block);
-    sum.Add(in, block);
-  }
+  ComputeHits(in, hits, blocks, sum);
   sum.Flush(in);
   totals = sum.totals;
 }

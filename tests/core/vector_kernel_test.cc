@@ -1,7 +1,8 @@
 // The AVX2 pair loop gives the scalar loop's bits: positions, velocities,
 // spins, forces, torques and contact histories after hundreds of steps of a
 // dense, spinning, partly sliding lattice, dry and wet, with and without
-// friction and damping, with mixed materials and on two threads.
+// friction and damping, with mixed materials, on two threads and with rows
+// of pairs longer than the loop's chunk.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -20,6 +21,7 @@ struct Variant {
   double viscosity = 0.0;   // Pa s
   bool mixed = false;       // every third sphere frictionless and elastic
   int threads = 1;
+  double reach = 2e-3;      // lubrication h_max, m
 };
 void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 
@@ -32,7 +34,7 @@ std::unique_ptr<Simulation> Lattice(const Variant& v, bool vector_kernel) {
   config.threads = v.threads;
   config.vector_kernel = vector_kernel;
   config.gravity = {0, 0, -9.81};
-  if (v.viscosity > 0.0) config.lubrication = {v.viscosity, 2e-3, 2e-4, false};
+  if (v.viscosity > 0.0) config.lubrication = {v.viscosity, v.reach, 2e-4, false};
   auto sim = std::make_unique<Simulation>(materials, config);
   Random rng(7);
   const double r = 1e-3, spacing = 1.97 * r;  // most neighbours overlap
@@ -97,7 +99,9 @@ INSTANTIATE_TEST_SUITE_P(
                       Variant{"wet_frictionless", 0.0, 0.6, 0.1},
                       Variant{"mixed", 0.4, 0.6, 0.0, true},
                       Variant{"mixed_wet", 0.4, 0.6, 0.05, true},
-                      Variant{"two_threads_wet", 0.4, 0.6, 0.1, false, 2}),
+                      Variant{"two_threads_wet", 0.4, 0.6, 0.1, false, 2},
+                      // Rows of about 150 pairs: longer than the loop's chunk of hits.
+                      Variant{"wet_wide_reach", 0.4, 0.6, 0.1, false, 1, 6e-3}),
     [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
 
 }  // namespace
