@@ -81,7 +81,8 @@ TEST(ServoPlate, HoldsTargetPressureOnAStaticPacking) {
 TEST(ServoPlate, PlateLoadIsTheSumOfItsContactForces) {
   Bed bed = MakeBed(2e4, 11);
   Simulation& sim = *bed.sim;
-  ASSERT_FALSE(sim.RunUntil(sim.time() + 0.05).has_value());
+  const auto trip = sim.RunUntil(sim.time() + 0.05);
+  ASSERT_FALSE(trip.has_value()) << trip->message;
   const Wall& lid = sim.walls()[bed.plate];
   // Newton's third law: the load on the plate is minus what it pushes with.
   EXPECT_NEAR(lid.normal_load, -Dot(lid.load, lid.normal), 1e-9 * lid.normal_load);
