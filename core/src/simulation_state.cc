@@ -6,7 +6,10 @@
 namespace gyrocomp::core {
 namespace {
 
-constexpr std::uint64_t kEngineStateTag = 0x31454e49474e4547ULL;  // "GENGINE1"
+constexpr std::uint64_t kEngineStateTag = 0x32454e49474e4547ULL;  // "GENGINE2"
+// The first layout, without the servo's integral term: still read (the
+// integral then starts from zero).
+constexpr std::uint64_t kEngineStateTagV1 = 0x31454e49474e4547ULL;  // "GENGINE1"
 
 template <typename T>
 void PutOptional(ByteWriter& out, const std::optional<T>& v) {
@@ -38,9 +41,10 @@ void PutWall(ByteWriter& out, const Wall& w) {
   out.Put(w.normal_load);
   out.Put(w.contact_stiffness);
   out.Put(w.contacts);
+  out.Put(w.servo_integral);
 }
 
-Wall GetWall(ByteReader& in) {
+Wall GetWall(ByteReader& in, bool with_integral) {
   Wall w;
   w.kind = in.Get<WallKind>();
   w.material = in.Get<int>();
@@ -60,6 +64,7 @@ Wall GetWall(ByteReader& in) {
   w.normal_load = in.Get<double>();
   w.contact_stiffness = in.Get<double>();
   w.contacts = in.Get<int>();
+  if (with_integral) w.servo_integral = in.Get<double>();
   return w;
 }
 
@@ -118,9 +123,11 @@ void Simulation::SaveState(ByteWriter& out) const {
 
 void Simulation::RestoreState(ByteReader& in) {
   if (!initialized_) throw std::logic_error("Simulation::RestoreState before Initialize");
-  if (in.Get<std::uint64_t>() != kEngineStateTag) {
+  const auto tag = in.Get<std::uint64_t>();
+  if (tag != kEngineStateTag && tag != kEngineStateTagV1) {
     throw std::runtime_error("not an engine state (bad tag)");
   }
+  const bool with_integral = tag == kEngineStateTag;
   time_ = in.Get<double>();
   steps_ = in.Get<std::int64_t>();
   config_.time_step = in.Get<double>();
@@ -145,7 +152,7 @@ void Simulation::RestoreState(ByteReader& in) {
   }
   const auto walls = in.Get<std::uint64_t>();
   if (walls != walls_.size()) throw std::runtime_error("engine state has another wall count");
-  for (Wall& w : walls_) w = GetWall(in);
+  for (Wall& w : walls_) w = GetWall(in, with_integral);
   for (auto& h : wall_history_) {
     h = in.GetVector<Vec3>();
     if (h.size() != n) throw std::runtime_error("engine state has another particle count");

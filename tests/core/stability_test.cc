@@ -155,13 +155,11 @@ TEST(Stability, TenKpaIn1000CpIsStable) {
   GyratorySpec s = Small();
   s.pressure = 1e4;
   s.lubrication.viscosity = 1.0;
-  // 20%, not 3%: in 1000 cP at 10 kPa the plate pressure is still rising
-  // after the ramp (a slow viscous transient: the mean over 12.5-20 ms was
-  // 0.956 of sigma_n in one packing and 0.855 in another, rising to 0.93 at
-  // the end), with the servo damper's c v / A bias while the specimen creeps
-  // on top; bench/RESULTS.md ("Stability"). Not a blow-up: energy and
-  // overlaps stay bounded and every sample is finite.
-  EXPECT_TRUE(ExpectStableOrStopped("10 kPa 1000 cP", s, RunValid(s), 0.20));
+  // The specimen creeps in the viscous fluid long after the ramp. With the
+  // servo's damper alone the mean over the second half was 0.855 of sigma_n
+  // (its c v / A bias); with its integral term (walls.h, ServoControl)
+  // 1.013: 2%, not 3%, so that the bias cannot come back unseen.
+  EXPECT_TRUE(ExpectStableOrStopped("10 kPa 1000 cP", s, RunValid(s), 0.02));
 }
 
 TEST(Stability, HundredRpmIsStable) {

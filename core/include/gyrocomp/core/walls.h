@@ -11,9 +11,16 @@
 
 namespace gyrocomp::core {
 
-// Stress control along the plane's normal: M s'' = sigma A - F_particles - c s',
+// Stress control along the plane's normal:
+//   M s'' = sigma A - F_particles - c s' + I,   I' = (sigma A - F_particles) / tau_i,
 // with c = 2 zeta sqrt(M k) and k the summed tangent stiffness of the
-// plate's contacts, so the damping follows the packing's stiffness.
+// plate's contacts, so the damping follows the packing's stiffness. The
+// damper alone would hold the packing at sigma A - c s' while it creeps (14%
+// low at 10 kPa in 1000 cP); the integral I of the load error, from the end
+// of the ramp on, takes that bias back. tau_i = kServoIntegralTime M / c:
+// the loop on a packing of stiffness k is stable for tau_i > M / c, and a
+// longer tau_i lags a creep that slows down (1.3% high at 10 kPa in 1000 cP
+// with 3 M / c, 2.2% with 5, 4.6% with 10).
 struct ServoControl {
   double target_pressure = 0.0;  // sigma, Pa (pushes along +normal)
   double area = 0.0;             // A, m^2
@@ -27,6 +34,9 @@ struct ServoControl {
 
 // The target pressure at time t, with the ramp.
 double ServoTarget(const ServoControl& s, double time);
+
+// tau_i of the servo's integral term, in units of M / c.
+inline constexpr double kServoIntegralTime = 3.0;
 
 // Rigid rotation at a constant angular velocity about the cylinder's centre:
 // the axis turns unless the rotation is about the axis itself (a drum).
@@ -66,6 +76,7 @@ struct Wall {
   Vec3 normal{0.0, 0.0, 1.0};
   Vec3 velocity;                      // translation (servo: along normal)
   std::optional<ServoControl> servo;  // stress-controlled plane
+  double servo_integral = 0.0;        // I, the servo's integral term, N
 
   // Cylinder: particles inside radius about the line center + s axis.
   Vec3 center;
