@@ -161,6 +161,7 @@ struct Accumulator {
           totals.max_overlap_particle = in.id[in.radius[i] <= in.radius[j] ? i : j];
         }
         in.history[b.k[l]] = Lane(b.history, l);
+        in.next_open_histories->push_back(b.k[l]);
       } else {
         ClearTangentialHistory(in.history[b.k[l]]);
       }
@@ -365,6 +366,17 @@ struct Hits {
   hits.count = 0;
 }
 
+// Clears the history of every pair that was in contact at the last pass
+// and is not now: both lists ascend, so one walk through them.
+void ClearOpened(const PairKernelInput& in) {
+  const std::vector<std::uint32_t>& now = *in.next_open_histories;
+  std::size_t n = 0;
+  for (const std::uint32_t k : *in.open_histories) {
+    while (n < now.size() && now[n] < k) ++n;
+    if (n == now.size() || now[n] != k) ClearTangentialHistory(in.history[k]);
+  }
+}
+
 [[gnu::target("avx2")]] void ComputePairForcesVector(const PairKernelInput& in,
                                                      std::size_t row_begin, std::size_t row_end,
                                                      PairKernelTotals& totals) {
@@ -373,6 +385,9 @@ struct Hits {
   sum.totals = totals;
   Block blocks[Hits::kCapacity / kLanes + 1];
   Hits hits;
+  // Where the entries with a history are known, only theirs are looked at.
+  const bool known = in.open_histories_known;
+  in.next_open_histories->clear();
   for (std::size_t i = row_begin; i < row_end; ++i) {
     const Vec3 xi = in.position[i];
     const double ri = in.radius[i];
@@ -387,14 +402,17 @@ struct Hits {
       hits.j[hits.count] = j;
       hits.k[hits.count] = k;
       hits.count += hit ? 1 : 0;
-      // An open pair's history is cleared; it rarely holds any (one branch
-      // that is almost never taken instead of one on the range test).
-      Vec3& history = in.history[k];
-      const bool stale = (history.x != 0.0) | (history.y != 0.0) | (history.z != 0.0);
-      if (stale & !hit) history = Vec3{};
+      if (!known) {
+        // An open pair's history is cleared; it rarely holds any (one branch
+        // that is almost never taken instead of one on the range test).
+        Vec3& history = in.history[k];
+        const bool stale = (history.x != 0.0) | (history.y != 0.0) | (history.z != 0.0);
+        if (stale & !hit) history = Vec3{};
+      }
     }
   }
   ComputeHits(in, hits, blocks, sum);
+  if (known) ClearOpened(in);
   sum.Flush(in);
   totals = sum.totals;
 }

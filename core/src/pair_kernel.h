@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "gyrocomp/core/hertz_mindlin.h"
 #include "gyrocomp/core/lubrication.h"
@@ -36,6 +37,12 @@ struct PairKernelInput {
   LubricationParams lubrication;
   bool rotation = true;
   bool predict = false;
+  // The entries whose history may be non-zero, ascending, where known
+  // (else the pass reads every entry's history); the pass writes its own
+  // contacts, ascending, to next_open_histories.
+  const std::vector<std::uint32_t>* open_histories = nullptr;
+  bool open_histories_known = false;
+  std::vector<std::uint32_t>* next_open_histories = nullptr;
 };
 
 // The pass's running maxima and counts (as in Simulation::ForceSink).

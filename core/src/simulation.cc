@@ -171,6 +171,7 @@ std::optional<GuardTrip> Simulation::RunUntil(double end_time) {
 
 void Simulation::RebuildNeighbors() {
   const std::vector<std::size_t> order = neighbors_.Build(particles_);
+  ++list_epoch_;
   for (auto& history : wall_history_) ApplyOrder(history, order);
   SplitRows();
   RebuildWallCandidates();
@@ -260,6 +261,7 @@ void Simulation::ComputeForces() {
     return;
   }
   StartForcePass(0, n);
+  open_histories_.resize(1);
   sinks_.assign(1, ForceSink{});
   sinks_[0].force = &particles_.force;
   sinks_[0].torque = &particles_.torque;
@@ -280,6 +282,7 @@ void Simulation::ComputeForcesThreaded() {
   }
   sinks_.assign(static_cast<std::size_t>(members), ForceSink{});
   loads_.resize(static_cast<std::size_t>(members));
+  open_histories_.resize(static_cast<std::size_t>(members));
   std::vector<ForceSink>& sinks = sinks_;
   std::vector<std::vector<WallLoad>>& loads = loads_;
   team_->Run([&](int m) {
@@ -288,6 +291,7 @@ void Simulation::ComputeForcesThreaded() {
     team_->Sync();  // every predicted velocity is ready
     sinks[m].force = &thread_force_[m];
     sinks[m].torque = &thread_torque_[m];
+    sinks[m].member = m;
     ComputePairForces(row_split_[m], row_split_[m + 1], sinks[m]);
     team_->Sync();  // every pair force is in some buffer
     // Merge this member's particles in member order, then clear the buffers.

@@ -128,6 +128,7 @@ void Simulation::RestoreState(ByteReader& in) {
     throw std::runtime_error("not an engine state (bad tag)");
   }
   const bool with_integral = tag == kEngineStateTag;
+  ++list_epoch_;  // the restored list's entries are not the ones tracked
   time_ = in.Get<double>();
   steps_ = in.Get<std::int64_t>();
   config_.time_step = in.Get<double>();

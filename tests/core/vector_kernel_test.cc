@@ -2,7 +2,8 @@
 // spins, forces, torques and contact histories after hundreds of steps of a
 // dense, spinning, partly sliding lattice, dry and wet, with and without
 // friction and damping, with mixed materials, on two threads and with rows
-// of pairs longer than the loop's chunk.
+// of pairs longer than the loop's chunk, and with contacts that open and
+// close again.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -22,6 +23,7 @@ struct Variant {
   bool mixed = false;       // every third sphere frictionless and elastic
   int threads = 1;
   double reach = 2e-3;      // lubrication h_max, m
+  double speed = 0.2;       // largest initial velocity component, m/s
 };
 void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 
@@ -43,7 +45,8 @@ std::unique_ptr<Simulation> Lattice(const Variant& v, bool vector_kernel) {
     for (int iy = 0; iy < 8; ++iy)
       for (int iz = 0; iz < 8; ++iz) {
         const Vec3 x{ix * spacing, iy * spacing, iz * spacing};
-        const Vec3 vel{rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2)};
+        const double u = v.speed;
+        const Vec3 vel{rng.Uniform(-u, u), rng.Uniform(-u, u), rng.Uniform(-u, u)};
         const Vec3 spin{rng.Uniform(-50, 50), rng.Uniform(-50, 50), rng.Uniform(-50, 50)};
         const int material = v.mixed && id % 3 == 0 ? 1 : 0;
         sim->AddParticle(id++, r * rng.Uniform(0.9, 1.1), material, x, vel, spin);
@@ -101,7 +104,12 @@ INSTANTIATE_TEST_SUITE_P(
                       Variant{"mixed_wet", 0.4, 0.6, 0.05, true},
                       Variant{"two_threads_wet", 0.4, 0.6, 0.1, false, 2},
                       // Rows of about 150 pairs: longer than the loop's chunk of hits.
-                      Variant{"wet_wide_reach", 0.4, 0.6, 0.1, false, 1, 6e-3}),
+                      Variant{"wet_wide_reach", 0.4, 0.6, 0.1, false, 1, 6e-3},
+                      // Elastic and fast enough that contacts open (with some
+                      // history left: damping would zero it as they open) and
+                      // close again: opened pairs' histories must be cleared.
+                      Variant{"rattling", 0.4, 1.0, 0.0, false, 1, 2e-3, 1.0},
+                      Variant{"rattling_two_threads", 0.4, 1.0, 0.0, false, 2, 2e-3, 1.0}),
     [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
 
 }  // namespace

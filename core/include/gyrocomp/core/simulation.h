@@ -112,6 +112,16 @@ class Simulation {
     double max_overlap_ratio = 0.0;
     std::int64_t max_overlap_particle = -1;
     std::int64_t sliding = 0;
+    int member = 0;  // which member's rows (and open histories)
+  };
+  // The list entries of one member's rows whose tangential history may be
+  // non-zero (those in contact at the last pass), so that the vector loop
+  // clears the histories of opened pairs without reading every entry's.
+  // Valid while `epoch` is the list's: a rebuild or a restore renumbers.
+  struct OpenHistories {
+    std::uint64_t epoch = 0;
+    std::size_t row_begin = 0, row_end = 0;
+    std::vector<std::uint32_t> entries, next;
   };
   struct WallLoad {
     Vec3 load;
@@ -168,6 +178,8 @@ class Simulation {
   // Per-member results of the force pass, kept to avoid allocating each step.
   std::vector<ForceSink> sinks_;
   std::vector<std::vector<WallLoad>> loads_;
+  std::vector<OpenHistories> open_histories_;  // per member
+  std::uint64_t list_epoch_ = 1;  // changes whenever list entries are renumbered
   bool rotation_ = true;
   bool vector_kernel_ = false;
   bool initialized_ = false;
