@@ -143,15 +143,7 @@ void Simulation::Step() {
   time_ += dt;
   MoveWalls();
   if (rebuild) RebuildNeighbors();
-  ComputeForces();
-  if (team_) {
-    team_->Run([&](int m) {
-      const auto [begin, end] = MemberShare(m);
-      HalfKick(particles_, dt, rotation_, begin, end);
-    });
-  } else {
-    HalfKick(particles_, dt, rotation_);
-  }
+  ComputeForces(/*then_kick=*/true);
   ServoHalfKick();
   ++steps_;
 }
@@ -249,7 +241,7 @@ void Simulation::StartForcePass(std::size_t begin, std::size_t end) {
   }
 }
 
-void Simulation::ComputeForces() {
+void Simulation::ComputeForces(bool then_kick) {
   const std::size_t n = particles_.size();
   RefreshWallCandidates();
   if (predict_velocities_) {
@@ -257,7 +249,7 @@ void Simulation::ComputeForces() {
     predicted_angular_velocity_.resize(n);
   }
   if (team_ && team_->size() > 1 && n > 0) {
-    ComputeForcesThreaded();
+    ComputeForcesThreaded(then_kick);
     return;
   }
   StartForcePass(0, n);
@@ -269,9 +261,10 @@ void Simulation::ComputeForces() {
   ComputePairForces(0, n, sinks_[0]);
   ComputeWallForces(0, n, sinks_[0], loads_[0]);
   FinishForcePass(sinks_, loads_);
+  if (then_kick) HalfKick(particles_, config_.time_step, rotation_);
 }
 
-void Simulation::ComputeForcesThreaded() {
+void Simulation::ComputeForcesThreaded(bool then_kick) {
   const std::size_t n = particles_.size();
   const int members = team_->size();
   thread_force_.resize(members);
@@ -288,7 +281,9 @@ void Simulation::ComputeForcesThreaded() {
   team_->Run([&](int m) {
     const auto [begin, end] = MemberShare(m);
     StartForcePass(begin, end);
-    team_->Sync();  // every predicted velocity is ready
+    // The pair loop reads the predicted velocities of every member's
+    // particles; without them it reads nothing this pass writes.
+    if (predict_velocities_) team_->Sync();
     sinks[m].force = &thread_force_[m];
     sinks[m].torque = &thread_torque_[m];
     sinks[m].member = m;
@@ -314,6 +309,9 @@ void Simulation::ComputeForcesThreaded() {
       sinks[m].max_overlap_particle = direct.max_overlap_particle;
     }
     sinks[m].sliding += direct.sliding;
+    // This member's particles have all their forces: kick them now rather
+    // than in another team run.
+    if (then_kick) HalfKick(particles_, config_.time_step, rotation_, begin, end);
   });
   FinishForcePass(sinks_, loads_);
 }

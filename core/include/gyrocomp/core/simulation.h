@@ -97,7 +97,9 @@ class Simulation {
   void RestoreState(ByteReader& in);
 
   // The force pass alone (used by Step; public for verification tests).
-  void ComputeForces();
+  // then_kick: also the closing half kick of the step, done by each thread
+  // on its own particles as soon as their forces are final.
+  void ComputeForces(bool then_kick = false);
   // Largest overlap / R(smaller sphere) seen in the last force pass.
   double last_max_overlap_ratio() const { return max_overlap_ratio_; }
   std::int64_t last_max_overlap_particle() const { return max_overlap_particle_; }
@@ -145,7 +147,7 @@ class Simulation {
   void ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
   void ComputeWallForces(std::size_t begin, std::size_t end, ForceSink& sink,
                          std::vector<WallLoad>& loads);
-  void ComputeForcesThreaded();
+  void ComputeForcesThreaded(bool then_kick);
   void FinishForcePass(const std::vector<ForceSink>& sinks,
                        const std::vector<std::vector<WallLoad>>& loads);
   void ServoHalfKick();
