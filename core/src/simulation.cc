@@ -123,7 +123,7 @@ void Simulation::Step() {
   if (!initialized_) throw std::logic_error("Simulation::Step before Initialize");
   const double dt = config_.time_step;
   bool rebuild = false;
-  if (team_) {
+  if (team_active_) {
     // Each member kicks, drifts and checks its own share of the particles.
     moved_.assign(static_cast<std::size_t>(team_->size()), 0);
     team_->Run([&](int m) {
@@ -204,7 +204,10 @@ std::pair<std::size_t, std::size_t> Simulation::MemberShare(int member) const {
 }
 
 void Simulation::SplitRows() {
-  if (team_) {
+  team_active_ = team_ && team_->size() > 1 &&
+                 neighbors_.pair_count() >=
+                     config_.min_pairs_per_thread * static_cast<std::size_t>(team_->size());
+  if (team_active_) {
     // Rows split so that each member gets about the same number of pairs; a
     // function of the list alone, so a restored run splits the same way.
     const int members = team_->size();
@@ -248,7 +251,7 @@ void Simulation::ComputeForces(bool then_kick) {
     predicted_velocity_.resize(n);
     predicted_angular_velocity_.resize(n);
   }
-  if (team_ && team_->size() > 1 && n > 0) {
+  if (team_active_ && n > 0) {
     ComputeForcesThreaded(then_kick);
     return;
   }

@@ -17,6 +17,7 @@ std::unique_ptr<Simulation> Lattice(int threads) {
   EngineConfig config;
   config.time_step = 2e-7;
   config.threads = threads;
+  config.min_pairs_per_thread = 0;  // the team even for this small lattice
   config.lubrication = {0.1, 2e-3, 2e-4, false};
   auto sim = std::make_unique<Simulation>(std::vector<Material>{m}, config);
   Random rng(11);
@@ -71,6 +72,40 @@ TEST(ThreadedForces, EqualOneThreadToRounding) {
   EXPECT_DOUBLE_EQ(one->last_max_overlap_ratio(), two->last_max_overlap_ratio());
 }
 
+TEST(ThreadedForces, TwoThreadEngineRunsAreBitIdentical) {
+  auto a = Lattice(2);
+  auto b = Lattice(2);
+  ASSERT_TRUE(a->threads_active());
+  for (int step = 0; step < 200; ++step) {
+    a->Step();
+    b->Step();
+  }
+  const Particles& pa = a->particles();
+  const Particles& pb = b->particles();
+  EXPECT_EQ(std::memcmp(pa.position.data(), pb.position.data(), pa.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(std::memcmp(pa.velocity.data(), pb.velocity.data(), pa.size() * sizeof(Vec3)), 0);
+}
+
+// A short list runs on one thread (min_pairs_per_thread): the particles'
+// data would move between cores each step for little work.
+TEST(ThreadedForces, ASmallSceneRunsOnOneThread) {
+  Material m{"m", 1e7, 0.25, 2650.0, 0.4, 0.6};
+  EngineConfig config;
+  config.threads = 2;
+  Simulation sim({m}, config);
+  for (int k = 0; k < 100; ++k) sim.AddParticle(k, 1e-3, 0, {k * 2.5e-3, 0, 0});
+  sim.Initialize();
+  EXPECT_FALSE(sim.threads_active());
+  config.min_pairs_per_thread = 0;
+  Simulation forced({m}, config);
+  for (int k = 0; k < 100; ++k) forced.AddParticle(k, 1e-3, 0, {k * 2.5e-3, 0, 0});
+  forced.Initialize();
+  EXPECT_TRUE(forced.threads_active());
+}
+
+// Through the scene spec: at this size the list is short enough that the
+// run takes one thread, so this checks that a spec asking for two threads
+// runs and repeats; the team's own determinism is the test above.
 TEST(ThreadedForces, TwoThreadRunsAreBitIdentical) {
   FreeSceneSpec s = SettlingBox(8);
   s.threads = 2;

@@ -34,6 +34,7 @@ std::unique_ptr<Simulation> Lattice(const Variant& v, bool vector_kernel) {
   EngineConfig config;
   config.time_step = 2e-7;
   config.threads = v.threads;
+  config.min_pairs_per_thread = 0;  // the team even for this small lattice
   config.vector_kernel = vector_kernel;
   config.gravity = {0, 0, -9.81};
   if (v.viscosity > 0.0) config.lubrication = {v.viscosity, v.reach, 2e-4, false};
@@ -71,6 +72,7 @@ TEST_P(VectorKernel, GivesTheScalarLoopsBits) {
   auto vector = Lattice(v, true);
   ASSERT_FALSE(scalar->vector_kernel());
   ASSERT_TRUE(vector->vector_kernel());
+  ASSERT_EQ(vector->threads_active(), v.threads > 1);
   std::int64_t sliding_seen = 0;
   for (int step = 0; step < 400; ++step) {
     scalar->Step();

@@ -30,6 +30,12 @@ struct EngineConfig {
   // Threads for the force pass. Results are deterministic for a fixed count;
   // 1 and 2 threads sum forces in different orders, so their bits differ.
   int threads = 1;
+  // Below this many neighbour-list entries per thread a step runs on one
+  // thread: moving the particles' data between cores then costs more than
+  // the thread saves (two threads at N = 1000, dry, ran 0.7x the speed of
+  // one). Decided at each list build from the list alone, so a run and its
+  // restart decide alike. 0: always use the threads.
+  std::size_t min_pairs_per_thread = 8000;
   // The AVX2 pair loop where the CPU has it. It gives the scalar loop's
   // bits, four pairs at a time; off only to compare the two.
   bool vector_kernel = true;
@@ -77,6 +83,8 @@ class Simulation {
   std::vector<Wall>& walls() { return walls_; }
   const std::vector<Wall>& walls() const { return walls_; }
   const NeighborList& neighbor_list() const { return neighbors_; }
+  // Whether steps now run on the thread team (see min_pairs_per_thread).
+  bool threads_active() const { return team_active_; }
   const std::vector<Material>& materials() const { return materials_; }
 
   // Index of the particle with stable id `id` (linear search; for tests and output).
@@ -183,6 +191,7 @@ class Simulation {
   std::vector<OpenHistories> open_histories_;  // per member
   std::uint64_t list_epoch_ = 1;  // changes whenever list entries are renumbered
   bool rotation_ = true;
+  bool team_active_ = false;  // the list is long enough for the team (SplitRows)
   bool vector_kernel_ = false;
   bool initialized_ = false;
   double time_ = 0.0;
