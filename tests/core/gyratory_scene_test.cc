@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <sstream>
 
@@ -244,6 +245,27 @@ TEST(GyratoryCheckpoint, ResumedRunIsBitIdentical) {
   EXPECT_EQ(resumed.statistics.steps, reference.statistics.steps);
   ASSERT_EQ(resumed.histograms.size(), reference.histograms.size());
   EXPECT_EQ(resumed.histograms.back().counts, reference.histograms.back().counts);
+}
+
+// A checkpoint that an earlier build wrote (engine state GENGINE1, before the
+// servo plate kept an integral term; golden/gyratory_tiny_checkpoint_v1.bin,
+// the tiny run stopped where the test above stops it) still resumes: a job
+// running when the daemon is upgraded carries on.
+TEST(GyratoryCheckpoint, ResumesACheckpointOfTheFirstEngineLayout) {
+  const std::string path = std::string(GYROCOMP_GOLDEN_DIR) + "/gyratory_tiny_checkpoint_v1.bin";
+  std::ifstream in(path, std::ios::binary);
+  ASSERT_TRUE(in) << "missing " << path;
+  const std::string checkpoint((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_NE(checkpoint.find("GENGINE1"), std::string::npos);
+  const GyratoryResult& reference = TinyRun();
+  const GyratoryResult resumed = RunGyratory(Tiny(), {}, &checkpoint);
+  ASSERT_FALSE(resumed.failure.has_value()) << resumed.failure->message;
+  ASSERT_EQ(resumed.samples.size(), reference.samples.size());
+  // Not the same bits (the earlier build's servo had no integral), the
+  // same compaction: the plate holds the pressure and phi ends close.
+  const CompactionSample& last = resumed.samples.back();
+  EXPECT_NEAR(last.pressure, Tiny().pressure, 0.02 * Tiny().pressure);
+  EXPECT_NEAR(last.solid_fraction, reference.samples.back().solid_fraction, 0.003);
 }
 
 TEST(GyratoryCheckpoint, RefusesACheckpointOfAnotherSpec) {
