@@ -150,14 +150,11 @@ void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t 
   OpenHistories& open = open_histories_[static_cast<std::size_t>(sink.member)];
   in.open_histories = &open.entries;
   in.next_open_histories = &open.next;
-  in.open_histories_known =
-      open.epoch == list_epoch_ && open.row_begin == row_begin && open.row_end == row_end;
+  in.open_histories_known = open.epoch == list_epoch_;
   PairKernelTotals totals{sink.max_overlap_ratio, sink.max_overlap_particle, sink.sliding};
   ComputePairForcesVector(in, row_begin, row_end, totals);
   open.entries.swap(open.next);
   open.epoch = list_epoch_;
-  open.row_begin = row_begin;
-  open.row_end = row_end;
   sink.max_overlap_ratio = totals.max_overlap_ratio;
   sink.max_overlap_particle = totals.max_overlap_particle;
   sink.sliding = totals.sliding;

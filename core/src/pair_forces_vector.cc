@@ -1,9 +1,10 @@
-// The pair force loop with AVX2 (pair_kernel.h). A scalar pre-pass keeps
-// the pairs within interaction range (the list also holds pairs up to a
-// skin beyond it); they are computed four at a time, each lane with the
-// operations of hertz_mindlin.h and lubrication.h in their order and
-// without fused multiply-adds, and the results are added serially in list
-// order.
+// The pair force loop with AVX2 (pair_kernel.h). A branch-free scalar
+// pre-pass collects the pairs within interaction range (the list also holds
+// pairs up to a skin beyond it), a chunk at a time; they are computed four
+// at a time, each lane with the operations of hertz_mindlin.h and
+// lubrication.h in their order and without fused multiply-adds, and the
+// results are added serially in list order. Opened pairs' histories are
+// cleared from the list of last pass's contacts where it is known.
 #include "pair_kernel.h"
 
 #include "gyrocomp/core/log_positive.h"
@@ -338,10 +339,13 @@ GYROCOMP_AVX2 void ComputeBlock(const PairKernelInput& in, Block& b) {
 // data-dependent branches, so that the four-lane blocks then run back to
 // back (a mispredicted range test in between would cost more than a pair).
 struct Hits {
-  static constexpr int kCapacity = 64;  // a multiple of kLanes; 16 blocks fit in L1
+  static constexpr int kCapacity = 64;  // 16 blocks: they fit in L1
+  static constexpr int kBlocks = kCapacity / kLanes;
+  // Room past the end for a last block's idle lanes.
   std::uint32_t i[kCapacity + kLanes], j[kCapacity + kLanes], k[kCapacity + kLanes];
   int count = 0;
 };
+static_assert(Hits::kCapacity % kLanes == 0);
 
 // Computes the hits four at a time, then adds them in order: the blocks are
 // independent, so the CPU overlaps one's long chain of divisions and roots
@@ -383,7 +387,7 @@ void ClearOpened(const PairKernelInput& in) {
   const double reach = in.lubrication.enabled() ? in.lubrication.cutoff_max : 0.0;
   Accumulator sum;
   sum.totals = totals;
-  Block blocks[Hits::kCapacity / kLanes + 1];
+  Block blocks[Hits::kBlocks];
   Hits hits;
   // Where the entries with a history are known, only theirs are looked at.
   const bool known = in.open_histories_known;

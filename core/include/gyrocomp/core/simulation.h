@@ -127,11 +127,11 @@ class Simulation {
   // The list entries of one member's rows whose tangential history may be
   // non-zero (those in contact at the last pass), so that the vector loop
   // clears the histories of opened pairs without reading every entry's.
-  // Valid while `epoch` is the list's: a rebuild or a restore renumbers.
-  // A cache line each: the members append to theirs at the same time.
+  // Valid while `epoch` is the list's: a rebuild or a restore renumbers the
+  // entries (and is the only time the members' rows change). A cache line
+  // each: the members append to theirs at the same time.
   struct alignas(64) OpenHistories {
     std::uint64_t epoch = 0;
-    std::size_t row_begin = 0, row_end = 0;
     std::vector<std::uint32_t> entries, next;
   };
   struct WallLoad {
