@@ -36,6 +36,8 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
   const Vec3* __restrict wd = predict ? predicted_angular_velocity_.data() : w;
   Vec3* __restrict force = sink.force->data();
   Vec3* __restrict torque = sink.torque->data();
+  Vec3* __restrict fluid_force = fluid ? sink.fluid_force->data() : nullptr;
+  Vec3* __restrict fluid_torque = fluid ? sink.fluid_torque->data() : nullptr;
   const std::size_t material_count = materials_.size();
   const HertzMindlinParams* params = pair_params_.data();
 
@@ -49,6 +51,10 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
         params + static_cast<std::size_t>(material[i]) * material_count;
     Vec3 force_i;
     Vec3 torque_i;
+    // The row's lubrication sums, four of them (pair_kernel.h says why).
+    Vec3 fluid_force_i[4];
+    Vec3 fluid_torque_i[4];
+    int lane = 0;
     for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
       const std::size_t j = partners[k];
       const Vec3 d = xi - x[j];
@@ -106,15 +112,21 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
         s.relative_velocity = vd[i] - vd[j] - Cross(wd[i] * ai + wd[j] * aj, normal);
         s.effective_radius = r_star;
         const LubricationForce f = LubricationPairForce(s, lub);
-        force_i += f.force;
-        force[j] -= f.force;
+        fluid_force_i[lane] += f.force;
+        fluid_force[j] -= f.force;
         const Vec3 t = Cross(f.tangential, normal);
-        torque_i += t * ai;
-        torque[j] += t * aj;
+        fluid_torque_i[lane] += t * ai;
+        fluid_torque[j] += t * aj;
+        lane = (lane + 1) & 3;
       }
     }
     force[i] += force_i;
     torque[i] += torque_i;
+    if (fluid) {
+      fluid_force[i] += (fluid_force_i[0] + fluid_force_i[1]) + (fluid_force_i[2] + fluid_force_i[3]);
+      fluid_torque[i] +=
+          (fluid_torque_i[0] + fluid_torque_i[1]) + (fluid_torque_i[2] + fluid_torque_i[3]);
+    }
   }
   sink.max_overlap_ratio = max_overlap_ratio;
   sink.max_overlap_particle = max_overlap_particle;
@@ -143,6 +155,10 @@ void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t 
   in.material_count = materials_.size();
   in.force = sink.force->data();
   in.torque = sink.torque->data();
+  if (config_.lubrication.enabled()) {
+    in.fluid_force = sink.fluid_force->data();
+    in.fluid_torque = sink.fluid_torque->data();
+  }
   in.time_step = config_.time_step;
   in.lubrication = config_.lubrication;
   in.rotation = rotation_;

@@ -110,22 +110,21 @@ GYROCOMP_AVX2 void Store(Columns& c, const V3& v) {
 }
 inline Vec3 Lane(const Columns& c, int l) { return {c.x[l], c.y[l], c.z[l]}; }
 
-// Up to four pairs in range, computed together, then added in order.
-struct Block {
+// Up to four touching pairs, computed together, then added in order.
+struct ContactBlock {
   // Four entries each, in the hit list (idle lanes repeat a real pair).
   const std::uint32_t *i, *j, *k;
   int count = 0;
   // Results per lane.
   int contact_mask = 0, sliding_mask = 0;
   alignas(32) double overlap[kLanes];
-  Columns contact_force, contact_torque_i, contact_torque_j, history;
-  Columns fluid_force, fluid_torque_i, fluid_torque_j;
+  Columns force, torque_i, torque_j, history;
 };
 
-// The serial half: sums forces in the scalar loop's order. The current
-// row's own sums are carried between blocks and added to its particle when
-// the row changes, as the scalar loop does at the end of a row.
-struct Accumulator {
+// The serial half of the contact stream: sums forces in the scalar loop's
+// order. The current row's own sums are carried between blocks and added to
+// its particle when the row changes, as the scalar loop does at a row's end.
+struct ContactSum {
   std::size_t row = SIZE_MAX;
   Vec3 force_i, torque_i;
   PairKernelTotals totals;
@@ -138,67 +137,87 @@ struct Accumulator {
     torque_i = Vec3{};
   }
 
-  void Add(const PairKernelInput& in, const Block& b) {
-    const bool fluid = in.lubrication.enabled();
+  void Add(const PairKernelInput& in, const ContactBlock& b) {
+    // Locals, so that the stores to the forces need not reload them.
+    Vec3* __restrict force = in.force;
+    Vec3* __restrict torque = in.torque;
+    Vec3* __restrict history = in.history;
+    Vec3 fi = force_i, ti = torque_i;
     for (int l = 0; l < b.count; ++l) {
       const std::size_t i = b.i[l];
       const std::size_t j = b.j[l];
       if (i != row) {
-        Flush(in);
+        if (row != SIZE_MAX) {
+          force[row] += fi;
+          torque[row] += ti;
+        }
+        fi = Vec3{};
+        ti = Vec3{};
         row = i;
       }
-      if (b.contact_mask & (1 << l)) {
-        const Vec3 f = Lane(b.contact_force, l);
-        force_i += f;
-        in.force[j] -= f;
-        if (in.rotation) {
-          torque_i += Lane(b.contact_torque_i, l);
-          in.torque[j] += Lane(b.contact_torque_j, l);
-        }
-        totals.sliding += (b.sliding_mask >> l) & 1;
-        const double r_min = std::min(in.radius[i], in.radius[j]);
-        if (b.overlap[l] > totals.max_overlap_ratio * r_min) {
-          totals.max_overlap_ratio = b.overlap[l] / r_min;
-          totals.max_overlap_particle = in.id[in.radius[i] <= in.radius[j] ? i : j];
-        }
-        in.history[b.k[l]] = Lane(b.history, l);
-        in.next_open_histories->push_back(b.k[l]);
-      } else {
-        ClearTangentialHistory(in.history[b.k[l]]);
+      if (!(b.contact_mask & (1 << l))) {  // touching by the pre-pass's test only
+        ClearTangentialHistory(history[b.k[l]]);
+        continue;
       }
-      if (fluid) {
-        const Vec3 f = Lane(b.fluid_force, l);
-        force_i += f;
-        in.force[j] -= f;
-        torque_i += Lane(b.fluid_torque_i, l);
-        in.torque[j] += Lane(b.fluid_torque_j, l);
+      const Vec3 f = Lane(b.force, l);
+      fi += f;
+      force[j] -= f;
+      if (in.rotation) {
+        ti += Lane(b.torque_i, l);
+        torque[j] += Lane(b.torque_j, l);
       }
+      totals.sliding += (b.sliding_mask >> l) & 1;
+      const double r_min = std::min(in.radius[i], in.radius[j]);
+      if (b.overlap[l] > totals.max_overlap_ratio * r_min) {
+        totals.max_overlap_ratio = b.overlap[l] / r_min;
+        totals.max_overlap_particle = in.id[in.radius[i] <= in.radius[j] ? i : j];
+      }
+      history[b.k[l]] = Lane(b.history, l);
+      in.next_open_histories->push_back(b.k[l]);
     }
+    force_i = fi;
+    torque_i = ti;
   }
+};
+
+// The lubrication results of up to four pairs of one row.
+struct FluidBlock {
+  Columns force, torque_i, torque_j;
+};
+
+// The lubrication stream's current row: its four partial sums, one per lane.
+struct FluidSum {
+  std::size_t row = SIZE_MAX;
+  Columns force{}, torque{};  // partial sums, lane l: the row's pairs n = l mod 4
 };
 
 // The velocity of i's surface point minus j's, lever arms ai and aj:
 // (v_i - v_j) - (w_i ai + w_j aj) x n, as both kernels write it.
-GYROCOMP_AVX2 V3 SurfaceVelocity(const Vec3* v, const Vec3* w, const Block& b, __m256d ai,
-                                 __m256d aj, const V3& n) {
-  const V3 arms = Add(Mul(Gather(w, b.i), ai), Mul(Gather(w, b.j), aj));
-  return Sub(Sub(Gather(v, b.i), Gather(v, b.j)), Cross(arms, n));
+GYROCOMP_AVX2 V3 SurfaceVelocity(const V3& vi, const V3& vj, const V3& wi, const V3& wj,
+                                 __m256d ai, __m256d aj, const V3& n) {
+  const V3 arms = Add(Mul(wi, ai), Mul(wj, aj));
+  return Sub(Sub(vi, vj), Cross(arms, n));
 }
+
+GYROCOMP_AVX2 V3 Broadcast(const Vec3& v) { return {Set(v.x), Set(v.y), Set(v.z)}; }
 
 constexpr double kTwoThirds = 2.0 / 3.0;
 constexpr double kEightFifteenths = 8.0 / 15.0;
 
 // Hertz-Mindlin (hertz_mindlin.h, HertzMindlinForce) in four lanes.
-GYROCOMP_AVX2 void ContactLanes(const PairKernelInput& in, Block& b, const V3& n,
+GYROCOMP_AVX2 void ContactLanes(const PairKernelInput& in, ContactBlock& b, const V3& n,
                                 __m256d overlap, __m256d r_star, __m256d ri, __m256d rj,
                                 __m256d contact) {
   const __m256d half_overlap = Mul(Set(0.5), overlap);
   const __m256d ai = Sub(ri, half_overlap);
   const __m256d aj = Sub(rj, half_overlap);
-  const V3 slip = Mul(SurfaceVelocity(in.velocity, in.angular_velocity, b, ai, aj, n),
+  const V3 slip = Mul(SurfaceVelocity(Gather(in.velocity, b.i), Gather(in.velocity, b.j),
+                                      Gather(in.angular_velocity, b.i), Gather(in.angular_velocity, b.j), ai, aj, n),
                       Set(in.time_step));
   const V3 rel = in.predict
-                     ? SurfaceVelocity(in.damper_velocity, in.damper_angular_velocity, b, ai, aj, n)
+                     ? SurfaceVelocity(Gather(in.damper_velocity, b.i), Gather(in.damper_velocity, b.j),
+                                       Gather(in.damper_angular_velocity, b.i),
+                                       Gather(in.damper_angular_velocity, b.j), ai, aj, n)
                      : Mul(slip, Set(1.0 / in.time_step));
   const __m256d mass =
       Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
@@ -253,9 +272,9 @@ GYROCOMP_AVX2 void ContactLanes(const PairKernelInput& in, Block& b, const V3& n
   b.contact_mask = _mm256_movemask_pd(contact);
   b.sliding_mask = _mm256_movemask_pd(_mm256_andnot_pd(frictionless, sliding));
   _mm256_store_pd(b.overlap, overlap);
-  Store(b.contact_force, force);
-  Store(b.contact_torque_i, Mul(torque, ai));
-  Store(b.contact_torque_j, Mul(torque, aj));
+  Store(b.force, force);
+  Store(b.torque_i, Mul(torque, ai));
+  Store(b.torque_j, Mul(torque, aj));
   Store(b.history, h);
 }
 
@@ -281,80 +300,115 @@ GYROCOMP_AVX2 __m256d LogPositive(__m256d x) {
   return Add(Mul(e, Set(kLn2High)), Add(Mul(Mul(Set(2.0), s), p), Mul(e, Set(kLn2Low))));
 }
 
-// Lubrication (lubrication.h, LubricationPairForce) in four lanes.
-GYROCOMP_AVX2 void FluidLanes(const PairKernelInput& in, Block& b, const V3& n,
-                              __m256d overlap, __m256d r_star, __m256d ri, __m256d rj) {
+
+// The geometry of a block's pairs.
+struct Geometry {
+  V3 n;
+  __m256d overlap, r_star, ri, rj;
+};
+GYROCOMP_AVX2 Geometry PairGeometry(const V3& xi, const V3& xj, __m256d ri, __m256d rj) {
+  const V3 d = Sub(xi, xj);
+  const __m256d rsum = Add(ri, rj);
+  const __m256d dist = _mm256_sqrt_pd(Dot(d, d));
+  return {Mul(d, Div(Set(1.0), dist)), Sub(rsum, dist), Div(Mul(ri, rj), rsum), ri, rj};
+}
+
+// Four pairs the pre-pass found touching: geometry, then Hertz-Mindlin.
+GYROCOMP_AVX2 void ComputeContactBlock(const PairKernelInput& in, ContactBlock& b) {
+  const Geometry g = PairGeometry(Gather(in.position, b.i), Gather(in.position, b.j),
+                                  Gather(in.radius, b.i), Gather(in.radius, b.j));
+  const __m256d contact = _mm256_cmp_pd(g.overlap, _mm256_setzero_pd(), _CMP_GT_OQ);
+  ContactLanes(in, b, g.n, g.overlap, g.r_star, g.ri, g.rj, contact);
+  b.contact_mask &= (1 << b.count) - 1;
+}
+
+// Lubrication (lubrication.h, LubricationPairForce) for up to four pairs of
+// row i (partners j, `count` of them; the other lanes repeat the first and
+// are zeroed, so that the row's partial sums can add all four).
+GYROCOMP_AVX2 void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
+                                     const std::uint32_t* j, int count, FluidBlock& b) {
+  const Geometry g = PairGeometry(Broadcast(in.position[i]), Gather(in.position, j),
+                                  Set(in.radius[i]), Gather(in.radius, j));
   const LubricationParams& lub = in.lubrication;
-  const __m256d gap = _mm256_xor_pd(overlap, Set(-0.0));
+  const __m256d gap = _mm256_xor_pd(g.overlap, Set(-0.0));
   const __m256d h_min = Set(lub.cutoff_min);
   const __m256d h_eff = Pick(h_min, gap, _mm256_cmp_pd(gap, h_min, _CMP_GT_OQ));
   const __m256d half_gap = Mul(Set(0.5), h_eff);
-  const __m256d ai = Add(ri, half_gap);
-  const __m256d aj = Add(rj, half_gap);
-  const V3 rel = SurfaceVelocity(in.damper_velocity, in.damper_angular_velocity, b, ai, aj, n);
-  // Beyond h_max the force is zero (and still added, as the scalar loop does).
-  const __m256d active = _mm256_cmp_pd(gap, Set(lub.cutoff_max), _CMP_NGE_UQ);
+  const __m256d ai = Add(g.ri, half_gap);
+  const __m256d aj = Add(g.rj, half_gap);
+  const V3 rel = SurfaceVelocity(Broadcast(in.damper_velocity[i]), Gather(in.damper_velocity, j),
+                                 Broadcast(in.damper_angular_velocity[i]),
+                                 Gather(in.damper_angular_velocity, j), ai, aj, g.n);
+  // Beyond h_max the force is zero (and still added, as the scalar loop
+  // does); so are the idle lanes.
+  const __m256d lane = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+  const __m256d active = _mm256_and_pd(_mm256_cmp_pd(gap, Set(lub.cutoff_max), _CMP_NGE_UQ),
+                                       _mm256_cmp_pd(lane, Set(count), _CMP_LT_OQ));
 
   const double six_pi_eta = 6.0 * std::numbers::pi * lub.viscosity;
-  const __m256d minus_six_pi_eta_r = Mul(Set(-six_pi_eta), r_star);
-  const __m256d dh_dt = Dot(rel, n);
-  const V3 squeeze = Mul(n, Div(Mul(Mul(minus_six_pi_eta_r, r_star), dh_dt), h_eff));
+  const __m256d minus_six_pi_eta_r = Mul(Set(-six_pi_eta), g.r_star);
+  const __m256d dh_dt = Dot(rel, g.n);
+  const V3 squeeze = Mul(g.n, Div(Mul(Mul(minus_six_pi_eta_r, g.r_star), dh_dt), h_eff));
 
   const __m256d zero = _mm256_setzero_pd();
-  __m256d bracket = Add(Mul(Set(kEightFifteenths), LogPositive(Div(r_star, h_eff))), Set(0.9588));
+  __m256d bracket = Add(Mul(Set(kEightFifteenths), LogPositive(Div(g.r_star, h_eff))), Set(0.9588));
   bracket = Pick(bracket, zero, _mm256_cmp_pd(bracket, zero, _CMP_LT_OQ));
-  const V3 vt = Sub(rel, Mul(n, dh_dt));
+  const V3 vt = Sub(rel, Mul(g.n, dh_dt));
   const V3 tangential = Pick(Zero3(), Mul(vt, Mul(minus_six_pi_eta_r, bracket)), active);
   const V3 force = Pick(Zero3(), Add(squeeze, tangential), active);
-  const V3 torque = Cross(tangential, n);
-  Store(b.fluid_force, force);
-  Store(b.fluid_torque_i, Mul(torque, ai));
-  Store(b.fluid_torque_j, Mul(torque, aj));
+  const V3 torque = Cross(tangential, g.n);
+  Store(b.force, force);
+  Store(b.torque_i, Mul(torque, ai));
+  Store(b.torque_j, Mul(torque, aj));
 }
 
-// The geometry of the block's pairs, then the laws that apply.
-GYROCOMP_AVX2 void ComputeBlock(const PairKernelInput& in, Block& b) {
-  const V3 d = Sub(Gather(in.position, b.i), Gather(in.position, b.j));
-  const __m256d ri = Gather(in.radius, b.i);
-  const __m256d rj = Gather(in.radius, b.j);
-  const __m256d rsum = Add(ri, rj);
-  const __m256d dist = _mm256_sqrt_pd(Dot(d, d));
-  const V3 n = Mul(d, Div(Set(1.0), dist));
-  const __m256d overlap = Sub(rsum, dist);
-  const __m256d r_star = Div(Mul(ri, rj), rsum);
-  const __m256d contact = _mm256_cmp_pd(overlap, _mm256_setzero_pd(), _CMP_GT_OQ);
-  const int lanes = (1 << b.count) - 1;
-  b.contact_mask = 0;
-  b.sliding_mask = 0;
-  if (_mm256_movemask_pd(contact) & lanes) {
-    ContactLanes(in, b, n, overlap, r_star, ri, rj, contact);
-    b.contact_mask &= lanes;
-  }
-  if (in.lubrication.enabled()) FluidLanes(in, b, n, overlap, r_star, ri, rj);
+GYROCOMP_AVX2 V3 Load(const Columns& c) {
+  return {_mm256_load_pd(c.x), _mm256_load_pd(c.y), _mm256_load_pd(c.z)};
 }
+
+// (s0 + s1) + (s2 + s3), as the scalar loop sums a row.
+GYROCOMP_AVX2 double SumLanes(__m256d v) {
+  const __m128d pairs = _mm_hadd_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(pairs, _mm_unpackhi_pd(pairs, pairs)));
+}
+GYROCOMP_AVX2 Vec3 SumLanes(const V3& s) { return {SumLanes(s.x), SumLanes(s.y), SumLanes(s.z)}; }
 
 }  // namespace
 
-// The pairs in range, gathered a chunk at a time by a pre-pass without
-// data-dependent branches, so that the four-lane blocks then run back to
-// back (a mispredicted range test in between would cost more than a pair).
-struct Hits {
-  static constexpr int kCapacity = 64;  // 16 blocks: they fit in L1
-  static constexpr int kBlocks = kCapacity / kLanes;
-  // Room past the end for a last block's idle lanes.
-  std::uint32_t i[kCapacity + kLanes], j[kCapacity + kLanes], k[kCapacity + kLanes];
+// The pairs the pre-pass found, a chunk at a time, so that the four-lane
+// blocks then run back to back (a mispredicted range test in between would
+// cost more than a pair). 64 of each: their blocks fit in L1.
+constexpr unsigned kChunk = 64;
+constexpr unsigned kChunkBlocks = kChunk / kLanes;
+static_assert(kChunk % kLanes == 0);
+
+// Touching pairs, any rows; room past the end for a last block's idle lanes.
+struct ContactHits {
+  std::uint32_t i[kChunk + kLanes], j[kChunk + kLanes], k[kChunk + kLanes];
   int count = 0;
 };
-static_assert(Hits::kCapacity % kLanes == 0);
 
-// Computes the hits four at a time, then adds them in order: the blocks are
-// independent, so the CPU overlaps one's long chain of divisions and roots
-// with the next. Kept out of line so that the pre-pass stays a tight loop.
-[[gnu::target("avx2"), gnu::noinline]] void ComputeHits(const PairKernelInput& in, Hits& hits,
-                                                        Block* blocks, Accumulator& sum) {
+// Pairs within lubrication range, in blocks of one row: a row's last block
+// is padded to four lanes (repeating its first), so every block starts at a
+// multiple of four and holds the row's pairs n..n+3 in range, n = 0 mod 4.
+struct FluidHits {
+  std::uint32_t j[kChunk];
+  std::uint32_t row[kChunkBlocks];
+  int lanes[kChunkBlocks];  // pairs in the block (4 but at a row's end)
+  int count = 0;            // lanes used, padding included
+  FluidHits() { std::fill(lanes, lanes + kChunkBlocks, kLanes); }
+};
+
+// Computes the contact hits four at a time, then adds them in order: the
+// blocks are independent, so the CPU overlaps one's long chain of divisions
+// and roots with the next. Out of line so that the pre-pass stays tight.
+[[gnu::target("avx2"), gnu::noinline]] void ComputeContactHits(const PairKernelInput& in,
+                                                               ContactHits& hits,
+                                                               ContactBlock* blocks,
+                                                               ContactSum& sum) {
   int n = 0;
   for (int h = 0; h < hits.count; h += kLanes, ++n) {
-    Block& block = blocks[n];
+    ContactBlock& block = blocks[n];
     block.count = std::min(kLanes, hits.count - h);
     for (int l = block.count; l < kLanes; ++l) {  // idle lanes repeat lane 0
       hits.i[h + l] = hits.i[h];
@@ -364,61 +418,184 @@ static_assert(Hits::kCapacity % kLanes == 0);
     block.i = &hits.i[h];
     block.j = &hits.j[h];
     block.k = &hits.k[h];
-    ComputeBlock(in, block);
+    ComputeContactBlock(in, block);
   }
   for (int b = 0; b < n; ++b) sum.Add(in, blocks[b]);
   hits.count = 0;
 }
 
+// The lubrication blocks of a chunk, all of them, then each one's forces
+// added to its row's partial sums and, lane by lane, to the partners.
+[[gnu::target("avx2"), gnu::noinline]] void ComputeFluidHits(const PairKernelInput& in,
+                                                             FluidHits& hits, FluidBlock* blocks,
+                                                             FluidSum& sum) {
+  const int n = hits.count / kLanes;
+  for (int b = 0; b < n; ++b) {
+    ComputeFluidBlock(in, hits.row[b], &hits.j[b * kLanes], hits.lanes[b], blocks[b]);
+  }
+  Vec3* __restrict force = in.fluid_force;
+  Vec3* __restrict torque = in.fluid_torque;
+  V3 force_i = Load(sum.force), torque_i = Load(sum.torque);
+  for (int b = 0; b < n; ++b) {
+    const FluidBlock& block = blocks[b];
+    const std::size_t i = hits.row[b];
+    if (i != sum.row) {
+      if (sum.row != SIZE_MAX) {
+        force[sum.row] += SumLanes(force_i);
+        torque[sum.row] += SumLanes(torque_i);
+      }
+      force_i = Zero3();
+      torque_i = Zero3();
+      sum.row = i;
+    }
+    force_i = Add(force_i, Load(block.force));
+    torque_i = Add(torque_i, Load(block.torque_i));
+    const std::uint32_t* j = &hits.j[b * kLanes];
+    for (int l = 0; l < hits.lanes[b]; ++l) {
+      force[j[l]] -= Lane(block.force, l);
+      torque[j[l]] += Lane(block.torque_j, l);
+    }
+    hits.lanes[b] = kLanes;
+  }
+  Store(sum.force, force_i);
+  Store(sum.torque, torque_i);
+  hits.count = 0;
+}
+
+[[gnu::target("avx2")]] void FlushFluid(const PairKernelInput& in, FluidSum& sum) {
+  if (sum.row == SIZE_MAX) return;
+  in.fluid_force[sum.row] += SumLanes(Load(sum.force));
+  in.fluid_torque[sum.row] += SumLanes(Load(sum.torque));
+}
+
 // Clears the history of every pair that was in contact at the last pass
 // and is not now: both lists ascend, so one walk through them.
-void ClearOpened(const PairKernelInput& in) {
+void ClearOpened(const PairKernelInput& in, const std::vector<std::uint32_t>& open) {
   const std::vector<std::uint32_t>& now = *in.next_open_histories;
   std::size_t n = 0;
-  for (const std::uint32_t k : *in.open_histories) {
+  for (const std::uint32_t k : open) {
     while (n < now.size() && now[n] < k) ++n;
     if (n == now.size() || now[n] != k) ClearTangentialHistory(in.history[k]);
   }
 }
 
-[[gnu::target("avx2")]] void ComputePairForcesVector(const PairKernelInput& in,
-                                                     std::size_t row_begin, std::size_t row_end,
-                                                     PairKernelTotals& totals) {
-  const double reach = in.lubrication.enabled() ? in.lubrication.cutoff_max : 0.0;
-  Accumulator sum;
-  sum.totals = totals;
-  Block blocks[Hits::kBlocks];
-  Hits hits;
-  // Where the entries with a history are known, only theirs are looked at.
-  const bool known = in.open_histories_known;
-  in.next_open_histories->clear();
+// Dry: a pre-pass tests each list entry's range without a data-dependent
+// branch and collects the touching pairs for the contact blocks.
+[[gnu::target("avx2")]] void DryPass(const PairKernelInput& in, std::size_t row_begin,
+                                     std::size_t row_end, ContactSum& contact_sum) {
+  ContactBlock contact_blocks[kChunkBlocks];
+  ContactHits contacts;
+  const std::uint32_t* __restrict offsets = in.offsets;
+  const std::uint32_t* __restrict partners = in.partners;
+  const Vec3* __restrict position = in.position;
+  const double* __restrict radius = in.radius;
+  unsigned count = 0;  // in a register; the hit list sees it when computed
   for (std::size_t i = row_begin; i < row_end; ++i) {
-    const Vec3 xi = in.position[i];
-    const double ri = in.radius[i];
-    const std::uint32_t end = in.offsets[i + 1];
-    for (std::uint32_t k = in.offsets[i]; k < end; ++k) {
-      if (hits.count == Hits::kCapacity) ComputeHits(in, hits, blocks, sum);
-      const std::uint32_t j = in.partners[k];
-      const Vec3 d = xi - in.position[j];
-      const double range = ri + in.radius[j] + reach;
-      const bool hit = SquaredNorm(d) < range * range;
-      hits.i[hits.count] = static_cast<std::uint32_t>(i);
-      hits.j[hits.count] = j;
-      hits.k[hits.count] = k;
-      hits.count += hit ? 1 : 0;
-      if (!known) {
-        // An open pair's history is cleared; it rarely holds any (one branch
-        // that is almost never taken instead of one on the range test).
-        Vec3& history = in.history[k];
-        const bool stale = (history.x != 0.0) | (history.y != 0.0) | (history.z != 0.0);
-        if (stale & !hit) history = Vec3{};
+    const Vec3 xi = position[i];
+    const double ri = radius[i];
+    const std::uint32_t row = static_cast<std::uint32_t>(i);
+    const std::uint32_t end = offsets[i + 1];
+    for (std::uint32_t k = offsets[i]; k < end; ++k) {
+      if (count == kChunk) {
+        contacts.count = kChunk;
+        ComputeContactHits(in, contacts, contact_blocks, contact_sum);
+        count = 0;
       }
+      const std::uint32_t j = partners[k];
+      const Vec3 d = xi - position[j];
+      const double rsum = ri + radius[j];
+      contacts.i[count] = row;
+      contacts.j[count] = j;
+      contacts.k[count] = k;
+      count += SquaredNorm(d) < rsum * rsum ? 1 : 0;
     }
   }
-  ComputeHits(in, hits, blocks, sum);
-  if (known) ClearOpened(in);
-  sum.Flush(in);
-  totals = sum.totals;
+  contacts.count = static_cast<int>(count);
+  ComputeContactHits(in, contacts, contact_blocks, contact_sum);
+}
+
+// Wet: the same pre-pass also collects the pairs within h_max, a row's in
+// blocks of their own, for the lubrication blocks.
+[[gnu::target("avx2")]] void WetPass(const PairKernelInput& in, std::size_t row_begin,
+                                     std::size_t row_end, ContactSum& contact_sum) {
+  ContactBlock contact_blocks[kChunkBlocks];
+  ContactHits contacts;
+  FluidBlock fluid_blocks[kChunkBlocks];
+  FluidHits fluid;
+  FluidSum fluid_sum;
+  const double reach = in.lubrication.cutoff_max;
+  const std::uint32_t* __restrict offsets = in.offsets;
+  const std::uint32_t* __restrict partners = in.partners;
+  const Vec3* __restrict position = in.position;
+  const double* __restrict radius = in.radius;
+  unsigned contact_count = 0, fluid_count = 0;
+  for (std::size_t i = row_begin; i < row_end; ++i) {
+    const Vec3 xi = position[i];
+    const double ri = radius[i];
+    const std::uint32_t row = static_cast<std::uint32_t>(i);
+    const std::uint32_t end = offsets[i + 1];
+    for (std::uint32_t k = offsets[i]; k < end; ++k) {
+      if (contact_count == kChunk) {
+        contacts.count = kChunk;
+        ComputeContactHits(in, contacts, contact_blocks, contact_sum);
+        contact_count = 0;
+      }
+      if (fluid_count == kChunk) {
+        fluid.count = kChunk;
+        ComputeFluidHits(in, fluid, fluid_blocks, fluid_sum);
+        fluid_count = 0;
+      }
+      const std::uint32_t j = partners[k];
+      const Vec3 d = xi - position[j];
+      const double rsum = ri + radius[j];
+      const double range = rsum + reach;
+      const double dist2 = SquaredNorm(d);
+      contacts.i[contact_count] = row;
+      contacts.j[contact_count] = j;
+      contacts.k[contact_count] = k;
+      contact_count += dist2 < rsum * rsum ? 1 : 0;
+      fluid.j[fluid_count] = j;
+      fluid.row[fluid_count / kLanes] = row;
+      fluid_count += dist2 < range * range ? 1 : 0;
+    }
+    if (fluid_count % kLanes != 0) {  // pad the row's last block
+      const unsigned first = fluid_count - fluid_count % kLanes;
+      fluid.lanes[first / kLanes] = static_cast<int>(fluid_count - first);
+      for (unsigned l = fluid_count - first; l < kLanes; ++l) fluid.j[first + l] = fluid.j[first];
+      fluid_count = first + kLanes;
+    }
+  }
+  contacts.count = static_cast<int>(contact_count);
+  fluid.count = static_cast<int>(fluid_count);
+  ComputeContactHits(in, contacts, contact_blocks, contact_sum);
+  ComputeFluidHits(in, fluid, fluid_blocks, fluid_sum);
+  FlushFluid(in, fluid_sum);
+}
+
+void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin,
+                             std::size_t row_end, PairKernelTotals& totals) {
+  // The entries that may hold a history: known from the last pass, or else
+  // (after a rebuild or restore) found by looking at every entry once.
+  std::vector<std::uint32_t> found;
+  const std::vector<std::uint32_t>* open = in.open_histories;
+  if (!in.open_histories_known) {
+    for (std::uint32_t k = in.offsets[row_begin]; k < in.offsets[row_end]; ++k) {
+      const Vec3& h = in.history[k];
+      if (h.x != 0.0 || h.y != 0.0 || h.z != 0.0) found.push_back(k);
+    }
+    open = &found;
+  }
+  in.next_open_histories->clear();
+  ContactSum contact_sum;
+  contact_sum.totals = totals;
+  if (in.lubrication.enabled()) {
+    WetPass(in, row_begin, row_end, contact_sum);
+  } else {
+    DryPass(in, row_begin, row_end, contact_sum);
+  }
+  ClearOpened(in, *open);
+  contact_sum.Flush(in);
+  totals = contact_sum.totals;
 }
 
 #undef GYROCOMP_AVX2

@@ -3,6 +3,15 @@
 // picks it). It does exactly the scalar loop's arithmetic in each lane and
 // adds the forces in the scalar loop's order, so its results are the same
 // bits: a test runs both and compares them.
+//
+// The order both loops keep: contact forces go to `force`/`torque` in list
+// order (a row's own sum added at its end); lubrication forces go to
+// `fluid_force`/`fluid_torque`, also in list order for the partners, while a
+// row's own sum is kept in four partial sums (the row's n-th pair in range
+// goes to sum n mod 4) added as (s0 + s1) + (s2 + s3) at the row's end. The
+// caller adds the fluid arrays to the forces after the pass. So the vector
+// loop runs the contact law only on touching pairs and the lubrication law
+// in blocks of one row, without interleaving the two.
 #pragma once
 
 #include <cstddef>
@@ -33,6 +42,8 @@ struct PairKernelInput {
   std::size_t material_count = 0;
   Vec3* force = nullptr;
   Vec3* torque = nullptr;
+  Vec3* fluid_force = nullptr;   // with lubrication: its forces, added later
+  Vec3* fluid_torque = nullptr;
   double time_step = 0.0;
   LubricationParams lubrication;
   bool rotation = true;

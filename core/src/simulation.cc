@@ -260,8 +260,19 @@ void Simulation::ComputeForces(bool then_kick) {
   sinks_.assign(1, ForceSink{});
   sinks_[0].force = &particles_.force;
   sinks_[0].torque = &particles_.torque;
+  PrepareFluidBuffers(1);
   loads_.resize(1);
   ComputePairForces(0, n, sinks_[0]);
+  if (config_.lubrication.enabled()) {
+    std::vector<Vec3>& f = fluid_force_[0];
+    std::vector<Vec3>& t = fluid_torque_[0];
+    for (std::size_t i = 0; i < n; ++i) {
+      particles_.force[i] += f[i];
+      particles_.torque[i] += t[i];
+      f[i] = Vec3{};
+      t[i] = Vec3{};
+    }
+  }
   ComputeWallForces(0, n, sinks_[0], loads_[0]);
   FinishForcePass(sinks_, loads_);
   if (then_kick) HalfKick(particles_, config_.time_step, rotation_);
@@ -277,6 +288,7 @@ void Simulation::ComputeForcesThreaded(bool then_kick) {
     thread_torque_[m].resize(n);
   }
   sinks_.assign(static_cast<std::size_t>(members), ForceSink{});
+  PrepareFluidBuffers(members);
   loads_.resize(static_cast<std::size_t>(members));
   open_histories_.resize(static_cast<std::size_t>(members));
   std::vector<ForceSink>& sinks = sinks_;
@@ -303,6 +315,18 @@ void Simulation::ComputeForcesThreaded(bool then_kick) {
         t[i] = Vec3{};
       }
     }
+    if (sinks[m].fluid_force) {
+      for (int b = 0; b < members; ++b) {
+        std::vector<Vec3>& f = fluid_force_[b];
+        std::vector<Vec3>& t = fluid_torque_[b];
+        for (std::size_t i = begin; i < end; ++i) {
+          particles_.force[i] += f[i];
+          particles_.torque[i] += t[i];
+          f[i] = Vec3{};
+          t[i] = Vec3{};
+        }
+      }
+    }
     ForceSink direct;
     direct.force = &particles_.force;
     direct.torque = &particles_.torque;
@@ -317,6 +341,19 @@ void Simulation::ComputeForcesThreaded(bool then_kick) {
     if (then_kick) HalfKick(particles_, config_.time_step, rotation_, begin, end);
   });
   FinishForcePass(sinks_, loads_);
+}
+
+void Simulation::PrepareFluidBuffers(int members) {
+  if (!config_.lubrication.enabled()) return;
+  const std::size_t n = particles_.size();
+  fluid_force_.resize(static_cast<std::size_t>(members));
+  fluid_torque_.resize(static_cast<std::size_t>(members));
+  for (std::size_t m = 0; m < fluid_force_.size(); ++m) {
+    fluid_force_[m].resize(n);  // new entries are zero; old ones were cleared
+    fluid_torque_[m].resize(n);
+    sinks_[m].fluid_force = &fluid_force_[m];
+    sinks_[m].fluid_torque = &fluid_torque_[m];
+  }
 }
 
 void Simulation::FinishForcePass(const std::vector<ForceSink>& sinks,

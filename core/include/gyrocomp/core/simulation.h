@@ -119,6 +119,9 @@ class Simulation {
   struct ForceSink {
     std::vector<Vec3>* force = nullptr;
     std::vector<Vec3>* torque = nullptr;
+    // With lubrication, its forces apart (pair_kernel.h), zero at the start.
+    std::vector<Vec3>* fluid_force = nullptr;
+    std::vector<Vec3>* fluid_torque = nullptr;
     double max_overlap_ratio = 0.0;
     std::int64_t max_overlap_particle = -1;
     std::int64_t sliding = 0;
@@ -157,6 +160,8 @@ class Simulation {
   void ComputeWallForces(std::size_t begin, std::size_t end, ForceSink& sink,
                          std::vector<WallLoad>& loads);
   void ComputeForcesThreaded(bool then_kick);
+  // Sizes each member's lubrication buffers (zero) and points its sink at them.
+  void PrepareFluidBuffers(int members);
   void FinishForcePass(const std::vector<ForceSink>& sinks,
                        const std::vector<std::vector<WallLoad>>& loads);
   void ServoHalfKick();
@@ -184,6 +189,8 @@ class Simulation {
   // the rows (balanced by pair count at each rebuild) and of the particles.
   std::unique_ptr<ThreadTeam> team_;
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
+  // Lubrication forces of a pass, per member, added to the forces after it.
+  std::vector<std::vector<Vec3>> fluid_force_, fluid_torque_;
   std::vector<std::size_t> row_split_;
   std::vector<char> moved_;  // per member: a particle moved beyond half the skin
   // Per-member results of the force pass, kept to avoid allocating each step.
