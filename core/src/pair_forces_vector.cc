@@ -142,6 +142,10 @@ struct ContactSum {
     Vec3* __restrict force = in.force;
     Vec3* __restrict torque = in.torque;
     Vec3* __restrict history = in.history;
+    const double* __restrict radius = in.radius;
+    const bool rotation = in.rotation;
+    std::vector<std::uint32_t>& open = *in.next_open_histories;
+    PairKernelTotals t = totals;
     Vec3 fi = force_i, ti = torque_i;
     for (int l = 0; l < b.count; ++l) {
       const std::size_t i = b.i[l];
@@ -162,19 +166,20 @@ struct ContactSum {
       const Vec3 f = Lane(b.force, l);
       fi += f;
       force[j] -= f;
-      if (in.rotation) {
+      if (rotation) {
         ti += Lane(b.torque_i, l);
         torque[j] += Lane(b.torque_j, l);
       }
-      totals.sliding += (b.sliding_mask >> l) & 1;
-      const double r_min = std::min(in.radius[i], in.radius[j]);
-      if (b.overlap[l] > totals.max_overlap_ratio * r_min) {
-        totals.max_overlap_ratio = b.overlap[l] / r_min;
-        totals.max_overlap_particle = in.id[in.radius[i] <= in.radius[j] ? i : j];
+      t.sliding += (b.sliding_mask >> l) & 1;
+      const double r_min = std::min(radius[i], radius[j]);
+      if (b.overlap[l] > t.max_overlap_ratio * r_min) {
+        t.max_overlap_ratio = b.overlap[l] / r_min;
+        t.max_overlap_particle = in.id[radius[i] <= radius[j] ? i : j];
       }
       history[b.k[l]] = Lane(b.history, l);
-      in.next_open_histories->push_back(b.k[l]);
+      open.push_back(b.k[l]);
     }
+    totals = t;
     force_i = fi;
     torque_i = ti;
   }
@@ -221,12 +226,18 @@ GYROCOMP_AVX2 void ContactLanes(const PairKernelInput& in, ContactBlock& b, cons
                      : Mul(slip, Set(1.0 / in.time_step));
   const __m256d mass =
       Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
-  const HertzMindlinParams* pp[kLanes];
-  for (int l = 0; l < kLanes; ++l) {
-    pp[l] = in.params + static_cast<std::size_t>(in.material[b.i[l]]) * in.material_count +
-            static_cast<std::size_t>(in.material[b.j[l]]);
+  Params4 p;
+  if (in.material_count == 1) {  // the usual scene: the same constants in every lane
+    const HertzMindlinParams& q = in.params[0];
+    p = {Set(q.effective_youngs), Set(q.effective_shear), Set(q.damping_factor), Set(q.friction)};
+  } else {
+    const HertzMindlinParams* pp[kLanes];
+    for (int l = 0; l < kLanes; ++l) {
+      pp[l] = in.params + static_cast<std::size_t>(in.material[b.i[l]]) * in.material_count +
+              static_cast<std::size_t>(in.material[b.j[l]]);
+    }
+    p = GatherParams(pp);
   }
-  const Params4 p = GatherParams(pp);
 
   const __m256d sqrt_rd = _mm256_sqrt_pd(Mul(r_star, overlap));
   const __m256d vn = Dot(rel, n);
