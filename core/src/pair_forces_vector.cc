@@ -10,6 +10,7 @@
 #include "gyrocomp/core/log_positive.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -404,8 +405,8 @@ struct ContactHits {
 // multiple of four and holds the row's pairs n..n+3 in range, n = 0 mod 4.
 struct FluidHits {
   std::uint32_t j[kChunk];
-  std::uint32_t row[kChunkBlocks];
-  int lanes[kChunkBlocks];  // pairs in the block (4 but at a row's end)
+  std::uint32_t row[kChunk];  // per lane (the pre-pass writes four at once)
+  int lanes[kChunkBlocks];    // pairs in the block (4 but at a row's end)
   int count = 0;            // lanes used, padding included
   FluidHits() { std::fill(lanes, lanes + kChunkBlocks, kLanes); }
 };
@@ -442,14 +443,14 @@ struct FluidHits {
                                                              FluidSum& sum) {
   const int n = hits.count / kLanes;
   for (int b = 0; b < n; ++b) {
-    ComputeFluidBlock(in, hits.row[b], &hits.j[b * kLanes], hits.lanes[b], blocks[b]);
+    ComputeFluidBlock(in, hits.row[b * kLanes], &hits.j[b * kLanes], hits.lanes[b], blocks[b]);
   }
   Vec3* __restrict force = in.fluid_force;
   Vec3* __restrict torque = in.fluid_torque;
   V3 force_i = Load(sum.force), torque_i = Load(sum.torque);
   for (int b = 0; b < n; ++b) {
     const FluidBlock& block = blocks[b];
-    const std::size_t i = hits.row[b];
+    const std::size_t i = hits.row[b * kLanes];
     if (i != sum.row) {
       if (sum.row != SIZE_MAX) {
         force[sum.row] += SumLanes(force_i);
@@ -525,8 +526,35 @@ void ClearOpened(const PairKernelInput& in, const std::vector<std::uint32_t>& op
   ComputeContactHits(in, contacts, contact_blocks, contact_sum);
 }
 
-// Wet: the same pre-pass also collects the pairs within h_max, a row's in
-// blocks of their own, for the lubrication blocks.
+// pshufb controls that move the 32-bit lanes set in a 4-bit mask to the
+// front, in order (the pre-pass's compress-store).
+struct CompressTable {
+  alignas(16) std::uint8_t control[16][16];
+  constexpr CompressTable() : control{} {
+    for (int m = 0; m < 16; ++m) {
+      int out = 0;
+      for (int l = 0; l < 4; ++l) {
+        if (!(m & (1 << l))) continue;
+        for (int b = 0; b < 4; ++b) control[m][out * 4 + b] = static_cast<std::uint8_t>(l * 4 + b);
+        ++out;
+      }
+      for (; out < 4; ++out) {
+        for (int b = 0; b < 4; ++b) control[m][out * 4 + b] = static_cast<std::uint8_t>(b);
+      }
+    }
+  }
+};
+constexpr CompressTable kCompress;
+
+GYROCOMP_AVX2 void CompressStore(std::uint32_t* out, __m128i lanes, int mask) {
+  const __m128i control = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress.control[mask]));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_shuffle_epi8(lanes, control));
+}
+
+// Wet: the pre-pass tests four entries at a time (the same arithmetic as
+// the scalar loop's range tests, lane by lane) and compress-stores the
+// touching pairs for the contact blocks and the pairs within h_max for the
+// lubrication blocks, a row's in blocks of their own.
 [[gnu::target("avx2")]] void WetPass(const PairKernelInput& in, std::size_t row_begin,
                                      std::size_t row_end, ContactSum& contact_sum) {
   ContactBlock contact_blocks[kChunkBlocks];
@@ -534,40 +562,57 @@ void ClearOpened(const PairKernelInput& in, const std::vector<std::uint32_t>& op
   FluidBlock fluid_blocks[kChunkBlocks];
   FluidHits fluid;
   FluidSum fluid_sum;
-  const double reach = in.lubrication.cutoff_max;
+  const __m256d reach = Set(in.lubrication.cutoff_max);
   const std::uint32_t* __restrict offsets = in.offsets;
   const std::uint32_t* __restrict partners = in.partners;
-  const Vec3* __restrict position = in.position;
-  const double* __restrict radius = in.radius;
+  const __m128i lane_index = _mm_set_epi32(3, 2, 1, 0);
   unsigned contact_count = 0, fluid_count = 0;
   for (std::size_t i = row_begin; i < row_end; ++i) {
-    const Vec3 xi = position[i];
-    const double ri = radius[i];
-    const std::uint32_t row = static_cast<std::uint32_t>(i);
+    const V3 xi = Broadcast(in.position[i]);
+    const __m256d ri = Set(in.radius[i]);
+    const __m128i row = _mm_set1_epi32(static_cast<int>(i));
     const std::uint32_t end = offsets[i + 1];
-    for (std::uint32_t k = offsets[i]; k < end; ++k) {
-      if (contact_count == kChunk) {
-        contacts.count = kChunk;
+    for (std::uint32_t k = offsets[i]; k < end; k += kLanes) {
+      if (contact_count > kChunk - kLanes) {
+        contacts.count = static_cast<int>(contact_count);
         ComputeContactHits(in, contacts, contact_blocks, contact_sum);
         contact_count = 0;
       }
-      if (fluid_count == kChunk) {
-        fluid.count = kChunk;
+      if (fluid_count > kChunk - kLanes) {
+        // The whole blocks now; the current row's partial one moves to the front.
+        const unsigned whole = fluid_count & ~(kLanes - 1u);
+        fluid.count = static_cast<int>(whole);
         ComputeFluidHits(in, fluid, fluid_blocks, fluid_sum);
-        fluid_count = 0;
+        for (unsigned r = whole; r < fluid_count; ++r) {
+          fluid.j[r - whole] = fluid.j[r];
+          fluid.row[r - whole] = fluid.row[r];
+        }
+        fluid_count -= whole;
       }
-      const std::uint32_t j = partners[k];
-      const Vec3 d = xi - position[j];
-      const double rsum = ri + radius[j];
-      const double range = rsum + reach;
-      const double dist2 = SquaredNorm(d);
-      contacts.i[contact_count] = row;
-      contacts.j[contact_count] = j;
-      contacts.k[contact_count] = k;
-      contact_count += dist2 < rsum * rsum ? 1 : 0;
-      fluid.j[fluid_count] = j;
-      fluid.row[fluid_count / kLanes] = row;
-      fluid_count += dist2 < range * range ? 1 : 0;
+      const unsigned n = std::min<unsigned>(kLanes, end - k);
+      alignas(16) std::uint32_t j[kLanes];
+      if (n == kLanes) {
+        _mm_store_si128(reinterpret_cast<__m128i*>(j),
+                        _mm_loadu_si128(reinterpret_cast<const __m128i*>(partners + k)));
+      } else {  // the row's last entries: idle lanes repeat the first
+        for (unsigned l = 0; l < kLanes; ++l) j[l] = partners[k + (l < n ? l : 0)];
+      }
+      const V3 d = Sub(xi, Gather(in.position, j));
+      const __m256d rsum = Add(ri, Gather(in.radius, j));
+      const __m256d dist2 = Dot(d, d);
+      const __m256d range = Add(rsum, reach);
+      const int real = (1 << n) - 1;
+      const int touching = _mm256_movemask_pd(_mm256_cmp_pd(dist2, Mul(rsum, rsum), _CMP_LT_OQ)) & real;
+      const int in_range = _mm256_movemask_pd(_mm256_cmp_pd(dist2, Mul(range, range), _CMP_LT_OQ)) & real;
+      const __m128i jv = _mm_load_si128(reinterpret_cast<const __m128i*>(j));
+      const __m128i kv = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), lane_index);
+      CompressStore(&contacts.j[contact_count], jv, touching);
+      CompressStore(&contacts.k[contact_count], kv, touching);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(&contacts.i[contact_count]), row);
+      contact_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(touching)));
+      CompressStore(&fluid.j[fluid_count], jv, in_range);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(&fluid.row[fluid_count]), row);
+      fluid_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(in_range)));
     }
     if (fluid_count % kLanes != 0) {  // pad the row's last block
       const unsigned first = fluid_count - fluid_count % kLanes;
