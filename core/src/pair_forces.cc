@@ -123,7 +123,8 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
     force[i] += force_i;
     torque[i] += torque_i;
     if (fluid) {
-      fluid_force[i] += (fluid_force_i[0] + fluid_force_i[1]) + (fluid_force_i[2] + fluid_force_i[3]);
+      fluid_force[i] +=
+          (fluid_force_i[0] + fluid_force_i[1]) + (fluid_force_i[2] + fluid_force_i[3]);
       fluid_torque[i] +=
           (fluid_torque_i[0] + fluid_torque_i[1]) + (fluid_torque_i[2] + fluid_torque_i[3]);
     }

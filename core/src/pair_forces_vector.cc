@@ -1,10 +1,13 @@
-// The pair force loop with AVX2 (pair_kernel.h). A branch-free scalar
-// pre-pass collects the pairs within interaction range (the list also holds
-// pairs up to a skin beyond it), a chunk at a time; they are computed four
-// at a time, each lane with the operations of hertz_mindlin.h and
-// lubrication.h in their order and without fused multiply-adds, and the
-// results are added serially in list order. Opened pairs' histories are
-// cleared from the list of last pass's contacts where it is known.
+// The pair force loop with AVX2 (pair_kernel.h). A pre-pass without
+// data-dependent branches collects the touching pairs and, with fluid, the
+// pairs within h_max (the list also holds pairs up to a skin beyond), a
+// chunk at a time (dry one entry at a time, wet four). Touching pairs run
+// the contact law four at a time, in any rows; pairs within h_max run the
+// lubrication law four of one row at a time, particle i's data broadcast.
+// Each lane does the operations of hertz_mindlin.h and lubrication.h in
+// their order, without fused multiply-adds, and the results are added
+// serially in the order pair_kernel.h gives. Opened pairs' histories are
+// cleared from the list of last pass's contacts.
 #include "pair_kernel.h"
 
 #include "gyrocomp/core/log_positive.h"
@@ -199,8 +202,8 @@ struct FluidSum {
 
 // The velocity of i's surface point minus j's, lever arms ai and aj:
 // (v_i - v_j) - (w_i ai + w_j aj) x n, as both kernels write it.
-GYROCOMP_AVX2 V3 SurfaceVelocity(const V3& vi, const V3& vj, const V3& wi, const V3& wj,
-                                 __m256d ai, __m256d aj, const V3& n) {
+GYROCOMP_AVX2 V3 SurfaceVelocity(const V3& vi, const V3& vj, const V3& wi, const V3& wj, __m256d ai,
+                                 __m256d aj, const V3& n) {
   const V3 arms = Add(Mul(wi, ai), Mul(wj, aj));
   return Sub(Sub(vi, vj), Cross(arms, n));
 }
@@ -218,13 +221,14 @@ GYROCOMP_AVX2 void ContactLanes(const PairKernelInput& in, ContactBlock& b, cons
   const __m256d ai = Sub(ri, half_overlap);
   const __m256d aj = Sub(rj, half_overlap);
   const V3 slip = Mul(SurfaceVelocity(Gather(in.velocity, b.i), Gather(in.velocity, b.j),
-                                      Gather(in.angular_velocity, b.i), Gather(in.angular_velocity, b.j), ai, aj, n),
+                                      Gather(in.angular_velocity, b.i),
+                                      Gather(in.angular_velocity, b.j), ai, aj, n),
                       Set(in.time_step));
-  const V3 rel = in.predict
-                     ? SurfaceVelocity(Gather(in.damper_velocity, b.i), Gather(in.damper_velocity, b.j),
-                                       Gather(in.damper_angular_velocity, b.i),
-                                       Gather(in.damper_angular_velocity, b.j), ai, aj, n)
-                     : Mul(slip, Set(1.0 / in.time_step));
+  const V3 rel =
+      in.predict ? SurfaceVelocity(Gather(in.damper_velocity, b.i), Gather(in.damper_velocity, b.j),
+                                   Gather(in.damper_angular_velocity, b.i),
+                                   Gather(in.damper_angular_velocity, b.j), ai, aj, n)
+                 : Mul(slip, Set(1.0 / in.time_step));
   const __m256d mass =
       Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
   Params4 p;
@@ -311,7 +315,6 @@ GYROCOMP_AVX2 __m256d LogPositive(__m256d x) {
   for (int k = kTerms - 2; k >= 0; --k) p = Add(Mul(p, z), Set(kSeries[k]));
   return Add(Mul(e, Set(kLn2High)), Add(Mul(Mul(Set(2.0), s), p), Mul(e, Set(kLn2Low))));
 }
-
 
 // The geometry of a block's pairs.
 struct Geometry {
@@ -407,7 +410,7 @@ struct FluidHits {
   std::uint32_t j[kChunk];
   std::uint32_t row[kChunk];  // per lane (the pre-pass writes four at once)
   int lanes[kChunkBlocks];    // pairs in the block (4 but at a row's end)
-  int count = 0;            // lanes used, padding included
+  int count = 0;              // lanes used, padding included
   FluidHits() { std::fill(lanes, lanes + kChunkBlocks, kLanes); }
 };
 
@@ -602,8 +605,10 @@ GYROCOMP_AVX2 void CompressStore(std::uint32_t* out, __m128i lanes, int mask) {
       const __m256d dist2 = Dot(d, d);
       const __m256d range = Add(rsum, reach);
       const int real = (1 << n) - 1;
-      const int touching = _mm256_movemask_pd(_mm256_cmp_pd(dist2, Mul(rsum, rsum), _CMP_LT_OQ)) & real;
-      const int in_range = _mm256_movemask_pd(_mm256_cmp_pd(dist2, Mul(range, range), _CMP_LT_OQ)) & real;
+      const int touching =
+          _mm256_movemask_pd(_mm256_cmp_pd(dist2, Mul(rsum, rsum), _CMP_LT_OQ)) & real;
+      const int in_range =
+          _mm256_movemask_pd(_mm256_cmp_pd(dist2, Mul(range, range), _CMP_LT_OQ)) & real;
       const __m128i jv = _mm_load_si128(reinterpret_cast<const __m128i*>(j));
       const __m128i kv = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), lane_index);
       CompressStore(&contacts.j[contact_count], jv, touching);
@@ -628,8 +633,8 @@ GYROCOMP_AVX2 void CompressStore(std::uint32_t* out, __m128i lanes, int mask) {
   FlushFluid(in, fluid_sum);
 }
 
-void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin,
-                             std::size_t row_end, PairKernelTotals& totals) {
+void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin, std::size_t row_end,
+                             PairKernelTotals& totals) {
   // The entries that may hold a history: known from the last pass, or else
   // (after a rebuild or restore) found by looking at every entry once.
   std::vector<std::uint32_t> found;

@@ -42,7 +42,7 @@ struct PairKernelInput {
   std::size_t material_count = 0;
   Vec3* force = nullptr;
   Vec3* torque = nullptr;
-  Vec3* fluid_force = nullptr;   // with lubrication: its forces, added later
+  Vec3* fluid_force = nullptr;  // with lubrication: its forces, added later
   Vec3* fluid_torque = nullptr;
   double time_step = 0.0;
   LubricationParams lubrication;
