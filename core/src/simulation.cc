@@ -228,20 +228,10 @@ void Simulation::SplitRows() {
 void Simulation::StartForcePass(std::size_t begin, std::size_t end) {
   if (predict_velocities_) {
     // Still holding the previous step's forces here.
-    const double half = 0.5 * config_.time_step;
-    for (std::size_t i = begin; i < end; ++i) {
-      predicted_velocity_[i] =
-          particles_.velocity[i] + particles_.force[i] * (half * particles_.inv_mass[i]);
-      predicted_angular_velocity_[i] =
-          rotation_ ? particles_.angular_velocity[i] +
-                          particles_.torque[i] * (half * particles_.inv_inertia[i])
-                    : particles_.angular_velocity[i];
-    }
+    PredictVelocities(particles_, config_.time_step, rotation_, predicted_velocity_.data(),
+                      predicted_angular_velocity_.data(), begin, end);
   }
-  for (std::size_t i = begin; i < end; ++i) {
-    particles_.force[i] = config_.gravity * particles_.Mass(i);
-    particles_.torque[i] = Vec3{};
-  }
+  ResetForces(particles_, config_.gravity, begin, end);
 }
 
 void Simulation::ComputeForces(bool then_kick) {

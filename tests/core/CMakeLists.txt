@@ -16,6 +16,7 @@ set(CORE_TESTS
   gyratory_scene_test
   threads_test
   vector_kernel_test
+  integrator_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)
