@@ -17,6 +17,13 @@ void KickScalar(Vec3* out, const Vec3* a, const Vec3* b, const double* inv, doub
   for (std::size_t i = begin; i < end; ++i) out[i] = a[i] + b[i] * (half * inv[i]);
 }
 
+void ResetScalar(Particles& p, const Vec3& gravity, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    p.force[i] = gravity * p.Mass(i);
+    p.torque[i] = Vec3{};
+  }
+}
+
 #if GYROCOMP_INTEGRATOR_AVX2
 static_assert(sizeof(Vec3) == 3 * sizeof(double));
 
@@ -44,8 +51,11 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double));
 }
 
 // force = g (1 / inv_mass), torque = 0, four spheres at a time.
-[[gnu::target("avx2")]] void ResetAvx2(Vec3* force, Vec3* torque, const double* inv_mass,
-                                       const Vec3& g, std::size_t begin, std::size_t end) {
+[[gnu::target("avx2")]] void ResetAvx2(Particles& p, const Vec3& g, std::size_t begin,
+                                       std::size_t end) {
+  Vec3* force = p.force.data();
+  Vec3* torque = p.torque.data();
+  const double* inv_mass = p.inv_mass.data();
   const __m256d g0 = _mm256_setr_pd(g.x, g.y, g.z, g.x);
   const __m256d g1 = _mm256_setr_pd(g.y, g.z, g.x, g.y);
   const __m256d g2 = _mm256_setr_pd(g.z, g.x, g.y, g.z);
@@ -62,10 +72,7 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double));
     _mm256_storeu_pd(t + 4, zero);
     _mm256_storeu_pd(t + 8, zero);
   }
-  for (; i < end; ++i) {
-    force[i] = g * (1.0 / inv_mass[i]);
-    torque[i] = Vec3{};
-  }
+  ResetScalar(p, g, i, end);
 }
 
 const bool kAvx2 = __builtin_cpu_supports("avx2");
@@ -107,14 +114,11 @@ void PredictVelocities(const Particles& p, double dt, bool rotation, Vec3* veloc
 void ResetForces(Particles& p, const Vec3& gravity, std::size_t begin, std::size_t end) {
 #if GYROCOMP_INTEGRATOR_AVX2
   if (kAvx2) {
-    ResetAvx2(p.force.data(), p.torque.data(), p.inv_mass.data(), gravity, begin, end);
+    ResetAvx2(p, gravity, begin, end);
     return;
   }
 #endif
-  for (std::size_t i = begin; i < end; ++i) {
-    p.force[i] = gravity * p.Mass(i);
-    p.torque[i] = Vec3{};
-  }
+  ResetScalar(p, gravity, begin, end);
 }
 
 void Drift(Particles& p, double dt, std::size_t begin, std::size_t end) {

@@ -254,14 +254,7 @@ void Simulation::ComputeForces(bool then_kick) {
   loads_.resize(1);
   ComputePairForces(0, n, sinks_[0]);
   if (config_.lubrication.enabled()) {
-    std::vector<Vec3>& f = fluid_force_[0];
-    std::vector<Vec3>& t = fluid_torque_[0];
-    for (std::size_t i = 0; i < n; ++i) {
-      particles_.force[i] += f[i];
-      particles_.torque[i] += t[i];
-      f[i] = Vec3{};
-      t[i] = Vec3{};
-    }
+    AddAndClear(fluid_force_[0], fluid_torque_[0], 0, n);
   }
   ComputeWallForces(0, n, sinks_[0], loads_[0]);
   FinishForcePass(sinks_, loads_);
@@ -295,27 +288,9 @@ void Simulation::ComputeForcesThreaded(bool then_kick) {
     ComputePairForces(row_split_[m], row_split_[m + 1], sinks[m]);
     team_->Sync();  // every pair force is in some buffer
     // Merge this member's particles in member order, then clear the buffers.
-    for (int b = 0; b < members; ++b) {
-      std::vector<Vec3>& f = thread_force_[b];
-      std::vector<Vec3>& t = thread_torque_[b];
-      for (std::size_t i = begin; i < end; ++i) {
-        particles_.force[i] += f[i];
-        particles_.torque[i] += t[i];
-        f[i] = Vec3{};
-        t[i] = Vec3{};
-      }
-    }
+    for (int b = 0; b < members; ++b) AddAndClear(thread_force_[b], thread_torque_[b], begin, end);
     if (sinks[m].fluid_force) {
-      for (int b = 0; b < members; ++b) {
-        std::vector<Vec3>& f = fluid_force_[b];
-        std::vector<Vec3>& t = fluid_torque_[b];
-        for (std::size_t i = begin; i < end; ++i) {
-          particles_.force[i] += f[i];
-          particles_.torque[i] += t[i];
-          f[i] = Vec3{};
-          t[i] = Vec3{};
-        }
-      }
+      for (int b = 0; b < members; ++b) AddAndClear(fluid_force_[b], fluid_torque_[b], begin, end);
     }
     ForceSink direct;
     direct.force = &particles_.force;
@@ -331,6 +306,16 @@ void Simulation::ComputeForcesThreaded(bool then_kick) {
     if (then_kick) HalfKick(particles_, config_.time_step, rotation_, begin, end);
   });
   FinishForcePass(sinks_, loads_);
+}
+
+void Simulation::AddAndClear(std::vector<Vec3>& force, std::vector<Vec3>& torque,
+                             std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    particles_.force[i] += force[i];
+    particles_.torque[i] += torque[i];
+    force[i] = Vec3{};
+    torque[i] = Vec3{};
+  }
 }
 
 void Simulation::PrepareFluidBuffers(int members) {

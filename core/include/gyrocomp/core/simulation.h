@@ -162,6 +162,10 @@ class Simulation {
   void ComputeForcesThreaded(bool then_kick);
   // Sizes each member's lubrication buffers (zero) and points its sink at them.
   void PrepareFluidBuffers(int members);
+  // Adds a buffer's forces and torques of [begin, end) to the particles' and
+  // zeroes them there, ready for the next pass.
+  void AddAndClear(std::vector<Vec3>& force, std::vector<Vec3>& torque, std::size_t begin,
+                   std::size_t end);
   void FinishForcePass(const std::vector<ForceSink>& sinks,
                        const std::vector<std::vector<WallLoad>>& loads);
   void ServoHalfKick();
