@@ -86,6 +86,34 @@ TEST(ThreadedForces, TwoThreadEngineRunsAreBitIdentical) {
   EXPECT_EQ(std::memcmp(pa.velocity.data(), pb.velocity.data(), pa.size() * sizeof(Vec3)), 0);
 }
 
+// A wet run restored from a checkpoint continues with the bits of the run
+// that went on: its first pass starts from fresh force and lubrication
+// buffers, the other's from buffers it has used for 60 steps, so a buffer
+// left holding a pass's forces would show here (on one thread and on two).
+TEST(ThreadedForces, AWetRunRestoredMidwayContinuesBitIdentically) {
+  for (const int threads : {1, 2}) {
+    auto a = Lattice(threads);
+    ASSERT_EQ(a->threads_active(), threads > 1);
+    for (int step = 0; step < 60; ++step) a->Step();
+    ByteWriter out;
+    a->SaveState(out);
+    auto b = Lattice(threads);
+    ByteReader in(out.bytes());
+    b->RestoreState(in);
+    for (int step = 0; step < 40; ++step) {
+      a->Step();
+      b->Step();
+    }
+    const Particles& pa = a->particles();
+    const Particles& pb = b->particles();
+    const std::size_t bytes = pa.size() * sizeof(Vec3);
+    EXPECT_EQ(std::memcmp(pa.position.data(), pb.position.data(), bytes), 0) << threads;
+    EXPECT_EQ(std::memcmp(pa.velocity.data(), pb.velocity.data(), bytes), 0) << threads;
+    EXPECT_EQ(std::memcmp(pa.force.data(), pb.force.data(), bytes), 0) << threads;
+    EXPECT_EQ(std::memcmp(pa.torque.data(), pb.torque.data(), bytes), 0) << threads;
+  }
+}
+
 // A short list runs on one thread (min_pairs_per_thread): the particles'
 // data would move between cores each step for little work.
 TEST(ThreadedForces, ASmallSceneRunsOnOneThread) {
