@@ -122,6 +122,7 @@ struct ContactBlock {
   // Results per lane.
   int contact_mask = 0, sliding_mask = 0;
   alignas(32) double overlap[kLanes];
+  alignas(32) double r_min[kLanes];  // the smaller sphere's radius
   Columns force, torque_i, torque_j, history;
 };
 
@@ -142,50 +143,60 @@ struct ContactSum {
   }
 
   void Add(const PairKernelInput& in, const ContactBlock& b) {
-    // Locals, so that the stores to the forces need not reload them.
+    // Locals, so that the stores to the forces need not reload them, and
+    // the row's sums as six doubles (a Vec3 here made the compiler pack and
+    // unpack them around every lane).
     Vec3* __restrict force = in.force;
     Vec3* __restrict torque = in.torque;
     Vec3* __restrict history = in.history;
-    const double* __restrict radius = in.radius;
     const bool rotation = in.rotation;
     std::vector<std::uint32_t>& open = *in.next_open_histories;
     PairKernelTotals t = totals;
-    Vec3 fi = force_i, ti = torque_i;
+    double fx = force_i.x, fy = force_i.y, fz = force_i.z;
+    double tx = torque_i.x, ty = torque_i.y, tz = torque_i.z;
     for (int l = 0; l < b.count; ++l) {
       const std::size_t i = b.i[l];
       const std::size_t j = b.j[l];
       if (i != row) {
         if (row != SIZE_MAX) {
-          force[row] += fi;
-          torque[row] += ti;
+          force[row] += Vec3{fx, fy, fz};
+          torque[row] += Vec3{tx, ty, tz};
         }
-        fi = Vec3{};
-        ti = Vec3{};
+        fx = fy = fz = tx = ty = tz = 0.0;
         row = i;
       }
+      const std::uint32_t k = b.k[l];
       if (!(b.contact_mask & (1 << l))) {  // touching by the pre-pass's test only
-        ClearTangentialHistory(history[b.k[l]]);
+        ClearTangentialHistory(history[k]);
         continue;
       }
-      const Vec3 f = Lane(b.force, l);
-      fi += f;
-      force[j] -= f;
+      const double f0 = b.force.x[l], f1 = b.force.y[l], f2 = b.force.z[l];
+      fx += f0;
+      fy += f1;
+      fz += f2;
+      force[j].x -= f0;
+      force[j].y -= f1;
+      force[j].z -= f2;
       if (rotation) {
-        ti += Lane(b.torque_i, l);
-        torque[j] += Lane(b.torque_j, l);
+        tx += b.torque_i.x[l];
+        ty += b.torque_i.y[l];
+        tz += b.torque_i.z[l];
+        torque[j].x += b.torque_j.x[l];
+        torque[j].y += b.torque_j.y[l];
+        torque[j].z += b.torque_j.z[l];
       }
       t.sliding += (b.sliding_mask >> l) & 1;
-      const double r_min = std::min(radius[i], radius[j]);
+      const double r_min = b.r_min[l];
       if (b.overlap[l] > t.max_overlap_ratio * r_min) {
         t.max_overlap_ratio = b.overlap[l] / r_min;
-        t.max_overlap_particle = in.id[radius[i] <= radius[j] ? i : j];
+        t.max_overlap_particle = in.id[in.radius[i] <= in.radius[j] ? i : j];
       }
-      history[b.k[l]] = Lane(b.history, l);
-      open.push_back(b.k[l]);
+      history[k] = Lane(b.history, l);
+      open.push_back(k);
     }
     totals = t;
-    force_i = fi;
-    torque_i = ti;
+    force_i = {fx, fy, fz};
+    torque_i = {tx, ty, tz};
   }
 };
 
@@ -288,6 +299,7 @@ GYROCOMP_AVX2 void ContactLanes(const PairKernelInput& in, ContactBlock& b, cons
   b.contact_mask = _mm256_movemask_pd(contact);
   b.sliding_mask = _mm256_movemask_pd(_mm256_andnot_pd(frictionless, sliding));
   _mm256_store_pd(b.overlap, overlap);
+  _mm256_store_pd(b.r_min, _mm256_min_pd(ri, rj));
   Store(b.force, force);
   Store(b.torque_i, Mul(torque, ai));
   Store(b.torque_j, Mul(torque, aj));
