@@ -134,10 +134,15 @@ struct ContactSum {
   Vec3 force_i, torque_i;
   PairKernelTotals totals;
 
-  void Flush(const PairKernelInput& in) {
+  // The row's end: its sums added to its particle.
+  static void AddRow(Vec3* force, Vec3* torque, std::size_t row, const Vec3& f, const Vec3& t) {
     if (row == SIZE_MAX) return;
-    in.force[row] += force_i;
-    in.torque[row] += torque_i;
+    force[row] += f;
+    torque[row] += t;
+  }
+
+  void Flush(const PairKernelInput& in) {
+    AddRow(in.force, in.torque, row, force_i, torque_i);
     force_i = Vec3{};
     torque_i = Vec3{};
   }
@@ -158,10 +163,7 @@ struct ContactSum {
       const std::size_t i = b.i[l];
       const std::size_t j = b.j[l];
       if (i != row) {
-        if (row != SIZE_MAX) {
-          force[row] += Vec3{fx, fy, fz};
-          torque[row] += Vec3{tx, ty, tz};
-        }
+        AddRow(force, torque, row, {fx, fy, fz}, {tx, ty, tz});
         fx = fy = fz = tx = ty = tz = 0.0;
         row = i;
       }
@@ -400,6 +402,13 @@ GYROCOMP_AVX2 double SumLanes(__m256d v) {
 }
 GYROCOMP_AVX2 Vec3 SumLanes(const V3& s) { return {SumLanes(s.x), SumLanes(s.y), SumLanes(s.z)}; }
 
+// A lubrication row's end: its partial sums added to its particle.
+GYROCOMP_AVX2 void AddRowSums(Vec3* force, Vec3* torque, std::size_t row, const V3& f,
+                              const V3& t) {
+  force[row] += SumLanes(f);
+  torque[row] += SumLanes(t);
+}
+
 }  // namespace
 
 // The pairs the pre-pass found, a chunk at a time, so that the four-lane
@@ -467,10 +476,7 @@ struct FluidHits {
     const FluidBlock& block = blocks[b];
     const std::size_t i = hits.row[b * kLanes];
     if (i != sum.row) {
-      if (sum.row != SIZE_MAX) {
-        force[sum.row] += SumLanes(force_i);
-        torque[sum.row] += SumLanes(torque_i);
-      }
+      if (sum.row != SIZE_MAX) AddRowSums(force, torque, sum.row, force_i, torque_i);
       force_i = Zero3();
       torque_i = Zero3();
       sum.row = i;
@@ -490,9 +496,9 @@ struct FluidHits {
 }
 
 [[gnu::target("avx2")]] void FlushFluid(const PairKernelInput& in, FluidSum& sum) {
-  if (sum.row == SIZE_MAX) return;
-  in.fluid_force[sum.row] += SumLanes(Load(sum.force));
-  in.fluid_torque[sum.row] += SumLanes(Load(sum.torque));
+  if (sum.row != SIZE_MAX) {
+    AddRowSums(in.fluid_force, in.fluid_torque, sum.row, Load(sum.force), Load(sum.torque));
+  }
 }
 
 // Clears the history of every pair that was in contact at the last pass
