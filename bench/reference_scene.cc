@@ -238,7 +238,8 @@ struct SceneOptions {
   // the plate on top): larger N from the same packing, for the N scan.
   int stack = 1;
   int threads = 1;
-  bool scalar_kernel = false;  // the scalar pair loop instead of the AVX2 one
+  bool scalar_kernel = false;  // the scalar pair loop instead of the vector one
+  int lanes = 0;               // the vector loop's lanes: 0 widest, 4 AVX2, 8 AVX-512
   double viscosity = 0.0;  // Pa s; > 0: lubrication with cut-offs 1 and 0.1 mean diameters
   // Geometry of the decks: zcylinder 0.020 0. 0. and zplane 0.0.
   double mold_radius = 0.020;  // m
@@ -299,6 +300,7 @@ std::unique_ptr<core::Simulation> BuildScene(const Bed& bed, const SceneOptions&
   config.skin = o.skin;
   config.threads = o.threads;
   config.vector_kernel = !o.scalar_kernel;
+  config.vector_lanes = o.lanes;
   if (o.viscosity > 0.0) {
     // The reference bed's mean diameter is 2 mm.
     config.lubrication = {o.viscosity, 2e-3, 2e-4, false};
@@ -482,9 +484,15 @@ void PrintHeader(const Bed& bed, const SceneOptions& o, const GeometryCheck& g) 
               g.contacts[0], g.contacts[1], g.contacts[2], g.max_overlap_ratio[0],
               g.max_overlap_ratio[1], g.max_overlap_ratio[2]);
   const bool vector = !o.scalar_kernel && gyrocomp::core::Simulation::VectorKernelAvailable();
-  std::printf("# warm-up %d steps untimed, then %d timed steps, %d repeat(s), %d thread(s)%s, %s pair loop\n",
-              o.warmup_steps, o.steps, o.repeats, o.threads,
-              o.viscosity > 0.0 ? ", lubrication on" : "", vector ? "AVX2" : "scalar");
+  const int widest = gyrocomp::core::Simulation::WidestVectorLanes();
+  const int lanes = o.lanes == 0 ? widest : std::min(o.lanes, widest);
+  std::printf(
+      "# warm-up %d steps untimed, then %d timed steps, %d repeat(s), %d thread(s)%s, %s pair "
+      "loop\n",
+      o.warmup_steps, o.steps, o.repeats, o.threads, o.viscosity > 0.0 ? ", lubrication on" : "",
+      !vector      ? "scalar"
+      : lanes == 8 ? "AVX-512 (8 lanes)"
+                   : "AVX2 (4 lanes)");
   std::fflush(stdout);
 }
 
@@ -561,7 +569,12 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
   app.add_flag("--scalar-kernel", o.scalar_kernel,
-               "The scalar pair loop (same bits) instead of the AVX2 one, to measure its saving");
+               "The scalar pair loop (same bits) instead of the vector one, to measure its saving");
+  app.add_option("--lanes", o.lanes,
+                 "The vector pair loop's lanes (same bits): 0 the widest the CPU runs, 4 AVX2, "
+                 "8 AVX-512 (4 where the CPU lacks it)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({0, 4, 8}));
   app.add_option("--viscosity", o.viscosity, "Interstitial fluid viscosity, Pa s (0: dry)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);

@@ -27,6 +27,9 @@ add_library(gyrocomp_core
   src/gyratory_scene.cc
 )
 target_include_directories(gyrocomp_core PUBLIC include)
+# The vector pair loop must do each lane's arithmetic exactly as the scalar
+# loop does: no multiply-adds fused where AVX-512 would allow them.
+set_source_files_properties(src/pair_forces_vector.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_compile_features(gyrocomp_core PUBLIC cxx_std_20)
 find_package(Threads REQUIRED)
 target_link_libraries(gyrocomp_core PUBLIC Threads::Threads)

@@ -135,6 +135,7 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
 }
 
 bool Simulation::VectorKernelAvailable() { return VectorPairKernelAvailable(); }
+int Simulation::WidestVectorLanes() { return WidestPairKernelLanes(); }
 
 void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end,
                                              ForceSink& sink) {
@@ -164,6 +165,7 @@ void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t 
   in.lubrication = config_.lubrication;
   in.rotation = rotation_;
   in.predict = predict_velocities_;
+  in.lanes = vector_lanes_;
   OpenHistories& open = open_histories_[static_cast<std::size_t>(sink.member)];
   in.open_histories = &open.entries;
   in.next_open_histories = &open.next;

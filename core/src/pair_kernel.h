@@ -1,5 +1,5 @@
-// The particle-particle force loop with AVX2, four pairs at a time, for
-// CPUs that have it (internal to the engine; Simulation::ComputePairForces
+// The particle-particle force loop with AVX2 (four pairs at a time) or
+// AVX-512 (eight), for CPUs that have them (internal to the engine; Simulation::ComputePairForces
 // picks it). It does exactly the scalar loop's arithmetic in each lane and
 // adds the forces in the scalar loop's order, so its results are the same
 // bits: a test runs both and compares them.
@@ -48,6 +48,7 @@ struct PairKernelInput {
   LubricationParams lubrication;
   bool rotation = true;
   bool predict = false;
+  int lanes = 4;  // 4: AVX2; 8: AVX-512 (where WidestPairKernelLanes() says so)
   // The entries whose history may be non-zero, ascending, where known
   // (else the pass reads every entry's history); the pass writes its own
   // contacts, ascending, to next_open_histories.
@@ -65,6 +66,9 @@ struct PairKernelTotals {
 
 // True where this build has the kernel and the CPU runs AVX2.
 bool VectorPairKernelAvailable();
+// The most lanes this CPU runs the kernel with: 8 with AVX-512 (F and DQ),
+// 4 with AVX2, 0 without.
+int WidestPairKernelLanes();
 
 // Rows [row_begin, row_end) of the list; call only when available.
 void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin,

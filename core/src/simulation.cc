@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <stdexcept>
+#include <string>
 
 #include "gyrocomp/core/integrator.h"
 #include "gyrocomp/core/observables.h"
@@ -14,6 +15,10 @@ namespace gyrocomp::core {
 Simulation::Simulation(std::vector<Material> materials, EngineConfig config)
     : materials_(std::move(materials)), config_(config), neighbors_(0.0, 0.0) {
   if (materials_.empty()) throw std::invalid_argument("Simulation needs at least one material");
+  if (config_.vector_lanes != 0 && config_.vector_lanes != 4 && config_.vector_lanes != 8) {
+    throw std::invalid_argument("vector_lanes must be 0 (widest), 4 or 8, got " +
+                                std::to_string(config_.vector_lanes));
+  }
 }
 
 std::size_t Simulation::AddParticle(std::int64_t id, double radius, int material,
@@ -74,6 +79,8 @@ void Simulation::Initialize() {
   }
   predict_velocities_ = any_damping;
   vector_kernel_ = config_.vector_kernel && VectorKernelAvailable();
+  const int widest = WidestVectorLanes();
+  vector_lanes_ = config_.vector_lanes == 0 ? widest : std::min(config_.vector_lanes, widest);
 
   double max_radius = 0.0;
   for (double r : particles_.radius) max_radius = std::max(max_radius, r);

@@ -1,4 +1,5 @@
-// The AVX2 pair loop gives the scalar loop's bits: positions, velocities,
+// The vector pair loop, with four lanes (AVX2) and with eight (AVX-512),
+// gives the scalar loop's bits: positions, velocities,
 // spins, forces, torques and contact histories after hundreds of steps of a
 // dense, spinning, partly sliding lattice, dry and wet, with and without
 // friction and damping, with mixed materials, on two threads and with rows
@@ -6,8 +7,12 @@
 // close again.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
+#include <string>
+#include <tuple>
 
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
@@ -27,7 +32,7 @@ struct Variant {
 };
 void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 
-std::unique_ptr<Simulation> Lattice(const Variant& v, bool vector_kernel) {
+std::unique_ptr<Simulation> Lattice(const Variant& v, bool vector_kernel, int lanes = 0) {
   std::vector<Material> materials{
       Material{"a", 1e7, 0.25, 2650.0, v.friction, v.restitution},
       Material{"b", 2e7, 0.3, 2500.0, 0.0, 1.0}};
@@ -36,6 +41,7 @@ std::unique_ptr<Simulation> Lattice(const Variant& v, bool vector_kernel) {
   config.threads = v.threads;
   config.min_pairs_per_thread = 0;  // the team even for this small lattice
   config.vector_kernel = vector_kernel;
+  config.vector_lanes = lanes;
   config.gravity = {0, 0, -9.81};
   if (v.viscosity > 0.0) config.lubrication = {v.viscosity, v.reach, 2e-4, false};
   auto sim = std::make_unique<Simulation>(materials, config);
@@ -63,15 +69,18 @@ bool SameBits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
-class VectorKernel : public ::testing::TestWithParam<Variant> {};
+class VectorKernel : public ::testing::TestWithParam<std::tuple<Variant, int>> {};
 
 TEST_P(VectorKernel, GivesTheScalarLoopsBits) {
   if (!Simulation::VectorKernelAvailable()) GTEST_SKIP() << "no AVX2 on this CPU";
-  const Variant& v = GetParam();
+  const auto& [v, lanes] = GetParam();
+  if (Simulation::WidestVectorLanes() < lanes) GTEST_SKIP() << "no AVX-512 on this CPU";
   auto scalar = Lattice(v, false);
-  auto vector = Lattice(v, true);
+  auto vector = Lattice(v, true, lanes);
   ASSERT_FALSE(scalar->vector_kernel());
+  ASSERT_EQ(scalar->vector_lanes(), 0);
   ASSERT_TRUE(vector->vector_kernel());
+  ASSERT_EQ(vector->vector_lanes(), lanes);
   ASSERT_EQ(vector->threads_active(), v.threads > 1);
   std::int64_t sliding_seen = 0;
   for (int step = 0; step < 400; ++step) {
@@ -99,20 +108,49 @@ TEST_P(VectorKernel, GivesTheScalarLoopsBits) {
 
 INSTANTIATE_TEST_SUITE_P(
     Scenes, VectorKernel,
-    ::testing::Values(Variant{"dry"}, Variant{"frictionless", 0.0},
-                      Variant{"undamped", 0.4, 1.0}, Variant{"wet", 0.4, 0.6, 0.1},
-                      Variant{"wet_frictionless", 0.0, 0.6, 0.1},
-                      Variant{"mixed", 0.4, 0.6, 0.0, true},
-                      Variant{"mixed_wet", 0.4, 0.6, 0.05, true},
-                      Variant{"two_threads_wet", 0.4, 0.6, 0.1, false, 2},
-                      // Rows of about 150 pairs: longer than the loop's chunk of hits.
-                      Variant{"wet_wide_reach", 0.4, 0.6, 0.1, false, 1, 6e-3},
-                      // Elastic and fast enough that contacts open (with some
-                      // history left: damping would zero it as they open) and
-                      // close again: opened pairs' histories must be cleared.
-                      Variant{"rattling", 0.4, 1.0, 0.0, false, 1, 2e-3, 1.0},
-                      Variant{"rattling_two_threads", 0.4, 1.0, 0.0, false, 2, 2e-3, 1.0}),
-    [](const ::testing::TestParamInfo<Variant>& p) { return std::string(p.param.name); });
+    ::testing::Combine(
+        ::testing::Values(Variant{"dry"}, Variant{"frictionless", 0.0},
+                          Variant{"undamped", 0.4, 1.0}, Variant{"wet", 0.4, 0.6, 0.1},
+                          Variant{"wet_frictionless", 0.0, 0.6, 0.1},
+                          Variant{"mixed", 0.4, 0.6, 0.0, true},
+                          Variant{"mixed_wet", 0.4, 0.6, 0.05, true},
+                          Variant{"two_threads_wet", 0.4, 0.6, 0.1, false, 2},
+                          // Rows of about 150 pairs: longer than the loop's chunk of hits.
+                          Variant{"wet_wide_reach", 0.4, 0.6, 0.1, false, 1, 6e-3},
+                          // Elastic and fast enough that contacts open (with some
+                          // history left: damping would zero it as they open) and
+                          // close again: opened pairs' histories must be cleared.
+                          Variant{"rattling", 0.4, 1.0, 0.0, false, 1, 2e-3, 1.0},
+                          Variant{"rattling_two_threads", 0.4, 1.0, 0.0, false, 2, 2e-3, 1.0}),
+        ::testing::Values(4, 8)),
+    [](const ::testing::TestParamInfo<std::tuple<Variant, int>>& p) {
+      return std::string(std::get<0>(p.param).name) + "_lanes" +
+             std::to_string(std::get<1>(p.param));
+    });
+
+TEST(VectorLanes, TheWidestByDefaultAndFourOnRequest) {
+  if (!Simulation::VectorKernelAvailable()) GTEST_SKIP() << "no AVX2 on this CPU";
+  EXPECT_EQ(Lattice(Variant{"dry"}, true)->vector_lanes(), Simulation::WidestVectorLanes());
+  EXPECT_EQ(Lattice(Variant{"dry"}, true, 4)->vector_lanes(), 4);
+  // Eight where the CPU runs them, else four.
+  EXPECT_EQ(Lattice(Variant{"dry"}, true, 8)->vector_lanes(),
+            std::min(8, Simulation::WidestVectorLanes()));
+}
+
+TEST(VectorLanes, OtherCountsAreRefusedNamingTheField) {
+  for (const int lanes : {-1, 1, 2, 5, 16}) {
+    EngineConfig config;
+    config.vector_lanes = lanes;
+    try {
+      Simulation sim({Material{"a", 1e7, 0.25, 2650.0, 0.4, 0.6}}, config);
+      FAIL() << "vector_lanes " << lanes << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("vector_lanes must be 0 (widest), 4 or 8"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
 
 }  // namespace
 }  // namespace gyrocomp::core::testing

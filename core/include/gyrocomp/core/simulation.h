@@ -36,9 +36,14 @@ struct EngineConfig {
   // one). Decided at each list build from the list alone, so a run and its
   // restart decide alike. 0: always use the threads.
   std::size_t min_pairs_per_thread = 8000;
-  // The AVX2 pair loop where the CPU has it. It gives the scalar loop's
-  // bits, four pairs at a time; off only to compare the two.
+  // The vector pair loop where the CPU has it. It gives the scalar loop's
+  // bits, four (AVX2) or eight (AVX-512) pairs at a time; off only to
+  // compare the two.
   bool vector_kernel = true;
+  // Its lanes: 0 for the widest the CPU runs (8 with AVX-512, else 4), 4 for
+  // AVX2 even where AVX-512 is there, 8 for AVX-512 where the CPU has it
+  // (else 4). Every width gives the same bits.
+  int vector_lanes = 0;
   LubricationParams lubrication;
   GuardConfig guards;
 };
@@ -77,6 +82,10 @@ class Simulation {
   // Whether this build and CPU have the AVX2 pair loop, and whether it runs.
   static bool VectorKernelAvailable();
   bool vector_kernel() const { return vector_kernel_; }
+  // The most lanes the CPU runs the pair loop with (8: AVX-512, 4: AVX2,
+  // 0: none), and the lanes it runs with here (0: the scalar loop).
+  static int WidestVectorLanes();
+  int vector_lanes() const { return vector_kernel_ ? vector_lanes_ : 0; }
 
   Particles& particles() { return particles_; }
   const Particles& particles() const { return particles_; }
@@ -205,6 +214,7 @@ class Simulation {
   bool rotation_ = true;
   bool team_active_ = false;  // the list is long enough for the team (SplitRows)
   bool vector_kernel_ = false;
+  int vector_lanes_ = 0;
   bool initialized_ = false;
   double time_ = 0.0;
   std::int64_t steps_ = 0;

@@ -1,0 +1,354 @@
+// The pair loop's block arithmetic, written once for any vector width and
+// included by pair_forces_vector.cc once per instruction set (AVX2: four
+// lanes; AVX-512: eight), each time inside that set's `#pragma GCC target`
+// and namespace. The includer first defines the lane type D, the mask type
+// M, kLanes and the primitives: Add Sub Mul Div Set Sqrt Min Negate Zero,
+// CmpLT CmpGT CmpLE CmpNGE, And AndNot Pick Bits, LaneIndex, SplitExponent,
+// Gather (Vec3s, doubles, contact constants) and Store. Each lane does the
+// operations of hertz_mindlin.h and lubrication.h in their order, without
+// fused multiply-adds (the file is built with -ffp-contract=off), and the
+// results are added serially in the order pair_kernel.h gives, so every
+// width gives the scalar loop's bits. No include guard: included twice.
+
+struct V3 {
+  D x, y, z;
+};
+
+GYROCOMP_LANES V3 Add(const V3& a, const V3& b) { return {Add(a.x, b.x), Add(a.y, b.y), Add(a.z, b.z)}; }
+GYROCOMP_LANES V3 Sub(const V3& a, const V3& b) { return {Sub(a.x, b.x), Sub(a.y, b.y), Sub(a.z, b.z)}; }
+GYROCOMP_LANES V3 Mul(const V3& a, D s) { return {Mul(a.x, s), Mul(a.y, s), Mul(a.z, s)}; }
+GYROCOMP_LANES D Dot(const V3& a, const V3& b) {
+  return Add(Add(Mul(a.x, b.x), Mul(a.y, b.y)), Mul(a.z, b.z));
+}
+GYROCOMP_LANES V3 Cross(const V3& a, const V3& b) {
+  return {Sub(Mul(a.y, b.z), Mul(a.z, b.y)), Sub(Mul(a.z, b.x), Mul(a.x, b.z)),
+          Sub(Mul(a.x, b.y), Mul(a.y, b.x))};
+}
+GYROCOMP_LANES V3 Pick(const V3& a, const V3& b, M mask) {
+  return {Pick(a.x, b.x, mask), Pick(a.y, b.y, mask), Pick(a.z, b.z, mask)};
+}
+GYROCOMP_LANES V3 Zero3() { return {Zero(), Zero(), Zero()}; }
+GYROCOMP_LANES V3 Broadcast(const Vec3& v) { return {Set(v.x), Set(v.y), Set(v.z)}; }
+GYROCOMP_LANES V3 Gather(const Vec3* a, const std::uint32_t* idx) {
+  V3 v;
+  GatherColumns(a, idx, v.x, v.y, v.z);
+  return v;
+}
+
+struct Columns {
+  alignas(64) double x[kLanes], y[kLanes], z[kLanes];
+};
+GYROCOMP_LANES void Store(Columns& c, const V3& v) {
+  Store(c.x, v.x);
+  Store(c.y, v.y);
+  Store(c.z, v.z);
+}
+inline Vec3 Lane(const Columns& c, int l) { return {c.x[l], c.y[l], c.z[l]}; }
+
+// Up to kLanes touching pairs, computed together, then added in order.
+struct ContactBlock {
+  // kLanes entries each, in the hit list (idle lanes repeat a real pair).
+  const std::uint32_t *i, *j, *k;
+  int count;
+  // Results per lane.
+  int contact_mask, sliding_mask;
+  alignas(64) double overlap[kLanes];
+  alignas(64) double r_min[kLanes];  // the smaller sphere's radius
+  Columns force, torque_i, torque_j, history;
+};
+
+// The velocity of i's surface point minus j's, lever arms ai and aj:
+// (v_i - v_j) - (w_i ai + w_j aj) x n, as both kernels write it.
+GYROCOMP_LANES V3 SurfaceVelocity(const V3& vi, const V3& vj, const V3& wi, const V3& wj, D ai, D aj,
+                                  const V3& n) {
+  const V3 arms = Add(Mul(wi, ai), Mul(wj, aj));
+  return Sub(Sub(vi, vj), Cross(arms, n));
+}
+
+// Hertz-Mindlin (hertz_mindlin.h, HertzMindlinForce) in kLanes lanes.
+GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, const V3& n, D overlap,
+                                 D r_star, D ri, D rj, M contact) {
+  const D half_overlap = Mul(Set(0.5), overlap);
+  const D ai = Sub(ri, half_overlap);
+  const D aj = Sub(rj, half_overlap);
+  const V3 slip = Mul(SurfaceVelocity(Gather(in.velocity, b.i), Gather(in.velocity, b.j),
+                                      Gather(in.angular_velocity, b.i),
+                                      Gather(in.angular_velocity, b.j), ai, aj, n),
+                      Set(in.time_step));
+  const V3 rel =
+      in.predict ? SurfaceVelocity(Gather(in.damper_velocity, b.i), Gather(in.damper_velocity, b.j),
+                                   Gather(in.damper_angular_velocity, b.i),
+                                   Gather(in.damper_angular_velocity, b.j), ai, aj, n)
+                 : Mul(slip, Set(1.0 / in.time_step));
+  const D mass = Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
+  Params p;
+  if (in.material_count == 1) {  // the usual scene: the same constants in every lane
+    const HertzMindlinParams& q = in.params[0];
+    p = {Set(q.effective_youngs), Set(q.effective_shear), Set(q.damping_factor), Set(q.friction)};
+  } else {
+    const HertzMindlinParams* pp[kLanes];
+    for (int l = 0; l < kLanes; ++l) {
+      pp[l] = in.params + static_cast<std::size_t>(in.material[b.i[l]]) * in.material_count +
+              static_cast<std::size_t>(in.material[b.j[l]]);
+    }
+    p = GatherParams(pp);
+  }
+
+  const D sqrt_rd = Sqrt(Mul(r_star, overlap));
+  const D vn = Dot(rel, n);
+  const D sn = Mul(Mul(Set(2.0), p.youngs), sqrt_rd);
+  const D kn_delta = Mul(Mul(Set(kTwoThirds), sn), overlap);
+  const D damping = Mul(Set(kHertzDampingPrefactor), p.damping);
+  const D gamma_n = Mul(damping, Sqrt(Mul(sn, mass)));
+  D fn = Sub(kn_delta, Mul(gamma_n, vn));
+  const D zero = Zero();
+  fn = Pick(fn, zero, CmpLT(fn, zero));
+  const V3 normal_force = Mul(n, fn);
+
+  // Tangential: the history rotated into the tangent plane at its length.
+  const V3 vt = Sub(rel, Mul(n, vn));
+  V3 h = Gather(in.history, b.k);
+  const D h2 = Dot(h, h);
+  const V3 projected = Sub(h, Mul(n, Dot(h, n)));
+  const D p2 = Dot(projected, projected);
+  const V3 rotated = Pick(Zero3(), Mul(projected, Sqrt(Div(h2, p2))), CmpGT(p2, zero));
+  h = Pick(h, rotated, CmpGT(h2, zero));
+  h = Add(h, Sub(slip, Mul(n, Dot(slip, n))));
+
+  const D st = Mul(Mul(Set(8.0), p.shear), sqrt_rd);
+  const D gamma_t = Mul(damping, Sqrt(Mul(st, mass)));
+  // -st as the scalar code negates it: flip the sign bit (0 - st differs at 0).
+  V3 ft = Sub(Mul(h, Negate(st)), Mul(vt, gamma_t));
+
+  const D limit = Mul(p.friction, fn);
+  const D ft2 = Dot(ft, ft);
+  const M sliding = And(CmpGT(ft2, Mul(limit, limit)), contact);
+  const V3 ft_limited = Mul(ft, Div(limit, Sqrt(ft2)));
+  ft = Pick(ft, ft_limited, sliding);
+  h = Pick(h, Mul(ft_limited, Div(Set(-1.0), st)), sliding);
+
+  // Without friction: no history and no tangential force.
+  const M frictionless = CmpLE(p.friction, zero);
+  ft = Pick(ft, Zero3(), frictionless);
+  h = Pick(h, Zero3(), frictionless);
+  const V3 force = Pick(Add(normal_force, ft), normal_force, frictionless);
+  const V3 torque = Cross(ft, n);
+
+  b.contact_mask = Bits(contact);
+  b.sliding_mask = Bits(AndNot(frictionless, sliding));
+  Store(b.overlap, overlap);
+  Store(b.r_min, Min(ri, rj));
+  Store(b.force, force);
+  Store(b.torque_i, Mul(torque, ai));
+  Store(b.torque_j, Mul(torque, aj));
+  Store(b.history, h);
+}
+
+// LogPositive (log_positive.h) in kLanes lanes, for lanes in its fast
+// range (the ratio R* / h_eff always is).
+GYROCOMP_LANES D LogPositive(D x) {
+  using namespace log_positive;
+  D m, e;
+  SplitExponent(x, m, e);
+  const M high = CmpGT(m, Set(kSqrt2));
+  m = Pick(m, Mul(m, Set(0.5)), high);
+  e = Pick(e, Add(e, Set(1.0)), high);
+  const D one = Set(1.0);
+  const D s = Div(Sub(m, one), Add(m, one));
+  const D z = Mul(s, s);
+  D p = Set(kSeries[kTerms - 1]);
+  for (int k = kTerms - 2; k >= 0; --k) p = Add(Mul(p, z), Set(kSeries[k]));
+  return Add(Mul(e, Set(kLn2High)), Add(Mul(Mul(Set(2.0), s), p), Mul(e, Set(kLn2Low))));
+}
+
+// The geometry of a block's pairs.
+struct Geometry {
+  V3 n;
+  D overlap, r_star, ri, rj;
+};
+GYROCOMP_LANES Geometry PairGeometry(const V3& xi, const V3& xj, D ri, D rj) {
+  const V3 d = Sub(xi, xj);
+  const D rsum = Add(ri, rj);
+  const D dist = Sqrt(Dot(d, d));
+  return {Mul(d, Div(Set(1.0), dist)), Sub(rsum, dist), Div(Mul(ri, rj), rsum), ri, rj};
+}
+
+// Pairs the pre-pass found touching: geometry, then Hertz-Mindlin.
+GYROCOMP_LANES void ComputeContactBlock(const PairKernelInput& in, ContactBlock& b) {
+  const Geometry g = PairGeometry(Gather(in.position, b.i), Gather(in.position, b.j),
+                                  Gather(in.radius, b.i), Gather(in.radius, b.j));
+  const M contact = CmpGT(g.overlap, Zero());
+  ContactLanes(in, b, g.n, g.overlap, g.r_star, g.ri, g.rj, contact);
+  b.contact_mask &= (1 << b.count) - 1;
+}
+
+// The serial half of the contact stream: a block's forces added in the
+// scalar loop's order. The current row's own sums are carried between
+// blocks and added to its particle when the row changes, as the scalar
+// loop does at a row's end.
+// The pairs in contact go to `open`, which the caller has made room for.
+GYROCOMP_LANES void AddContacts(const PairKernelInput& in, const ContactBlock& b, ContactSum& sum,
+                                std::uint32_t*& open) {
+  // Locals, so that the stores to the forces need not reload them, and
+  // the row's sums as six doubles (a Vec3 here made the compiler pack and
+  // unpack them around every lane).
+  Vec3* __restrict force = in.force;
+  Vec3* __restrict torque = in.torque;
+  Vec3* __restrict history = in.history;
+  const bool rotation = in.rotation;
+  std::uint32_t* __restrict next_open = open;
+  PairKernelTotals t = sum.totals;
+  std::size_t row = sum.row;
+  double fx = sum.force_i.x, fy = sum.force_i.y, fz = sum.force_i.z;
+  double tx = sum.torque_i.x, ty = sum.torque_i.y, tz = sum.torque_i.z;
+  for (int l = 0; l < b.count; ++l) {
+    const std::size_t i = b.i[l];
+    const std::size_t j = b.j[l];
+    if (i != row) {
+      ContactSum::AddRow(force, torque, row, {fx, fy, fz}, {tx, ty, tz});
+      fx = fy = fz = tx = ty = tz = 0.0;
+      row = i;
+    }
+    const std::uint32_t k = b.k[l];
+    if (!(b.contact_mask & (1 << l))) {  // touching by the pre-pass's test only
+      ClearTangentialHistory(history[k]);
+      continue;
+    }
+    const double f0 = b.force.x[l], f1 = b.force.y[l], f2 = b.force.z[l];
+    fx += f0;
+    fy += f1;
+    fz += f2;
+    force[j].x -= f0;
+    force[j].y -= f1;
+    force[j].z -= f2;
+    if (rotation) {
+      tx += b.torque_i.x[l];
+      ty += b.torque_i.y[l];
+      tz += b.torque_i.z[l];
+      torque[j].x += b.torque_j.x[l];
+      torque[j].y += b.torque_j.y[l];
+      torque[j].z += b.torque_j.z[l];
+    }
+    t.sliding += (b.sliding_mask >> l) & 1;
+    const double r_min = b.r_min[l];
+    if (b.overlap[l] > t.max_overlap_ratio * r_min) {
+      t.max_overlap_ratio = b.overlap[l] / r_min;
+      t.max_overlap_particle = in.id[in.radius[i] <= in.radius[j] ? i : j];
+    }
+    history[k] = Lane(b.history, l);
+    *next_open++ = k;
+  }
+  open = next_open;
+  sum.totals = t;
+  sum.row = row;
+  sum.force_i = {fx, fy, fz};
+  sum.torque_i = {tx, ty, tz};
+}
+
+// Computes the contact hits kLanes at a time, then adds them in order: the
+// blocks are independent, so the CPU overlaps one's long chain of divisions
+// and roots with the next. Out of line so that the pre-pass stays tight.
+[[gnu::noinline]] void ComputeContactHits(const PairKernelInput& in, ContactHits& hits,
+                                          ContactSum& sum) {
+  ContactBlock blocks[kChunk / kLanes];
+  int n = 0;
+  for (int h = 0; h < hits.count; h += kLanes, ++n) {
+    ContactBlock& block = blocks[n];
+    block.count = std::min(kLanes, hits.count - h);
+    for (int l = block.count; l < kLanes; ++l) {  // idle lanes repeat lane 0
+      hits.i[h + l] = hits.i[h];
+      hits.j[h + l] = hits.j[h];
+      hits.k[h + l] = hits.k[h];
+    }
+    block.i = &hits.i[h];
+    block.j = &hits.j[h];
+    block.k = &hits.k[h];
+    ComputeContactBlock(in, block);
+  }
+  std::vector<std::uint32_t>& open = *in.next_open_histories;
+  const std::size_t before = open.size();
+  open.resize(before + static_cast<std::size_t>(hits.count));
+  std::uint32_t* next = open.data() + before;
+  for (int b = 0; b < n; ++b) AddContacts(in, blocks[b], sum, next);
+  open.resize(static_cast<std::size_t>(next - open.data()));
+  hits.count = 0;
+}
+
+// The lubrication results of up to kLanes pairs of one row.
+struct FluidBlock {
+  Columns force, torque_i, torque_j;
+};
+
+// Lubrication (lubrication.h, LubricationPairForce) for up to kLanes pairs
+// of row i (partners j, `count` of them; the other lanes repeat the first
+// and are zeroed, so that the row's partial sums can add all of them).
+GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
+                                      const std::uint32_t* j, int count, FluidBlock& b) {
+  const Geometry g = PairGeometry(Broadcast(in.position[i]), Gather(in.position, j),
+                                  Set(in.radius[i]), Gather(in.radius, j));
+  const LubricationParams& lub = in.lubrication;
+  const D gap = Negate(g.overlap);
+  const D h_min = Set(lub.cutoff_min);
+  const D h_eff = Pick(h_min, gap, CmpGT(gap, h_min));
+  const D half_gap = Mul(Set(0.5), h_eff);
+  const D ai = Add(g.ri, half_gap);
+  const D aj = Add(g.rj, half_gap);
+  const V3 rel = SurfaceVelocity(Broadcast(in.damper_velocity[i]), Gather(in.damper_velocity, j),
+                                 Broadcast(in.damper_angular_velocity[i]),
+                                 Gather(in.damper_angular_velocity, j), ai, aj, g.n);
+  // Beyond h_max the force is zero (and still added, as the scalar loop
+  // does); so are the idle lanes.
+  const M active = And(CmpNGE(gap, Set(lub.cutoff_max)), CmpLT(LaneIndex(), Set(count)));
+
+  const double six_pi_eta = 6.0 * std::numbers::pi * lub.viscosity;
+  const D minus_six_pi_eta_r = Mul(Set(-six_pi_eta), g.r_star);
+  const D dh_dt = Dot(rel, g.n);
+  const V3 squeeze = Mul(g.n, Div(Mul(Mul(minus_six_pi_eta_r, g.r_star), dh_dt), h_eff));
+
+  const D zero = Zero();
+  D bracket = Add(Mul(Set(kEightFifteenths), LogPositive(Div(g.r_star, h_eff))), Set(0.9588));
+  bracket = Pick(bracket, zero, CmpLT(bracket, zero));
+  const V3 vt = Sub(rel, Mul(g.n, dh_dt));
+  const V3 tangential = Pick(Zero3(), Mul(vt, Mul(minus_six_pi_eta_r, bracket)), active);
+  const V3 force = Pick(Zero3(), Add(squeeze, tangential), active);
+  const V3 torque = Cross(tangential, g.n);
+  Store(b.force, force);
+  Store(b.torque_i, Mul(torque, ai));
+  Store(b.torque_j, Mul(torque, aj));
+}
+
+// The lubrication blocks of a chunk, all of them, then each one's forces
+// added to its row's partial sums (four at a time: lanes l and l + 4 go to
+// sum l, in that order) and, lane by lane, to the partners.
+[[gnu::noinline]] void ComputeFluidHits(const PairKernelInput& in, FluidHits<kLanes>& hits,
+                                        FluidSum& sum) {
+  FluidBlock blocks[kChunk / kLanes];
+  const int n = hits.count / kLanes;
+  for (int b = 0; b < n; ++b) {
+    ComputeFluidBlock(in, hits.row[b * kLanes], &hits.j[b * kLanes], hits.lanes[b], blocks[b]);
+  }
+  Vec3* __restrict force = in.fluid_force;
+  Vec3* __restrict torque = in.fluid_torque;
+  RowSums row_sums = LoadRowSums(sum);
+  for (int b = 0; b < n; ++b) {
+    const FluidBlock& block = blocks[b];
+    const std::size_t i = hits.row[b * kLanes];
+    if (i != sum.row) {
+      if (sum.row != SIZE_MAX) AddRowSums(force, torque, sum.row, row_sums);
+      row_sums = ZeroRowSums();
+      sum.row = i;
+    }
+    for (int q = 0; q < kLanes; q += kRowSums) {
+      AddToRowSums(row_sums, block.force.x + q, block.force.y + q, block.force.z + q,
+                   block.torque_i.x + q, block.torque_i.y + q, block.torque_i.z + q);
+    }
+    const std::uint32_t* j = &hits.j[b * kLanes];
+    for (int l = 0; l < hits.lanes[b]; ++l) {
+      force[j[l]] -= Lane(block.force, l);
+      torque[j[l]] += Lane(block.torque_j, l);
+    }
+    hits.lanes[b] = kLanes;
+  }
+  StoreRowSums(sum, row_sums);
+  hits.count = 0;
+}
