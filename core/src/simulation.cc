@@ -215,18 +215,38 @@ void Simulation::SplitRows() {
                  neighbors_.pair_count() >=
                      config_.min_pairs_per_thread * static_cast<std::size_t>(team_->size());
   if (team_active_) {
-    // Rows split so that each member gets about the same number of pairs; a
-    // function of the list alone, so a restored run splits the same way.
+    // Rows split so that each member gets about the same work: a listed
+    // pair costs a range test, a touching one the contact law (about 13
+    // range tests' time, measured), one within lubrication range that law
+    // (about 8). Touching is judged at the build's positions, so the split
+    // is a function of the list alone and a restored run splits the same way.
+    constexpr double kContactCost = 13.0;
+    constexpr double kFluidCost = 8.0;
     const int members = team_->size();
     const auto& offsets = neighbors_.offsets();
+    const auto& partners = neighbors_.partners();
+    const auto& x = neighbors_.reference_positions();
+    const auto& radius = particles_.radius;
+    const double reach = config_.lubrication.enabled() ? config_.lubrication.cutoff_max : -1.0;
     const std::size_t n = particles_.size();
+    std::vector<double> cost(n + 1, 0.0);  // cost[i]: rows before i
+    for (std::size_t i = 0; i < n; ++i) {
+      double row = static_cast<double>(offsets[i + 1] - offsets[i]);
+      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+        const std::size_t j = partners[k];
+        const double d2 = SquaredNorm(x[i] - x[j]);
+        const double touch = radius[i] + radius[j];
+        if (d2 < touch * touch) row += kContactCost;
+        if (reach >= 0.0 && d2 < (touch + reach) * (touch + reach)) row += kFluidCost;
+      }
+      cost[i + 1] = cost[i] + row;
+    }
     row_split_.assign(static_cast<std::size_t>(members) + 1, n);
     row_split_[0] = 0;
     std::size_t row = 0;
     for (int m = 1; m < members; ++m) {
-      const std::size_t target = neighbors_.pair_count() * static_cast<std::size_t>(m) /
-                                 static_cast<std::size_t>(members);
-      while (row < n && offsets[row] < target) ++row;
+      const double target = cost[n] * m / members;
+      while (row < n && cost[row] < target) ++row;
       row_split_[m] = row;
     }
   }

@@ -41,6 +41,8 @@ class NeighborList {
   // Tangential displacement of each pair, as seen by the row particle i.
   std::vector<Vec3>& history() { return history_; }
   const std::vector<Vec3>& history() const { return history_; }
+  // The particles' positions at the build (the rebuild test's reference).
+  const std::vector<Vec3>& reference_positions() const { return reference_positions_; }
 
   void SaveState(ByteWriter& out) const;
   void RestoreState(ByteReader& in);
