@@ -123,9 +123,11 @@ GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, con
   const D limit = Mul(p.friction, fn);
   const D ft2 = Dot(ft, ft);
   const M sliding = And(CmpGT(ft2, Mul(limit, limit)), contact);
-  const V3 ft_limited = Mul(ft, Div(limit, Sqrt(ft2)));
-  ft = Pick(ft, ft_limited, sliding);
-  h = Pick(h, Mul(ft_limited, Div(Set(-1.0), st)), sliding);
+  if (Bits(sliding) != 0) {  // most blocks hold no sliding pair: skip a root and two divisions
+    const V3 ft_limited = Mul(ft, Div(limit, Sqrt(ft2)));
+    ft = Pick(ft, ft_limited, sliding);
+    h = Pick(h, Mul(ft_limited, Div(Set(-1.0), st)), sliding);
+  }
 
   // Without friction: no history and no tangential force.
   const M frictionless = CmpLE(p.friction, zero);
