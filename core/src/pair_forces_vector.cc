@@ -186,6 +186,7 @@ GYROCOMP_LANES D Pick(D a, D b, M mask) { return _mm256_blendv_pd(a, b, mask); }
 GYROCOMP_LANES int Bits(M mask) { return _mm256_movemask_pd(mask); }
 GYROCOMP_LANES D LaneIndex() { return _mm256_set_pd(3.0, 2.0, 1.0, 0.0); }
 GYROCOMP_LANES void Store(double* out, D a) { _mm256_store_pd(out, a); }
+GYROCOMP_LANES D Load(const double* a) { return _mm256_loadu_pd(a); }
 
 // x = 2^e m, m in [1, 2), as log_positive.h splits it.
 GYROCOMP_LANES void SplitExponent(D x, D& m, D& e) {
@@ -418,6 +419,7 @@ GYROCOMP_LANES D Pick(D a, D b, M mask) { return _mm512_mask_blend_pd(mask, a, b
 GYROCOMP_LANES int Bits(M mask) { return static_cast<int>(_cvtmask8_u32(mask)); }
 GYROCOMP_LANES D LaneIndex() { return _mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0); }
 GYROCOMP_LANES void Store(double* out, D a) { _mm512_store_pd(out, a); }
+GYROCOMP_LANES D Load(const double* a) { return _mm512_loadu_pd(a); }
 
 // x = 2^e m, m in [1, 2), as log_positive.h splits it.
 GYROCOMP_LANES void SplitExponent(D x, D& m, D& e) {
@@ -517,6 +519,15 @@ void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin, s
   totals = contact_sum.totals;
 }
 
+void ComputeWallContactsVector(const WallKernelInput& in, WallContactBatch& batch,
+                               WallKernelTotals& totals) {
+  if (in.lanes == 8) {
+    avx512_lanes::ComputeWallBatch(in, batch, totals);
+  } else {
+    avx2_lanes::ComputeWallBatch(in, batch, totals);
+  }
+}
+
 #undef GYROCOMP_AVX2
 
 #else  // no vector kernel in this build
@@ -524,6 +535,7 @@ void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin, s
 bool VectorPairKernelAvailable() { return false; }
 int WidestPairKernelLanes() { return 0; }
 void ComputePairForcesVector(const PairKernelInput&, std::size_t, std::size_t, PairKernelTotals&) {}
+void ComputeWallContactsVector(const WallKernelInput&, WallContactBatch&, WallKernelTotals&) {}
 
 #endif
 

@@ -74,4 +74,53 @@ int WidestPairKernelLanes();
 void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin,
                              std::size_t row_end, PairKernelTotals& totals);
 
+// Dry wall contacts with the same lanes: the wall loop finds the particles
+// touching one wall (the geometry stays scalar), a batch at a time, and
+// the kernel runs Hertz-Mindlin on them and adds the results in the batch's
+// order, as the scalar wall loop does.
+struct WallContactBatch {
+  static constexpr std::size_t kCapacity = 64;
+  static constexpr std::size_t kRoom = kCapacity + 8;  // idle lanes of a last block
+  alignas(64) std::uint32_t particle[kRoom];
+  // The contact's unit normal (wall to sphere), overlap and wall velocity.
+  alignas(64) double nx[kRoom], ny[kRoom], nz[kRoom], overlap[kRoom];
+  alignas(64) double vx[kRoom], vy[kRoom], vz[kRoom];
+  std::size_t count = 0;
+};
+
+struct WallKernelInput {
+  const Vec3* velocity = nullptr;
+  const Vec3* angular_velocity = nullptr;
+  const Vec3* damper_velocity = nullptr;  // predicted, or velocity itself
+  const Vec3* damper_angular_velocity = nullptr;
+  const double* radius = nullptr;
+  const double* inv_mass = nullptr;
+  const int* material = nullptr;
+  const std::int64_t* id = nullptr;
+  const HertzMindlinParams* params = nullptr;  // this wall's, by particle material
+  std::size_t material_count = 0;
+  Vec3* history = nullptr;  // this wall's, per particle
+  Vec3* force = nullptr;
+  Vec3* torque = nullptr;
+  double time_step = 0.0;
+  bool rotation = true;
+  int lanes = 4;
+};
+
+// A wall's sums over its contacts and the pass's running maxima, in the
+// scalar wall loop's order.
+struct WallKernelTotals {
+  Vec3 load;
+  double normal_load = 0.0;
+  double stiffness = 0.0;
+  int contacts = 0;
+  std::int64_t sliding = 0;
+  double max_overlap_ratio = 0.0;
+  std::int64_t max_overlap_particle = -1;
+};
+
+// The batch's contacts, then batch.count = 0; call only when available.
+void ComputeWallContactsVector(const WallKernelInput& in, WallContactBatch& batch,
+                               WallKernelTotals& totals);
+
 }  // namespace gyrocomp::core

@@ -65,64 +65,72 @@ GYROCOMP_LANES V3 SurfaceVelocity(const V3& vi, const V3& vj, const V3& wi, cons
   return Sub(Sub(vi, vj), Cross(arms, n));
 }
 
-// Hertz-Mindlin (hertz_mindlin.h, HertzMindlinForce) in kLanes lanes.
-GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, const V3& n, D overlap,
-                                 D r_star, D ri, D rj, M contact) {
-  const D half_overlap = Mul(Set(0.5), overlap);
-  const D ai = Sub(ri, half_overlap);
-  const D aj = Sub(rj, half_overlap);
-  const V3 slip = Mul(SurfaceVelocity(Gather(in.velocity, b.i), Gather(in.velocity, b.j),
-                                      Gather(in.angular_velocity, b.i),
-                                      Gather(in.angular_velocity, b.j), ai, aj, n),
-                      Set(in.time_step));
-  const V3 rel =
-      in.predict ? SurfaceVelocity(Gather(in.damper_velocity, b.i), Gather(in.damper_velocity, b.j),
-                                   Gather(in.damper_angular_velocity, b.i),
-                                   Gather(in.damper_angular_velocity, b.j), ai, aj, n)
-                 : Mul(slip, Set(1.0 / in.time_step));
-  const D mass = Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
-  Params p;
-  if (in.material_count == 1) {  // the usual scene: the same constants in every lane
-    const HertzMindlinParams& q = in.params[0];
-    p = {Set(q.effective_youngs), Set(q.effective_shear), Set(q.damping_factor), Set(q.friction)};
-  } else {
-    const HertzMindlinParams* pp[kLanes];
-    for (int l = 0; l < kLanes; ++l) {
-      pp[l] = in.params + static_cast<std::size_t>(in.material[b.i[l]]) * in.material_count +
-              static_cast<std::size_t>(in.material[b.j[l]]);
-    }
-    p = GatherParams(pp);
+// The contact constants of the lanes' pairs: one set broadcast (the usual
+// scene, one material) or each lane's from `params[row(l) + column(l)]`.
+GYROCOMP_LANES Params LaneParams(const HertzMindlinParams* params, std::size_t material_count,
+                                 const int* material, const std::uint32_t* i,
+                                 const std::uint32_t* j) {
+  if (material_count == 1) {
+    const HertzMindlinParams& q = params[0];
+    return {Set(q.effective_youngs), Set(q.effective_shear), Set(q.damping_factor),
+            Set(q.friction)};
   }
+  const HertzMindlinParams* pp[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    const std::size_t row = static_cast<std::size_t>(material[i[l]]);
+    pp[l] = params + (j ? row * material_count + static_cast<std::size_t>(material[j[l]]) : row);
+  }
+  return GatherParams(pp);
+}
 
-  const D sqrt_rd = Sqrt(Mul(r_star, overlap));
-  const D vn = Dot(rel, n);
+// What the contact law needs of a block (hertz_mindlin.h's ContactState)
+// and what it gives.
+struct LawInput {
+  V3 n;
+  D overlap, r_star, mass;
+  V3 slip, rel;
+  Params p;
+  M contact;  // lanes in contact (the Coulomb test counts only these)
+};
+struct LawOutput {
+  V3 force, tangential, history;
+  D sn;       // 2 E* sqrt(R* delta), dF/d(delta) of the Hertz spring
+  M sliding;  // at the Coulomb limit, with friction
+};
+
+// Hertz-Mindlin (hertz_mindlin.h, HertzMindlinForce) in kLanes lanes; `h`
+// is the history before the step.
+GYROCOMP_LANES LawOutput HertzMindlinLanes(const LawInput& c, V3 h) {
+  const V3& n = c.n;
+  const Params& p = c.p;
+  const D sqrt_rd = Sqrt(Mul(c.r_star, c.overlap));
+  const D vn = Dot(c.rel, n);
   const D sn = Mul(Mul(Set(2.0), p.youngs), sqrt_rd);
-  const D kn_delta = Mul(Mul(Set(kTwoThirds), sn), overlap);
+  const D kn_delta = Mul(Mul(Set(kTwoThirds), sn), c.overlap);
   const D damping = Mul(Set(kHertzDampingPrefactor), p.damping);
-  const D gamma_n = Mul(damping, Sqrt(Mul(sn, mass)));
+  const D gamma_n = Mul(damping, Sqrt(Mul(sn, c.mass)));
   D fn = Sub(kn_delta, Mul(gamma_n, vn));
   const D zero = Zero();
   fn = Pick(fn, zero, CmpLT(fn, zero));
   const V3 normal_force = Mul(n, fn);
 
   // Tangential: the history rotated into the tangent plane at its length.
-  const V3 vt = Sub(rel, Mul(n, vn));
-  V3 h = Gather(in.history, b.k);
+  const V3 vt = Sub(c.rel, Mul(n, vn));
   const D h2 = Dot(h, h);
   const V3 projected = Sub(h, Mul(n, Dot(h, n)));
   const D p2 = Dot(projected, projected);
   const V3 rotated = Pick(Zero3(), Mul(projected, Sqrt(Div(h2, p2))), CmpGT(p2, zero));
   h = Pick(h, rotated, CmpGT(h2, zero));
-  h = Add(h, Sub(slip, Mul(n, Dot(slip, n))));
+  h = Add(h, Sub(c.slip, Mul(n, Dot(c.slip, n))));
 
   const D st = Mul(Mul(Set(8.0), p.shear), sqrt_rd);
-  const D gamma_t = Mul(damping, Sqrt(Mul(st, mass)));
+  const D gamma_t = Mul(damping, Sqrt(Mul(st, c.mass)));
   // -st as the scalar code negates it: flip the sign bit (0 - st differs at 0).
   V3 ft = Sub(Mul(h, Negate(st)), Mul(vt, gamma_t));
 
   const D limit = Mul(p.friction, fn);
   const D ft2 = Dot(ft, ft);
-  const M sliding = And(CmpGT(ft2, Mul(limit, limit)), contact);
+  const M sliding = And(CmpGT(ft2, Mul(limit, limit)), c.contact);
   if (Bits(sliding) != 0) {  // most blocks hold no sliding pair: skip a root and two divisions
     const V3 ft_limited = Mul(ft, Div(limit, Sqrt(ft2)));
     ft = Pick(ft, ft_limited, sliding);
@@ -133,17 +141,44 @@ GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, con
   const M frictionless = CmpLE(p.friction, zero);
   ft = Pick(ft, Zero3(), frictionless);
   h = Pick(h, Zero3(), frictionless);
-  const V3 force = Pick(Add(normal_force, ft), normal_force, frictionless);
-  const V3 torque = Cross(ft, n);
+  return {Pick(Add(normal_force, ft), normal_force, frictionless), ft, h, sn,
+          AndNot(frictionless, sliding)};
+}
+
+// Hertz-Mindlin for a block of particle pairs: the pair's surface
+// velocities (hertz_mindlin.h's ContactState as the scalar loop fills it).
+GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, const V3& n, D overlap,
+                                 D r_star, D ri, D rj, M contact) {
+  const D half_overlap = Mul(Set(0.5), overlap);
+  const D ai = Sub(ri, half_overlap);
+  const D aj = Sub(rj, half_overlap);
+  LawInput c;
+  c.n = n;
+  c.overlap = overlap;
+  c.r_star = r_star;
+  c.contact = contact;
+  c.slip = Mul(SurfaceVelocity(Gather(in.velocity, b.i), Gather(in.velocity, b.j),
+                               Gather(in.angular_velocity, b.i), Gather(in.angular_velocity, b.j),
+                               ai, aj, n),
+               Set(in.time_step));
+  c.rel = in.predict
+              ? SurfaceVelocity(Gather(in.damper_velocity, b.i), Gather(in.damper_velocity, b.j),
+                                Gather(in.damper_angular_velocity, b.i),
+                                Gather(in.damper_angular_velocity, b.j), ai, aj, n)
+              : Mul(c.slip, Set(1.0 / in.time_step));
+  c.mass = Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
+  c.p = LaneParams(in.params, in.material_count, in.material, b.i, b.j);
+  const LawOutput out = HertzMindlinLanes(c, Gather(in.history, b.k));
+  const V3 torque = Cross(out.tangential, n);
 
   b.contact_mask = Bits(contact);
-  b.sliding_mask = Bits(AndNot(frictionless, sliding));
+  b.sliding_mask = Bits(out.sliding);
   Store(b.overlap, overlap);
   Store(b.r_min, Min(ri, rj));
-  Store(b.force, force);
+  Store(b.force, out.force);
   Store(b.torque_i, Mul(torque, ai));
   Store(b.torque_j, Mul(torque, aj));
-  Store(b.history, h);
+  Store(b.history, out.history);
 }
 
 // LogPositive (log_positive.h) in kLanes lanes, for lanes in its fast
@@ -353,4 +388,93 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
   }
   StoreRowSums(sum, row_sums);
   hits.count = 0;
+}
+
+// A block of one wall's contacts: the lanes' results, added in order after.
+struct WallBlock {
+  int count, sliding_mask;
+  Columns force, torque, history;
+  alignas(64) double sn[kLanes], normal_force[kLanes];
+};
+
+// Hertz-Mindlin against a wall for the batch's contacts h..h+kLanes-1
+// (hertz_mindlin.h's ContactState as the scalar wall loop fills it: R* and
+// m* the sphere's, lever arm R - delta, the wall's velocity at the point).
+GYROCOMP_LANES void ComputeWallBlock(const WallKernelInput& in, const WallContactBatch& batch,
+                                     std::size_t h, WallBlock& b) {
+  const std::uint32_t* i = &batch.particle[h];
+  LawInput c;
+  c.n = {Load(batch.nx + h), Load(batch.ny + h), Load(batch.nz + h)};
+  c.overlap = Load(batch.overlap + h);
+  const V3 wall_velocity = {Load(batch.vx + h), Load(batch.vy + h), Load(batch.vz + h)};
+  c.r_star = Gather(in.radius, i);
+  const D ai = Sub(c.r_star, c.overlap);
+  c.slip = Mul(Sub(Sub(Gather(in.velocity, i), Cross(Mul(Gather(in.angular_velocity, i), ai), c.n)),
+                   wall_velocity),
+               Set(in.time_step));
+  c.rel = Sub(Sub(Gather(in.damper_velocity, i),
+                  Cross(Mul(Gather(in.damper_angular_velocity, i), ai), c.n)),
+              wall_velocity);
+  c.mass = Div(Set(1.0), Gather(in.inv_mass, i));
+  c.p = LaneParams(in.params, in.material_count, in.material, i, nullptr);
+  c.contact = CmpGT(c.overlap, Zero());
+  const LawOutput out = HertzMindlinLanes(c, Gather(in.history, i));
+  b.sliding_mask = Bits(out.sliding);
+  Store(b.force, out.force);
+  Store(b.torque, Mul(Cross(out.tangential, c.n), ai));
+  Store(b.history, out.history);
+  Store(b.sn, out.sn);
+  Store(b.normal_force, Dot(out.force, c.n));
+}
+
+// The batch a block at a time, then each contact's results added in the
+// batch's order, as the scalar wall loop adds them.
+[[gnu::noinline]] void ComputeWallBatch(const WallKernelInput& in, WallContactBatch& batch,
+                                        WallKernelTotals& totals) {
+  WallBlock blocks[WallContactBatch::kCapacity / kLanes];
+  const std::size_t count = batch.count;
+  int n = 0;
+  for (std::size_t h = 0; h < count; h += kLanes, ++n) {
+    WallBlock& block = blocks[n];
+    block.count = static_cast<int>(std::min<std::size_t>(kLanes, count - h));
+    for (std::size_t l = h + static_cast<std::size_t>(block.count); l < h + kLanes; ++l) {
+      // Idle lanes repeat lane 0 (and are not added).
+      batch.particle[l] = batch.particle[h];
+      batch.nx[l] = batch.nx[h];
+      batch.ny[l] = batch.ny[h];
+      batch.nz[l] = batch.nz[h];
+      batch.overlap[l] = batch.overlap[h];
+      batch.vx[l] = batch.vx[h];
+      batch.vy[l] = batch.vy[h];
+      batch.vz[l] = batch.vz[h];
+    }
+    ComputeWallBlock(in, batch, h, block);
+  }
+  Vec3* __restrict force = in.force;
+  Vec3* __restrict torque = in.torque;
+  Vec3* __restrict history = in.history;
+  WallKernelTotals t = totals;
+  for (int b = 0; b < n; ++b) {
+    const WallBlock& block = blocks[b];
+    const std::size_t h = static_cast<std::size_t>(b) * kLanes;
+    for (int l = 0; l < block.count; ++l) {
+      const std::size_t i = batch.particle[h + static_cast<std::size_t>(l)];
+      const Vec3 f = Lane(block.force, l);
+      if (in.rotation) torque[i] += Lane(block.torque, l);
+      t.sliding += (block.sliding_mask >> l) & 1;
+      t.stiffness += block.sn[l];
+      ++t.contacts;
+      const double ratio = batch.overlap[h + static_cast<std::size_t>(l)] / in.radius[i];
+      if (ratio > t.max_overlap_ratio) {
+        t.max_overlap_ratio = ratio;
+        t.max_overlap_particle = in.id[i];
+      }
+      force[i] += f;
+      t.load -= f;
+      t.normal_load += block.normal_force[l];
+      history[i] = Lane(block.history, l);
+    }
+  }
+  totals = t;
+  batch.count = 0;
 }

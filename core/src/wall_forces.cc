@@ -1,9 +1,12 @@
 // The particle-wall force loop: each wall against the particles near it
-// (wall_candidates.h). Accumulates each wall's load for the servo.
+// (wall_candidates.h). Accumulates each wall's load for the servo. With the
+// vector kernel and dry walls the geometry stays here and the contact law
+// runs in SIMD lanes (pair_kernel.h), with the same bits.
 #include <algorithm>
 #include <cmath>
 
 #include "gyrocomp/core/simulation.h"
+#include "pair_kernel.h"
 
 namespace gyrocomp::core {
 
@@ -32,6 +35,12 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
     const std::vector<std::uint32_t>& near = wall_candidates_[w].particles;
     const auto first = std::lower_bound(near.begin(), near.end(), begin);
     const auto last = std::lower_bound(first, near.end(), end);
+    if (vector_kernel_ && !fluid) {
+      // The same contacts and sums with the contact law in SIMD lanes.
+      const std::uint32_t* from = near.data() + (first - near.begin());
+      loads[w] = VectorWallContacts(w, from, from + (last - first), sink);
+      continue;
+    }
     for (auto it = first; it != last; ++it) {
       const std::size_t i = *it;
       const double ri = p.radius[i];
@@ -88,6 +97,64 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
     }
     loads[w] = {load, normal_load, stiffness, contacts};
   }
+}
+
+Simulation::WallLoad Simulation::VectorWallContacts(std::size_t w, const std::uint32_t* first,
+                                                    const std::uint32_t* last, ForceSink& sink) {
+  Particles& p = particles_;
+  const Wall& wall = walls_[w];
+  std::vector<Vec3>& history = wall_history_[w];
+  WallKernelInput in;
+  in.velocity = p.velocity.data();
+  in.angular_velocity = p.angular_velocity.data();
+  in.damper_velocity = predict_velocities_ ? predicted_velocity_.data() : in.velocity;
+  in.damper_angular_velocity =
+      predict_velocities_ ? predicted_angular_velocity_.data() : in.angular_velocity;
+  in.radius = p.radius.data();
+  in.inv_mass = p.inv_mass.data();
+  in.material = p.material.data();
+  in.id = p.id.data();
+  in.params = wall_params_[w].data();
+  in.material_count = materials_.size();
+  in.history = history.data();
+  in.force = sink.force->data();
+  in.torque = sink.torque->data();
+  in.time_step = config_.time_step;
+  in.rotation = rotation_;
+  in.lanes = vector_lanes_;
+  WallKernelTotals totals;
+  totals.sliding = sink.sliding;
+  totals.max_overlap_ratio = sink.max_overlap_ratio;
+  totals.max_overlap_particle = sink.max_overlap_particle;
+  WallContactBatch batch;
+  for (const std::uint32_t* it = first; it != last; ++it) {
+    const std::size_t i = *it;
+    const double ri = p.radius[i];
+    if (!NearWall(wall, p.position[i], ri, 0.0)) {
+      ClearTangentialHistory(history[i]);
+      continue;
+    }
+    const WallContact wc = SphereWallContact(wall, p.position[i], ri);
+    if (wc.overlap <= 0.0) {
+      ClearTangentialHistory(history[i]);
+      continue;
+    }
+    const std::size_t b = batch.count++;
+    batch.particle[b] = static_cast<std::uint32_t>(i);
+    batch.nx[b] = wc.normal.x;
+    batch.ny[b] = wc.normal.y;
+    batch.nz[b] = wc.normal.z;
+    batch.overlap[b] = wc.overlap;
+    batch.vx[b] = wc.wall_velocity.x;
+    batch.vy[b] = wc.wall_velocity.y;
+    batch.vz[b] = wc.wall_velocity.z;
+    if (batch.count == WallContactBatch::kCapacity) ComputeWallContactsVector(in, batch, totals);
+  }
+  if (batch.count > 0) ComputeWallContactsVector(in, batch, totals);
+  sink.sliding = totals.sliding;
+  sink.max_overlap_ratio = totals.max_overlap_ratio;
+  sink.max_overlap_particle = totals.max_overlap_particle;
+  return {totals.load, totals.normal_load, totals.stiffness, totals.contacts};
 }
 
 }  // namespace gyrocomp::core

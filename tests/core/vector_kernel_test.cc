@@ -29,6 +29,7 @@ struct Variant {
   int threads = 1;
   double reach = 2e-3;      // lubrication h_max, m
   double speed = 0.2;       // largest initial velocity component, m/s
+  bool moving_walls = false;  // a rising floor and a gyrating mold
 };
 void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 
@@ -58,8 +59,17 @@ std::unique_ptr<Simulation> Lattice(const Variant& v, bool vector_kernel, int la
         const int material = v.mixed && id % 3 == 0 ? 1 : 0;
         sim->AddParticle(id++, r * rng.Uniform(0.9, 1.1), material, x, vel, spin);
       }
-  sim->AddWall(MakePlane({0, 0, -1e-3}, {0, 0, 1}, 0, 0.3));
-  sim->AddWall(MakeCylinder({7e-3, 7e-3, 0}, {0, 0, 1}, 9e-3, 0, 0.3));
+  Wall floor = MakePlane({0, 0, -1e-3}, {0, 0, 1}, 0, 0.3);
+  Wall mold = MakeCylinder({7e-3, 7e-3, 0}, {0, 0, 1}, 9e-3, 0, 0.3);
+  if (v.moving_walls) {
+    floor.velocity = {0, 0, 0.05};
+    Gyration g;
+    g.tilt = 0.02;
+    g.speed = 20.0;
+    mold.gyration = g;
+  }
+  sim->AddWall(floor);
+  sim->AddWall(mold);
   sim->Initialize();
   return sim;
 }
@@ -82,7 +92,7 @@ TEST_P(VectorKernel, GivesTheScalarLoopsBits) {
   ASSERT_TRUE(vector->vector_kernel());
   ASSERT_EQ(vector->vector_lanes(), lanes);
   ASSERT_EQ(vector->threads_active(), v.threads > 1);
-  std::int64_t sliding_seen = 0;
+  std::int64_t sliding_seen = 0, wall_contacts_seen = 0;
   for (int step = 0; step < 400; ++step) {
     scalar->Step();
     vector->Step();
@@ -90,6 +100,15 @@ TEST_P(VectorKernel, GivesTheScalarLoopsBits) {
     ASSERT_EQ(scalar->sliding_contacts(), vector->sliding_contacts()) << "step " << step;
     ASSERT_EQ(scalar->last_max_overlap_ratio(), vector->last_max_overlap_ratio()) << step;
     ASSERT_EQ(scalar->last_max_overlap_particle(), vector->last_max_overlap_particle()) << step;
+    for (std::size_t w = 0; w < scalar->walls().size(); ++w) {
+      const Wall& a = scalar->walls()[w];
+      const Wall& b = vector->walls()[w];
+      ASSERT_EQ(std::memcmp(&a.load, &b.load, sizeof(Vec3)), 0) << "wall " << w << " step " << step;
+      ASSERT_EQ(a.normal_load, b.normal_load) << "wall " << w << " step " << step;
+      ASSERT_EQ(a.contact_stiffness, b.contact_stiffness) << "wall " << w << " step " << step;
+      ASSERT_EQ(a.contacts, b.contacts) << "wall " << w << " step " << step;
+      wall_contacts_seen += a.contacts;
+    }
   }
   const Particles& a = scalar->particles();
   const Particles& b = vector->particles();
@@ -101,6 +120,14 @@ TEST_P(VectorKernel, GivesTheScalarLoopsBits) {
   EXPECT_TRUE(SameBits(scalar->neighbor_list().history(), vector->neighbor_list().history()));
   // The scene exercises what it claims: contacts, and sliding where there is friction.
   EXPECT_GT(scalar->last_max_overlap_ratio(), 0.0);
+  EXPECT_GT(wall_contacts_seen, 0);
+  for (std::size_t w = 0; w < scalar->walls().size(); ++w) {
+    for (std::size_t i = 0; i < a.position.size(); ++i) {
+      ASSERT_EQ(std::memcmp(&scalar->WallHistory(w, i), &vector->WallHistory(w, i), sizeof(Vec3)),
+                0)
+          << "wall " << w << " particle " << i;
+    }
+  }
   if (v.friction > 0.0) {
     EXPECT_GT(sliding_seen, 0);
   }
@@ -109,19 +136,20 @@ TEST_P(VectorKernel, GivesTheScalarLoopsBits) {
 INSTANTIATE_TEST_SUITE_P(
     Scenes, VectorKernel,
     ::testing::Combine(
-        ::testing::Values(Variant{"dry"}, Variant{"frictionless", 0.0},
-                          Variant{"undamped", 0.4, 1.0}, Variant{"wet", 0.4, 0.6, 0.1},
-                          Variant{"wet_frictionless", 0.0, 0.6, 0.1},
-                          Variant{"mixed", 0.4, 0.6, 0.0, true},
-                          Variant{"mixed_wet", 0.4, 0.6, 0.05, true},
-                          Variant{"two_threads_wet", 0.4, 0.6, 0.1, false, 2},
-                          // Rows of about 150 pairs: longer than the loop's chunk of hits.
-                          Variant{"wet_wide_reach", 0.4, 0.6, 0.1, false, 1, 6e-3},
-                          // Elastic and fast enough that contacts open (with some
-                          // history left: damping would zero it as they open) and
-                          // close again: opened pairs' histories must be cleared.
-                          Variant{"rattling", 0.4, 1.0, 0.0, false, 1, 2e-3, 1.0},
-                          Variant{"rattling_two_threads", 0.4, 1.0, 0.0, false, 2, 2e-3, 1.0}),
+        ::testing::Values(
+            Variant{"dry"}, Variant{"frictionless", 0.0}, Variant{"undamped", 0.4, 1.0},
+            Variant{"wet", 0.4, 0.6, 0.1}, Variant{"wet_frictionless", 0.0, 0.6, 0.1},
+            Variant{"mixed", 0.4, 0.6, 0.0, true}, Variant{"mixed_wet", 0.4, 0.6, 0.05, true},
+            Variant{"two_threads_wet", 0.4, 0.6, 0.1, false, 2},
+            // Rows of about 150 pairs: longer than the loop's chunk of hits.
+            Variant{"wet_wide_reach", 0.4, 0.6, 0.1, false, 1, 6e-3},
+            // Elastic and fast enough that contacts open (with some
+            // history left: damping would zero it as they open) and
+            // close again: opened pairs' histories must be cleared.
+            Variant{"rattling", 0.4, 1.0, 0.0, false, 1, 2e-3, 1.0},
+            Variant{"rattling_two_threads", 0.4, 1.0, 0.0, false, 2, 2e-3, 1.0},
+            Variant{"moving_walls", 0.4, 0.6, 0.0, false, 1, 2e-3, 0.2, true},
+            Variant{"moving_walls_mixed_two_threads", 0.4, 0.6, 0.0, true, 2, 2e-3, 0.2, true}),
         ::testing::Values(4, 8)),
     [](const ::testing::TestParamInfo<std::tuple<Variant, int>>& p) {
       return std::string(std::get<0>(p.param).name) + "_lanes" +

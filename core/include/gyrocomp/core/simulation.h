@@ -168,6 +168,10 @@ class Simulation {
   void ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
   void ComputeWallForces(std::size_t begin, std::size_t end, ForceSink& sink,
                          std::vector<WallLoad>& loads);
+  // Wall w's dry contacts among the candidates [first, last) with the
+  // vector kernel: the scalar loop's results, bit for bit.
+  WallLoad VectorWallContacts(std::size_t w, const std::uint32_t* first, const std::uint32_t* last,
+                              ForceSink& sink);
   void ComputeForcesThreaded(bool then_kick);
   // Sizes each member's lubrication buffers (zero) and points its sink at them.
   void PrepareFluidBuffers(int members);
