@@ -2,7 +2,7 @@
 // a time, or AVX-512, eight. A pre-pass without data-dependent branches
 // collects the touching pairs and, with fluid, the pairs within h_max (the
 // list also holds pairs up to a skin beyond), a chunk at a time (dry one
-// entry at a time, wet four). Touching pairs run the contact law a block
+// entry at a time, wet a block width). Touching pairs run the contact law a block
 // at a time, in any rows; pairs within h_max run the lubrication law in
 // blocks of one row, particle i's data broadcast. The block arithmetic is
 // pair_lanes.inc, included once per instruction set; each lane does the
@@ -55,8 +55,6 @@ constexpr double kEightFifteenths = 8.0 / 15.0;
 // than a pair). 64 of each: their blocks fit in L1.
 constexpr unsigned kChunk = 64;
 constexpr int kMaxLanes = 8;
-// The wet pre-pass tests this many list entries at once.
-constexpr unsigned kGroup = 4;
 static_assert(kChunk % kMaxLanes == 0);
 
 // Touching pairs, any rows; room past the end for a last block's idle lanes.
@@ -71,8 +69,8 @@ struct ContactHits {
 // n = 0 mod kLanes.
 template <int kLanes>
 struct FluidHits {
-  std::uint32_t j[kChunk];
-  std::uint32_t row[kChunk];   // per entry (the pre-pass writes four at once)
+  std::uint32_t j[kChunk + kMaxLanes];    // room past the end for whole-vector stores
+  std::uint32_t row[kChunk + kMaxLanes];  // per entry (the pre-pass writes four at once)
   int lanes[kChunk / kLanes];  // pairs in the block (kLanes but at a row's end)
   int count = 0;               // lanes used, padding included
   FluidHits() { std::fill(lanes, lanes + kChunk / kLanes, kLanes); }
@@ -301,17 +299,14 @@ GYROCOMP_LANES void CompressStore(std::uint32_t* out, __m128i lanes, int mask) {
   _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_shuffle_epi8(lanes, control));
 }
 
-// Wet: the pre-pass tests four entries at a time (the same arithmetic as
-// the scalar loop's range tests, lane by lane) and compress-stores the
-// touching pairs for the contact blocks and the pairs within h_max for the
-// lubrication blocks (kFluidLanes wide), a row's in blocks of their own.
-template <int kFluidLanes,
-          void (*ComputeContacts)(const PairKernelInput&, ContactHits&, ContactSum&),
-          void (*ComputeFluid)(const PairKernelInput&, FluidHits<kFluidLanes>&, FluidSum&)>
+// Wet, four lanes: the pre-pass tests four entries at a time (the same
+// arithmetic as the scalar loop's range tests, lane by lane) and
+// compress-stores the touching pairs for the contact blocks and the pairs
+// within h_max for the lubrication blocks, a row's in blocks of their own.
 void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_end,
              ContactSum& contact_sum) {
   ContactHits contacts;
-  FluidHits<kFluidLanes> fluid;
+  FluidHits<kLanes> fluid;
   FluidSum fluid_sum;
   const D reach = Set(in.lubrication.cutoff_max);
   const std::uint32_t* __restrict offsets = in.offsets;
@@ -323,30 +318,30 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
     const D ri = Set(in.radius[i]);
     const __m128i row = _mm_set1_epi32(static_cast<int>(i));
     const std::uint32_t end = offsets[i + 1];
-    for (std::uint32_t k = offsets[i]; k < end; k += kGroup) {
-      if (contact_count > kChunk - kGroup) {
+    for (std::uint32_t k = offsets[i]; k < end; k += kLanes) {
+      if (contact_count > kChunk - kLanes) {
         contacts.count = static_cast<int>(contact_count);
-        ComputeContacts(in, contacts, contact_sum);
+        ComputeContactHits(in, contacts, contact_sum);
         contact_count = 0;
       }
-      if (fluid_count > kChunk - kGroup) {
+      if (fluid_count > kChunk - kLanes) {
         // The whole blocks now; the current row's partial one moves to the front.
-        const unsigned whole = fluid_count & ~(kFluidLanes - 1u);
+        const unsigned whole = fluid_count & ~(kLanes - 1u);
         fluid.count = static_cast<int>(whole);
-        ComputeFluid(in, fluid, fluid_sum);
+        ComputeFluidHits(in, fluid, fluid_sum);
         for (unsigned r = whole; r < fluid_count; ++r) {
           fluid.j[r - whole] = fluid.j[r];
           fluid.row[r - whole] = fluid.row[r];
         }
         fluid_count -= whole;
       }
-      const unsigned n = std::min<unsigned>(kGroup, end - k);
-      alignas(16) std::uint32_t j[kGroup];
-      if (n == kGroup) {
+      const unsigned n = std::min<unsigned>(kLanes, end - k);
+      alignas(16) std::uint32_t j[kLanes];
+      if (n == kLanes) {
         _mm_store_si128(reinterpret_cast<__m128i*>(j),
                         _mm_loadu_si128(reinterpret_cast<const __m128i*>(partners + k)));
       } else {  // the row's last entries: idle lanes repeat the first
-        for (unsigned l = 0; l < kGroup; ++l) j[l] = partners[k + (l < n ? l : 0)];
+        for (unsigned l = 0; l < kLanes; ++l) j[l] = partners[k + (l < n ? l : 0)];
       }
       const V3 d = Sub(xi, Gather(in.position, j));
       const D rsum = Add(ri, Gather(in.radius, j));
@@ -365,18 +360,17 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
       _mm_storeu_si128(reinterpret_cast<__m128i*>(&fluid.row[fluid_count]), row);
       fluid_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(in_range)));
     }
-    if (fluid_count % kFluidLanes != 0) {  // pad the row's last block
-      const unsigned first = fluid_count - fluid_count % kFluidLanes;
-      fluid.lanes[first / kFluidLanes] = static_cast<int>(fluid_count - first);
-      for (unsigned l = fluid_count - first; l < kFluidLanes; ++l)
-        fluid.j[first + l] = fluid.j[first];
-      fluid_count = first + kFluidLanes;
+    if (fluid_count % kLanes != 0) {  // pad the row's last block
+      const unsigned first = fluid_count - fluid_count % kLanes;
+      fluid.lanes[first / kLanes] = static_cast<int>(fluid_count - first);
+      for (unsigned l = fluid_count - first; l < kLanes; ++l) fluid.j[first + l] = fluid.j[first];
+      fluid_count = first + kLanes;
     }
   }
   contacts.count = static_cast<int>(contact_count);
   fluid.count = static_cast<int>(fluid_count);
-  ComputeContacts(in, contacts, contact_sum);
-  ComputeFluid(in, fluid, fluid_sum);
+  ComputeContactHits(in, contacts, contact_sum);
+  ComputeFluidHits(in, fluid, fluid_sum);
   if (fluid_sum.row != SIZE_MAX) {
     AddRowSums(in.fluid_force, in.fluid_torque, fluid_sum.row, LoadRowSums(fluid_sum));
   }
@@ -464,6 +458,82 @@ GYROCOMP_LANES Params GatherParams(const HertzMindlinParams* const* p) {
 
 #include "pair_lanes.inc"
 
+// Wet, eight lanes: the pre-pass tests eight list entries at a time (a wet
+// row holds about 36) with the scalar loop's range tests lane by lane, and
+// compresses the touching pairs and those within h_max into their hit
+// lists, in registers, then stores them whole (16 entries: the lists have
+// the room; a compress straight to memory is slow).
+void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_end,
+             ContactSum& contact_sum) {
+  static_assert(kChunk + kMaxLanes >= kChunk - kLanes + 16, "room for 16-entry stores");
+  ContactHits contacts;
+  FluidHits<kLanes> fluid;
+  FluidSum fluid_sum;
+  const D reach = Set(in.lubrication.cutoff_max);
+  const std::uint32_t* __restrict offsets = in.offsets;
+  const std::uint32_t* __restrict partners = in.partners;
+  const __m512i lane_index = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  unsigned contact_count = 0, fluid_count = 0;
+  for (std::size_t i = row_begin; i < row_end; ++i) {
+    const V3 xi = Broadcast(in.position[i]);
+    const D ri = Set(in.radius[i]);
+    const __m512i row = _mm512_set1_epi32(static_cast<int>(i));
+    const std::uint32_t end = offsets[i + 1];
+    for (std::uint32_t k = offsets[i]; k < end; k += kLanes) {
+      if (contact_count > kChunk - kLanes) {
+        contacts.count = static_cast<int>(contact_count);
+        ComputeContactHits(in, contacts, contact_sum);
+        contact_count = 0;
+      }
+      if (fluid_count > kChunk - kLanes) {
+        // The whole blocks now; the current row's partial one moves to the front.
+        const unsigned whole = fluid_count & ~(kLanes - 1u);
+        fluid.count = static_cast<int>(whole);
+        ComputeFluidHits(in, fluid, fluid_sum);
+        for (unsigned r = whole; r < fluid_count; ++r) {
+          fluid.j[r - whole] = fluid.j[r];
+          fluid.row[r - whole] = fluid.row[r];
+        }
+        fluid_count -= whole;
+      }
+      const unsigned n = std::min<unsigned>(kLanes, end - k);
+      const __mmask16 real = static_cast<__mmask16>((1u << n) - 1u);
+      // Idle lanes read particle 0: a real index, their results masked off.
+      const __m512i jv = _mm512_maskz_loadu_epi32(real, partners + k);
+      alignas(32) std::uint32_t j[kLanes];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(j), _mm512_castsi512_si256(jv));
+      const V3 d = Sub(xi, Gather(in.position, j));
+      const D rsum = Add(ri, Gather(in.radius, j));
+      const D dist2 = Dot(d, d);
+      const D range = Add(rsum, reach);
+      const __mmask16 touching = static_cast<__mmask16>(Bits(CmpLT(dist2, Mul(rsum, rsum)))) & real;
+      const __mmask16 in_range =
+          static_cast<__mmask16>(Bits(CmpLT(dist2, Mul(range, range)))) & real;
+      const __m512i kv = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(k)), lane_index);
+      _mm512_storeu_si512(&contacts.j[contact_count], _mm512_maskz_compress_epi32(touching, jv));
+      _mm512_storeu_si512(&contacts.k[contact_count], _mm512_maskz_compress_epi32(touching, kv));
+      _mm512_storeu_si512(&contacts.i[contact_count], row);
+      contact_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(touching)));
+      _mm512_storeu_si512(&fluid.j[fluid_count], _mm512_maskz_compress_epi32(in_range, jv));
+      _mm512_storeu_si512(&fluid.row[fluid_count], row);
+      fluid_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(in_range)));
+    }
+    if (fluid_count % kLanes != 0) {  // pad the row's last block
+      const unsigned first = fluid_count - fluid_count % kLanes;
+      fluid.lanes[first / kLanes] = static_cast<int>(fluid_count - first);
+      for (unsigned l = fluid_count - first; l < kLanes; ++l) fluid.j[first + l] = fluid.j[first];
+      fluid_count = first + kLanes;
+    }
+  }
+  contacts.count = static_cast<int>(contact_count);
+  fluid.count = static_cast<int>(fluid_count);
+  ComputeContactHits(in, contacts, contact_sum);
+  ComputeFluidHits(in, fluid, fluid_sum);
+  if (fluid_sum.row != SIZE_MAX) {
+    AddRowSums(in.fluid_force, in.fluid_torque, fluid_sum.row, LoadRowSums(fluid_sum));
+  }
+}
+
 #undef GYROCOMP_LANES
 }  // namespace
 }  // namespace avx512_lanes
@@ -503,11 +573,9 @@ void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin, s
   const bool wide = in.lanes == 8;
   if (in.lubrication.enabled()) {
     if (wide) {
-      avx2_lanes::WetPass<8, avx512_lanes::ComputeContactHits, avx512_lanes::ComputeFluidHits>(
-          in, row_begin, row_end, contact_sum);
+      avx512_lanes::WetPass(in, row_begin, row_end, contact_sum);
     } else {
-      avx2_lanes::WetPass<4, avx2_lanes::ComputeContactHits, avx2_lanes::ComputeFluidHits>(
-          in, row_begin, row_end, contact_sum);
+      avx2_lanes::WetPass(in, row_begin, row_end, contact_sum);
     }
   } else if (wide) {
     avx2_lanes::DryPass<avx512_lanes::ComputeContactHits>(in, row_begin, row_end, contact_sum);
