@@ -288,9 +288,14 @@ GYROCOMP_LANES void AddContacts(const PairKernelInput& in, const ContactBlock& b
 [[gnu::noinline]] void ComputeContactHits(const PairKernelInput& in, ContactHits& hits,
                                           ContactSum& sum) {
   ContactBlock blocks[kChunk / kLanes];
-  // The histories first: in a large scene they lie far apart in memory,
-  // and asking for them all at once overlaps their misses.
-  for (int h = 0; h < hits.count; ++h) __builtin_prefetch(&in.history[hits.k[h]], 1);
+  // What the serial add writes, first: in a large scene the histories lie
+  // far apart in memory (one per list entry), and asking for them and the
+  // partners' forces all at once overlaps their misses.
+  for (int h = 0; h < hits.count; ++h) {
+    __builtin_prefetch(&in.history[hits.k[h]], 1);
+    __builtin_prefetch(&in.force[hits.j[h]], 1);
+    __builtin_prefetch(&in.torque[hits.j[h]], 1);
+  }
   int n = 0;
   for (int h = 0; h < hits.count; h += kLanes, ++n) {
     ContactBlock& block = blocks[n];
