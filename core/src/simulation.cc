@@ -207,6 +207,11 @@ std::pair<std::size_t, std::size_t> Simulation::MemberShare(int member) const {
   const std::size_t n = particles_.size();
   const auto members = static_cast<std::size_t>(team_->size());
   const auto m = static_cast<std::size_t>(member);
+  // The member's own rows of the pair loop where the split is current: the
+  // particles whose data its pair loop has just touched.
+  if (row_split_.size() == members + 1 && row_split_.back() == n) {
+    return {row_split_[m], row_split_[m + 1]};
+  }
   return {n * m / members, n * (m + 1) / members};
 }
 
