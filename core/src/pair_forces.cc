@@ -137,22 +137,27 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
 bool Simulation::VectorKernelAvailable() { return VectorPairKernelAvailable(); }
 int Simulation::WidestVectorLanes() { return WidestPairKernelLanes(); }
 
+void Simulation::FillKernelParticles(KernelParticles& out) const {
+  out.position = particles_.position.data();
+  out.velocity = particles_.velocity.data();
+  out.angular_velocity = particles_.angular_velocity.data();
+  // Dampers see the velocities at the end of the step, springs the mid-step slip.
+  out.damper_velocity = predict_velocities_ ? predicted_velocity_.data() : out.velocity;
+  out.damper_angular_velocity =
+      predict_velocities_ ? predicted_angular_velocity_.data() : out.angular_velocity;
+  out.radius = particles_.radius.data();
+  out.inv_mass = particles_.inv_mass.data();
+  out.material = particles_.material.data();
+  out.id = particles_.id.data();
+}
+
 void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end,
                                              ForceSink& sink) {
   PairKernelInput in;
   in.offsets = neighbors_.offsets().data();
   in.partners = neighbors_.partners().data();
   in.history = neighbors_.history().data();
-  in.position = particles_.position.data();
-  in.velocity = particles_.velocity.data();
-  in.angular_velocity = particles_.angular_velocity.data();
-  in.damper_velocity = predict_velocities_ ? predicted_velocity_.data() : in.velocity;
-  in.damper_angular_velocity =
-      predict_velocities_ ? predicted_angular_velocity_.data() : in.angular_velocity;
-  in.radius = particles_.radius.data();
-  in.inv_mass = particles_.inv_mass.data();
-  in.material = particles_.material.data();
-  in.id = particles_.id.data();
+  FillKernelParticles(in);
   in.params = pair_params_.data();
   in.material_count = materials_.size();
   in.force = sink.force->data();

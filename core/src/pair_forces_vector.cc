@@ -237,6 +237,54 @@ GYROCOMP_LANES Params GatherParams(const HertzMindlinParams* const* p) {
       _mm256_permute2f128_pd(e01b01, e23b23, 0x31), _mm256_permute2f128_pd(g01m01, g23m23, 0x31)};
 }
 
+// The pre-pass's entry indices, a block width at a time: four in an SSE
+// register, compressed with a pshufb table.
+using Ids = __m128i;
+constexpr unsigned kIdsStored = 4;  // entries one store of Ids writes
+
+// pshufb controls that move the 32-bit lanes set in a 4-bit mask to the
+// front, in order (the pre-pass's compress-store).
+struct CompressTable {
+  alignas(16) std::uint8_t control[16][16];
+  constexpr CompressTable() : control{} {
+    for (int m = 0; m < 16; ++m) {
+      int out = 0;
+      for (int l = 0; l < 4; ++l) {
+        if (!(m & (1 << l))) continue;
+        for (int b = 0; b < 4; ++b) control[m][out * 4 + b] = static_cast<std::uint8_t>(l * 4 + b);
+        ++out;
+      }
+      for (; out < 4; ++out) {
+        for (int b = 0; b < 4; ++b) control[m][out * 4 + b] = static_cast<std::uint8_t>(b);
+      }
+    }
+  }
+};
+constexpr CompressTable kCompress;
+
+GYROCOMP_LANES void StoreSelected(std::uint32_t* out, Ids lanes, int mask) {
+  const __m128i control = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress.control[mask]));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_shuffle_epi8(lanes, control));
+}
+GYROCOMP_LANES void StoreIds(std::uint32_t* out, Ids v) {
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out), v);
+}
+GYROCOMP_LANES Ids Splat(std::uint32_t v) { return _mm_set1_epi32(static_cast<int>(v)); }
+GYROCOMP_LANES Ids EntryIds(std::uint32_t k) {
+  return _mm_add_epi32(Splat(k), _mm_set_epi32(3, 2, 1, 0));
+}
+// The next n <= kLanes partners, also to j for the gathers; idle lanes
+// repeat the first (their results are masked off).
+GYROCOMP_LANES Ids LoadPartners(const std::uint32_t* partners, unsigned n, std::uint32_t* j) {
+  if (n == kLanes) {
+    const Ids v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(partners));
+    _mm_store_si128(reinterpret_cast<__m128i*>(j), v);
+    return v;
+  }
+  for (unsigned l = 0; l < kLanes; ++l) j[l] = partners[l < n ? l : 0];
+  return _mm_load_si128(reinterpret_cast<const __m128i*>(j));
+}
+
 #include "pair_lanes.inc"
 
 // Dry: a pre-pass tests each list entry's range without a data-dependent
@@ -272,108 +320,6 @@ void DryPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
   }
   contacts.count = static_cast<int>(count);
   ComputeContacts(in, contacts, contact_sum);
-}
-
-// pshufb controls that move the 32-bit lanes set in a 4-bit mask to the
-// front, in order (the pre-pass's compress-store).
-struct CompressTable {
-  alignas(16) std::uint8_t control[16][16];
-  constexpr CompressTable() : control{} {
-    for (int m = 0; m < 16; ++m) {
-      int out = 0;
-      for (int l = 0; l < 4; ++l) {
-        if (!(m & (1 << l))) continue;
-        for (int b = 0; b < 4; ++b) control[m][out * 4 + b] = static_cast<std::uint8_t>(l * 4 + b);
-        ++out;
-      }
-      for (; out < 4; ++out) {
-        for (int b = 0; b < 4; ++b) control[m][out * 4 + b] = static_cast<std::uint8_t>(b);
-      }
-    }
-  }
-};
-constexpr CompressTable kCompress;
-
-GYROCOMP_LANES void CompressStore(std::uint32_t* out, __m128i lanes, int mask) {
-  const __m128i control = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress.control[mask]));
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_shuffle_epi8(lanes, control));
-}
-
-// Wet, four lanes: the pre-pass tests four entries at a time (the same
-// arithmetic as the scalar loop's range tests, lane by lane) and
-// compress-stores the touching pairs for the contact blocks and the pairs
-// within h_max for the lubrication blocks, a row's in blocks of their own.
-void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_end,
-             ContactSum& contact_sum) {
-  ContactHits contacts;
-  FluidHits<kLanes> fluid;
-  FluidSum fluid_sum;
-  const D reach = Set(in.lubrication.cutoff_max);
-  const std::uint32_t* __restrict offsets = in.offsets;
-  const std::uint32_t* __restrict partners = in.partners;
-  const __m128i lane_index = _mm_set_epi32(3, 2, 1, 0);
-  unsigned contact_count = 0, fluid_count = 0;
-  for (std::size_t i = row_begin; i < row_end; ++i) {
-    const V3 xi = Broadcast(in.position[i]);
-    const D ri = Set(in.radius[i]);
-    const __m128i row = _mm_set1_epi32(static_cast<int>(i));
-    const std::uint32_t end = offsets[i + 1];
-    for (std::uint32_t k = offsets[i]; k < end; k += kLanes) {
-      if (contact_count > kChunk - kLanes) {
-        contacts.count = static_cast<int>(contact_count);
-        ComputeContactHits(in, contacts, contact_sum);
-        contact_count = 0;
-      }
-      if (fluid_count > kChunk - kLanes) {
-        // The whole blocks now; the current row's partial one moves to the front.
-        const unsigned whole = fluid_count & ~(kLanes - 1u);
-        fluid.count = static_cast<int>(whole);
-        ComputeFluidHits(in, fluid, fluid_sum);
-        for (unsigned r = whole; r < fluid_count; ++r) {
-          fluid.j[r - whole] = fluid.j[r];
-          fluid.row[r - whole] = fluid.row[r];
-        }
-        fluid_count -= whole;
-      }
-      const unsigned n = std::min<unsigned>(kLanes, end - k);
-      alignas(16) std::uint32_t j[kLanes];
-      if (n == kLanes) {
-        _mm_store_si128(reinterpret_cast<__m128i*>(j),
-                        _mm_loadu_si128(reinterpret_cast<const __m128i*>(partners + k)));
-      } else {  // the row's last entries: idle lanes repeat the first
-        for (unsigned l = 0; l < kLanes; ++l) j[l] = partners[k + (l < n ? l : 0)];
-      }
-      const V3 d = Sub(xi, Gather(in.position, j));
-      const D rsum = Add(ri, Gather(in.radius, j));
-      const D dist2 = Dot(d, d);
-      const D range = Add(rsum, reach);
-      const int real = (1 << n) - 1;
-      const int touching = Bits(CmpLT(dist2, Mul(rsum, rsum))) & real;
-      const int in_range = Bits(CmpLT(dist2, Mul(range, range))) & real;
-      const __m128i jv = _mm_load_si128(reinterpret_cast<const __m128i*>(j));
-      const __m128i kv = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), lane_index);
-      CompressStore(&contacts.j[contact_count], jv, touching);
-      CompressStore(&contacts.k[contact_count], kv, touching);
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(&contacts.i[contact_count]), row);
-      contact_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(touching)));
-      CompressStore(&fluid.j[fluid_count], jv, in_range);
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(&fluid.row[fluid_count]), row);
-      fluid_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(in_range)));
-    }
-    if (fluid_count % kLanes != 0) {  // pad the row's last block
-      const unsigned first = fluid_count - fluid_count % kLanes;
-      fluid.lanes[first / kLanes] = static_cast<int>(fluid_count - first);
-      for (unsigned l = fluid_count - first; l < kLanes; ++l) fluid.j[first + l] = fluid.j[first];
-      fluid_count = first + kLanes;
-    }
-  }
-  contacts.count = static_cast<int>(contact_count);
-  fluid.count = static_cast<int>(fluid_count);
-  ComputeContactHits(in, contacts, contact_sum);
-  ComputeFluidHits(in, fluid, fluid_sum);
-  if (fluid_sum.row != SIZE_MAX) {
-    AddRowSums(in.fluid_force, in.fluid_torque, fluid_sum.row, LoadRowSums(fluid_sum));
-  }
 }
 
 #undef GYROCOMP_LANES
@@ -456,83 +402,30 @@ GYROCOMP_LANES Params GatherParams(const HertzMindlinParams* const* p) {
           Join(low.damping, high.damping), Join(low.friction, high.friction)};
 }
 
-#include "pair_lanes.inc"
+// The pre-pass's entry indices: eight in the low half of a 16-lane
+// register, compressed in the register and stored whole (a compress
+// straight to memory is slow).
+using Ids = __m512i;
+constexpr unsigned kIdsStored = 16;  // entries one store of Ids writes
 
-// Wet, eight lanes: the pre-pass tests eight list entries at a time (a wet
-// row holds about 36) with the scalar loop's range tests lane by lane, and
-// compresses the touching pairs and those within h_max into their hit
-// lists, in registers, then stores them whole (16 entries: the lists have
-// the room; a compress straight to memory is slow).
-void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_end,
-             ContactSum& contact_sum) {
-  static_assert(kChunk + kMaxLanes >= kChunk - kLanes + 16, "room for 16-entry stores");
-  ContactHits contacts;
-  FluidHits<kLanes> fluid;
-  FluidSum fluid_sum;
-  const D reach = Set(in.lubrication.cutoff_max);
-  const std::uint32_t* __restrict offsets = in.offsets;
-  const std::uint32_t* __restrict partners = in.partners;
-  const __m512i lane_index = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
-  unsigned contact_count = 0, fluid_count = 0;
-  for (std::size_t i = row_begin; i < row_end; ++i) {
-    const V3 xi = Broadcast(in.position[i]);
-    const D ri = Set(in.radius[i]);
-    const __m512i row = _mm512_set1_epi32(static_cast<int>(i));
-    const std::uint32_t end = offsets[i + 1];
-    for (std::uint32_t k = offsets[i]; k < end; k += kLanes) {
-      if (contact_count > kChunk - kLanes) {
-        contacts.count = static_cast<int>(contact_count);
-        ComputeContactHits(in, contacts, contact_sum);
-        contact_count = 0;
-      }
-      if (fluid_count > kChunk - kLanes) {
-        // The whole blocks now; the current row's partial one moves to the front.
-        const unsigned whole = fluid_count & ~(kLanes - 1u);
-        fluid.count = static_cast<int>(whole);
-        ComputeFluidHits(in, fluid, fluid_sum);
-        for (unsigned r = whole; r < fluid_count; ++r) {
-          fluid.j[r - whole] = fluid.j[r];
-          fluid.row[r - whole] = fluid.row[r];
-        }
-        fluid_count -= whole;
-      }
-      const unsigned n = std::min<unsigned>(kLanes, end - k);
-      const __mmask16 real = static_cast<__mmask16>((1u << n) - 1u);
-      // Idle lanes read particle 0: a real index, their results masked off.
-      const __m512i jv = _mm512_maskz_loadu_epi32(real, partners + k);
-      alignas(32) std::uint32_t j[kLanes];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(j), _mm512_castsi512_si256(jv));
-      const V3 d = Sub(xi, Gather(in.position, j));
-      const D rsum = Add(ri, Gather(in.radius, j));
-      const D dist2 = Dot(d, d);
-      const D range = Add(rsum, reach);
-      const __mmask16 touching = static_cast<__mmask16>(Bits(CmpLT(dist2, Mul(rsum, rsum)))) & real;
-      const __mmask16 in_range =
-          static_cast<__mmask16>(Bits(CmpLT(dist2, Mul(range, range)))) & real;
-      const __m512i kv = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(k)), lane_index);
-      _mm512_storeu_si512(&contacts.j[contact_count], _mm512_maskz_compress_epi32(touching, jv));
-      _mm512_storeu_si512(&contacts.k[contact_count], _mm512_maskz_compress_epi32(touching, kv));
-      _mm512_storeu_si512(&contacts.i[contact_count], row);
-      contact_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(touching)));
-      _mm512_storeu_si512(&fluid.j[fluid_count], _mm512_maskz_compress_epi32(in_range, jv));
-      _mm512_storeu_si512(&fluid.row[fluid_count], row);
-      fluid_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(in_range)));
-    }
-    if (fluid_count % kLanes != 0) {  // pad the row's last block
-      const unsigned first = fluid_count - fluid_count % kLanes;
-      fluid.lanes[first / kLanes] = static_cast<int>(fluid_count - first);
-      for (unsigned l = fluid_count - first; l < kLanes; ++l) fluid.j[first + l] = fluid.j[first];
-      fluid_count = first + kLanes;
-    }
-  }
-  contacts.count = static_cast<int>(contact_count);
-  fluid.count = static_cast<int>(fluid_count);
-  ComputeContactHits(in, contacts, contact_sum);
-  ComputeFluidHits(in, fluid, fluid_sum);
-  if (fluid_sum.row != SIZE_MAX) {
-    AddRowSums(in.fluid_force, in.fluid_torque, fluid_sum.row, LoadRowSums(fluid_sum));
-  }
+GYROCOMP_LANES void StoreIds(std::uint32_t* out, Ids v) { _mm512_storeu_si512(out, v); }
+GYROCOMP_LANES void StoreSelected(std::uint32_t* out, Ids v, int mask) {
+  StoreIds(out, _mm512_maskz_compress_epi32(static_cast<__mmask16>(mask), v));
 }
+GYROCOMP_LANES Ids Splat(std::uint32_t v) { return _mm512_set1_epi32(static_cast<int>(v)); }
+GYROCOMP_LANES Ids EntryIds(std::uint32_t k) {
+  return _mm512_add_epi32(Splat(k),
+                          _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0));
+}
+// The next n <= kLanes partners, also to j for the gathers; idle lanes
+// read particle 0 (a real index; their results are masked off).
+GYROCOMP_LANES Ids LoadPartners(const std::uint32_t* partners, unsigned n, std::uint32_t* j) {
+  const Ids v = _mm512_maskz_loadu_epi32(static_cast<__mmask16>((1u << n) - 1u), partners);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(j), _mm512_castsi512_si256(v));
+  return v;
+}
+
+#include "pair_lanes.inc"
 
 #undef GYROCOMP_LANES
 }  // namespace

@@ -24,20 +24,24 @@
 
 namespace gyrocomp::core {
 
-// What one pass reads and where it writes (pointers into the engine's arrays).
-struct PairKernelInput {
-  const std::uint32_t* offsets = nullptr;  // half neighbour list, CSR rows
-  const std::uint32_t* partners = nullptr;
-  Vec3* history = nullptr;                 // per list entry
+// The particles' arrays the kernels read (pointers into the engine's).
+struct KernelParticles {
   const Vec3* position = nullptr;
   const Vec3* velocity = nullptr;
   const Vec3* angular_velocity = nullptr;
-  const Vec3* damper_velocity = nullptr;   // predicted, or velocity itself
+  const Vec3* damper_velocity = nullptr;  // predicted, or velocity itself
   const Vec3* damper_angular_velocity = nullptr;
   const double* radius = nullptr;
   const double* inv_mass = nullptr;
   const int* material = nullptr;
   const std::int64_t* id = nullptr;
+};
+
+// What one pass reads and where it writes (pointers into the engine's arrays).
+struct PairKernelInput : KernelParticles {
+  const std::uint32_t* offsets = nullptr;  // half neighbour list, CSR rows
+  const std::uint32_t* partners = nullptr;
+  Vec3* history = nullptr;                     // per list entry
   const HertzMindlinParams* params = nullptr;  // [mi * material_count + mj]
   std::size_t material_count = 0;
   Vec3* force = nullptr;
@@ -88,15 +92,7 @@ struct WallContactBatch {
   std::size_t count = 0;
 };
 
-struct WallKernelInput {
-  const Vec3* velocity = nullptr;
-  const Vec3* angular_velocity = nullptr;
-  const Vec3* damper_velocity = nullptr;  // predicted, or velocity itself
-  const Vec3* damper_angular_velocity = nullptr;
-  const double* radius = nullptr;
-  const double* inv_mass = nullptr;
-  const int* material = nullptr;
-  const std::int64_t* id = nullptr;
+struct WallKernelInput : KernelParticles {
   const HertzMindlinParams* params = nullptr;  // this wall's, by particle material
   std::size_t material_count = 0;
   Vec3* history = nullptr;  // this wall's, per particle

@@ -486,3 +486,73 @@ GYROCOMP_LANES void ComputeWallBlock(const WallKernelInput& in, const WallContac
   totals = t;
   batch.count = 0;
 }
+
+// Wet: the pre-pass tests kLanes list entries of a row at a time (a wet row
+// holds about 36) with the scalar loop's range tests lane by lane, and
+// stores the touching pairs for the contact blocks and the pairs within
+// h_max for the lubrication blocks, a row's in blocks of their own.
+void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_end,
+             ContactSum& contact_sum) {
+  static_assert(kChunk + kMaxLanes >= kChunk - kLanes + kIdsStored, "room for whole stores");
+  ContactHits contacts;
+  FluidHits<kLanes> fluid;
+  FluidSum fluid_sum;
+  const D reach = Set(in.lubrication.cutoff_max);
+  const std::uint32_t* __restrict offsets = in.offsets;
+  const std::uint32_t* __restrict partners = in.partners;
+  unsigned contact_count = 0, fluid_count = 0;
+  for (std::size_t i = row_begin; i < row_end; ++i) {
+    const V3 xi = Broadcast(in.position[i]);
+    const D ri = Set(in.radius[i]);
+    const Ids row = Splat(static_cast<std::uint32_t>(i));
+    const std::uint32_t end = offsets[i + 1];
+    for (std::uint32_t k = offsets[i]; k < end; k += kLanes) {
+      if (contact_count > kChunk - kLanes) {
+        contacts.count = static_cast<int>(contact_count);
+        ComputeContactHits(in, contacts, contact_sum);
+        contact_count = 0;
+      }
+      if (fluid_count > kChunk - kLanes) {
+        // The whole blocks now; the current row's partial one moves to the front.
+        const unsigned whole = fluid_count & ~(kLanes - 1u);
+        fluid.count = static_cast<int>(whole);
+        ComputeFluidHits(in, fluid, fluid_sum);
+        for (unsigned r = whole; r < fluid_count; ++r) {
+          fluid.j[r - whole] = fluid.j[r];
+          fluid.row[r - whole] = fluid.row[r];
+        }
+        fluid_count -= whole;
+      }
+      const unsigned n = std::min<unsigned>(kLanes, end - k);
+      alignas(32) std::uint32_t j[kLanes];
+      const Ids jv = LoadPartners(partners + k, n, j);
+      const V3 d = Sub(xi, Gather(in.position, j));
+      const D rsum = Add(ri, Gather(in.radius, j));
+      const D dist2 = Dot(d, d);
+      const D range = Add(rsum, reach);
+      const int real = (1 << n) - 1;
+      const int touching = Bits(CmpLT(dist2, Mul(rsum, rsum))) & real;
+      const int in_range = Bits(CmpLT(dist2, Mul(range, range))) & real;
+      StoreSelected(&contacts.j[contact_count], jv, touching);
+      StoreSelected(&contacts.k[contact_count], EntryIds(k), touching);
+      StoreIds(&contacts.i[contact_count], row);
+      contact_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(touching)));
+      StoreSelected(&fluid.j[fluid_count], jv, in_range);
+      StoreIds(&fluid.row[fluid_count], row);
+      fluid_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(in_range)));
+    }
+    if (fluid_count % kLanes != 0) {  // pad the row's last block
+      const unsigned first = fluid_count - fluid_count % kLanes;
+      fluid.lanes[first / kLanes] = static_cast<int>(fluid_count - first);
+      for (unsigned l = fluid_count - first; l < kLanes; ++l) fluid.j[first + l] = fluid.j[first];
+      fluid_count = first + kLanes;
+    }
+  }
+  contacts.count = static_cast<int>(contact_count);
+  fluid.count = static_cast<int>(fluid_count);
+  ComputeContactHits(in, contacts, contact_sum);
+  ComputeFluidHits(in, fluid, fluid_sum);
+  if (fluid_sum.row != SIZE_MAX) {
+    AddRowSums(in.fluid_force, in.fluid_torque, fluid_sum.row, LoadRowSums(fluid_sum));
+  }
+}

@@ -105,15 +105,7 @@ Simulation::WallLoad Simulation::VectorWallContacts(std::size_t w, const std::ui
   const Wall& wall = walls_[w];
   std::vector<Vec3>& history = wall_history_[w];
   WallKernelInput in;
-  in.velocity = p.velocity.data();
-  in.angular_velocity = p.angular_velocity.data();
-  in.damper_velocity = predict_velocities_ ? predicted_velocity_.data() : in.velocity;
-  in.damper_angular_velocity =
-      predict_velocities_ ? predicted_angular_velocity_.data() : in.angular_velocity;
-  in.radius = p.radius.data();
-  in.inv_mass = p.inv_mass.data();
-  in.material = p.material.data();
-  in.id = p.id.data();
+  FillKernelParticles(in);
   in.params = wall_params_[w].data();
   in.material_count = materials_.size();
   in.history = history.data();

@@ -22,6 +22,8 @@
 
 namespace gyrocomp::core {
 
+struct KernelParticles;  // the vector kernels' view of the particles (core/src)
+
 // Every tunable of the engine, with its default.
 struct EngineConfig {
   double time_step = 1e-7;  // s
@@ -168,6 +170,8 @@ class Simulation {
   void ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
   void ComputeWallForces(std::size_t begin, std::size_t end, ForceSink& sink,
                          std::vector<WallLoad>& loads);
+  // Points the vector kernels at the particles' arrays.
+  void FillKernelParticles(KernelParticles& out) const;
   // Wall w's dry contacts among the candidates [first, last) with the
   // vector kernel: the scalar loop's results, bit for bit.
   WallLoad VectorWallContacts(std::size_t w, const std::uint32_t* first, const std::uint32_t* last,
