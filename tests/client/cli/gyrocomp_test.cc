@@ -426,8 +426,11 @@ TEST_F(GyrocompCliTest, CancellingAWatchedJobEndsTheWatchWithJobCancelled) {
 TEST_F(GyrocompCliTest, WatchResumesAfterTheDaemonRestartsAndMissesNoSample) {
   options_.runner.workers = 1;
   Start();
-  // ~2 s of stage IV, 151 samples: the restart lands well before the end.
-  const v1::Job job = Submit(TinySpec(0.3, 0.002));
+  // About 4 s of stage IV here, 601 samples. The watch stream holds the
+  // daemon's shutdown for its 1 s of grace, and the job runs on meanwhile:
+  // it must outlast that by far (0.3 s of simulated time did not once the
+  // engine got faster), so that the restart lands well before the end.
+  const v1::Job job = Submit(TinySpec(1.2, 0.002));
   auto watch = Spawn({"watch", job.id(), "--json", "--reconnect-timeout", "30"});
   WaitFor(job.id(), [](const v1::Job& j) { return j.progress().samples() >= 20; });
   const int port = daemon_->port();
