@@ -1,21 +1,28 @@
-// The pair loop's block arithmetic, written once for any vector width and
+// The vector kernels' lane code (pair and wall contact blocks, lubrication
+// blocks, the wet pre-pass), written once for any vector width and
 // included by pair_forces_vector.cc once per instruction set (AVX2: four
 // lanes; AVX-512: eight), each time inside that set's `#pragma GCC target`
 // and namespace. The includer first defines the lane type D, the mask type
 // M, kLanes and the primitives: Add Sub Mul Div Set Sqrt Min Negate Zero,
 // CmpLT CmpGT CmpLE CmpNGE, And AndNot Pick Bits, LaneIndex, SplitExponent,
-// Gather (Vec3s, doubles, contact constants) and Store. Each lane does the
-// operations of hertz_mindlin.h and lubrication.h in their order, without
-// fused multiply-adds (the file is built with -ffp-contract=off), and the
-// results are added serially in the order pair_kernel.h gives, so every
-// width gives the scalar loop's bits. No include guard: included twice.
+// GatherColumns (Vec3s), Gather (doubles), GatherParams, Load and Store;
+// and for the pre-pass's indices Ids, kIdsStored, LoadPartners, EntryIds,
+// Splat, StoreIds and StoreSelected. Each lane does the operations of
+// hertz_mindlin.h and lubrication.h in their order, without fused
+// multiply-adds (the file is built with -ffp-contract=off), and the results
+// are added serially in the order pair_kernel.h gives, so every width gives
+// the scalar loops' bits. No include guard: included twice.
 
 struct V3 {
   D x, y, z;
 };
 
-GYROCOMP_LANES V3 Add(const V3& a, const V3& b) { return {Add(a.x, b.x), Add(a.y, b.y), Add(a.z, b.z)}; }
-GYROCOMP_LANES V3 Sub(const V3& a, const V3& b) { return {Sub(a.x, b.x), Sub(a.y, b.y), Sub(a.z, b.z)}; }
+GYROCOMP_LANES V3 Add(const V3& a, const V3& b) {
+  return {Add(a.x, b.x), Add(a.y, b.y), Add(a.z, b.z)};
+}
+GYROCOMP_LANES V3 Sub(const V3& a, const V3& b) {
+  return {Sub(a.x, b.x), Sub(a.y, b.y), Sub(a.z, b.z)};
+}
 GYROCOMP_LANES V3 Mul(const V3& a, D s) { return {Mul(a.x, s), Mul(a.y, s), Mul(a.z, s)}; }
 GYROCOMP_LANES D Dot(const V3& a, const V3& b) {
   return Add(Add(Mul(a.x, b.x), Mul(a.y, b.y)), Mul(a.z, b.z));
@@ -59,8 +66,8 @@ struct ContactBlock {
 
 // The velocity of i's surface point minus j's, lever arms ai and aj:
 // (v_i - v_j) - (w_i ai + w_j aj) x n, as both kernels write it.
-GYROCOMP_LANES V3 SurfaceVelocity(const V3& vi, const V3& vj, const V3& wi, const V3& wj, D ai, D aj,
-                                  const V3& n) {
+GYROCOMP_LANES V3 SurfaceVelocity(const V3& vi, const V3& vj, const V3& wi, const V3& wj, D ai,
+                                  D aj, const V3& n) {
   const V3 arms = Add(Mul(wi, ai), Mul(wj, aj));
   return Sub(Sub(vi, vj), Cross(arms, n));
 }
