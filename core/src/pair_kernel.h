@@ -1,7 +1,8 @@
-// The particle-particle force loop with AVX2 (four pairs at a time) or
-// AVX-512 (eight), for CPUs that have them (internal to the engine; Simulation::ComputePairForces
-// picks it). It does exactly the scalar loop's arithmetic in each lane and
-// adds the forces in the scalar loop's order, so its results are the same
+// The particle-particle force loop, and the wall contacts' law, with AVX2
+// (four pairs at a time) or AVX-512 (eight), for CPUs that have them
+// (internal to the engine; Simulation::ComputePairForces and the wall loop
+// pick them). They do exactly the scalar loops' arithmetic in each lane and
+// add the forces in the scalar loops' order, so their results are the same
 // bits: a test runs both and compares them.
 //
 // The order both loops keep: contact forces go to `force`/`torque` in list
