@@ -70,7 +70,7 @@ struct ContactHits {
 template <int kLanes>
 struct FluidHits {
   std::uint32_t j[kChunk + kMaxLanes];    // room past the end for whole-vector stores
-  std::uint32_t row[kChunk + kMaxLanes];  // per entry (the pre-pass writes four at once)
+  std::uint32_t row[kChunk + kMaxLanes];  // per entry (the pre-pass stores a whole vector)
   int lanes[kChunk / kLanes];  // pairs in the block (kLanes but at a row's end)
   int count = 0;               // lanes used, padding included
   FluidHits() { std::fill(lanes, lanes + kChunk / kLanes, kLanes); }
