@@ -34,10 +34,16 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
   // Dampers see the velocities at the end of the step, springs the mid-step slip.
   const Vec3* __restrict vd = predict ? predicted_velocity_.data() : v;
   const Vec3* __restrict wd = predict ? predicted_angular_velocity_.data() : w;
-  Vec3* __restrict force = sink.force->data();
-  Vec3* __restrict torque = sink.torque->data();
-  Vec3* __restrict fluid_force = fluid ? sink.fluid_force->data() : nullptr;
-  Vec3* __restrict fluid_torque = fluid ? sink.fluid_torque->data() : nullptr;
+  Vec3* __restrict force = sink.force;
+  Vec3* __restrict torque = sink.torque;
+  Vec3* __restrict fluid_force = fluid ? sink.fluid_force : nullptr;
+  Vec3* __restrict fluid_torque = fluid ? sink.fluid_torque : nullptr;
+  // Partners from spill_from on: a threaded pass's later blocks' rows.
+  const std::size_t spill_from = sink.spill_from;
+  Vec3* __restrict spill_force = sink.spill_force;
+  Vec3* __restrict spill_torque = sink.spill_torque;
+  Vec3* __restrict spill_fluid_force = sink.spill_fluid_force;
+  Vec3* __restrict spill_fluid_torque = sink.spill_fluid_torque;
   const std::size_t material_count = materials_.size();
   const HertzMindlinParams* params = pair_params_.data();
 
@@ -84,11 +90,11 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
         c.effective_mass = 1.0 / (inv_mass[i] + inv_mass[j]);
         const ContactForce f = HertzMindlinForce(c, params_i[material[j]], history[k]);
         force_i += f.force;
-        force[j] -= f.force;
+        (j < spill_from ? force : spill_force)[j] -= f.force;
         if (rotation) {
           const Vec3 t = Cross(f.tangential, normal);
           torque_i += t * ai;
-          torque[j] += t * aj;
+          (j < spill_from ? torque : spill_torque)[j] += t * aj;
         }
         sliding += f.sliding ? 1 : 0;
         // The ratio's division only when it can be a new maximum.
@@ -113,10 +119,10 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
         s.effective_radius = r_star;
         const LubricationForce f = LubricationPairForce(s, lub);
         fluid_force_i[lane] += f.force;
-        fluid_force[j] -= f.force;
+        (j < spill_from ? fluid_force : spill_fluid_force)[j] -= f.force;
         const Vec3 t = Cross(f.tangential, normal);
         fluid_torque_i[lane] += t * ai;
-        fluid_torque[j] += t * aj;
+        (j < spill_from ? fluid_torque : spill_fluid_torque)[j] += t * aj;
         lane = (lane + 1) & 3;
       }
     }
@@ -160,18 +166,23 @@ void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t 
   FillKernelParticles(in);
   in.params = pair_params_.data();
   in.material_count = materials_.size();
-  in.force = sink.force->data();
-  in.torque = sink.torque->data();
+  in.force = sink.force;
+  in.torque = sink.torque;
   if (config_.lubrication.enabled()) {
-    in.fluid_force = sink.fluid_force->data();
-    in.fluid_torque = sink.fluid_torque->data();
+    in.fluid_force = sink.fluid_force;
+    in.fluid_torque = sink.fluid_torque;
+    in.spill_fluid_force = sink.spill_fluid_force;
+    in.spill_fluid_torque = sink.spill_fluid_torque;
   }
+  in.spill_from = sink.spill_from;
+  in.spill_force = sink.spill_force;
+  in.spill_torque = sink.spill_torque;
   in.time_step = config_.time_step;
   in.lubrication = config_.lubrication;
   in.rotation = rotation_;
   in.predict = predict_velocities_;
   in.lanes = vector_lanes_;
-  OpenHistories& open = open_histories_[static_cast<std::size_t>(sink.member)];
+  OpenHistories& open = open_histories_[static_cast<std::size_t>(sink.block)];
   in.open_histories = &open.entries;
   in.next_open_histories = &open.next;
   in.open_histories_known = open.epoch == list_epoch_;

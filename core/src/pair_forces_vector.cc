@@ -445,6 +445,26 @@ void ClearOpened(const PairKernelInput& in, const std::vector<std::uint32_t>& op
   }
 }
 
+// The pass at the width asked for; kSpill as in AddContacts.
+template <bool kSpill>
+void Pass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_end,
+          ContactSum& contact_sum) {
+  const bool wide = in.lanes == 8;
+  if (in.lubrication.enabled()) {
+    if (wide) {
+      avx512_lanes::WetPass<kSpill>(in, row_begin, row_end, contact_sum);
+    } else {
+      avx2_lanes::WetPass<kSpill>(in, row_begin, row_end, contact_sum);
+    }
+  } else if (wide) {
+    avx2_lanes::DryPass<avx512_lanes::ComputeContactHits<kSpill>>(in, row_begin, row_end,
+                                                                  contact_sum);
+  } else {
+    avx2_lanes::DryPass<avx2_lanes::ComputeContactHits<kSpill>>(in, row_begin, row_end,
+                                                                contact_sum);
+  }
+}
+
 }  // namespace
 
 void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin, std::size_t row_end,
@@ -463,17 +483,10 @@ void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin, s
   in.next_open_histories->clear();
   ContactSum contact_sum;
   contact_sum.totals = totals;
-  const bool wide = in.lanes == 8;
-  if (in.lubrication.enabled()) {
-    if (wide) {
-      avx512_lanes::WetPass(in, row_begin, row_end, contact_sum);
-    } else {
-      avx2_lanes::WetPass(in, row_begin, row_end, contact_sum);
-    }
-  } else if (wide) {
-    avx2_lanes::DryPass<avx512_lanes::ComputeContactHits>(in, row_begin, row_end, contact_sum);
+  if (in.spill_force != nullptr) {
+    Pass<true>(in, row_begin, row_end, contact_sum);
   } else {
-    avx2_lanes::DryPass<avx2_lanes::ComputeContactHits>(in, row_begin, row_end, contact_sum);
+    Pass<false>(in, row_begin, row_end, contact_sum);
   }
   ClearOpened(in, *open);
   contact_sum.Flush(in);

@@ -231,6 +231,10 @@ GYROCOMP_LANES void ComputeContactBlock(const PairKernelInput& in, ContactBlock&
 // blocks and added to its particle when the row changes, as the scalar
 // loop does at a row's end.
 // The pairs in contact go to `open`, which the caller has made room for.
+// kSpill: a threaded pass's block, whose partners from in.spill_from on get
+// their forces in the block's buffers (a template, so that a one-thread
+// pass does not test each partner).
+template <bool kSpill>
 GYROCOMP_LANES void AddContacts(const PairKernelInput& in, const ContactBlock& b, ContactSum& sum,
                                 std::uint32_t*& open) {
   // Locals, so that the stores to the forces need not reload them, and
@@ -238,6 +242,9 @@ GYROCOMP_LANES void AddContacts(const PairKernelInput& in, const ContactBlock& b
   // unpack them around every lane).
   Vec3* __restrict force = in.force;
   Vec3* __restrict torque = in.torque;
+  Vec3* __restrict spill_force = in.spill_force;
+  Vec3* __restrict spill_torque = in.spill_torque;
+  const std::size_t spill_from = in.spill_from;
   Vec3* __restrict history = in.history;
   const bool rotation = in.rotation;
   std::uint32_t* __restrict next_open = open;
@@ -262,16 +269,19 @@ GYROCOMP_LANES void AddContacts(const PairKernelInput& in, const ContactBlock& b
     fx += f0;
     fy += f1;
     fz += f2;
-    force[j].x -= f0;
-    force[j].y -= f1;
-    force[j].z -= f2;
+    const bool spill = kSpill && j >= spill_from;
+    Vec3& force_j = (spill ? spill_force : force)[j];
+    force_j.x -= f0;
+    force_j.y -= f1;
+    force_j.z -= f2;
     if (rotation) {
       tx += b.torque_i.x[l];
       ty += b.torque_i.y[l];
       tz += b.torque_i.z[l];
-      torque[j].x += b.torque_j.x[l];
-      torque[j].y += b.torque_j.y[l];
-      torque[j].z += b.torque_j.z[l];
+      Vec3& torque_j = (spill ? spill_torque : torque)[j];
+      torque_j.x += b.torque_j.x[l];
+      torque_j.y += b.torque_j.y[l];
+      torque_j.z += b.torque_j.z[l];
     }
     t.sliding += (b.sliding_mask >> l) & 1;
     const double r_min = b.r_min[l];
@@ -292,6 +302,7 @@ GYROCOMP_LANES void AddContacts(const PairKernelInput& in, const ContactBlock& b
 // Computes the contact hits kLanes at a time, then adds them in order: the
 // blocks are independent, so the CPU overlaps one's long chain of divisions
 // and roots with the next. Out of line so that the pre-pass stays tight.
+template <bool kSpill>
 [[gnu::noinline]] void ComputeContactHits(const PairKernelInput& in, ContactHits& hits,
                                           ContactSum& sum) {
   ContactBlock blocks[kChunk / kLanes];
@@ -300,8 +311,10 @@ GYROCOMP_LANES void AddContacts(const PairKernelInput& in, const ContactBlock& b
   // partners' forces all at once overlaps their misses.
   for (int h = 0; h < hits.count; ++h) {
     __builtin_prefetch(&in.history[hits.k[h]], 1);
-    __builtin_prefetch(&in.force[hits.j[h]], 1);
-    __builtin_prefetch(&in.torque[hits.j[h]], 1);
+    const std::uint32_t j = hits.j[h];
+    const bool spill = kSpill && j >= in.spill_from;
+    __builtin_prefetch(&(spill ? in.spill_force : in.force)[j], 1);
+    __builtin_prefetch(&(spill ? in.spill_torque : in.torque)[j], 1);
   }
   int n = 0;
   for (int h = 0; h < hits.count; h += kLanes, ++n) {
@@ -321,7 +334,7 @@ GYROCOMP_LANES void AddContacts(const PairKernelInput& in, const ContactBlock& b
   const std::size_t before = open.size();
   open.resize(before + static_cast<std::size_t>(hits.count));
   std::uint32_t* next = open.data() + before;
-  for (int b = 0; b < n; ++b) AddContacts(in, blocks[b], sum, next);
+  for (int b = 0; b < n; ++b) AddContacts<kSpill>(in, blocks[b], sum, next);
   open.resize(static_cast<std::size_t>(next - open.data()));
   hits.count = 0;
 }
@@ -372,6 +385,7 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
 // The lubrication blocks of a chunk, all of them, then each one's forces
 // added to its row's partial sums (four at a time: lanes l and l + 4 go to
 // sum l, in that order) and, lane by lane, to the partners.
+template <bool kSpill>
 [[gnu::noinline]] void ComputeFluidHits(const PairKernelInput& in, FluidHits<kLanes>& hits,
                                         FluidSum& sum) {
   FluidBlock blocks[kChunk / kLanes];
@@ -381,6 +395,8 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
   }
   Vec3* __restrict force = in.fluid_force;
   Vec3* __restrict torque = in.fluid_torque;
+  Vec3* __restrict spill_force = in.spill_fluid_force;
+  Vec3* __restrict spill_torque = in.spill_fluid_torque;
   RowSums row_sums = LoadRowSums(sum);
   for (int b = 0; b < n; ++b) {
     const FluidBlock& block = blocks[b];
@@ -396,8 +412,9 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
     }
     const std::uint32_t* j = &hits.j[b * kLanes];
     for (int l = 0; l < hits.lanes[b]; ++l) {
-      force[j[l]] -= Lane(block.force, l);
-      torque[j[l]] += Lane(block.torque_j, l);
+      const bool spill = kSpill && j[l] >= in.spill_from;
+      (spill ? spill_force : force)[j[l]] -= Lane(block.force, l);
+      (spill ? spill_torque : torque)[j[l]] += Lane(block.torque_j, l);
     }
     hits.lanes[b] = kLanes;
   }
@@ -498,6 +515,7 @@ GYROCOMP_LANES void ComputeWallBlock(const WallKernelInput& in, const WallContac
 // holds about 36) with the scalar loop's range tests lane by lane, and
 // stores the touching pairs for the contact blocks and the pairs within
 // h_max for the lubrication blocks, a row's in blocks of their own.
+template <bool kSpill>
 void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_end,
              ContactSum& contact_sum) {
   static_assert(kChunk + kMaxLanes >= kChunk - kLanes + kIdsStored, "room for whole stores");
@@ -516,14 +534,14 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
     for (std::uint32_t k = offsets[i]; k < end; k += kLanes) {
       if (contact_count > kChunk - kLanes) {
         contacts.count = static_cast<int>(contact_count);
-        ComputeContactHits(in, contacts, contact_sum);
+        ComputeContactHits<kSpill>(in, contacts, contact_sum);
         contact_count = 0;
       }
       if (fluid_count > kChunk - kLanes) {
         // The whole blocks now; the current row's partial one moves to the front.
         const unsigned whole = fluid_count & ~(kLanes - 1u);
         fluid.count = static_cast<int>(whole);
-        ComputeFluidHits(in, fluid, fluid_sum);
+        ComputeFluidHits<kSpill>(in, fluid, fluid_sum);
         for (unsigned r = whole; r < fluid_count; ++r) {
           fluid.j[r - whole] = fluid.j[r];
           fluid.row[r - whole] = fluid.row[r];
@@ -557,8 +575,8 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
   }
   contacts.count = static_cast<int>(contact_count);
   fluid.count = static_cast<int>(fluid_count);
-  ComputeContactHits(in, contacts, contact_sum);
-  ComputeFluidHits(in, fluid, fluid_sum);
+  ComputeContactHits<kSpill>(in, contacts, contact_sum);
+  ComputeFluidHits<kSpill>(in, fluid, fluid_sum);
   if (fluid_sum.row != SIZE_MAX) {
     AddRowSums(in.fluid_force, in.fluid_torque, fluid_sum.row, LoadRowSums(fluid_sum));
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -203,14 +204,33 @@ void Simulation::RefreshWallCandidates() {
   }
 }
 
+namespace {
+
+// Blocks of rows in a threaded pass: enough that a member slowed down is
+// helped in small steps, few enough that merging their buffers (each spans
+// about one layer of cells beyond its rows) stays cheap. A function of the
+// particle count alone, so every team size cuts the same blocks.
+constexpr std::size_t kRowsPerBlock = 500;
+constexpr std::size_t kMinBlocks = 4;
+constexpr std::size_t kMaxBlocks = 16;
+
+std::size_t BlockCount(std::size_t n) {
+  return std::clamp(n / kRowsPerBlock, kMinBlocks, kMaxBlocks);
+}
+
+}  // namespace
+
 std::pair<std::size_t, std::size_t> Simulation::MemberShare(int member) const {
   const std::size_t n = particles_.size();
   const auto members = static_cast<std::size_t>(team_->size());
   const auto m = static_cast<std::size_t>(member);
-  // The member's own rows of the pair loop where the split is current: the
-  // particles whose data its pair loop has just touched.
-  if (row_split_.size() == members + 1 && row_split_.back() == n) {
-    return {row_split_[m], row_split_[m + 1]};
+  // The rows of the member's own group of blocks where the blocks are
+  // current: the particles whose data its pair loop touches first.
+  if (!blocks_.empty() && blocks_.back().end == n) {
+    const std::size_t k = blocks_.size();
+    const std::size_t first = k * m / members, last = k * (m + 1) / members;
+    if (first == last) return {0, 0};
+    return {blocks_[first].begin, blocks_[last - 1].end};
   }
   return {n * m / members, n * (m + 1) / members};
 }
@@ -219,41 +239,62 @@ void Simulation::SplitRows() {
   team_active_ = team_ && team_->size() > 1 &&
                  neighbors_.pair_count() >=
                      config_.min_pairs_per_thread * static_cast<std::size_t>(team_->size());
-  if (team_active_) {
-    // Rows split so that each member gets about the same work: a listed
-    // pair costs a range test, a touching one the contact law (about 13
-    // range tests' time, measured), one within lubrication range that law
-    // (about 8). Touching is judged at the build's positions, so the split
-    // is a function of the list alone and a restored run splits the same way.
-    constexpr double kContactCost = 13.0;
-    constexpr double kFluidCost = 8.0;
-    const int members = team_->size();
-    const auto& offsets = neighbors_.offsets();
-    const auto& partners = neighbors_.partners();
-    const auto& x = neighbors_.reference_positions();
-    const auto& radius = particles_.radius;
-    const double reach = config_.lubrication.enabled() ? config_.lubrication.cutoff_max : -1.0;
-    const std::size_t n = particles_.size();
-    std::vector<double> cost(n + 1, 0.0);  // cost[i]: rows before i
-    for (std::size_t i = 0; i < n; ++i) {
-      double row = static_cast<double>(offsets[i + 1] - offsets[i]);
-      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-        const std::size_t j = partners[k];
-        const double d2 = SquaredNorm(x[i] - x[j]);
-        const double touch = radius[i] + radius[j];
-        if (d2 < touch * touch) row += kContactCost;
-        if (reach >= 0.0 && d2 < (touch + reach) * (touch + reach)) row += kFluidCost;
-      }
-      cost[i + 1] = cost[i] + row;
+  blocks_.clear();
+  if (!team_active_) return;
+  // Work is estimated per row: a listed pair costs a range test, a touching
+  // one the contact law (about 13 range tests' time, measured), one within
+  // lubrication range that law (about 8). Touching is judged at the build's
+  // positions, so the blocks are a function of the list alone and a
+  // restored run cuts them the same way.
+  constexpr double kContactCost = 13.0;
+  constexpr double kFluidCost = 8.0;
+  const auto& offsets = neighbors_.offsets();
+  const auto& partners = neighbors_.partners();
+  const auto& x = neighbors_.reference_positions();
+  const auto& radius = particles_.radius;
+  const double reach = config_.lubrication.enabled() ? config_.lubrication.cutoff_max : -1.0;
+  const std::size_t n = particles_.size();
+  std::vector<double> cost(n + 1, 0.0);        // cost[i]: rows before i
+  std::vector<std::size_t> touched(n + 1, 0);  // touched[i]: past rows < i's partners
+  for (std::size_t i = 0; i < n; ++i) {
+    double row = static_cast<double>(offsets[i + 1] - offsets[i]);
+    std::size_t last = i + 1;
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const std::size_t j = partners[k];
+      last = std::max(last, j + 1);
+      const double d2 = SquaredNorm(x[i] - x[j]);
+      const double touch = radius[i] + radius[j];
+      if (d2 < touch * touch) row += kContactCost;
+      if (reach >= 0.0 && d2 < (touch + reach) * (touch + reach)) row += kFluidCost;
     }
-    row_split_.assign(static_cast<std::size_t>(members) + 1, n);
-    row_split_[0] = 0;
-    std::size_t row = 0;
-    for (int m = 1; m < members; ++m) {
-      const double target = cost[n] * m / members;
+    cost[i + 1] = cost[i] + row;
+    touched[i + 1] = std::max(touched[i], last);
+  }
+  // Two members meet in the middle (BlockClaims: one works up the blocks,
+  // the other down), so the blocks there are the smallest and whoever is
+  // slower waits at most a small block: shares 1, 2, ... from the middle
+  // out to each end.
+  const std::size_t count = BlockCount(n);
+  std::vector<double> share(count);
+  double total = 0.0;
+  for (std::size_t b = 0; b < count; ++b) {
+    share[b] = static_cast<double>((count + 1) / 2 - std::min(b, count - 1 - b));
+    total += share[b];
+  }
+  blocks_.resize(count);
+  std::size_t row = 0;
+  double before = 0.0;
+  for (std::size_t b = 0; b < count; ++b) {
+    blocks_[b].begin = row;
+    before += share[b];
+    if (b + 1 == count) {
+      row = n;
+    } else {
+      const double target = cost[n] * before / total;
       while (row < n && cost[row] < target) ++row;
-      row_split_[m] = row;
     }
+    blocks_[b].end = row;
+    blocks_[b].reach = std::max(row, touched[row]);
   }
 }
 
@@ -280,100 +321,134 @@ void Simulation::ComputeForces(bool then_kick) {
   StartForcePass(0, n);
   open_histories_.resize(1);
   sinks_.assign(1, ForceSink{});
-  sinks_[0].force = &particles_.force;
-  sinks_[0].torque = &particles_.torque;
-  PrepareFluidBuffers(1);
+  wall_sinks_.clear();
   loads_.resize(1);
+  PrepareBuffers();
   ComputePairForces(0, n, sinks_[0]);
-  if (config_.lubrication.enabled()) {
-    AddAndClear(fluid_force_[0], fluid_torque_[0], 0, n);
-  }
+  if (config_.lubrication.enabled()) AddAndClear(fluid_force_.data(), fluid_torque_.data(), 0, n);
   ComputeWallForces(0, n, sinks_[0], loads_[0]);
-  FinishForcePass(sinks_, loads_);
+  FinishForcePass();
   if (then_kick) HalfKick(particles_, config_.time_step, rotation_);
 }
 
 void Simulation::ComputeForcesThreaded(bool then_kick) {
-  const std::size_t n = particles_.size();
   const int members = team_->size();
-  thread_force_.resize(members);
-  thread_torque_.resize(members);
-  for (int m = 0; m < members; ++m) {
-    thread_force_[m].resize(n);
-    thread_torque_[m].resize(n);
-  }
-  sinks_.assign(static_cast<std::size_t>(members), ForceSink{});
-  PrepareFluidBuffers(members);
-  loads_.resize(static_cast<std::size_t>(members));
-  open_histories_.resize(static_cast<std::size_t>(members));
-  std::vector<ForceSink>& sinks = sinks_;
-  std::vector<std::vector<WallLoad>>& loads = loads_;
+  const std::size_t blocks = blocks_.size();
+  sinks_.assign(blocks, ForceSink{});
+  wall_sinks_.assign(blocks, ForceSink{});
+  loads_.resize(blocks);
+  open_histories_.resize(blocks);
+  PrepareBuffers();
+  pair_claims_.Reset(blocks, members);
+  finish_claims_.Reset(blocks, members);
   team_->Run([&](int m) {
     const auto [begin, end] = MemberShare(m);
     StartForcePass(begin, end);
-    // The pair loop reads the predicted velocities of every member's
-    // particles; without them it reads nothing this pass writes.
-    if (predict_velocities_) team_->Sync();
-    sinks[m].force = &thread_force_[m];
-    sinks[m].torque = &thread_torque_[m];
-    sinks[m].member = m;
-    ComputePairForces(row_split_[m], row_split_[m + 1], sinks[m]);
-    team_->Sync();  // every pair force is in some buffer
-    // Merge this member's particles in member order, then clear the buffers.
-    for (int b = 0; b < members; ++b) AddAndClear(thread_force_[b], thread_torque_[b], begin, end);
-    if (sinks[m].fluid_force) {
-      for (int b = 0; b < members; ++b) AddAndClear(fluid_force_[b], fluid_torque_[b], begin, end);
-    }
-    ForceSink direct;
-    direct.force = &particles_.force;
-    direct.torque = &particles_.torque;
-    ComputeWallForces(begin, end, direct, loads[m]);
-    if (direct.max_overlap_ratio > sinks[m].max_overlap_ratio) {
-      sinks[m].max_overlap_ratio = direct.max_overlap_ratio;
-      sinks[m].max_overlap_particle = direct.max_overlap_particle;
-    }
-    sinks[m].sliding += direct.sliding;
-    // This member's particles have all their forces: kick them now rather
-    // than in another team run.
-    if (then_kick) HalfKick(particles_, config_.time_step, rotation_, begin, end);
+    // The blocks write their rows' forces directly, and read the predicted
+    // velocities of any member's particles.
+    team_->Sync();
+    pair_claims_.ForEach(
+        m, [&](std::size_t b) { ComputePairForces(blocks_[b].begin, blocks_[b].end, sinks_[b]); });
+    team_->Sync();  // every pair force is in its place
+    finish_claims_.ForEach(m, [&](std::size_t b) { FinishBlock(b, then_kick); });
   });
-  FinishForcePass(sinks_, loads_);
+  FinishForcePass();
 }
 
-void Simulation::AddAndClear(std::vector<Vec3>& force, std::vector<Vec3>& torque,
-                             std::size_t begin, std::size_t end) {
-  for (std::size_t i = begin; i < end; ++i) {
-    particles_.force[i] += force[i];
-    particles_.torque[i] += torque[i];
-    force[i] = Vec3{};
-    torque[i] = Vec3{};
+void Simulation::FinishBlock(std::size_t b, bool then_kick) {
+  const std::size_t begin = blocks_[b].begin, end = blocks_[b].end;
+  // The earlier blocks' forces on these particles, in block order (no
+  // later block's pair reaches back).
+  for (std::size_t c = 0; c < b; ++c) {
+    const std::size_t to = std::min(end, blocks_[c].reach);
+    if (begin < to) AddAndClear(block_force_[c].data(), block_torque_[c].data(), begin, to);
   }
+  if (config_.lubrication.enabled()) {
+    AddAndClear(fluid_force_.data(), fluid_torque_.data(), begin, end);
+    for (std::size_t c = 0; c < b; ++c) {
+      const std::size_t to = std::min(end, blocks_[c].reach);
+      if (begin < to) {
+        AddAndClear(block_fluid_force_[c].data(), block_fluid_torque_[c].data(), begin, to);
+      }
+    }
+  }
+  ForceSink& direct = wall_sinks_[b];
+  direct.force = particles_.force.data();
+  direct.torque = particles_.torque.data();
+  ComputeWallForces(begin, end, direct, loads_[b]);
+  // These particles have all their forces: kick them now rather than in
+  // another team run.
+  if (then_kick) HalfKick(particles_, config_.time_step, rotation_, begin, end);
 }
 
-void Simulation::PrepareFluidBuffers(int members) {
-  if (!config_.lubrication.enabled()) return;
+namespace {
+
+// to[k] += from[k] for k < count, then from[k] = 0: as flat doubles and
+// distinct arrays, so that the compiler runs it in vectors.
+void AddAndZero(double* __restrict to, double* __restrict from, std::size_t count) {
+  for (std::size_t k = 0; k < count; ++k) to[k] += from[k];
+  std::memset(from, 0, count * sizeof(double));
+}
+
+}  // namespace
+
+void Simulation::AddAndClear(Vec3* force, Vec3* torque, std::size_t begin, std::size_t end) {
+  if (begin >= end) return;
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  const std::size_t count = 3 * (end - begin);
+  AddAndZero(&particles_.force[begin].x, &force[begin].x, count);
+  AddAndZero(&particles_.torque[begin].x, &torque[begin].x, count);
+}
+
+void Simulation::PrepareBuffers() {
   const std::size_t n = particles_.size();
-  fluid_force_.resize(static_cast<std::size_t>(members));
-  fluid_torque_.resize(static_cast<std::size_t>(members));
-  for (std::size_t m = 0; m < fluid_force_.size(); ++m) {
-    fluid_force_[m].resize(n);  // new entries are zero; old ones were cleared
-    fluid_torque_[m].resize(n);
-    sinks_[m].fluid_force = &fluid_force_[m];
-    sinks_[m].fluid_torque = &fluid_torque_[m];
+  const bool fluid = config_.lubrication.enabled();
+  if (fluid) {
+    fluid_force_.Resize(n);  // zero: the last pass cleared what it wrote
+    fluid_torque_.Resize(n);
+  }
+  const bool threaded = !wall_sinks_.empty();
+  const std::size_t blocks = threaded ? sinks_.size() : 0;
+  block_force_.resize(blocks);
+  block_torque_.resize(blocks);
+  block_fluid_force_.resize(fluid ? blocks : 0);
+  block_fluid_torque_.resize(fluid ? blocks : 0);
+  for (std::size_t s = 0; s < sinks_.size(); ++s) {
+    ForceSink& sink = sinks_[s];
+    sink.force = particles_.force.data();
+    sink.torque = particles_.torque.data();
+    sink.block = static_cast<int>(s);
+    if (fluid) {
+      sink.fluid_force = fluid_force_.data();
+      sink.fluid_torque = fluid_torque_.data();
+    }
+    if (!threaded) continue;
+    sink.spill_from = blocks_[s].end;
+    block_force_[s].Resize(n);
+    block_torque_[s].Resize(n);
+    sink.spill_force = block_force_[s].data();
+    sink.spill_torque = block_torque_[s].data();
+    if (fluid) {
+      block_fluid_force_[s].Resize(n);
+      block_fluid_torque_[s].Resize(n);
+      sink.spill_fluid_force = block_fluid_force_[s].data();
+      sink.spill_fluid_torque = block_fluid_torque_[s].data();
+    }
   }
 }
 
-void Simulation::FinishForcePass(const std::vector<ForceSink>& sinks,
-                                 const std::vector<std::vector<WallLoad>>& loads) {
+void Simulation::FinishForcePass() {
   max_overlap_ratio_ = 0.0;
   max_overlap_particle_ = -1;
   sliding_contacts_ = 0;
-  for (const ForceSink& s : sinks) {
-    if (s.max_overlap_ratio > max_overlap_ratio_) {
-      max_overlap_ratio_ = s.max_overlap_ratio;
-      max_overlap_particle_ = s.max_overlap_particle;
+  for (const auto* list : {&sinks_, &wall_sinks_}) {
+    for (const ForceSink& s : *list) {
+      if (s.max_overlap_ratio > max_overlap_ratio_) {
+        max_overlap_ratio_ = s.max_overlap_ratio;
+        max_overlap_particle_ = s.max_overlap_particle;
+      }
+      sliding_contacts_ += s.sliding;
     }
-    sliding_contacts_ += s.sliding;
   }
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
@@ -381,11 +456,11 @@ void Simulation::FinishForcePass(const std::vector<ForceSink>& sinks,
     wall.normal_load = 0.0;
     wall.contact_stiffness = 0.0;
     wall.contacts = 0;
-    for (const auto& member : loads) {
-      wall.load += member[w].load;
-      wall.normal_load += member[w].normal_load;
-      wall.contact_stiffness += member[w].contact_stiffness;
-      wall.contacts += member[w].contacts;
+    for (const auto& block : loads_) {
+      wall.load += block[w].load;
+      wall.normal_load += block[w].normal_load;
+      wall.contact_stiffness += block[w].contact_stiffness;
+      wall.contacts += block[w].contacts;
     }
   }
 }

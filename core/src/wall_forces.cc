@@ -21,8 +21,8 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
   const std::vector<Vec3>& wd =
       predict_velocities_ ? predicted_angular_velocity_ : p.angular_velocity;
 
-  std::vector<Vec3>& force_out = *sink.force;
-  std::vector<Vec3>& torque_out = *sink.torque;
+  Vec3* force_out = sink.force;
+  Vec3* torque_out = sink.torque;
   loads.assign(walls_.size(), WallLoad{});
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const Wall& wall = walls_[w];
@@ -109,8 +109,8 @@ Simulation::WallLoad Simulation::VectorWallContacts(std::size_t w, const std::ui
   in.params = wall_params_[w].data();
   in.material_count = materials_.size();
   in.history = history.data();
-  in.force = sink.force->data();
-  in.torque = sink.torque->data();
+  in.force = sink.force;
+  in.torque = sink.torque;
   in.time_step = config_.time_step;
   in.rotation = rotation_;
   in.lanes = vector_lanes_;

@@ -1,12 +1,18 @@
-// The threaded force pass: the same forces as one thread (to rounding), and
-// bit-identical results run after run for a fixed thread count.
+// The threaded force pass: the same forces as one thread (to rounding),
+// bit-identical results run after run and for any team size, and the blocks
+// of work shared out among the members.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstring>
+#include <thread>
 
+#include "gyrocomp/core/block_claims.h"
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
 #include "gyrocomp/core/thread_team.h"
+#include "gyrocomp/core/zeroed_buffer.h"
 #include "scene_fixtures.h"
 
 namespace gyrocomp::core::testing {
@@ -50,6 +56,61 @@ TEST(ThreadTeam, RunsEveryMemberAndMeetsAtTheBarrier) {
   for (int m = 0; m < 3; ++m) EXPECT_EQ(after[m], 300);
 }
 
+// Every block is worked exactly once per run, whoever claims it; a member
+// held up at the start finds the others have done its own group.
+TEST(BlockClaims, EveryBlockOnceAndASlowMemberIsHelped) {
+  constexpr int kMembers = 3;
+  constexpr std::size_t kBlocks = 10;
+  ThreadTeam team(kMembers);
+  BlockClaims claims;
+  for (int round = 0; round < 50; ++round) {
+    std::vector<std::atomic<int>> worked(kBlocks);
+    std::vector<int> by(kBlocks, -1);
+    claims.Reset(kBlocks, kMembers);
+    const bool hold_up = round % 10 == 0;
+    team.Run([&](int m) {
+      if (hold_up && m == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      claims.ForEach(m, [&](std::size_t b) {
+        worked[b].fetch_add(1);
+        by[b] = m;
+      });
+    });
+    for (std::size_t b = 0; b < kBlocks; ++b) EXPECT_EQ(worked[b].load(), 1) << round << " " << b;
+    if (hold_up) {
+      // Member 0's own group is blocks 0..2 (10 * 1 / 3 = 3).
+      for (std::size_t b = 0; b < 3; ++b) EXPECT_NE(by[b], 0) << round << " " << b;
+    }
+  }
+}
+
+// One member alone: its own group upwards, then the rest, in order.
+TEST(BlockClaims, AMemberGoesUpOrDownFromItsGroup) {
+  BlockClaims claims;
+  std::vector<std::size_t> order;
+  claims.Reset(6, 2);
+  claims.ForEach(0, [&](std::size_t b) { order.push_back(b); });
+  EXPECT_EQ(order, (std::vector<std::size_t>{0, 1, 2, 3, 4, 5}));
+  order.clear();
+  claims.Reset(6, 2);
+  claims.ForEach(1, [&](std::size_t b) { order.push_back(b); });
+  EXPECT_EQ(order, (std::vector<std::size_t>{5, 4, 3, 2, 1, 0}));
+}
+
+TEST(ZeroedBuffer, StartsZeroAndKeepsItsEntriesUntilTheSizeChanges) {
+  ZeroedBuffer buffer;
+  buffer.Resize(100000);
+  ASSERT_EQ(buffer.size(), 100000u);
+  for (std::size_t i = 0; i < buffer.size(); i += 997) {
+    EXPECT_EQ(buffer.data()[i].x, 0.0);
+    EXPECT_EQ(buffer.data()[i].z, 0.0);
+  }
+  buffer.data()[5] = {1.0, 2.0, 3.0};
+  buffer.Resize(100000);
+  EXPECT_EQ(buffer.data()[5].y, 2.0);
+  buffer.Resize(7);
+  EXPECT_EQ(buffer.data()[5].y, 0.0);
+}
+
 TEST(ThreadedForces, EqualOneThreadToRounding) {
   auto one = Lattice(1);
   auto two = Lattice(2);
@@ -84,6 +145,34 @@ TEST(ThreadedForces, TwoThreadEngineRunsAreBitIdentical) {
   const Particles& pb = b->particles();
   EXPECT_EQ(std::memcmp(pa.position.data(), pb.position.data(), pa.size() * sizeof(Vec3)), 0);
   EXPECT_EQ(std::memcmp(pa.velocity.data(), pb.velocity.data(), pa.size() * sizeof(Vec3)), 0);
+}
+
+// The blocks of rows depend on the particle count alone and each has its
+// own buffers, so two, three or four members give the same bits, though
+// they claim the blocks differently every step.
+TEST(ThreadedForces, AnyTeamSizeGivesTheSameBits) {
+  auto two = Lattice(2);
+  ASSERT_TRUE(two->threads_active());
+  for (int step = 0; step < 150; ++step) two->Step();
+  const Particles& p2 = two->particles();
+  const std::size_t bytes = p2.size() * sizeof(Vec3);
+  for (const int threads : {3, 4}) {
+    auto other = Lattice(threads);
+    ASSERT_TRUE(other->threads_active());
+    for (int step = 0; step < 150; ++step) other->Step();
+    const Particles& p = other->particles();
+    ASSERT_EQ(p.size(), p2.size());
+    EXPECT_EQ(std::memcmp(p.position.data(), p2.position.data(), bytes), 0) << threads;
+    EXPECT_EQ(std::memcmp(p.velocity.data(), p2.velocity.data(), bytes), 0) << threads;
+    EXPECT_EQ(std::memcmp(p.force.data(), p2.force.data(), bytes), 0) << threads;
+    EXPECT_EQ(std::memcmp(p.torque.data(), p2.torque.data(), bytes), 0) << threads;
+    for (std::size_t w = 0; w < two->walls().size(); ++w) {
+      const double a = two->walls()[w].normal_load, b = other->walls()[w].normal_load;
+      EXPECT_EQ(std::memcmp(&a, &b, sizeof(double)), 0) << threads << " wall " << w;
+    }
+    EXPECT_EQ(other->sliding_contacts(), two->sliding_contacts());
+    EXPECT_EQ(other->last_max_overlap_ratio(), two->last_max_overlap_ratio());
+  }
 }
 
 // A wet run restored from a checkpoint continues with the bits of the run

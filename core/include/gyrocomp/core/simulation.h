@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "gyrocomp/core/block_claims.h"
 #include "gyrocomp/core/byte_stream.h"
 #include "gyrocomp/core/guards.h"
 #include "gyrocomp/core/hertz_mindlin.h"
@@ -19,6 +20,7 @@
 #include "gyrocomp/core/thread_team.h"
 #include "gyrocomp/core/wall_candidates.h"
 #include "gyrocomp/core/walls.h"
+#include "gyrocomp/core/zeroed_buffer.h"
 
 namespace gyrocomp::core {
 
@@ -29,8 +31,10 @@ struct EngineConfig {
   double time_step = 1e-7;  // s
   Vec3 gravity;             // m/s^2 (zero: off)
   double skin = 0.0;        // neighbour-list skin, m (0: 0.2 x the largest radius)
-  // Threads for the force pass. Results are deterministic for a fixed count;
-  // 1 and 2 threads sum forces in different orders, so their bits differ.
+  // Threads for the force pass. Results are deterministic: every count that
+  // runs the team (see below) gives the same bits, since the rows are cut
+  // into blocks by the particle count alone and each block sums its own
+  // forces; one thread sums them in another order, so its bits differ.
   int threads = 1;
   // Below this many neighbour-list entries per thread a step runs on one
   // thread: moving the particles' data between cores then costs more than
@@ -125,25 +129,38 @@ class Simulation {
   std::int64_t sliding_contacts() const { return sliding_contacts_; }
 
  private:
-  // Where a force pass writes: the particles' own arrays, or one thread's
-  // buffers (merged in thread order, so the sum is deterministic).
+  // Where a force pass writes: the particles' own arrays and, threaded, one
+  // block of rows' buffers for the forces on later blocks' particles (added
+  // in block order after the pass, so the sum is deterministic).
   struct ForceSink {
-    std::vector<Vec3>* force = nullptr;
-    std::vector<Vec3>* torque = nullptr;
+    Vec3* force = nullptr;
+    Vec3* torque = nullptr;
     // With lubrication, its forces apart (pair_kernel.h), zero at the start.
-    std::vector<Vec3>* fluid_force = nullptr;
-    std::vector<Vec3>* fluid_torque = nullptr;
+    Vec3* fluid_force = nullptr;
+    Vec3* fluid_torque = nullptr;
+    // Partners from spill_from on go here instead (zero at the start).
+    std::size_t spill_from = SIZE_MAX;
+    Vec3* spill_force = nullptr;
+    Vec3* spill_torque = nullptr;
+    Vec3* spill_fluid_force = nullptr;
+    Vec3* spill_fluid_torque = nullptr;
     double max_overlap_ratio = 0.0;
     std::int64_t max_overlap_particle = -1;
     std::int64_t sliding = 0;
-    int member = 0;  // which member's rows (and open histories)
+    int block = 0;  // which block of rows (and open histories)
   };
-  // The list entries of one member's rows whose tangential history may be
+  // One block of rows of a threaded pass: its rows [begin, end), and one
+  // past the last particle its pairs touch (the half list's partners come
+  // later in the cell order, so its buffers are written in [begin, reach)).
+  struct RowBlock {
+    std::size_t begin = 0, end = 0, reach = 0;
+  };
+  // The list entries of one block's rows whose tangential history may be
   // non-zero (those in contact at the last pass), so that the vector loop
   // clears the histories of opened pairs without reading every entry's.
   // Valid while `epoch` is the list's: a rebuild or a restore renumbers the
-  // entries (and is the only time the members' rows change). A cache line
-  // each: the members append to theirs at the same time.
+  // entries (and is the only time the blocks change). A cache line each:
+  // the members append to different blocks' at the same time.
   struct alignas(64) OpenHistories {
     std::uint64_t epoch = 0;
     std::vector<std::uint32_t> entries, next;
@@ -161,9 +178,11 @@ class Simulation {
   // them if walls or particles were added since).
   void RefreshWallCandidates();
   double WallCandidateRange() const;
+  // Cuts the rows into blocks of about equal work (at each rebuild).
   void SplitRows();
   // Member m's contiguous range of particles [first, second) in a threaded
-  // pass: equal shares, the same split for the integrator and the forces.
+  // pass: its group of blocks (BlockClaims' first share), or an equal share
+  // while the blocks are not current.
   std::pair<std::size_t, std::size_t> MemberShare(int member) const;
   void StartForcePass(std::size_t begin, std::size_t end);
   void ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
@@ -177,14 +196,16 @@ class Simulation {
   WallLoad VectorWallContacts(std::size_t w, const std::uint32_t* first, const std::uint32_t* last,
                               ForceSink& sink);
   void ComputeForcesThreaded(bool then_kick);
-  // Sizes each member's lubrication buffers (zero) and points its sink at them.
-  void PrepareFluidBuffers(int members);
+  // After every block's pairs: block b's particles get the blocks' buffered
+  // forces (in block order), their wall forces and, if asked, their kick.
+  void FinishBlock(std::size_t b, bool then_kick);
+  // Sizes the buffers of a pass (zero) and points the sinks at them.
+  void PrepareBuffers();
   // Adds a buffer's forces and torques of [begin, end) to the particles' and
   // zeroes them there, ready for the next pass.
-  void AddAndClear(std::vector<Vec3>& force, std::vector<Vec3>& torque, std::size_t begin,
-                   std::size_t end);
-  void FinishForcePass(const std::vector<ForceSink>& sinks,
-                       const std::vector<std::vector<WallLoad>>& loads);
+  void AddAndClear(Vec3* force, Vec3* torque, std::size_t begin, std::size_t end);
+  // The pass's maxima, counts and wall loads from the sinks, in order.
+  void FinishForcePass();
   void ServoHalfKick();
   void MoveWalls();
 
@@ -206,18 +227,25 @@ class Simulation {
   bool predict_velocities_ = false;
   std::vector<Vec3> predicted_velocity_;
   std::vector<Vec3> predicted_angular_velocity_;
-  // Threaded force pass: the team, each member's buffers and its share of
-  // the rows (balanced by pair count at each rebuild) and of the particles.
+  // Threaded force pass: the team, the blocks of rows (cut by estimated
+  // work at each rebuild, a number that depends on the particle count only,
+  // so that any team size gives the same bits) and each block's buffers.
+  // The members claim blocks as they go (BlockClaims), once for the pairs
+  // and once for finishing the blocks' particles.
   std::unique_ptr<ThreadTeam> team_;
-  std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
-  // Lubrication forces of a pass, per member, added to the forces after it.
-  std::vector<std::vector<Vec3>> fluid_force_, fluid_torque_;
-  std::vector<std::size_t> row_split_;
+  std::vector<RowBlock> blocks_;
+  // Per block, its forces on later blocks' particles (contact, lubrication).
+  std::vector<ZeroedBuffer> block_force_, block_torque_;
+  std::vector<ZeroedBuffer> block_fluid_force_, block_fluid_torque_;
+  BlockClaims pair_claims_, finish_claims_;
+  // Lubrication forces of a pass, added to the forces after it.
+  ZeroedBuffer fluid_force_, fluid_torque_;
   std::vector<char> moved_;  // per member: a particle moved beyond half the skin
-  // Per-member results of the force pass, kept to avoid allocating each step.
-  std::vector<ForceSink> sinks_;
+  // The pass's results per sink (one, or one per block) and, threaded, the
+  // blocks' wall passes, kept to avoid allocating each step.
+  std::vector<ForceSink> sinks_, wall_sinks_;
   std::vector<std::vector<WallLoad>> loads_;
-  std::vector<OpenHistories> open_histories_;  // per member
+  std::vector<OpenHistories> open_histories_;  // per sink
   std::uint64_t list_epoch_ = 1;  // changes whenever list entries are renumbered
   bool rotation_ = true;
   bool team_active_ = false;  // the list is long enough for the team (SplitRows)
