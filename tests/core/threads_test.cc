@@ -69,7 +69,7 @@ TEST(BlockClaims, EveryBlockOnceAndASlowMemberIsHelped) {
     claims.Reset(kBlocks, kMembers);
     const bool hold_up = round % 10 == 0;
     team.Run([&](int m) {
-      if (hold_up && m == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (hold_up && m == 0) std::this_thread::sleep_for(std::chrono::milliseconds(200));
       claims.ForEach(m, [&](std::size_t b) {
         worked[b].fetch_add(1);
         by[b] = m;
