@@ -29,7 +29,7 @@ ThreadTeam::ThreadTeam(int size) : size_(size < 1 ? 1 : size) {
 ThreadTeam::~ThreadTeam() {
   {
     std::lock_guard lock(mutex_);
-    stop_ = true;
+    stop_.store(true, std::memory_order_relaxed);
     generation_.fetch_add(1, std::memory_order_release);
   }
   wake_.notify_all();
@@ -41,21 +41,22 @@ void ThreadTeam::Run(const std::function<void(int)>& work) {
     work(0);
     return;
   }
+  work_.store(&work, std::memory_order_relaxed);
+  running_.store(size_ - 1, std::memory_order_relaxed);
   {
+    // Under the mutex for a worker about to sleep: it checks the
+    // generation under it, so the wake-up cannot slip in between.
     std::lock_guard lock(mutex_);
-    work_ = &work;
-    running_.store(size_ - 1, std::memory_order_relaxed);
     generation_.fetch_add(1, std::memory_order_release);
   }
   wake_.notify_all();
   work(0);
   for (int spin = 0; spin < kSpinIterations; ++spin) {
-    if (running_.load(std::memory_order_acquire) == 0) break;
+    if (running_.load(std::memory_order_acquire) == 0) return;
     CpuRelax();
   }
   std::unique_lock lock(mutex_);
   done_.wait(lock, [this] { return running_.load(std::memory_order_acquire) == 0; });
-  work_ = nullptr;
 }
 
 void ThreadTeam::Sync() {
@@ -77,26 +78,27 @@ void ThreadTeam::Sync() {
 void ThreadTeam::Worker(int member) {
   unsigned long seen = 0;
   for (;;) {
-    // Poll for the next run a while, then sleep until it comes.
-    for (int spin = 0; spin < kSpinIterations; ++spin) {
-      if (generation_.load(std::memory_order_acquire) != seen) break;
-      CpuRelax();
+    // Poll for the next run a while (without the mutex: taking it while
+    // the caller still held it cost a sleep and a wake-up in the kernel),
+    // then sleep until it comes.
+    bool started = false;
+    for (int spin = 0; spin < kSpinIterations && !started; ++spin) {
+      started = generation_.load(std::memory_order_acquire) != seen;
+      if (!started) CpuRelax();
     }
-    const std::function<void(int)>* work = nullptr;
-    {
+    if (!started) {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, [&] { return generation_.load(std::memory_order_acquire) != seen; });
-      if (stop_) return;
-      seen = generation_.load(std::memory_order_relaxed);
-      work = work_;
     }
-    (*work)(member);
-    bool last = false;
-    {
+    seen = generation_.load(std::memory_order_acquire);
+    if (stop_.load(std::memory_order_relaxed)) return;
+    (*work_.load(std::memory_order_relaxed))(member);
+    if (running_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      // The caller may be asleep on done_: it checks running_ under the
+      // mutex, so notify holding it.
       std::lock_guard lock(mutex_);
-      last = running_.fetch_sub(1, std::memory_order_acq_rel) == 1;
+      done_.notify_one();
     }
-    if (last) done_.notify_one();
   }
 }
 

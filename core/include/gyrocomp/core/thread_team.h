@@ -37,10 +37,13 @@ class ThreadTeam {
   std::mutex mutex_;
   std::condition_variable wake_;
   std::condition_variable done_;
-  const std::function<void(int)>* work_ = nullptr;       // guarded by mutex_
+  // The current run's work, published before generation_ is bumped: a
+  // polling worker reads both without the mutex, which only a sleeping one
+  // (and its waker) takes.
+  std::atomic<const std::function<void(int)>*> work_{nullptr};
   std::atomic<unsigned long> generation_{0};  // bumped (under mutex_) for each run
   std::atomic<int> running_{0};               // workers still in the current run
-  bool stop_ = false;
+  std::atomic<bool> stop_{false};
   std::vector<std::thread> threads_;
 };
 
