@@ -136,16 +136,12 @@ void Simulation::Step() {
     moved_.assign(static_cast<std::size_t>(team_->size()), 0);
     team_->Run([&](int m) {
       const auto [begin, end] = MemberShare(m);
-      HalfKick(particles_, dt, rotation_, begin, end);
-      Drift(particles_, dt, begin, end);
-      moved_[m] = neighbors_.MovedBeyondHalfSkin(particles_, begin, end) ? 1 : 0;
+      moved_[m] = KickAndDrift(begin, end) ? 1 : 0;
     });
     rebuild = neighbors_.CountChanged(particles_) ||
               std::find(moved_.begin(), moved_.end(), 1) != moved_.end();
   } else {
-    HalfKick(particles_, dt, rotation_);
-    Drift(particles_, dt);
-    rebuild = neighbors_.NeedsRebuild(particles_);
+    rebuild = KickAndDrift(0, particles_.size()) || neighbors_.CountChanged(particles_);
   }
   ServoHalfKick();
   time_ += dt;
@@ -213,6 +209,11 @@ namespace {
 constexpr std::size_t kRowsPerBlock = 500;
 constexpr std::size_t kMinBlocks = 4;
 constexpr std::size_t kMaxBlocks = 16;
+
+// The integrator's passes go through the particles in pieces that stay in
+// the first-level cache from one pass to the next: each pass reads what the
+// one before wrote, and a whole range would come from further away each time.
+constexpr std::size_t kPassPiece = 256;
 
 std::size_t BlockCount(std::size_t n) {
   return std::clamp(n / kRowsPerBlock, kMinBlocks, kMaxBlocks);
@@ -298,13 +299,28 @@ void Simulation::SplitRows() {
   }
 }
 
-void Simulation::StartForcePass(std::size_t begin, std::size_t end) {
-  if (predict_velocities_) {
-    // Still holding the previous step's forces here.
-    PredictVelocities(particles_, config_.time_step, rotation_, predicted_velocity_.data(),
-                      predicted_angular_velocity_.data(), begin, end);
+bool Simulation::KickAndDrift(std::size_t begin, std::size_t end) {
+  const double dt = config_.time_step;
+  bool moved = false;
+  for (std::size_t from = begin; from < end; from += kPassPiece) {
+    const std::size_t to = std::min(end, from + kPassPiece);
+    HalfKick(particles_, dt, rotation_, from, to);
+    Drift(particles_, dt, from, to);
+    moved = moved || neighbors_.MovedBeyondHalfSkin(particles_, from, to);
   }
-  ResetForces(particles_, config_.gravity, begin, end);
+  return moved;
+}
+
+void Simulation::StartForcePass(std::size_t begin, std::size_t end) {
+  for (std::size_t from = begin; from < end; from += kPassPiece) {
+    const std::size_t to = std::min(end, from + kPassPiece);
+    if (predict_velocities_) {
+      // Still holding the previous step's forces here.
+      PredictVelocities(particles_, config_.time_step, rotation_, predicted_velocity_.data(),
+                        predicted_angular_velocity_.data(), from, to);
+    }
+    ResetForces(particles_, config_.gravity, from, to);
+  }
 }
 
 void Simulation::ComputeForces(bool then_kick) {

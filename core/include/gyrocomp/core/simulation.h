@@ -184,6 +184,11 @@ class Simulation {
   // pass: its group of blocks (BlockClaims' first share), or an equal share
   // while the blocks are not current.
   std::pair<std::size_t, std::size_t> MemberShare(int member) const;
+  // The first half kick and the drift of [begin, end); true if one of them
+  // moved beyond half the skin since the list was built.
+  bool KickAndDrift(std::size_t begin, std::size_t end);
+  // Predicts [begin, end)'s velocities (for the dampers) and resets their
+  // forces to gravity.
   void StartForcePass(std::size_t begin, std::size_t end);
   void ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
   void ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
