@@ -380,6 +380,10 @@ struct RepeatResult {
   int wall_contacts[3] = {0, 0, 0};
   double plate_z = 0.0;
   double plate_load = 0.0;  // N, normal load of the particles on the plate
+  // Each thread's share of the pair work in the timed steps ("-" on one
+  // thread): the threads claim blocks as they go, so this shows how fast
+  // each one's core ran.
+  std::string member_work = "-";
 };
 
 // Runs `steps` steps through RunUntil (guards on); a trip is an error.
@@ -403,6 +407,7 @@ RepeatResult RunRepeat(const Bed& bed, const SceneOptions& o) {
   const std::uint64_t builds0 = sim->neighbor_list().build_count();
   if (o.warmup_steps > 0) RunSteps(*sim, o.warmup_steps, "warm-up");
   const std::uint64_t builds1 = sim->neighbor_list().build_count();
+  const std::vector<double> work0 = sim->pair_work_by_member();
 
   const std::clock_t cpu_start = std::clock();
   const auto start = std::chrono::steady_clock::now();
@@ -420,6 +425,19 @@ RepeatResult RunRepeat(const Bed& bed, const SceneOptions& o) {
   for (std::size_t w = 0; w < 3; ++w) r.wall_contacts[w] = sim->walls()[w].contacts;
   r.plate_z = sim->walls()[kPlateWall].point.z;
   r.plate_load = sim->walls()[kPlateWall].normal_load;
+  const std::vector<double>& work1 = sim->pair_work_by_member();
+  double total = 0.0;
+  for (std::size_t m = 0; m < work1.size(); ++m)
+    total += work1[m] - (m < work0.size() ? work0[m] : 0.0);
+  if (total > 0.0) {
+    r.member_work.clear();
+    for (std::size_t m = 0; m < work1.size(); ++m) {
+      const double done = work1[m] - (m < work0.size() ? work0[m] : 0.0);
+      char share[16];
+      std::snprintf(share, sizeof share, "%s%.2f", m > 0 ? "/" : "", done / total);
+      r.member_work += share;
+    }
+  }
   return r;
 }
 
@@ -515,15 +533,15 @@ int Run(SceneOptions o) {
         "repeat index=%d n=%zu steps=%lld wall_s=%.6f cpu_use=%.3f ns_per_particle_step=%.2f "
         "neighbor_builds=%llu warmup_neighbor_builds=%llu contacts_per_particle=%.4f "
         "particle_contacts=%lld wall_contacts=%d/%d/%d sliding=%lld max_overlap_ratio=%.4g "
-        "plate_z=%.9g plate_load_n=%.6g\n",
+        "plate_z=%.9g plate_load_n=%.6g member_work=%s\n",
         k, bed.particles.size(), static_cast<long long>(r.steps), r.wall_seconds,
-        r.cpu_seconds / r.wall_seconds,
-        r.ns_per_particle_step, static_cast<unsigned long long>(r.neighbor_builds),
+        r.cpu_seconds / r.wall_seconds, r.ns_per_particle_step,
+        static_cast<unsigned long long>(r.neighbor_builds),
         static_cast<unsigned long long>(r.warmup_neighbor_builds), r.contacts.coordination,
         static_cast<long long>(r.contacts.particle_contacts), r.wall_contacts[kCylinderWall],
         r.wall_contacts[kBottomWall], r.wall_contacts[kPlateWall],
-        static_cast<long long>(r.contacts.sliding_contacts), r.contacts.max_overlap_ratio, r.plate_z,
-        r.plate_load);
+        static_cast<long long>(r.contacts.sliding_contacts), r.contacts.max_overlap_ratio,
+        r.plate_z, r.plate_load, r.member_work.c_str());
     std::fflush(stdout);
   }
   std::printf("median n=%zu steps=%d repeats=%d wall_s=%.6f ns_per_particle_step=%.2f "

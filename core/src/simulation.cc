@@ -296,6 +296,7 @@ void Simulation::SplitRows() {
     }
     blocks_[b].end = row;
     blocks_[b].reach = std::max(row, touched[row]);
+    blocks_[b].work = cost[n] > 0.0 ? (cost[row] - cost[blocks_[b].begin]) / cost[n] : 0.0;
   }
 }
 
@@ -356,6 +357,7 @@ void Simulation::ComputeForcesThreaded(bool then_kick) {
   open_histories_.resize(blocks);
   PrepareBuffers();
   pair_claims_.Reset(blocks, members);
+  member_work_.resize(static_cast<std::size_t>(members), 0.0);
   finish_claims_.Reset(blocks, members);
   team_->Run([&](int m) {
     const auto [begin, end] = MemberShare(m);
@@ -363,8 +365,12 @@ void Simulation::ComputeForcesThreaded(bool then_kick) {
     // The blocks write their rows' forces directly, and read the predicted
     // velocities of any member's particles.
     team_->Sync();
-    pair_claims_.ForEach(
-        m, [&](std::size_t b) { ComputePairForces(blocks_[b].begin, blocks_[b].end, sinks_[b]); });
+    double work = 0.0;
+    pair_claims_.ForEach(m, [&](std::size_t b) {
+      ComputePairForces(blocks_[b].begin, blocks_[b].end, sinks_[b]);
+      work += blocks_[b].work;
+    });
+    member_work_[static_cast<std::size_t>(m)] += work;
     team_->Sync();  // every pair force is in its place
     finish_claims_.ForEach(m, [&](std::size_t b) { FinishBlock(b, then_kick); });
   });

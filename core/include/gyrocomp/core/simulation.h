@@ -100,6 +100,10 @@ class Simulation {
   const NeighborList& neighbor_list() const { return neighbors_; }
   // Whether steps now run on the thread team (see min_pairs_per_thread).
   bool threads_active() const { return team_active_; }
+  // The pair work each team member has done in threaded passes, in whole
+  // passes' worth (each block counts its share of the estimated work): the
+  // members claim blocks as they go, so one on a slower core does less.
+  const std::vector<double>& pair_work_by_member() const { return member_work_; }
   const std::vector<Material>& materials() const { return materials_; }
 
   // Index of the particle with stable id `id` (linear search; for tests and output).
@@ -154,6 +158,7 @@ class Simulation {
   // later in the cell order, so its buffers are written in [begin, reach)).
   struct RowBlock {
     std::size_t begin = 0, end = 0, reach = 0;
+    double work = 0.0;  // its share of the pass's estimated work
   };
   // The list entries of one block's rows whose tangential history may be
   // non-zero (those in contact at the last pass), so that the vector loop
@@ -246,6 +251,7 @@ class Simulation {
   // Lubrication forces of a pass, added to the forces after it.
   ZeroedBuffer fluid_force_, fluid_torque_;
   std::vector<char> moved_;  // per member: a particle moved beyond half the skin
+  std::vector<double> member_work_;  // pair work done, per member
   // The pass's results per sink (one, or one per block) and, threaded, the
   // blocks' wall passes, kept to avoid allocating each step.
   std::vector<ForceSink> sinks_, wall_sinks_;
