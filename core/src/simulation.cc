@@ -127,6 +127,18 @@ void Simulation::SetLubrication(const LubricationParams& lubrication) {
   ComputeForces();
 }
 
+template <class Rows>
+void Simulation::ForMemberRows(BlockClaims& claims, int member, Rows&& rows) {
+  const std::size_t n = particles_.size();
+  if (!blocks_.empty() && blocks_.back().end == n) {
+    claims.ForEach(member, [&](std::size_t b) { rows(blocks_[b].begin, blocks_[b].end); });
+    return;
+  }
+  const auto members = static_cast<std::size_t>(team_->size());
+  const auto m = static_cast<std::size_t>(member);
+  rows(n * m / members, n * (m + 1) / members);
+}
+
 void Simulation::Step() {
   if (!initialized_) throw std::logic_error("Simulation::Step before Initialize");
   const double dt = config_.time_step;
@@ -134,9 +146,11 @@ void Simulation::Step() {
   if (team_active_) {
     // Each member kicks, drifts and checks its own share of the particles.
     moved_.assign(static_cast<std::size_t>(team_->size()), 0);
+    drift_claims_.Reset(blocks_.size(), team_->size());
     team_->Run([&](int m) {
-      const auto [begin, end] = MemberShare(m);
-      moved_[m] = KickAndDrift(begin, end) ? 1 : 0;
+      ForMemberRows(drift_claims_, m, [&](std::size_t begin, std::size_t end) {
+        if (KickAndDrift(begin, end)) moved_[m] = 1;
+      });
     });
     rebuild = neighbors_.CountChanged(particles_) ||
               std::find(moved_.begin(), moved_.end(), 1) != moved_.end();
@@ -220,21 +234,6 @@ std::size_t BlockCount(std::size_t n) {
 }
 
 }  // namespace
-
-std::pair<std::size_t, std::size_t> Simulation::MemberShare(int member) const {
-  const std::size_t n = particles_.size();
-  const auto members = static_cast<std::size_t>(team_->size());
-  const auto m = static_cast<std::size_t>(member);
-  // The rows of the member's own group of blocks where the blocks are
-  // current: the particles whose data its pair loop touches first.
-  if (!blocks_.empty() && blocks_.back().end == n) {
-    const std::size_t k = blocks_.size();
-    const std::size_t first = k * m / members, last = k * (m + 1) / members;
-    if (first == last) return {0, 0};
-    return {blocks_[first].begin, blocks_[last - 1].end};
-  }
-  return {n * m / members, n * (m + 1) / members};
-}
 
 void Simulation::SplitRows() {
   team_active_ = team_ && team_->size() > 1 &&
@@ -356,12 +355,13 @@ void Simulation::ComputeForcesThreaded(bool then_kick) {
   loads_.resize(blocks);
   open_histories_.resize(blocks);
   PrepareBuffers();
+  start_claims_.Reset(blocks, members);
   pair_claims_.Reset(blocks, members);
   member_work_.resize(static_cast<std::size_t>(members), 0.0);
   finish_claims_.Reset(blocks, members);
   team_->Run([&](int m) {
-    const auto [begin, end] = MemberShare(m);
-    StartForcePass(begin, end);
+    ForMemberRows(start_claims_, m,
+                  [&](std::size_t begin, std::size_t end) { StartForcePass(begin, end); });
     // The blocks write their rows' forces directly, and read the predicted
     // velocities of any member's particles.
     team_->Sync();

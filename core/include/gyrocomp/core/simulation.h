@@ -185,10 +185,11 @@ class Simulation {
   double WallCandidateRange() const;
   // Cuts the rows into blocks of about equal work (at each rebuild).
   void SplitRows();
-  // Member m's contiguous range of particles [first, second) in a threaded
-  // pass: its group of blocks (BlockClaims' first share), or an equal share
-  // while the blocks are not current.
-  std::pair<std::size_t, std::size_t> MemberShare(int member) const;
+  // Calls rows(begin, end) for member m's share of the particles in a
+  // threaded pass: the blocks it claims (its own group first), or an equal
+  // share while the blocks are not current.
+  template <class Rows>
+  void ForMemberRows(BlockClaims& claims, int member, Rows&& rows);
   // The first half kick and the drift of [begin, end); true if one of them
   // moved beyond half the skin since the list was built.
   bool KickAndDrift(std::size_t begin, std::size_t end);
@@ -247,7 +248,9 @@ class Simulation {
   // Per block, its forces on later blocks' particles (contact, lubrication).
   std::vector<ZeroedBuffer> block_force_, block_torque_;
   std::vector<ZeroedBuffer> block_fluid_force_, block_fluid_torque_;
-  BlockClaims pair_claims_, finish_claims_;
+  // Claims of each team run over the blocks: the integrator's first half
+  // (kick, drift), the start of the force pass, its pairs, its finish.
+  BlockClaims drift_claims_, start_claims_, pair_claims_, finish_claims_;
   // Lubrication forces of a pass, added to the forces after it.
   ZeroedBuffer fluid_force_, fluid_torque_;
   std::vector<char> moved_;  // per member: a particle moved beyond half the skin
