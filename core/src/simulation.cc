@@ -144,7 +144,7 @@ void Simulation::Step() {
   const double dt = config_.time_step;
   bool rebuild = false;
   if (team_active_) {
-    // Each member kicks, drifts and checks its own share of the particles.
+    // The members kick, drift and check the particles block by block.
     moved_.assign(static_cast<std::size_t>(team_->size()), 0);
     drift_claims_.Reset(blocks_.size(), team_->size());
     team_->Run([&](int m) {
@@ -339,7 +339,7 @@ void Simulation::ComputeForces(bool then_kick) {
   sinks_.assign(1, ForceSink{});
   wall_sinks_.clear();
   loads_.resize(1);
-  PrepareBuffers();
+  PrepareBuffers(/*threaded=*/false);
   ComputePairForces(0, n, sinks_[0]);
   if (config_.lubrication.enabled()) AddAndClear(fluid_force_.data(), fluid_torque_.data(), 0, n);
   ComputeWallForces(0, n, sinks_[0], loads_[0]);
@@ -354,7 +354,7 @@ void Simulation::ComputeForcesThreaded(bool then_kick) {
   wall_sinks_.assign(blocks, ForceSink{});
   loads_.resize(blocks);
   open_histories_.resize(blocks);
-  PrepareBuffers();
+  PrepareBuffers(/*threaded=*/true);
   start_claims_.Reset(blocks, members);
   pair_claims_.Reset(blocks, members);
   member_work_.resize(static_cast<std::size_t>(members), 0.0);
@@ -422,14 +422,13 @@ void Simulation::AddAndClear(Vec3* force, Vec3* torque, std::size_t begin, std::
   AddAndZero(&particles_.torque[begin].x, &torque[begin].x, count);
 }
 
-void Simulation::PrepareBuffers() {
+void Simulation::PrepareBuffers(bool threaded) {
   const std::size_t n = particles_.size();
   const bool fluid = config_.lubrication.enabled();
   if (fluid) {
     fluid_force_.Resize(n);  // zero: the last pass cleared what it wrote
     fluid_torque_.Resize(n);
   }
-  const bool threaded = !wall_sinks_.empty();
   const std::size_t blocks = threaded ? sinks_.size() : 0;
   block_force_.resize(blocks);
   block_torque_.resize(blocks);

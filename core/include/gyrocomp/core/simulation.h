@@ -210,8 +210,9 @@ class Simulation {
   // After every block's pairs: block b's particles get the blocks' buffered
   // forces (in block order), their wall forces and, if asked, their kick.
   void FinishBlock(std::size_t b, bool then_kick);
-  // Sizes the buffers of a pass (zero) and points the sinks at them.
-  void PrepareBuffers();
+  // Sizes the buffers of a pass (zero) and points the sinks (one per block
+  // if threaded) at them.
+  void PrepareBuffers(bool threaded);
   // Adds a buffer's forces and torques of [begin, end) to the particles' and
   // zeroes them there, ready for the next pass.
   void AddAndClear(Vec3* force, Vec3* torque, std::size_t begin, std::size_t end);
@@ -241,8 +242,7 @@ class Simulation {
   // Threaded force pass: the team, the blocks of rows (cut by estimated
   // work at each rebuild, a number that depends on the particle count only,
   // so that any team size gives the same bits) and each block's buffers.
-  // The members claim blocks as they go (BlockClaims), once for the pairs
-  // and once for finishing the blocks' particles.
+  // The members claim blocks as they go (BlockClaims).
   std::unique_ptr<ThreadTeam> team_;
   std::vector<RowBlock> blocks_;
   // Per block, its forces on later blocks' particles (contact, lubrication).
