@@ -238,6 +238,7 @@ struct SceneOptions {
   // the plate on top): larger N from the same packing, for the N scan.
   int stack = 1;
   int threads = 1;
+  long long min_pairs_per_thread = -1;  // -1: the engine's default
   bool scalar_kernel = false;  // the scalar pair loop instead of the vector one
   int lanes = 0;               // the vector loop's lanes: 0 widest, 4 AVX2, 8 AVX-512
   double viscosity = 0.0;  // Pa s; > 0: lubrication with cut-offs 1 and 0.1 mean diameters
@@ -299,6 +300,9 @@ std::unique_ptr<core::Simulation> BuildScene(const Bed& bed, const SceneOptions&
   config.gravity = {0.0, 0.0, -o.gravity};
   config.skin = o.skin;
   config.threads = o.threads;
+  if (o.min_pairs_per_thread >= 0) {
+    config.min_pairs_per_thread = static_cast<std::size_t>(o.min_pairs_per_thread);
+  }
   config.vector_kernel = !o.scalar_kernel;
   config.vector_lanes = o.lanes;
   if (o.viscosity > 0.0) {
@@ -586,6 +590,10 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "Threads for the force pass")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
+  app.add_option("--min-pairs-per-thread", o.min_pairs_per_thread,
+                 "Neighbour-list entries per thread below which a step runs on one thread "
+                 "(default: the engine's; 0: always the threads)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--scalar-kernel", o.scalar_kernel,
                "The scalar pair loop (same bits) instead of the vector one, to measure its saving");
   app.add_option("--lanes", o.lanes,
