@@ -39,11 +39,11 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
   Vec3* __restrict fluid_force = fluid ? sink.fluid_force : nullptr;
   Vec3* __restrict fluid_torque = fluid ? sink.fluid_torque : nullptr;
   // Partners from spill_from on: a threaded pass's later blocks' rows.
-  const std::size_t spill_from = sink.spill_from;
-  Vec3* __restrict spill_force = sink.spill_force;
-  Vec3* __restrict spill_torque = sink.spill_torque;
-  Vec3* __restrict spill_fluid_force = sink.spill_fluid_force;
-  Vec3* __restrict spill_fluid_torque = sink.spill_fluid_torque;
+  const std::size_t spill_from = sink.spill.from;
+  Vec3* __restrict spill_force = sink.spill.force;
+  Vec3* __restrict spill_torque = sink.spill.torque;
+  Vec3* __restrict spill_fluid_force = sink.spill.fluid_force;
+  Vec3* __restrict spill_fluid_torque = sink.spill.fluid_torque;
   const std::size_t material_count = materials_.size();
   const HertzMindlinParams* params = pair_params_.data();
 
@@ -171,12 +171,8 @@ void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t 
   if (config_.lubrication.enabled()) {
     in.fluid_force = sink.fluid_force;
     in.fluid_torque = sink.fluid_torque;
-    in.spill_fluid_force = sink.spill_fluid_force;
-    in.spill_fluid_torque = sink.spill_fluid_torque;
   }
-  in.spill_from = sink.spill_from;
-  in.spill_force = sink.spill_force;
-  in.spill_torque = sink.spill_torque;
+  in.spill = sink.spill;
   in.time_step = config_.time_step;
   in.lubrication = config_.lubrication;
   in.rotation = rotation_;

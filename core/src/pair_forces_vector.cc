@@ -483,7 +483,7 @@ void ComputePairForcesVector(const PairKernelInput& in, std::size_t row_begin, s
   in.next_open_histories->clear();
   ContactSum contact_sum;
   contact_sum.totals = totals;
-  if (in.spill_force != nullptr) {
+  if (in.spill.force != nullptr) {
     Pass<true>(in, row_begin, row_end, contact_sum);
   } else {
     Pass<false>(in, row_begin, row_end, contact_sum);

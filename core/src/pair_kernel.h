@@ -21,6 +21,7 @@
 
 #include "gyrocomp/core/hertz_mindlin.h"
 #include "gyrocomp/core/lubrication.h"
+#include "gyrocomp/core/spill_targets.h"
 #include "gyrocomp/core/vec3.h"
 
 namespace gyrocomp::core {
@@ -49,13 +50,9 @@ struct PairKernelInput : KernelParticles {
   Vec3* torque = nullptr;
   Vec3* fluid_force = nullptr;  // with lubrication: its forces, added later
   Vec3* fluid_torque = nullptr;
-  // A partner from `spill_from` on gets its forces here instead (a threaded
+  // A partner from spill.from on gets its forces there instead (a threaded
   // pass's block writes its own rows directly, the later rows to buffers).
-  std::size_t spill_from = SIZE_MAX;
-  Vec3* spill_force = nullptr;
-  Vec3* spill_torque = nullptr;
-  Vec3* spill_fluid_force = nullptr;
-  Vec3* spill_fluid_torque = nullptr;
+  SpillTargets spill;
   double time_step = 0.0;
   LubricationParams lubrication;
   bool rotation = true;

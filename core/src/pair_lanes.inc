@@ -231,7 +231,7 @@ GYROCOMP_LANES void ComputeContactBlock(const PairKernelInput& in, ContactBlock&
 // blocks and added to its particle when the row changes, as the scalar
 // loop does at a row's end.
 // The pairs in contact go to `open`, which the caller has made room for.
-// kSpill: a threaded pass's block, whose partners from in.spill_from on get
+// kSpill: a threaded pass's block, whose partners from in.spill.from on get
 // their forces in the block's buffers (a template, so that a one-thread
 // pass does not test each partner).
 template <bool kSpill>
@@ -242,9 +242,9 @@ GYROCOMP_LANES void AddContacts(const PairKernelInput& in, const ContactBlock& b
   // unpack them around every lane).
   Vec3* __restrict force = in.force;
   Vec3* __restrict torque = in.torque;
-  Vec3* __restrict spill_force = in.spill_force;
-  Vec3* __restrict spill_torque = in.spill_torque;
-  const std::size_t spill_from = in.spill_from;
+  Vec3* __restrict spill_force = in.spill.force;
+  Vec3* __restrict spill_torque = in.spill.torque;
+  const std::size_t spill_from = in.spill.from;
   Vec3* __restrict history = in.history;
   const bool rotation = in.rotation;
   std::uint32_t* __restrict next_open = open;
@@ -312,9 +312,9 @@ template <bool kSpill>
   for (int h = 0; h < hits.count; ++h) {
     __builtin_prefetch(&in.history[hits.k[h]], 1);
     const std::uint32_t j = hits.j[h];
-    const bool spill = kSpill && j >= in.spill_from;
-    __builtin_prefetch(&(spill ? in.spill_force : in.force)[j], 1);
-    __builtin_prefetch(&(spill ? in.spill_torque : in.torque)[j], 1);
+    const bool spill = kSpill && j >= in.spill.from;
+    __builtin_prefetch(&(spill ? in.spill.force : in.force)[j], 1);
+    __builtin_prefetch(&(spill ? in.spill.torque : in.torque)[j], 1);
   }
   int n = 0;
   for (int h = 0; h < hits.count; h += kLanes, ++n) {
@@ -395,8 +395,8 @@ template <bool kSpill>
   }
   Vec3* __restrict force = in.fluid_force;
   Vec3* __restrict torque = in.fluid_torque;
-  Vec3* __restrict spill_force = in.spill_fluid_force;
-  Vec3* __restrict spill_torque = in.spill_fluid_torque;
+  Vec3* __restrict spill_force = in.spill.fluid_force;
+  Vec3* __restrict spill_torque = in.spill.fluid_torque;
   RowSums row_sums = LoadRowSums(sum);
   for (int b = 0; b < n; ++b) {
     const FluidBlock& block = blocks[b];
@@ -412,7 +412,7 @@ template <bool kSpill>
     }
     const std::uint32_t* j = &hits.j[b * kLanes];
     for (int l = 0; l < hits.lanes[b]; ++l) {
-      const bool spill = kSpill && j[l] >= in.spill_from;
+      const bool spill = kSpill && j[l] >= in.spill.from;
       (spill ? spill_force : force)[j[l]] -= Lane(block.force, l);
       (spill ? spill_torque : torque)[j[l]] += Lane(block.torque_j, l);
     }

@@ -444,16 +444,16 @@ void Simulation::PrepareBuffers(bool threaded) {
       sink.fluid_torque = fluid_torque_.data();
     }
     if (!threaded) continue;
-    sink.spill_from = blocks_[s].end;
+    sink.spill.from = blocks_[s].end;
     block_force_[s].Resize(n);
     block_torque_[s].Resize(n);
-    sink.spill_force = block_force_[s].data();
-    sink.spill_torque = block_torque_[s].data();
+    sink.spill.force = block_force_[s].data();
+    sink.spill.torque = block_torque_[s].data();
     if (fluid) {
       block_fluid_force_[s].Resize(n);
       block_fluid_torque_[s].Resize(n);
-      sink.spill_fluid_force = block_fluid_force_[s].data();
-      sink.spill_fluid_torque = block_fluid_torque_[s].data();
+      sink.spill.fluid_force = block_fluid_force_[s].data();
+      sink.spill.fluid_torque = block_fluid_torque_[s].data();
     }
   }
 }

@@ -17,6 +17,7 @@
 #include "gyrocomp/core/material.h"
 #include "gyrocomp/core/neighbor_list.h"
 #include "gyrocomp/core/particles.h"
+#include "gyrocomp/core/spill_targets.h"
 #include "gyrocomp/core/thread_team.h"
 #include "gyrocomp/core/wall_candidates.h"
 #include "gyrocomp/core/walls.h"
@@ -142,12 +143,7 @@ class Simulation {
     // With lubrication, its forces apart (pair_kernel.h), zero at the start.
     Vec3* fluid_force = nullptr;
     Vec3* fluid_torque = nullptr;
-    // Partners from spill_from on go here instead (zero at the start).
-    std::size_t spill_from = SIZE_MAX;
-    Vec3* spill_force = nullptr;
-    Vec3* spill_torque = nullptr;
-    Vec3* spill_fluid_force = nullptr;
-    Vec3* spill_fluid_torque = nullptr;
+    SpillTargets spill;  // threaded: the block's buffers (zero at the start)
     double max_overlap_ratio = 0.0;
     std::int64_t max_overlap_particle = -1;
     std::int64_t sliding = 0;
