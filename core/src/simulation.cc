@@ -381,18 +381,16 @@ void Simulation::FinishBlock(std::size_t b, bool then_kick) {
   const std::size_t begin = blocks_[b].begin, end = blocks_[b].end;
   // The earlier blocks' forces on these particles, in block order (no
   // later block's pair reaches back).
-  for (std::size_t c = 0; c < b; ++c) {
-    const std::size_t to = std::min(end, blocks_[c].reach);
-    if (begin < to) AddAndClear(block_force_[c].data(), block_torque_[c].data(), begin, to);
-  }
-  if (config_.lubrication.enabled()) {
-    AddAndClear(fluid_force_.data(), fluid_torque_.data(), begin, end);
+  auto add_earlier = [&](std::vector<ZeroedBuffer>& force, std::vector<ZeroedBuffer>& torque) {
     for (std::size_t c = 0; c < b; ++c) {
       const std::size_t to = std::min(end, blocks_[c].reach);
-      if (begin < to) {
-        AddAndClear(block_fluid_force_[c].data(), block_fluid_torque_[c].data(), begin, to);
-      }
+      if (begin < to) AddAndClear(force[c].data(), torque[c].data(), begin, to);
     }
+  };
+  add_earlier(block_force_, block_torque_);
+  if (config_.lubrication.enabled()) {
+    AddAndClear(fluid_force_.data(), fluid_torque_.data(), begin, end);
+    add_earlier(block_fluid_force_, block_fluid_torque_);
   }
   ForceSink& direct = wall_sinks_[b];
   direct.force = particles_.force.data();
