@@ -36,14 +36,12 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
   const Vec3* __restrict wd = predict ? predicted_angular_velocity_.data() : w;
   Vec3* __restrict force = sink.force;
   Vec3* __restrict torque = sink.torque;
-  Vec3* __restrict fluid_force = fluid ? sink.fluid_force : nullptr;
-  Vec3* __restrict fluid_torque = fluid ? sink.fluid_torque : nullptr;
+  FluidLoad* __restrict fluid_load = fluid ? sink.fluid : nullptr;
   // Partners from spill_from on: a threaded pass's later blocks' rows.
   const std::size_t spill_from = sink.spill.from;
   Vec3* __restrict spill_force = sink.spill.force;
   Vec3* __restrict spill_torque = sink.spill.torque;
-  Vec3* __restrict spill_fluid_force = sink.spill.fluid_force;
-  Vec3* __restrict spill_fluid_torque = sink.spill.fluid_torque;
+  FluidLoad* __restrict spill_fluid_load = sink.spill.fluid;
   const std::size_t material_count = materials_.size();
   const HertzMindlinParams* params = pair_params_.data();
 
@@ -118,20 +116,21 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
         s.relative_velocity = vd[i] - vd[j] - Cross(wd[i] * ai + wd[j] * aj, normal);
         s.effective_radius = r_star;
         const LubricationForce f = LubricationPairForce(s, lub);
+        FluidLoad& load_j = (j < spill_from ? fluid_load : spill_fluid_load)[j];
         fluid_force_i[lane] += f.force;
-        (j < spill_from ? fluid_force : spill_fluid_force)[j] -= f.force;
+        load_j.force -= f.force;
         const Vec3 t = Cross(f.tangential, normal);
         fluid_torque_i[lane] += t * ai;
-        (j < spill_from ? fluid_torque : spill_fluid_torque)[j] += t * aj;
+        load_j.torque += t * aj;
         lane = (lane + 1) & 3;
       }
     }
     force[i] += force_i;
     torque[i] += torque_i;
     if (fluid) {
-      fluid_force[i] +=
+      fluid_load[i].force +=
           (fluid_force_i[0] + fluid_force_i[1]) + (fluid_force_i[2] + fluid_force_i[3]);
-      fluid_torque[i] +=
+      fluid_load[i].torque +=
           (fluid_torque_i[0] + fluid_torque_i[1]) + (fluid_torque_i[2] + fluid_torque_i[3]);
     }
   }
@@ -168,10 +167,7 @@ void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t 
   in.material_count = materials_.size();
   in.force = sink.force;
   in.torque = sink.torque;
-  if (config_.lubrication.enabled()) {
-    in.fluid_force = sink.fluid_force;
-    in.fluid_torque = sink.fluid_torque;
-  }
+  if (config_.lubrication.enabled()) in.fluid = sink.fluid;
   in.spill = sink.spill;
   in.time_step = config_.time_step;
   in.lubrication = config_.lubrication;

@@ -145,9 +145,9 @@ GYROCOMP_AVX2 double SumLanes(__m256d v) {
   return _mm_cvtsd_f64(_mm_add_sd(pairs, _mm_unpackhi_pd(pairs, pairs)));
 }
 // A lubrication row's end: its partial sums added to its particle.
-GYROCOMP_AVX2 void AddRowSums(Vec3* force, Vec3* torque, std::size_t row, const RowSums& r) {
-  force[row] += Vec3{SumLanes(r.f[0]), SumLanes(r.f[1]), SumLanes(r.f[2])};
-  torque[row] += Vec3{SumLanes(r.t[0]), SumLanes(r.t[1]), SumLanes(r.t[2])};
+GYROCOMP_AVX2 void AddRowSums(FluidLoad* fluid, std::size_t row, const RowSums& r) {
+  fluid[row].force += Vec3{SumLanes(r.f[0]), SumLanes(r.f[1]), SumLanes(r.f[2])};
+  fluid[row].torque += Vec3{SumLanes(r.t[0]), SumLanes(r.t[1]), SumLanes(r.t[2])};
 }
 
 }  // namespace
@@ -235,6 +235,35 @@ GYROCOMP_LANES Params GatherParams(const HertzMindlinParams* const* p) {
   return {
       _mm256_permute2f128_pd(e01b01, e23b23, 0x20), _mm256_permute2f128_pd(g01m01, g23m23, 0x20),
       _mm256_permute2f128_pd(e01b01, e23b23, 0x31), _mm256_permute2f128_pd(g01m01, g23m23, 0x31)};
+}
+
+// A lubrication block's shares of its partners, lane by lane as a
+// FluidLoad adds them: (-f, 0) and (t, 0), two four-by-four transposes.
+struct PartnerLoads {
+  D force[kLanes], torque[kLanes];
+};
+GYROCOMP_LANES void Transpose(D r0, D r1, D r2, D r3, D* lane) {
+  const D t0 = _mm256_unpacklo_pd(r0, r1);  // r0[0] r1[0] r0[2] r1[2]
+  const D t1 = _mm256_unpackhi_pd(r0, r1);  // r0[1] r1[1] r0[3] r1[3]
+  const D t2 = _mm256_unpacklo_pd(r2, r3);
+  const D t3 = _mm256_unpackhi_pd(r2, r3);
+  lane[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  lane[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  lane[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  lane[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+GYROCOMP_LANES void PartnerShares(const double* fx, const double* fy, const double* fz,
+                                  const double* tx, const double* ty, const double* tz,
+                                  PartnerLoads& p) {
+  Transpose(Negate(Load(fx)), Negate(Load(fy)), Negate(Load(fz)), Zero(), p.force);
+  Transpose(Load(tx), Load(ty), Load(tz), Zero(), p.torque);
+}
+// Lane l's share added to its partner's load.
+GYROCOMP_LANES void AddShare(FluidLoad& to, const PartnerLoads& p, int l) {
+  double* f = &to.force.x;
+  double* t = &to.torque.x;
+  _mm256_store_pd(f, _mm256_add_pd(_mm256_load_pd(f), p.force[l]));
+  _mm256_store_pd(t, _mm256_add_pd(_mm256_load_pd(t), p.torque[l]));
 }
 
 // The pre-pass's entry indices, a block width at a time: four in an SSE
@@ -400,6 +429,41 @@ GYROCOMP_LANES Params GatherParams(const HertzMindlinParams* const* p) {
   const avx2_lanes::Params high = avx2_lanes::GatherParams(p + 4);
   return {Join(low.youngs, high.youngs), Join(low.shear, high.shear),
           Join(low.damping, high.damping), Join(low.friction, high.friction)};
+}
+
+// A lubrication block's shares of its partners, lane by lane as a
+// FluidLoad adds them: (-f, 0, t, 0), an eight-by-eight transpose.
+struct PartnerLoads {
+  D lane[kLanes];
+};
+GYROCOMP_LANES void PartnerShares(const double* fx, const double* fy, const double* fz,
+                                  const double* tx, const double* ty, const double* tz,
+                                  PartnerLoads& p) {
+  const D r0 = Negate(Load(fx)), r1 = Negate(Load(fy)), r2 = Negate(Load(fz)), r3 = Zero();
+  const D r4 = Load(tx), r5 = Load(ty), r6 = Load(tz), r7 = Zero();
+  // Pairs of rows: t0 = r0[0] r1[0] | r0[2] r1[2] | r0[4] r1[4] | r0[6] r1[6].
+  const D t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
+  const D t2 = _mm512_unpacklo_pd(r2, r3), t3 = _mm512_unpackhi_pd(r2, r3);
+  const D t4 = _mm512_unpacklo_pd(r4, r5), t5 = _mm512_unpackhi_pd(r4, r5);
+  const D t6 = _mm512_unpacklo_pd(r6, r7), t7 = _mm512_unpackhi_pd(r6, r7);
+  // Quarters: u0 = lanes 0 and 4 of rows 0-3, u1 lanes 1 and 5, ...
+  const D u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u2 = _mm512_shuffle_f64x2(t0, t2, 0xdd);
+  const D u1 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xdd);
+  const D v0 = _mm512_shuffle_f64x2(t4, t6, 0x88), v2 = _mm512_shuffle_f64x2(t4, t6, 0xdd);
+  const D v1 = _mm512_shuffle_f64x2(t5, t7, 0x88), v3 = _mm512_shuffle_f64x2(t5, t7, 0xdd);
+  p.lane[0] = _mm512_shuffle_f64x2(u0, v0, 0x88);
+  p.lane[4] = _mm512_shuffle_f64x2(u0, v0, 0xdd);
+  p.lane[1] = _mm512_shuffle_f64x2(u1, v1, 0x88);
+  p.lane[5] = _mm512_shuffle_f64x2(u1, v1, 0xdd);
+  p.lane[2] = _mm512_shuffle_f64x2(u2, v2, 0x88);
+  p.lane[6] = _mm512_shuffle_f64x2(u2, v2, 0xdd);
+  p.lane[3] = _mm512_shuffle_f64x2(u3, v3, 0x88);
+  p.lane[7] = _mm512_shuffle_f64x2(u3, v3, 0xdd);
+}
+// Lane l's share added to its partner's load: one cache line.
+GYROCOMP_LANES void AddShare(FluidLoad& to, const PartnerLoads& p, int l) {
+  double* q = &to.force.x;
+  _mm512_store_pd(q, _mm512_add_pd(_mm512_load_pd(q), p.lane[l]));
 }
 
 // The pre-pass's entry indices: eight in the low half of a 16-lane

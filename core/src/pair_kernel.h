@@ -7,7 +7,7 @@
 //
 // The order both loops keep: contact forces go to `force`/`torque` in list
 // order (a row's own sum added at its end); lubrication forces go to
-// `fluid_force`/`fluid_torque`, also in list order for the partners, while a
+// `fluid` (fluid_load.h), also in list order for the partners, while a
 // row's own sum is kept in four partial sums (the row's n-th pair in range
 // goes to sum n mod 4) added as (s0 + s1) + (s2 + s3) at the row's end. The
 // caller adds the fluid arrays to the forces after the pass. So the vector
@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "gyrocomp/core/fluid_load.h"
 #include "gyrocomp/core/hertz_mindlin.h"
 #include "gyrocomp/core/lubrication.h"
 #include "gyrocomp/core/spill_targets.h"
@@ -48,8 +49,7 @@ struct PairKernelInput : KernelParticles {
   std::size_t material_count = 0;
   Vec3* force = nullptr;
   Vec3* torque = nullptr;
-  Vec3* fluid_force = nullptr;  // with lubrication: its forces, added later
-  Vec3* fluid_torque = nullptr;
+  FluidLoad* fluid = nullptr;  // with lubrication: its forces, added later
   // A partner from spill.from on gets its forces there instead (a threaded
   // pass's block writes its own rows directly, the later rows to buffers).
   SpillTargets spill;

@@ -6,6 +6,7 @@
 // M, kLanes and the primitives: Add Sub Mul Div Set Sqrt Min Negate Zero,
 // CmpLT CmpGT CmpLE CmpNGE, And AndNot Pick Bits, LaneIndex, SplitExponent,
 // GatherColumns (Vec3s), Gather (doubles), GatherParams, Load and Store;
+// PartnerLoads, PartnerShares and AddShare for the lubrication partners;
 // and for the pre-pass's indices Ids, kIdsStored, LoadPartners, EntryIds,
 // Splat, StoreIds and StoreSelected. Each lane does the operations of
 // hertz_mindlin.h and lubrication.h in their order, without fused
@@ -384,7 +385,7 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
 
 // The lubrication blocks of a chunk, all of them, then each one's forces
 // added to its row's partial sums (four at a time: lanes l and l + 4 go to
-// sum l, in that order) and, lane by lane, to the partners.
+// sum l, in that order) and, lane by lane, to the partners' loads.
 template <bool kSpill>
 [[gnu::noinline]] void ComputeFluidHits(const PairKernelInput& in, FluidHits<kLanes>& hits,
                                         FluidSum& sum) {
@@ -393,16 +394,14 @@ template <bool kSpill>
   for (int b = 0; b < n; ++b) {
     ComputeFluidBlock(in, hits.row[b * kLanes], &hits.j[b * kLanes], hits.lanes[b], blocks[b]);
   }
-  Vec3* __restrict force = in.fluid_force;
-  Vec3* __restrict torque = in.fluid_torque;
-  Vec3* __restrict spill_force = in.spill.fluid_force;
-  Vec3* __restrict spill_torque = in.spill.fluid_torque;
+  FluidLoad* __restrict fluid = in.fluid;
+  FluidLoad* __restrict spill_fluid = in.spill.fluid;
   RowSums row_sums = LoadRowSums(sum);
   for (int b = 0; b < n; ++b) {
     const FluidBlock& block = blocks[b];
     const std::size_t i = hits.row[b * kLanes];
     if (i != sum.row) {
-      if (sum.row != SIZE_MAX) AddRowSums(force, torque, sum.row, row_sums);
+      if (sum.row != SIZE_MAX) AddRowSums(fluid, sum.row, row_sums);
       row_sums = ZeroRowSums();
       sum.row = i;
     }
@@ -411,10 +410,12 @@ template <bool kSpill>
                    block.torque_i.x + q, block.torque_i.y + q, block.torque_i.z + q);
     }
     const std::uint32_t* j = &hits.j[b * kLanes];
+    PartnerLoads shares;
+    PartnerShares(block.force.x, block.force.y, block.force.z, block.torque_j.x, block.torque_j.y,
+                  block.torque_j.z, shares);
     for (int l = 0; l < hits.lanes[b]; ++l) {
       const bool spill = kSpill && j[l] >= in.spill.from;
-      (spill ? spill_force : force)[j[l]] -= Lane(block.force, l);
-      (spill ? spill_torque : torque)[j[l]] += Lane(block.torque_j, l);
+      AddShare((spill ? spill_fluid : fluid)[j[l]], shares, l);
     }
     hits.lanes[b] = kLanes;
   }
@@ -578,6 +579,6 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
   ComputeContactHits<kSpill>(in, contacts, contact_sum);
   ComputeFluidHits<kSpill>(in, fluid, fluid_sum);
   if (fluid_sum.row != SIZE_MAX) {
-    AddRowSums(in.fluid_force, in.fluid_torque, fluid_sum.row, LoadRowSums(fluid_sum));
+    AddRowSums(in.fluid, fluid_sum.row, LoadRowSums(fluid_sum));
   }
 }

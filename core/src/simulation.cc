@@ -341,7 +341,7 @@ void Simulation::ComputeForces(bool then_kick) {
   loads_.resize(1);
   PrepareBuffers(/*threaded=*/false);
   ComputePairForces(0, n, sinks_[0]);
-  if (config_.lubrication.enabled()) AddAndClear(fluid_force_.data(), fluid_torque_.data(), 0, n);
+  if (config_.lubrication.enabled()) AddAndClear(fluid_.data(), 0, n);
   ComputeWallForces(0, n, sinks_[0], loads_[0]);
   FinishForcePass();
   if (then_kick) HalfKick(particles_, config_.time_step, rotation_);
@@ -381,16 +381,19 @@ void Simulation::FinishBlock(std::size_t b, bool then_kick) {
   const std::size_t begin = blocks_[b].begin, end = blocks_[b].end;
   // The earlier blocks' forces on these particles, in block order (no
   // later block's pair reaches back).
-  auto add_earlier = [&](std::vector<ZeroedBuffer>& force, std::vector<ZeroedBuffer>& torque) {
+  auto add_earlier = [&](auto add) {
     for (std::size_t c = 0; c < b; ++c) {
       const std::size_t to = std::min(end, blocks_[c].reach);
-      if (begin < to) AddAndClear(force[c].data(), torque[c].data(), begin, to);
+      if (begin < to) add(c, to);
     }
   };
-  add_earlier(block_force_, block_torque_);
+  add_earlier([&](std::size_t c, std::size_t to) {
+    AddAndClear(block_force_[c].data(), block_torque_[c].data(), begin, to);
+  });
   if (config_.lubrication.enabled()) {
-    AddAndClear(fluid_force_.data(), fluid_torque_.data(), begin, end);
-    add_earlier(block_fluid_force_, block_fluid_torque_);
+    AddAndClear(fluid_.data(), begin, end);
+    add_earlier(
+        [&](std::size_t c, std::size_t to) { AddAndClear(block_fluid_[c].data(), begin, to); });
   }
   ForceSink& direct = wall_sinks_[b];
   direct.force = particles_.force.data();
@@ -420,27 +423,33 @@ void Simulation::AddAndClear(Vec3* force, Vec3* torque, std::size_t begin, std::
   AddAndZero(&particles_.torque[begin].x, &torque[begin].x, count);
 }
 
+void Simulation::AddAndClear(FluidLoad* fluid, std::size_t begin, std::size_t end) {
+  if (begin >= end) return;
+  Vec3* __restrict force = particles_.force.data();
+  Vec3* __restrict torque = particles_.torque.data();
+  for (std::size_t i = begin; i < end; ++i) {
+    force[i] += fluid[i].force;
+    torque[i] += fluid[i].torque;
+  }
+  std::memset(static_cast<void*>(fluid + begin), 0, (end - begin) * sizeof(FluidLoad));
+}
+
 void Simulation::PrepareBuffers(bool threaded) {
   const std::size_t n = particles_.size();
   const bool fluid = config_.lubrication.enabled();
   if (fluid) {
-    fluid_force_.Resize(n);  // zero: the last pass cleared what it wrote
-    fluid_torque_.Resize(n);
+    fluid_.Resize(n);  // zero: the last pass cleared what it wrote
   }
   const std::size_t blocks = threaded ? sinks_.size() : 0;
   block_force_.resize(blocks);
   block_torque_.resize(blocks);
-  block_fluid_force_.resize(fluid ? blocks : 0);
-  block_fluid_torque_.resize(fluid ? blocks : 0);
+  block_fluid_.resize(fluid ? blocks : 0);
   for (std::size_t s = 0; s < sinks_.size(); ++s) {
     ForceSink& sink = sinks_[s];
     sink.force = particles_.force.data();
     sink.torque = particles_.torque.data();
     sink.block = static_cast<int>(s);
-    if (fluid) {
-      sink.fluid_force = fluid_force_.data();
-      sink.fluid_torque = fluid_torque_.data();
-    }
+    if (fluid) sink.fluid = fluid_.data();
     if (!threaded) continue;
     sink.spill.from = blocks_[s].end;
     block_force_[s].Resize(n);
@@ -448,10 +457,8 @@ void Simulation::PrepareBuffers(bool threaded) {
     sink.spill.force = block_force_[s].data();
     sink.spill.torque = block_torque_[s].data();
     if (fluid) {
-      block_fluid_force_[s].Resize(n);
-      block_fluid_torque_[s].Resize(n);
-      sink.spill.fluid_force = block_fluid_force_[s].data();
-      sink.spill.fluid_torque = block_fluid_torque_[s].data();
+      block_fluid_[s].Resize(n);
+      sink.spill.fluid = block_fluid_[s].data();
     }
   }
 }

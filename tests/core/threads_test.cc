@@ -5,10 +5,12 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstring>
 #include <thread>
 
 #include "gyrocomp/core/block_claims.h"
+#include "gyrocomp/core/fluid_load.h"
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
 #include "gyrocomp/core/thread_team.h"
@@ -109,6 +111,26 @@ TEST(ZeroedBuffer, StartsZeroAndKeepsItsEntriesUntilTheSizeChanges) {
   EXPECT_EQ(buffer.data()[5].y, 2.0);
   buffer.Resize(7);
   EXPECT_EQ(buffer.data()[5].y, 0.0);
+}
+
+// The vector loops add a whole FluidLoad with aligned 64-byte loads and
+// stores: every size must give a 64-byte aligned, zero array.
+TEST(ZeroedBuffer, FluidLoadsAreAlignedToTheirCacheLineAndZero) {
+  for (std::size_t n : {1u, 3u, 100u, 5000u, 100000u}) {
+    ZeroedArray<FluidLoad> loads;
+    loads.Resize(n);
+    ASSERT_EQ(loads.size(), n);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(loads.data()) % 64, 0u) << n;
+    for (std::size_t i = 0; i < n; i += 1 + n / 16) {
+      const FluidLoad& f = loads.data()[i];
+      EXPECT_EQ(f.force.x, 0.0);
+      EXPECT_EQ(f.force_pad, 0.0);
+      EXPECT_EQ(f.torque.z, 0.0);
+      EXPECT_EQ(f.torque_pad, 0.0);
+    }
+    loads.data()[n - 1].torque.z = 4.0;  // the last entry is in the allocation
+    EXPECT_EQ(loads.data()[n - 1].torque.z, 4.0);
+  }
 }
 
 TEST(ThreadedForces, EqualOneThreadToRounding) {

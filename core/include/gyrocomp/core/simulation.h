@@ -11,6 +11,7 @@
 
 #include "gyrocomp/core/block_claims.h"
 #include "gyrocomp/core/byte_stream.h"
+#include "gyrocomp/core/fluid_load.h"
 #include "gyrocomp/core/guards.h"
 #include "gyrocomp/core/hertz_mindlin.h"
 #include "gyrocomp/core/lubrication.h"
@@ -141,8 +142,7 @@ class Simulation {
     Vec3* force = nullptr;
     Vec3* torque = nullptr;
     // With lubrication, its forces apart (pair_kernel.h), zero at the start.
-    Vec3* fluid_force = nullptr;
-    Vec3* fluid_torque = nullptr;
+    FluidLoad* fluid = nullptr;
     SpillTargets spill;  // threaded: the block's buffers (zero at the start)
     double max_overlap_ratio = 0.0;
     std::int64_t max_overlap_particle = -1;
@@ -212,6 +212,7 @@ class Simulation {
   // Adds a buffer's forces and torques of [begin, end) to the particles' and
   // zeroes them there, ready for the next pass.
   void AddAndClear(Vec3* force, Vec3* torque, std::size_t begin, std::size_t end);
+  void AddAndClear(FluidLoad* fluid, std::size_t begin, std::size_t end);
   // The pass's maxima, counts and wall loads from the sinks, in order.
   void FinishForcePass();
   void ServoHalfKick();
@@ -243,12 +244,12 @@ class Simulation {
   std::vector<RowBlock> blocks_;
   // Per block, its forces on later blocks' particles (contact, lubrication).
   std::vector<ZeroedBuffer> block_force_, block_torque_;
-  std::vector<ZeroedBuffer> block_fluid_force_, block_fluid_torque_;
+  std::vector<ZeroedArray<FluidLoad>> block_fluid_;
   // Claims of each team run over the blocks: the integrator's first half
   // (kick, drift), the start of the force pass, its pairs, its finish.
   BlockClaims drift_claims_, start_claims_, pair_claims_, finish_claims_;
   // Lubrication forces of a pass, added to the forces after it.
-  ZeroedBuffer fluid_force_, fluid_torque_;
+  ZeroedArray<FluidLoad> fluid_;
   std::vector<char> moved_;  // per member: a particle moved beyond half the skin
   std::vector<double> member_work_;  // pair work done, per member
   // The pass's results per sink (one, or one per block) and, threaded, the

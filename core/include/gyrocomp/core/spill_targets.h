@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "gyrocomp/core/fluid_load.h"
 #include "gyrocomp/core/vec3.h"
 
 namespace gyrocomp::core {
@@ -15,8 +16,7 @@ struct SpillTargets {
   std::size_t from = SIZE_MAX;  // the first particle past the rows (SIZE_MAX: none)
   Vec3* force = nullptr;
   Vec3* torque = nullptr;
-  Vec3* fluid_force = nullptr;  // with lubrication
-  Vec3* fluid_torque = nullptr;
+  FluidLoad* fluid = nullptr;  // with lubrication
 };
 
 }  // namespace gyrocomp::core
