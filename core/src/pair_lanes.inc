@@ -201,8 +201,17 @@ GYROCOMP_LANES D LogPositive(D x) {
   const D one = Set(1.0);
   const D s = Div(Sub(m, one), Add(m, one));
   const D z = Mul(s, s);
-  D p = Set(kSeries[kTerms - 1]);
-  for (int k = kTerms - 2; k >= 0; --k) p = Add(Mul(p, z), Set(kSeries[k]));
+  // SeriesPolynomial's operations, in its order.
+  const D z2 = Mul(z, z);
+  const D z4 = Mul(z2, z2);
+  const D z8 = Mul(z4, z4);
+  const D p01 = Add(Set(kSeries[0]), Mul(Set(kSeries[1]), z));
+  const D p23 = Add(Set(kSeries[2]), Mul(Set(kSeries[3]), z));
+  const D p45 = Add(Set(kSeries[4]), Mul(Set(kSeries[5]), z));
+  const D p67 = Add(Set(kSeries[6]), Mul(Set(kSeries[7]), z));
+  const D p89 = Add(Set(kSeries[8]), Mul(Set(kSeries[9]), z));
+  const D high = Add(Mul(Add(p45, Mul(p67, z2)), z4), Mul(p89, z8));
+  const D p = Add(p01, Add(Mul(p23, z2), high));
   return Add(Mul(e, Set(kLn2High)), Add(Mul(Mul(Set(2.0), s), p), Mul(e, Set(kLn2Low))));
 }
 

@@ -26,6 +26,27 @@ inline constexpr int kTerms = 10;
 inline constexpr double kSeries[kTerms] = {1.0,        1.0 / 3.0,  1.0 / 5.0,  1.0 / 7.0,
                                            1.0 / 9.0,  1.0 / 11.0, 1.0 / 13.0, 1.0 / 15.0,
                                            1.0 / 17.0, 1.0 / 19.0};
+
+// The series' polynomial in z = s^2 by Estrin's scheme: pairs of terms,
+// then powers z^2, z^4, z^8, so that the longest chain of dependent
+// operations is eight multiplications and additions deep instead of
+// Horner's eighteen (in the lubrication blocks that chain sets the pace). The vector
+// loops do these operations in this order.
+inline double SeriesPolynomial(double z) {
+  static_assert(kTerms == 10, "the scheme below is written out for ten terms");
+  const double z2 = z * z;
+  const double z4 = z2 * z2;
+  const double z8 = z4 * z4;
+  const double p01 = kSeries[0] + kSeries[1] * z;
+  const double p23 = kSeries[2] + kSeries[3] * z;
+  const double p45 = kSeries[4] + kSeries[5] * z;
+  const double p67 = kSeries[6] + kSeries[7] * z;
+  const double p89 = kSeries[8] + kSeries[9] * z;
+  // The small terms first and 1 + z/3 last, so that only one addition
+  // rounds at the sum's size (as Horner's last step does).
+  const double high = (p45 + p67 * z2) * z4 + p89 * z8;
+  return p01 + (p23 * z2 + high);
+}
 }  // namespace log_positive
 
 // ln x: x = 2^e m with m in [sqrt(1/2), sqrt(2)), then the series in s.
@@ -43,8 +64,7 @@ inline double LogPositive(double x) {
   }
   const double s = (m - 1.0) / (m + 1.0);
   const double z = s * s;
-  double p = kSeries[kTerms - 1];
-  for (int k = kTerms - 2; k >= 0; --k) p = p * z + kSeries[k];
+  const double p = SeriesPolynomial(z);
   return e * kLn2High + (2.0 * s * p + e * kLn2Low);
 }
 
