@@ -189,17 +189,22 @@ GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, con
   Store(b.history, out.history);
 }
 
-// LogPositive (log_positive.h) in kLanes lanes, for lanes in its fast
-// range (the ratio R* / h_eff always is).
-GYROCOMP_LANES D LogPositive(D x) {
+// LogRatio (log_positive.h) in kLanes lanes, for lanes in its fast range
+// (a and b positive normal numbers, as R* and h_eff always are).
+GYROCOMP_LANES D LogRatio(D a, D b) {
   using namespace log_positive;
-  D m, e;
-  SplitExponent(x, m, e);
-  const M high = CmpGT(m, Set(kSqrt2));
-  m = Pick(m, Mul(m, Set(0.5)), high);
-  e = Pick(e, Add(e, Set(1.0)), high);
-  const D one = Set(1.0);
-  const D s = Div(Sub(m, one), Add(m, one));
+  D ma, ea, mb, eb;
+  SplitExponent(a, ma, ea);
+  SplitExponent(b, mb, eb);
+  D e = Sub(ea, eb);
+  const D sqrt2 = Set(kSqrt2);
+  const M above = CmpGT(ma, Mul(sqrt2, mb));
+  const M below = CmpGT(mb, Mul(sqrt2, ma));  // never with above
+  mb = Pick(mb, Mul(mb, Set(2.0)), above);
+  e = Pick(e, Add(e, Set(1.0)), above);
+  ma = Pick(ma, Mul(ma, Set(2.0)), below);
+  e = Pick(e, Sub(e, Set(1.0)), below);
+  const D s = Div(Sub(ma, mb), Add(ma, mb));
   const D z = Mul(s, s);
   // SeriesPolynomial's operations, in its order.
   const D z2 = Mul(z, z);
@@ -381,7 +386,7 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
   const V3 squeeze = Mul(g.n, Div(Mul(Mul(minus_six_pi_eta_r, g.r_star), dh_dt), h_eff));
 
   const D zero = Zero();
-  D bracket = Add(Mul(Set(kEightFifteenths), LogPositive(Div(g.r_star, h_eff))), Set(0.9588));
+  D bracket = Add(Mul(Set(kEightFifteenths), LogRatio(g.r_star, h_eff)), Set(0.9588));
   bracket = Pick(bracket, zero, CmpLT(bracket, zero));
   const V3 vt = Sub(rel, Mul(g.n, dh_dt));
   const V3 tangential = Pick(Zero3(), Mul(vt, Mul(minus_six_pi_eta_r, bracket)), active);

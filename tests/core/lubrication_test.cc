@@ -59,6 +59,48 @@ TEST(LogPositive, WithinFourUlpOfLibm) {
   EXPECT_EQ(LogPositive(INFINITY), INFINITY);
 }
 
+// ln(a / b) against the exact value in long double: ln a - ln b, or where
+// a is near b (the log small, the difference cancelling) log1p of
+// (a - b) / b, which keeps its digits there.
+TEST(LogRatio, WithinFourUlpOfTheExactLogOfTheRatio) {
+  Random rng(5);
+  std::int64_t worst = 0;
+  for (int k = 0; k < 300000; ++k) {
+    double a, b;
+    if (k % 3 == 0) {  // across decades, both ways
+      a = std::pow(10.0, rng.Uniform(-30.0, 30.0));
+      b = std::pow(10.0, rng.Uniform(-30.0, 30.0));
+    } else if (k % 3 == 1) {  // the lubrication law's: R* over h_eff
+      a = rng.Uniform(1e-4, 5e-3);
+      b = rng.Uniform(1e-5, 1e-2);
+    } else {  // a near b, and near the reduction's bounds sqrt(2) and 1/sqrt(2)
+      b = std::pow(10.0, rng.Uniform(-10.0, 10.0));
+      const double f = k % 9 == 2 ? 1.0 : (k % 9 == 5 ? 1.4142135623730951 : 0.7071067811865476);
+      a = b * f * (1.0 + rng.Uniform(-1e-9, 1e-9));
+    }
+    const long double la = a, lb = b;
+    const long double far = std::log(la) - std::log(lb);
+    const double want =
+        static_cast<double>(std::abs(far) > 0.5L ? far : std::log1p((la - lb) / lb));
+    const double got = LogRatio(a, b);
+    if (want == 0.0) {
+      EXPECT_EQ(got, 0.0) << a << " " << b;
+      continue;
+    }
+    ASSERT_EQ(std::signbit(got), std::signbit(want)) << a << " " << b;
+    worst = std::max(worst, UlpDistance(got, want));
+  }
+  EXPECT_LE(worst, 4);
+  EXPECT_EQ(LogRatio(3.0, 3.0), 0.0);
+  EXPECT_EQ(LogRatio(8.0, 4.0), std::log(2.0));
+  EXPECT_EQ(LogRatio(4.0, 8.0), -std::log(2.0));
+  // Where a or b is not a positive normal number it is std::log(a / b).
+  EXPECT_TRUE(std::isnan(LogRatio(-1.0, 2.0)));
+  EXPECT_EQ(LogRatio(0.0, 2.0), -INFINITY);
+  EXPECT_EQ(LogRatio(1.0, 0.0), INFINITY);
+  EXPECT_EQ(LogRatio(5e-324, 1.0), std::log(5e-324));
+}
+
 TEST(LubricationKernel, MatchesFormulasAcrossTheCutoffs) {
   const LubricationParams p = Fluid();
   const Vec3 n = Normalized({1, 2, -0.5});

@@ -1,8 +1,7 @@
-// A natural logarithm made of plain arithmetic, so that the AVX2 pair loop
-// can compute it four lanes at a time with the same operations and get
-// the same bits as the scalar loop (a call to libm's log from vector code
-// costs more than the rest of a lubrication pair). Within 4 ulp of
-// std::log (tested); outside the positive normal range it is std::log.
+// A natural logarithm made of plain arithmetic, so that the vector pair
+// loops can compute it four or eight lanes at a time with the same
+// operations and get the same bits as the scalar loop (a call to libm's log
+// from vector code costs more than the rest of a lubrication pair).
 #pragma once
 
 #include <bit>
@@ -30,8 +29,8 @@ inline constexpr double kSeries[kTerms] = {1.0,        1.0 / 3.0,  1.0 / 5.0,  1
 // The series' polynomial in z = s^2 by Estrin's scheme: pairs of terms,
 // then powers z^2, z^4, z^8, so that the longest chain of dependent
 // operations is eight multiplications and additions deep instead of
-// Horner's eighteen (in the lubrication blocks that chain sets the pace). The vector
-// loops do these operations in this order.
+// Horner's eighteen (in the lubrication blocks that chain sets the pace).
+// The vector loops do these operations in this order.
 inline double SeriesPolynomial(double z) {
   static_assert(kTerms == 10, "the scheme below is written out for ten terms");
   const double z2 = z * z;
@@ -47,25 +46,47 @@ inline double SeriesPolynomial(double z) {
   const double high = (p45 + p67 * z2) * z4 + p89 * z8;
   return p01 + (p23 * z2 + high);
 }
+
+inline bool IsPositiveNormal(double x) {
+  return x >= std::numeric_limits<double>::min() && x <= std::numeric_limits<double>::max();
+}
+// x = 2^e m, m in [1, 2), for positive normal x.
+inline void SplitExponent(double x, double& m, double& e) {
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
+  m = std::bit_cast<double>((bits & kMantissaBits) | kExponentOfOne);
+  e = std::bit_cast<double>((bits >> 52) | kTwoPow52Bits) - kTwoPow52PlusBias;
+}
 }  // namespace log_positive
 
-// ln x: x = 2^e m with m in [sqrt(1/2), sqrt(2)), then the series in s.
-inline double LogPositive(double x) {
+// ln(a / b) without forming a / b: a = 2^ea ma and b = 2^eb mb, ma and mb in
+// [1, 2), one of them doubled so that ma / mb lies in [sqrt(1/2), sqrt(2)],
+// then s = (ma - mb) / (ma + mb) and ln(a / b) = (ea - eb) ln 2 + the series
+// in s. One division where ln(a / b) through the quotient takes two, in a
+// chain of dependent operations that sets the lubrication blocks' pace; and
+// the quotient's rounding is not in the result. Within 4 ulp (tested);
+// where a or b is not a positive normal number it is std::log(a / b).
+inline double LogRatio(double a, double b) {
   using namespace log_positive;
-  if (!(x >= std::numeric_limits<double>::min()) || x > std::numeric_limits<double>::max()) {
-    return std::log(x);
-  }
-  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
-  double m = std::bit_cast<double>((bits & kMantissaBits) | kExponentOfOne);  // [1, 2)
-  double e = std::bit_cast<double>((bits >> 52) | kTwoPow52Bits) - kTwoPow52PlusBias;
-  if (m > kSqrt2) {
-    m = m * 0.5;
+  if (!IsPositiveNormal(a) || !IsPositiveNormal(b)) return std::log(a / b);
+  double ma, ea, mb, eb;
+  SplitExponent(a, ma, ea);
+  SplitExponent(b, mb, eb);
+  double e = ea - eb;
+  if (ma > kSqrt2 * mb) {
+    mb = mb * 2.0;
     e = e + 1.0;
+  } else if (mb > kSqrt2 * ma) {
+    ma = ma * 2.0;
+    e = e - 1.0;
   }
-  const double s = (m - 1.0) / (m + 1.0);
+  const double s = (ma - mb) / (ma + mb);
   const double z = s * s;
   const double p = SeriesPolynomial(z);
   return e * kLn2High + (2.0 * s * p + e * kLn2Low);
 }
+
+// ln x, as LogRatio(x, 1) (the same bits as x's own series would give:
+// halving m and doubling 1 give the same s).
+inline double LogPositive(double x) { return LogRatio(x, 1.0); }
 
 }  // namespace gyrocomp::core

@@ -49,7 +49,7 @@ inline LubricationForce LubricationPairForce(const LubricationState& s, const Lu
   const double dh_dt = Dot(s.relative_velocity, s.normal);
   out.force = s.normal * (-six_pi_eta * r * r * dh_dt / h);
 
-  double bracket = (8.0 / 15.0) * LogPositive(r / h) + 0.9588;
+  double bracket = (8.0 / 15.0) * LogRatio(r, h) + 0.9588;
   if (bracket < 0.0) bracket = 0.0;
   const Vec3 vt = s.relative_velocity - s.normal * dh_dt;
   out.tangential = vt * (-six_pi_eta * r * bracket);
