@@ -131,6 +131,7 @@ std::vector<std::size_t> NeighborList::Build(Particles& p) {
     }
     offsets_[i + 1] = static_cast<std::uint32_t>(partners_.size());
   }
+  PartitionRows(p.position, p.radius);
 
   // Carry the tangential history: a pair may have been stored in either
   // particle's row before; seen from the other particle it changes sign.
@@ -155,10 +156,45 @@ std::vector<std::size_t> NeighborList::Build(Particles& p) {
   return order;
 }
 
+void NeighborList::PartitionRows(const std::vector<Vec3>& x, const std::vector<double>& radius) {
+  sure_begin_.clear();
+  if (extra_range_ <= 0.0 || offsets_.empty()) return;
+  // A hundredth of a skin more, so that rounding cannot matter.
+  const double margin = 1.01 * skin_;
+  const double low = margin, high = extra_range_ - margin;
+  const bool with_history = history_.size() == partners_.size();
+  const std::size_t n = offsets_.size() - 1;
+  sure_begin_.resize(n);
+  std::vector<std::uint32_t> sure;
+  std::vector<Vec3> sure_history;
+  for (std::size_t i = 0; i < n; ++i) {
+    sure.clear();
+    sure_history.clear();
+    std::uint32_t kept = offsets_[i];
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      const std::uint32_t j = partners_[k];
+      const double gap = Norm(x[i] - x[j]) - radius[i] - radius[j];
+      const bool is_sure = gap > low && gap < high;
+      if (is_sure) {
+        sure.push_back(j);
+        if (with_history) sure_history.push_back(history_[k]);
+        continue;
+      }
+      partners_[kept] = j;
+      if (with_history) history_[kept] = history_[k];
+      ++kept;
+    }
+    sure_begin_[i] = kept;
+    std::copy(sure.begin(), sure.end(), partners_.begin() + kept);
+    if (with_history) std::copy(sure_history.begin(), sure_history.end(), history_.begin() + kept);
+  }
+}
+
 void NeighborList::AdoptHistory(const NeighborList& other) {
   offsets_ = other.offsets_;
   partners_ = other.partners_;
   history_ = other.history_;
+  sure_begin_.clear();
 }
 
 bool NeighborList::NeedsRebuild(const Particles& p) const {

@@ -161,6 +161,8 @@ void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t 
   PairKernelInput in;
   in.offsets = neighbors_.offsets().data();
   in.partners = neighbors_.partners().data();
+  const std::vector<std::uint32_t>& sure = neighbors_.sure_begin();
+  in.sure_begin = sure.empty() ? nullptr : sure.data();
   in.history = neighbors_.history().data();
   FillKernelParticles(in);
   in.params = pair_params_.data();

@@ -44,6 +44,9 @@ struct KernelParticles {
 struct PairKernelInput : KernelParticles {
   const std::uint32_t* offsets = nullptr;  // half neighbour list, CSR rows
   const std::uint32_t* partners = nullptr;
+  // Per row, where its sure pairs begin (NeighborList::sure_begin: in
+  // lubrication range and apart, no test needed); null: none.
+  const std::uint32_t* sure_begin = nullptr;
   Vec3* history = nullptr;                     // per list entry
   const HertzMindlinParams* params = nullptr;  // [mi * material_count + mj]
   std::size_t material_count = 0;

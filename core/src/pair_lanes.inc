@@ -541,28 +541,31 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
   const std::uint32_t* __restrict offsets = in.offsets;
   const std::uint32_t* __restrict partners = in.partners;
   unsigned contact_count = 0, fluid_count = 0;
+  // The whole lubrication blocks now; the current row's partial one moves
+  // to the front.
+  auto flush_fluid = [&] {
+    const unsigned whole = fluid_count & ~(kLanes - 1u);
+    fluid.count = static_cast<int>(whole);
+    ComputeFluidHits<kSpill>(in, fluid, fluid_sum);
+    for (unsigned r = whole; r < fluid_count; ++r) {
+      fluid.j[r - whole] = fluid.j[r];
+      fluid.row[r - whole] = fluid.row[r];
+    }
+    fluid_count -= whole;
+  };
   for (std::size_t i = row_begin; i < row_end; ++i) {
     const V3 xi = Broadcast(in.position[i]);
     const D ri = Set(in.radius[i]);
     const Ids row = Splat(static_cast<std::uint32_t>(i));
-    const std::uint32_t end = offsets[i + 1];
+    const std::uint32_t row_end_entry = offsets[i + 1];
+    const std::uint32_t end = in.sure_begin ? in.sure_begin[i] : row_end_entry;
     for (std::uint32_t k = offsets[i]; k < end; k += kLanes) {
       if (contact_count > kChunk - kLanes) {
         contacts.count = static_cast<int>(contact_count);
         ComputeContactHits<kSpill>(in, contacts, contact_sum);
         contact_count = 0;
       }
-      if (fluid_count > kChunk - kLanes) {
-        // The whole blocks now; the current row's partial one moves to the front.
-        const unsigned whole = fluid_count & ~(kLanes - 1u);
-        fluid.count = static_cast<int>(whole);
-        ComputeFluidHits<kSpill>(in, fluid, fluid_sum);
-        for (unsigned r = whole; r < fluid_count; ++r) {
-          fluid.j[r - whole] = fluid.j[r];
-          fluid.row[r - whole] = fluid.row[r];
-        }
-        fluid_count -= whole;
-      }
+      if (fluid_count > kChunk - kLanes) flush_fluid();
       const unsigned n = std::min<unsigned>(kLanes, end - k);
       alignas(32) std::uint32_t j[kLanes];
       const Ids jv = LoadPartners(partners + k, n, j);
@@ -580,6 +583,16 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
       StoreSelected(&fluid.j[fluid_count], jv, in_range);
       StoreIds(&fluid.row[fluid_count], row);
       fluid_count += static_cast<unsigned>(std::popcount(static_cast<unsigned>(in_range)));
+    }
+    // The row's sure pairs: in range and apart (neighbor_list.h), straight
+    // to the lubrication blocks after the tested ones, in list order.
+    for (std::uint32_t k = end; k < row_end_entry; k += kLanes) {
+      if (fluid_count > kChunk - kLanes) flush_fluid();
+      const unsigned n = std::min<unsigned>(kLanes, row_end_entry - k);
+      alignas(32) std::uint32_t j[kLanes];
+      StoreIds(&fluid.j[fluid_count], LoadPartners(partners + k, n, j));
+      StoreIds(&fluid.row[fluid_count], row);
+      fluid_count += n;
     }
     if (fluid_count % kLanes != 0) {  // pad the row's last block
       const unsigned first = fluid_count - fluid_count % kLanes;

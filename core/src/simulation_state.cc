@@ -80,7 +80,7 @@ void NeighborList::SaveState(ByteWriter& out) const {
   out.PutVector(reference_positions_);
 }
 
-void NeighborList::RestoreState(ByteReader& in) {
+void NeighborList::RestoreState(ByteReader& in, const std::vector<double>& radius) {
   skin_ = in.Get<double>();
   extra_range_ = in.Get<double>();
   builds_ = in.Get<std::uint64_t>();
@@ -88,6 +88,18 @@ void NeighborList::RestoreState(ByteReader& in) {
   partners_ = in.GetVector<std::uint32_t>();
   history_ = in.GetVector<Vec3>();
   reference_positions_ = in.GetVector<Vec3>();
+  const bool consistent = offsets_.size() == radius.size() + 1 &&
+                          reference_positions_.size() == radius.size() &&
+                          history_.size() == partners_.size() &&
+                          (offsets_.empty() || offsets_.back() == partners_.size());
+  if (!consistent) throw std::runtime_error("engine state has an inconsistent neighbour list");
+  for (const std::uint32_t j : partners_) {
+    if (j >= radius.size())
+      throw std::runtime_error("engine state has an inconsistent neighbour list");
+  }
+  // A state saved by this build has its rows in this order already (the
+  // partition keeps it); an older one gets them sorted now.
+  PartitionRows(reference_positions_, radius);
 }
 
 void Simulation::SaveState(ByteWriter& out) const {
@@ -158,7 +170,7 @@ void Simulation::RestoreState(ByteReader& in) {
     h = in.GetVector<Vec3>();
     if (h.size() != n) throw std::runtime_error("engine state has another particle count");
   }
-  neighbors_.RestoreState(in);
+  neighbors_.RestoreState(in, particles_.radius);
   SplitRows();
   RebuildWallCandidates();
   max_overlap_ratio_ = in.Get<double>();

@@ -155,6 +155,57 @@ TEST_P(NeighborListVsAllPairs, SameForcesBeforeAndAfterRebuilds) {
 
 INSTANTIATE_TEST_SUITE_P(DryAndWet, NeighborListVsAllPairs, ::testing::Values(false, true));
 
+// The sure pairs at each row's end (a force pass does not test them) must
+// be apart and within the lubrication range at every step until the next
+// build, whatever the particles do meanwhile.
+TEST(NeighborList, SurePairsStayApartAndInRangeUntilTheNextBuild) {
+  EngineConfig config;
+  config.time_step = 2e-7;
+  config.skin = 5e-5;
+  config.guards.max_overlap_ratio = 0.5;
+  config.lubrication = {0.5, 2e-3, 2e-4, false};
+  auto sim = DensePacking(7, config, 7);
+  const std::uint64_t builds = sim->neighbor_list().build_count();
+  std::size_t checked = 0;
+  for (int step = 0; step < 1200; ++step) {
+    sim->Step();
+    const NeighborList& list = sim->neighbor_list();
+    const Particles& p = sim->particles();
+    ASSERT_EQ(list.sure_begin().size(), p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const std::uint32_t begin = list.sure_begin()[i];
+      ASSERT_GE(begin, list.offsets()[i]);
+      ASSERT_LE(begin, list.offsets()[i + 1]);
+      for (std::uint32_t k = begin; k < list.offsets()[i + 1]; ++k) {
+        const std::size_t j = list.partners()[k];
+        const double gap = Norm(p.position[i] - p.position[j]) - p.radius[i] - p.radius[j];
+        ASSERT_GT(gap, 0.0) << "step " << step << " pair " << p.id[i] << "-" << p.id[j];
+        ASSERT_LT(gap, config.lubrication.cutoff_max) << "step " << step;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(sim->neighbor_list().build_count(), builds + 2) << "expected rebuilds";
+  EXPECT_GT(checked, 1200u * 343u) << "expected sure pairs in most rows";
+}
+
+TEST(NeighborList, NoSurePairsWithoutAnExtraRange) {
+  Particles p;
+  p.Add(0, 1e-3, 1000, 0, {0, 0, 0});
+  p.Add(1, 1e-3, 1000, 0, {2.1e-3, 0, 0});
+  NeighborList dry(1e-3, 0.0);
+  dry.Build(p);
+  EXPECT_TRUE(dry.sure_begin().empty());
+  NeighborList wet(1e-4, 2e-3);  // gap 0.1 mm: within a skin of contact, tested
+  wet.Build(p);
+  ASSERT_EQ(wet.sure_begin().size(), 2u);
+  EXPECT_EQ(wet.sure_begin()[0], wet.offsets()[1]);
+  p.position[1].x = 3e-3;  // gap 1 mm: sure
+  wet.Build(p);
+  EXPECT_EQ(wet.sure_begin()[0], wet.offsets()[0]);
+  EXPECT_EQ(wet.pair_count(), 1u);
+}
+
 TEST(NeighborList, RebuildsOnlyPastHalfTheSkin) {
   Particles p;
   p.Add(0, 1e-3, 1000, 0, {0, 0, 0});

@@ -1,7 +1,9 @@
 // Cell list + Verlet list with a skin, stored as a half list in CSR form
 // (each pair once; Newton's third law in the force loop). Building sorts the
 // particles by cell for locality and carries the tangential contact history
-// of every pair across the rebuild.
+// of every pair across the rebuild. With an extra (lubrication) range each
+// row's pairs that cannot touch or leave the range before the next build
+// come last, so that a force pass can skip their range tests.
 #pragma once
 
 #include <cstdint>
@@ -38,6 +40,13 @@ class NeighborList {
   // Row i holds the partners j of i: partners()[offsets()[i] .. offsets()[i+1]).
   const std::vector<std::uint32_t>& offsets() const { return offsets_; }
   const std::vector<std::uint32_t>& partners() const { return partners_; }
+  // With an extra range, each row ends with its sure pairs, from
+  // sure_begin()[i] on: those whose gap at the build lay more than a skin
+  // inside (0, extra_range). Until the next build no particle moves more
+  // than half a skin, so these pairs stay apart and within the extra range,
+  // and a force pass need not test them. Empty without an extra range (or
+  // between AdoptHistory and the next Build): no row has sure pairs.
+  const std::vector<std::uint32_t>& sure_begin() const { return sure_begin_; }
   // Tangential displacement of each pair, as seen by the row particle i.
   std::vector<Vec3>& history() { return history_; }
   const std::vector<Vec3>& history() const { return history_; }
@@ -45,7 +54,8 @@ class NeighborList {
   const std::vector<Vec3>& reference_positions() const { return reference_positions_; }
 
   void SaveState(ByteWriter& out) const;
-  void RestoreState(ByteReader& in);
+  // The particles' radii (in the list's order) to find the sure pairs again.
+  void RestoreState(ByteReader& in, const std::vector<double>& radius);
 
   // Takes over another list's pairs and histories (same particles), so that a
   // list with a new range carries the contacts over at its first Build.
@@ -55,11 +65,16 @@ class NeighborList {
   Vec3 HistoryOf(std::size_t i, std::size_t j) const;
 
  private:
+  // Moves each row's sure pairs (judged at positions x) to its end, in
+  // their order, with their histories where the list has them.
+  void PartitionRows(const std::vector<Vec3>& x, const std::vector<double>& radius);
+
   double skin_;
   double extra_range_;
   std::uint64_t builds_ = 0;
   std::vector<std::uint32_t> offsets_;
   std::vector<std::uint32_t> partners_;
+  std::vector<std::uint32_t> sure_begin_;
   std::vector<Vec3> history_;
   std::vector<Vec3> reference_positions_;
 };
