@@ -403,7 +403,7 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
 template <bool kSpill>
 [[gnu::noinline]] void ComputeFluidHits(const PairKernelInput& in, FluidHits<kLanes>& hits,
                                         FluidSum& sum) {
-  FluidBlock blocks[kChunk / kLanes];
+  FluidBlock blocks[kFluidChunk / kLanes];
   const int n = hits.count / kLanes;
   for (int b = 0; b < n; ++b) {
     ComputeFluidBlock(in, hits.row[b * kLanes], &hits.j[b * kLanes], hits.lanes[b], blocks[b]);
@@ -534,6 +534,7 @@ template <bool kSpill>
 void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_end,
              ContactSum& contact_sum) {
   static_assert(kChunk + kMaxLanes >= kChunk - kLanes + kIdsStored, "room for whole stores");
+  static_assert(kFluidChunk + kMaxLanes >= kFluidChunk - kLanes + kIdsStored, "room, lubrication");
   ContactHits contacts;
   FluidHits<kLanes> fluid;
   FluidSum fluid_sum;
@@ -565,7 +566,7 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
         ComputeContactHits<kSpill>(in, contacts, contact_sum);
         contact_count = 0;
       }
-      if (fluid_count > kChunk - kLanes) flush_fluid();
+      if (fluid_count > kFluidChunk - kLanes) flush_fluid();
       const unsigned n = std::min<unsigned>(kLanes, end - k);
       alignas(32) std::uint32_t j[kLanes];
       const Ids jv = LoadPartners(partners + k, n, j);
@@ -587,7 +588,7 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
     // The row's sure pairs: in range and apart (neighbor_list.h), straight
     // to the lubrication blocks after the tested ones, in list order.
     for (std::uint32_t k = end; k < row_end_entry; k += kLanes) {
-      if (fluid_count > kChunk - kLanes) flush_fluid();
+      if (fluid_count > kFluidChunk - kLanes) flush_fluid();
       const unsigned n = std::min<unsigned>(kLanes, row_end_entry - k);
       alignas(32) std::uint32_t j[kLanes];
       StoreIds(&fluid.j[fluid_count], LoadPartners(partners + k, n, j));
