@@ -52,10 +52,11 @@ constexpr double kEightFifteenths = 8.0 / 15.0;
 
 // The pairs the pre-pass found, a chunk at a time, so that the blocks then
 // run back to back (a mispredicted range test in between would cost more
-// than a pair). 64 touching pairs: their blocks fit in L1. 256 pairs in
+// than a pair). 128 touching pairs: their blocks fit in L1 (the wet step
+// 2.5% faster than with 64, the dry one the same). 256 pairs in
 // lubrication range (about 15 rows): the wet step ran 8% faster than with
 // 64 (and 128 gained 5%, 512 no more than 256).
-constexpr unsigned kChunk = 64;
+constexpr unsigned kChunk = 128;
 constexpr unsigned kFluidChunk = 256;
 constexpr int kMaxLanes = 8;
 static_assert(kChunk % kMaxLanes == 0 && kFluidChunk % kMaxLanes == 0);
