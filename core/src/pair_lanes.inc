@@ -323,13 +323,19 @@ template <bool kSpill>
   ContactBlock blocks[kChunk / kLanes];
   // What the serial add writes, first: in a large scene the histories lie
   // far apart in memory (one per list entry), and asking for them and the
-  // partners' forces all at once overlaps their misses.
+  // partners' forces all at once overlaps their misses. Then the partners'
+  // velocities, which the pre-pass did not read (dry step -2%, two
+  // threads -3%).
   for (int h = 0; h < hits.count; ++h) {
     __builtin_prefetch(&in.history[hits.k[h]], 1);
     const std::uint32_t j = hits.j[h];
     const bool spill = kSpill && j >= in.spill.from;
     __builtin_prefetch(&(spill ? in.spill.force : in.force)[j], 1);
     __builtin_prefetch(&(spill ? in.spill.torque : in.torque)[j], 1);
+    __builtin_prefetch(&in.velocity[j]);
+    __builtin_prefetch(&in.angular_velocity[j]);
+    __builtin_prefetch(&in.damper_velocity[j]);
+    __builtin_prefetch(&in.damper_angular_velocity[j]);
   }
   int n = 0;
   for (int h = 0; h < hits.count; h += kLanes, ++n) {
