@@ -189,10 +189,16 @@ TEST(NeighborList, SurePairsStayApartAndInRangeUntilTheNextBuild) {
   EXPECT_GT(checked, 1200u * 343u) << "expected sure pairs in most rows";
 }
 
-TEST(NeighborList, NoSurePairsWithoutAnExtraRange) {
+// Two spheres of radius 1 mm on the x axis, the second's centre at x.
+Particles TwoSpheres(double x) {
   Particles p;
   p.Add(0, 1e-3, 1000, 0, {0, 0, 0});
-  p.Add(1, 1e-3, 1000, 0, {2.1e-3, 0, 0});
+  p.Add(1, 1e-3, 1000, 0, {x, 0, 0});
+  return p;
+}
+
+TEST(NeighborList, NoSurePairsWithoutAnExtraRange) {
+  Particles p = TwoSpheres(2.1e-3);
   NeighborList dry(1e-3, 0.0);
   dry.Build(p);
   EXPECT_TRUE(dry.sure_begin().empty());
@@ -207,9 +213,7 @@ TEST(NeighborList, NoSurePairsWithoutAnExtraRange) {
 }
 
 TEST(NeighborList, RebuildsOnlyPastHalfTheSkin) {
-  Particles p;
-  p.Add(0, 1e-3, 1000, 0, {0, 0, 0});
-  p.Add(1, 1e-3, 1000, 0, {2.5e-3, 0, 0});
+  Particles p = TwoSpheres(2.5e-3);
   NeighborList list(1e-3, 0.0);
   list.Build(p);
   EXPECT_EQ(list.pair_count(), 1u);  // within 2R + skin
