@@ -88,10 +88,13 @@ void NeighborList::RestoreState(ByteReader& in, const std::vector<double>& radiu
   partners_ = in.GetVector<std::uint32_t>();
   history_ = in.GetVector<Vec3>();
   reference_positions_ = in.GetVector<Vec3>();
-  const bool consistent = offsets_.size() == radius.size() + 1 &&
-                          reference_positions_.size() == radius.size() &&
-                          history_.size() == partners_.size() &&
-                          (offsets_.empty() || offsets_.back() == partners_.size());
+  // A list never built is empty (the next step builds it).
+  const bool never_built = offsets_.empty() && partners_.empty() && history_.empty() &&
+                           reference_positions_.empty();
+  const bool consistent = never_built || (offsets_.size() == radius.size() + 1 &&
+                                          reference_positions_.size() == radius.size() &&
+                                          history_.size() == partners_.size() &&
+                                          offsets_.back() == partners_.size());
   if (!consistent) throw std::runtime_error("engine state has an inconsistent neighbour list");
   for (const std::uint32_t j : partners_) {
     if (j >= radius.size())
