@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
+#include "gyrocomp/core/byte_stream.h"
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
 
@@ -210,6 +213,30 @@ TEST(NeighborList, NoSurePairsWithoutAnExtraRange) {
   wet.Build(p);
   EXPECT_EQ(wet.sure_begin()[0], wet.offsets()[0]);
   EXPECT_EQ(wet.pair_count(), 1u);
+}
+
+// A saved list comes back with the same rows and sure pairs; one that does
+// not fit the particles (another count, a partner past the end) is refused
+// with a clear error instead of being used.
+TEST(NeighborList, RestoresItsRowsAndRefusesAListThatDoesNotFit) {
+  Particles p = TwoSpheres(3e-3);
+  NeighborList wet(1e-4, 2e-3);
+  wet.Build(p);
+  ByteWriter out;
+  wet.SaveState(out);
+  NeighborList back(1e-4, 2e-3);
+  ByteReader in(out.bytes());
+  back.RestoreState(in, p.radius);
+  EXPECT_EQ(back.partners(), wet.partners());
+  EXPECT_EQ(back.sure_begin(), wet.sure_begin());
+  ByteReader again(out.bytes());
+  const std::vector<double> three_radii{1e-3, 1e-3, 1e-3};
+  try {
+    back.RestoreState(again, three_radii);
+    FAIL() << "a list for two particles restored for three";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("neighbour list"), std::string::npos) << e.what();
+  }
 }
 
 TEST(NeighborList, RebuildsOnlyPastHalfTheSkin) {
