@@ -189,6 +189,21 @@ GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, con
   Store(b.history, out.history);
 }
 
+// log_positive.h's SeriesPolynomial in kLanes lanes, its operations in its order.
+GYROCOMP_LANES D SeriesPolynomial(D z) {
+  using namespace log_positive;
+  const D z2 = Mul(z, z);
+  const D z4 = Mul(z2, z2);
+  const D z8 = Mul(z4, z4);
+  const D p01 = Add(Set(kSeries[0]), Mul(Set(kSeries[1]), z));
+  const D p23 = Add(Set(kSeries[2]), Mul(Set(kSeries[3]), z));
+  const D p45 = Add(Set(kSeries[4]), Mul(Set(kSeries[5]), z));
+  const D p67 = Add(Set(kSeries[6]), Mul(Set(kSeries[7]), z));
+  const D p89 = Add(Set(kSeries[8]), Mul(Set(kSeries[9]), z));
+  const D high = Add(Mul(Add(p45, Mul(p67, z2)), z4), Mul(p89, z8));
+  return Add(p01, Add(Mul(p23, z2), high));
+}
+
 // LogRatio (log_positive.h) in kLanes lanes, for lanes in its fast range
 // (a and b positive normal numbers, as R* and h_eff always are).
 GYROCOMP_LANES D LogRatio(D a, D b) {
@@ -205,18 +220,7 @@ GYROCOMP_LANES D LogRatio(D a, D b) {
   ma = Pick(ma, Mul(ma, Set(2.0)), below);
   e = Pick(e, Sub(e, Set(1.0)), below);
   const D s = Div(Sub(ma, mb), Add(ma, mb));
-  const D z = Mul(s, s);
-  // SeriesPolynomial's operations, in its order.
-  const D z2 = Mul(z, z);
-  const D z4 = Mul(z2, z2);
-  const D z8 = Mul(z4, z4);
-  const D p01 = Add(Set(kSeries[0]), Mul(Set(kSeries[1]), z));
-  const D p23 = Add(Set(kSeries[2]), Mul(Set(kSeries[3]), z));
-  const D p45 = Add(Set(kSeries[4]), Mul(Set(kSeries[5]), z));
-  const D p67 = Add(Set(kSeries[6]), Mul(Set(kSeries[7]), z));
-  const D p89 = Add(Set(kSeries[8]), Mul(Set(kSeries[9]), z));
-  const D high = Add(Mul(Add(p45, Mul(p67, z2)), z4), Mul(p89, z8));
-  const D p = Add(p01, Add(Mul(p23, z2), high));
+  const D p = SeriesPolynomial(Mul(s, s));
   return Add(Mul(e, Set(kLn2High)), Add(Mul(Mul(Set(2.0), s), p), Mul(e, Set(kLn2Low))));
 }
 

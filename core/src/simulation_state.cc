@@ -1,4 +1,5 @@
 // Checkpointing of the engine: every piece of dynamic state, in a fixed order.
+#include <algorithm>
 #include <stdexcept>
 
 #include "gyrocomp/core/simulation.h"
@@ -91,15 +92,13 @@ void NeighborList::RestoreState(ByteReader& in, const std::vector<double>& radiu
   // A list never built is empty (the next step builds it).
   const bool never_built = offsets_.empty() && partners_.empty() && history_.empty() &&
                            reference_positions_.empty();
-  const bool consistent = never_built || (offsets_.size() == radius.size() + 1 &&
-                                          reference_positions_.size() == radius.size() &&
-                                          history_.size() == partners_.size() &&
-                                          offsets_.back() == partners_.size());
+  const bool consistent =
+      never_built ||
+      (offsets_.size() == radius.size() + 1 && reference_positions_.size() == radius.size() &&
+       history_.size() == partners_.size() && offsets_.back() == partners_.size() &&
+       std::all_of(partners_.begin(), partners_.end(),
+                   [&](std::uint32_t j) { return j < radius.size(); }));
   if (!consistent) throw std::runtime_error("engine state has an inconsistent neighbour list");
-  for (const std::uint32_t j : partners_) {
-    if (j >= radius.size())
-      throw std::runtime_error("engine state has an inconsistent neighbour list");
-  }
   // A state saved by this build has its rows in this order already (the
   // partition keeps it); an older one gets them sorted now.
   PartitionRows(reference_positions_, radius);
