@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <initializer_list>
 #include <ostream>
@@ -164,8 +165,13 @@ std::string Summary(const v1::GyratoryResult& result) {
     out << "fits of phi(t), t >= " << General(fits.fit_start()) << " s:\n";
     for (const v1::CompactionFit& f : fits.laws()) {
       char line[128];
+      // A fit without a solution has no R^2 (NaN; 0 in older results).
+      const bool solved = f.converged() || std::any_of(f.parameters().begin(), f.parameters().end(),
+                                                       [](const v1::FitParameter& p) {
+                                                         return std::isfinite(p.value());
+                                                       });
       std::snprintf(line, sizeof line, "  %-22s R^2 = %-9s %s", f.law().c_str(),
-                    General(f.r_squared(), 5).c_str(),
+                    solved ? General(f.r_squared(), 5).c_str() : "-",
                     f.converged() ? "converged" : "not converged");
       out << line;
       if (!f.converged() && !f.message().empty()) out << ": " << f.message();

@@ -15,6 +15,7 @@ add_library(gyrocomp_cli_lib STATIC
   table.cc
   progress_bar.cc
   result_csv.cc
+  fits_table.cc
   job_list.cc
   watch.cc
   submit_command.cc

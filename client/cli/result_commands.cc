@@ -1,10 +1,10 @@
 // gyrocomp result and fit: a finished job's result (GetResult) as a summary,
 // CSV or JSON, and its fitted compaction laws as a table.
-#include <cmath>
 #include <iostream>
 #include <memory>
 
 #include "command.h"
+#include "fits_table.h"
 #include "format.h"
 #include "json_io.h"
 #include "result_csv.h"
@@ -41,39 +41,6 @@ std::string DescribeTrip(const v1::GuardTrip& trip) {
   return "guard '" + trip.guard() + "' tripped at step " + std::to_string(trip.step()) +
          " (t = " + General(trip.time()) + " s): value " + General(trip.value()) + ", limit " +
          General(trip.limit());
-}
-
-std::string Parameters(const v1::CompactionFit& fit) {
-  std::string out;
-  for (const v1::FitParameter& p : fit.parameters()) {
-    if (!out.empty()) out += "  ";
-    out += p.name() + "=" + General(p.value()) + " +- " +
-           (std::isfinite(p.standard_error()) ? General(p.standard_error(), 2) : "inf");
-  }
-  return out;
-}
-
-void AddFitRow(Table* table, const v1::CompactionFit& fit, bool best, const std::string& against) {
-  std::string flag = fit.converged() ? "yes" : "NO";
-  if (!fit.converged() && !fit.message().empty()) flag += " (" + fit.message() + ")";
-  const std::string name = fit.law() + (best ? " *" : "");
-  if (!fit.converged() && fit.points() == 0) {  // nothing was fitted
-    table->AddRow({name, against, "-", "-", "-", "-", "0", "-", flag});
-    return;
-  }
-  table->AddRow({name, against, Parameters(fit), General(fit.rmse(), 3), Fixed(fit.r_squared(), 4),
-                 General(fit.aic(), 5), std::to_string(fit.points()),
-                 General(fit.window_start(), 3) + ".." + General(fit.window_end(), 3), flag});
-}
-
-std::string FitsTable(const v1::CompactionFits& fits) {
-  Table table({"LAW", "AGAINST", "PARAMETERS (value +- SE)", "RMSE", "R^2", "AIC", "POINTS",
-               "WINDOW", "CONVERGED"});
-  for (const v1::CompactionFit& fit : fits.laws()) {
-    AddFitRow(&table, fit, fit.law() == fits.best(), "t [s]");
-  }
-  if (fits.has_per_gyration()) AddFitRow(&table, fits.per_gyration(), false, "log10 N");
-  return table.ToString();
 }
 
 void PrintSummary(const std::string& id, const v1::GyratoryResult& r, std::ostream& out) {

@@ -16,6 +16,7 @@
 namespace gyrocomp::server {
 namespace {
 
+using ::testing::ContainsRegex;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::Not;
@@ -202,6 +203,9 @@ TEST(SummaryTest, NamesTheStopTheFitsTheTimeScalesAndTheCorrection) {
   EXPECT_THAT(text, HasSubstr("stretched_exponential"));
   EXPECT_THAT(text, HasSubstr("R^2 = 0.98765"));
   EXPECT_THAT(text, HasSubstr("not converged: too few points"));
+  // The fit that found no solution shows no R^2 (0 here, as older results
+  // stored it; NaN now).
+  EXPECT_THAT(text, ContainsRegex("log_linear +R\\^2 = - +not converged"));
   EXPECT_THAT(text, HasSubstr("best law: knight"));
   EXPECT_THAT(text, HasSubstr("tau_s = 36.5 s"));
   EXPECT_THAT(text, HasSubstr("tau_v"));

@@ -200,8 +200,11 @@ def _fit_table(result: Result) -> str:
         params = ", ".join(f"{k}={v:.4g}±{fit.standard_errors[k]:.2g}" for k, v in fit.parameters.items())
         if not fit.converged:
             params = fit.message or params
-        rows.append(f"{fit.law:<22} {'yes' if fit.converged else 'no':<5} {fit.r_squared:8.4f} "
-                    f"{fit.rmse:10.3g} {fit.aic:10.4g}  {params}")
+        if fit.solved:
+            scores = f"{fit.r_squared:8.4f} {fit.rmse:10.3g} {fit.aic:10.4g}"
+        else:  # no solution: no scores to show
+            scores = f"{'-':>8} {'-':>10} {'-':>10}"
+        rows.append(f"{fit.law:<22} {'yes' if fit.converged else 'no':<5} {scores}  {params}")
     rows.append(f"best: {result.best_fit or 'none'}; fits use t >= {result.fit_start:.4g} s")
     return "\n".join(rows)
 

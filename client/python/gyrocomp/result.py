@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import math
 import os
 from typing import Optional
 
@@ -70,6 +71,13 @@ class Fit:
             points=fit.points,
             window=(fit.window_start, fit.window_end),
         )
+
+    @property
+    def solved(self) -> bool:
+        """True where the fit found a solution, converged or not. Without one
+        (too few points, the solver failed) the parameters are NaN and the
+        scores NaN (0 in results stored before 2026-12-15): not numbers to use."""
+        return self.converged or any(math.isfinite(v) for v in self.parameters.values())
 
     def __call__(self, t: np.ndarray) -> np.ndarray:
         """phi at ``t`` (s; for the per-gyration fit, N) by this law."""

@@ -5,6 +5,7 @@
 // resuming across a daemon restart on the same port and database.
 #include <fcntl.h>
 #include <gmock/gmock.h>
+#include <google/protobuf/util/field_comparator.h>
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
@@ -47,6 +48,16 @@ std::string ReadFile(const std::filesystem::path& path) {
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+// a == b field by field, NaN equal to NaN (a fit without a solution has
+// NaN scores, and they must read back as NaN).
+bool SameMessage(const google::protobuf::Message& a, const google::protobuf::Message& b) {
+  google::protobuf::util::DefaultFieldComparator comparator;
+  comparator.set_treat_nan_as_equal(true);
+  google::protobuf::util::MessageDifferencer differencer;
+  differencer.set_field_comparator(&comparator);
+  return differencer.Compare(a, b);
 }
 
 // A gyrocomp child with stdout and stderr in files.
@@ -349,8 +360,7 @@ TEST_F(GyrocompCliTest, SubmitWatchesToTheEndAndEveryOutputReadsBackAsGetResult)
   // --json is the whole JobResult.
   const Outcome json = Gyrocomp({"result", id, "--json"});
   ASSERT_EQ(json.code, kOk);
-  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(ParseJson<v1::JobResult>(json.out),
-                                                                 direct));
+  EXPECT_TRUE(SameMessage(ParseJson<v1::JobResult>(json.out), direct));
 
   const Outcome summary = Gyrocomp({"result", id});
   EXPECT_EQ(summary.code, kOk);
@@ -362,8 +372,7 @@ TEST_F(GyrocompCliTest, SubmitWatchesToTheEndAndEveryOutputReadsBackAsGetResult)
   EXPECT_THAT(fit.out, AllOf(HasSubstr("LAW"), HasSubstr("R^2"), HasSubstr("AIC"),
                              HasSubstr("mehta"), HasSubstr("log_linear")));
   const Outcome fit_json = Gyrocomp({"fit", id, "--json"});
-  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(
-      ParseJson<v1::CompactionFits>(fit_json.out), direct.gyratory().fits()));
+  EXPECT_TRUE(SameMessage(ParseJson<v1::CompactionFits>(fit_json.out), direct.gyratory().fits()));
 
   // watch of a finished job: the final state at once.
   const Outcome watch = Gyrocomp({"watch", id});

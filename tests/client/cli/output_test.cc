@@ -1,12 +1,15 @@
 // What gyrocomp prints: the progress line (terminal and log forms, ETA from
-// the injected clock), tables, one-line errors and the exit-code mapping.
+// the injected clock), tables, one-line errors and the exit-code mapping,
+// the fits table.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 
 #include "errors.h"
+#include "fits_table.h"
 #include "format.h"
 #include "progress_bar.h"
 #include "result_csv.h"
@@ -15,6 +18,7 @@
 namespace gyrocomp::cli {
 namespace {
 
+using ::testing::ContainsRegex;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
@@ -116,6 +120,60 @@ TEST(ResultCsv, TheCurveHasAHeaderWithUnitsAndExactNumbers) {
   g->set_gyration(1);
   EXPECT_THAT(GyrationsCsv(result),
               HasSubstr("gyration,t_s,height_mm,solid_fraction,air_voids_percent\n1,0,"));
+}
+
+// A fit whose solver failed in a window of points has NaN parameters and
+// scores (0 in results stored before that): its row shows "-" for them,
+// never "nan" or an RMSE of 0 that would read as a perfect fit.
+TEST(FitsTable, AFitWithoutASolutionShowsDashesNotNumbers) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  v1::CompactionFits fits;
+  v1::CompactionFit* good = fits.add_laws();
+  good->set_law("log_linear");
+  good->set_converged(true);
+  good->set_rmse(8.06e-5);
+  good->set_r_squared(0.7509);
+  good->set_aic(-1786.9);
+  good->set_points(95);
+  good->set_window_start(0.012);
+  good->set_window_end(0.2);
+  good->add_parameters()->set_name("a");
+  good->mutable_parameters(0)->set_value(0.5647);
+  good->mutable_parameters(0)->set_standard_error(3e-5);
+  fits.set_best("log_linear");
+  for (const double score : {kNaN, 0.0}) {  // as fitted now, and as stored before
+    v1::CompactionFit* failed = fits.add_laws();
+    failed->set_law("stretched_exponential");
+    failed->set_converged(false);
+    failed->set_message("the solver failed from all 8 starts");
+    failed->set_rmse(score);
+    failed->set_r_squared(score);
+    failed->set_aic(score);
+    failed->set_points(95);
+    failed->set_window_start(0.012);
+    failed->set_window_end(0.2);
+    v1::FitParameter* p = failed->add_parameters();
+    p->set_name("phi_f");
+    p->set_value(kNaN);
+    p->set_standard_error(std::numeric_limits<double>::infinity());
+  }
+  const std::string text = FitsTable(fits);
+  EXPECT_THAT(text, HasSubstr("log_linear *"));
+  EXPECT_THAT(text, HasSubstr("a=0.5647 +- 3e-05"));
+  EXPECT_THAT(text, HasSubstr("0.7509"));
+  EXPECT_THAT(text, Not(HasSubstr("nan")));
+  EXPECT_THAT(text, Not(HasSubstr("phi_f")));
+  EXPECT_THAT(text, Not(HasSubstr("0.0000")));
+  std::istringstream lines(text);
+  std::string line;
+  int failed_rows = 0;
+  while (std::getline(lines, line)) {
+    if (line.rfind("stretched_exponential", 0) != 0) continue;
+    ++failed_rows;
+    EXPECT_THAT(line,
+                ContainsRegex("t \\[s\\] +- +- +- +- +95 +0\\.012\\.\\.0\\.2 +NO \\(the solver"));
+  }
+  EXPECT_EQ(failed_rows, 2);
 }
 
 }  // namespace

@@ -209,6 +209,30 @@ def test_result_arrays_match_the_proto(tmp_path):
     assert (tmp_path / "gyr.csv").read_text().splitlines()[1] == "0,8.1,0.53,47.0"
 
 
+def test_a_fit_without_a_solution_shows_no_scores():
+    from gyrocomp.cli import _fit_table
+    result = synthetic_result()
+    # knight: not converged, no parameters, the scores at the proto's 0 (as
+    # results stored before NaN marked them); the stretched exponential made
+    # one whose solver failed, as fitted now.
+    failed = result.gyratory.fits.laws[2]
+    assert failed.law == "stretched_exponential"
+    failed.converged, failed.message = False, "the solver failed"
+    failed.rmse = failed.r_squared = failed.aic = math.nan
+    for p in failed.parameters:
+        p.value, p.standard_error = math.nan, math.inf
+    result = gyrocomp.Result(result.proto, result.job)
+    assert result.fits["mehta"].solved and not result.fits["knight"].solved
+    assert not result.fits["stretched_exponential"].solved
+    table = _fit_table(result)
+    rows = {line.split()[0]: line for line in table.splitlines()[1:-1]}
+    assert re.search(r"mehta\s+yes\s+0\.9990\s+0\.0001\s+-900", rows["mehta"]), rows["mehta"]
+    assert re.search(r"knight\s+no\s+-\s+-\s+-\s+did not converge$", rows["knight"]), rows["knight"]
+    assert re.search(r"stretched_exponential\s+no\s+-\s+-\s+-\s+the solver failed$",
+                     rows["stretched_exponential"]), rows["stretched_exponential"]
+    assert "nan" not in table and "0.0000" not in table
+
+
 def test_labels_name_what_varies():
     results = [synthetic_result(p, f"job{p}") for p in (10, 100)]
     names, common = plot.labels(results)

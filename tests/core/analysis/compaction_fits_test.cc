@@ -240,6 +240,9 @@ void ExpectNoFit(const FitReport& report, const std::string& why) {
   for (const FitResult& f : report.fits) {
     EXPECT_FALSE(f.converged) << LawName(f.law);
     EXPECT_NE(f.message.find(why), std::string::npos) << LawName(f.law) << ": " << f.message;
+    // Nothing was fitted, so there are no scores: never a perfect-looking 0.
+    EXPECT_TRUE(std::isnan(f.rmse) && std::isnan(f.r_squared) && std::isnan(f.aic))
+        << LawName(f.law) << ": rmse " << f.rmse << ", R^2 " << f.r_squared << ", AIC " << f.aic;
   }
 }
 

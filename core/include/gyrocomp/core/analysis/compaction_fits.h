@@ -27,9 +27,11 @@ struct FitResult {
   bool converged = false;
   std::string message;       // why not, when not converged; empty otherwise
   std::vector<FitParameter> parameters;
-  double rmse = 0.0;
-  double r_squared = 0.0;
-  double aic = 0.0;          // n ln(RSS / n) + 2 k
+  // NaN where nothing was fitted (too few points, no start converged), so
+  // that a failed fit never reads as a perfect one.
+  double rmse = std::numeric_limits<double>::quiet_NaN();
+  double r_squared = std::numeric_limits<double>::quiet_NaN();
+  double aic = std::numeric_limits<double>::quiet_NaN();  // n ln(RSS / n) + 2 k
   std::size_t points = 0;
   double t_min = 0.0;        // the window actually fitted
   double t_max = 0.0;

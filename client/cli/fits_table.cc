@@ -1,0 +1,59 @@
+#include "fits_table.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "format.h"
+#include "table.h"
+
+namespace gyrocomp::cli {
+namespace {
+
+std::string Parameters(const v1::CompactionFit& fit) {
+  std::string out;
+  for (const v1::FitParameter& p : fit.parameters()) {
+    if (!out.empty()) out += "  ";
+    out += p.name() + "=" + General(p.value()) + " +- " +
+           (std::isfinite(p.standard_error()) ? General(p.standard_error(), 2) : "inf");
+  }
+  return out;
+}
+
+// True where the fit has a solution, converged or not: some parameter has
+// a finite value (the solver's failures leave them all NaN, and their
+// scores NaN, or 0 in results stored before that).
+bool Solved(const v1::CompactionFit& fit) {
+  return std::any_of(fit.parameters().begin(), fit.parameters().end(),
+                     [](const v1::FitParameter& p) { return std::isfinite(p.value()); });
+}
+
+void AddFitRow(Table* table, const v1::CompactionFit& fit, bool best, const std::string& against) {
+  std::string flag = fit.converged() ? "yes" : "NO";
+  if (!fit.converged() && !fit.message().empty()) flag += " (" + fit.message() + ")";
+  const std::string name = fit.law() + (best ? " *" : "");
+  if (!fit.converged() && fit.points() == 0) {  // nothing was fitted
+    table->AddRow({name, against, "-", "-", "-", "-", "0", "-", flag});
+    return;
+  }
+  const std::string window = General(fit.window_start(), 3) + ".." + General(fit.window_end(), 3);
+  if (!fit.converged() && !Solved(fit)) {  // a window, but no solution in it
+    table->AddRow({name, against, "-", "-", "-", "-", std::to_string(fit.points()), window, flag});
+    return;
+  }
+  table->AddRow({name, against, Parameters(fit), General(fit.rmse(), 3), Fixed(fit.r_squared(), 4),
+                 General(fit.aic(), 5), std::to_string(fit.points()), window, flag});
+}
+
+}  // namespace
+
+std::string FitsTable(const v1::CompactionFits& fits) {
+  Table table({"LAW", "AGAINST", "PARAMETERS (value +- SE)", "RMSE", "R^2", "AIC", "POINTS",
+               "WINDOW", "CONVERGED"});
+  for (const v1::CompactionFit& fit : fits.laws()) {
+    AddFitRow(&table, fit, fit.law() == fits.best(), "t [s]");
+  }
+  if (fits.has_per_gyration()) AddFitRow(&table, fits.per_gyration(), false, "log10 N");
+  return table.ToString();
+}
+
+}  // namespace gyrocomp::cli
