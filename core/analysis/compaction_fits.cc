@@ -19,6 +19,9 @@ struct FitTuning {
   // A parameter whose position in its (possibly log) range is closer than this
   // to an end has been pushed there by the data: the law does not fit interior.
   double edge = 1e-4;
+  // Where no start converged: a parameter this close to an end (in the same
+  // measure) at the lowest point reached is said to head for that bound.
+  double heading = 1e-2;
   // Starting points are placed at least this far inside their range, where the
   // logistic is not flat.
   double start_margin = 1e-3;
@@ -419,16 +422,28 @@ FitResult Solve(const LawSpec& spec, const Window& w, std::vector<Candidate> can
   const Eigen::Index k = static_cast<Eigen::Index>(spec.parameters.size());
   double best_rss = kInf;
   Eigen::VectorXd best_u;
+  // Where every start runs out of evaluations (a law degenerate on the
+  // window creeps along a valley, mostly towards a bound), the lowest point
+  // reached: reported, never as converged, with where it was heading.
+  double unfinished_rss = kInf;
+  Eigen::VectorXd unfinished_u;
+  const int evaluations = kTuning.evaluations_per_parameter * static_cast<int>(k);
   std::string last_status;
   for (const Candidate& c : candidates) {
     Eigen::VectorXd u = Encode(spec, c.p);
     Eigen::LevenbergMarquardt<Residuals> lm(residuals);
     lm.setFtol(kTuning.tolerance);
     lm.setXtol(kTuning.tolerance);
-    lm.setMaxfev(kTuning.evaluations_per_parameter * k);
+    lm.setMaxfev(evaluations);
     const Eigen::LevenbergMarquardtSpace::Status status = lm.minimize(u);
     Eigen::VectorXd r(w.t.size());
-    if (!IsSolverSuccess(status) || residuals(u, r) != 0) {
+    const bool evaluated = u.allFinite() && residuals(u, r) == 0 && r.allFinite();
+    if (evaluated && status == Eigen::LevenbergMarquardtSpace::TooManyFunctionEvaluation &&
+        r.squaredNorm() < unfinished_rss) {
+      unfinished_rss = r.squaredNorm();
+      unfinished_u = u;
+    }
+    if (!IsSolverSuccess(status) || !evaluated) {
       last_status = std::to_string(static_cast<int>(status));
       continue;
     }
@@ -437,6 +452,11 @@ FitResult Solve(const LawSpec& spec, const Window& w, std::vector<Candidate> can
       best_rss = rss;
       best_u = u;
     }
+  }
+  const bool unfinished = !std::isfinite(best_rss) && std::isfinite(unfinished_rss);
+  if (unfinished) {
+    best_rss = unfinished_rss;
+    best_u = unfinished_u;
   }
   if (!std::isfinite(best_rss)) {
     fit.message = "the solver failed from all " + std::to_string(candidates.size()) +
@@ -453,19 +473,32 @@ FitResult Solve(const LawSpec& spec, const Window& w, std::vector<Candidate> can
 
   std::string problems;
   auto add = [&problems](const std::string& s) { problems += (problems.empty() ? "" : "; ") + s; };
+  if (unfinished) {
+    add("no start converged within " + std::to_string(evaluations) +
+        " evaluations (the residual still falls, slowly: the law's parameters are nearly "
+        "degenerate on this window); the lowest point reached is shown");
+  }
   for (Eigen::Index i = 0; i < k; ++i) {
     const ParameterSpec& ps = spec.parameters[static_cast<std::size_t>(i)];
     const FitParameter& p = fit.parameters[static_cast<std::size_t>(i)];
-    if (d.s[i] < kTuning.edge) {
-      add(ps.name + " sits on its lower bound " +
-          (ps.lower_from >= 0 ? spec.parameters[static_cast<std::size_t>(ps.lower_from)].name
-                              : Format(ps.lower)));
-    } else if (d.one_minus_s[i] < kTuning.edge) {
-      add(ps.name + " sits on its upper bound " + Format(ps.upper));
+    const bool low = d.s[i] < 0.5;
+    const double from_end = low ? d.s[i] : d.one_minus_s[i];
+    const std::string bound =
+        std::string(low ? "lower" : "upper") + " bound " +
+        (low ? (ps.lower_from >= 0 ? spec.parameters[static_cast<std::size_t>(ps.lower_from)].name
+                                   : Format(ps.lower))
+             : Format(ps.upper));
+    if (from_end < kTuning.edge) {
+      add(ps.name + " sits on its " + bound);
+    } else if (unfinished && from_end < kTuning.heading) {
+      add(ps.name + " heading for its " + bound);
     }
     if (!std::isfinite(p.value)) add(ps.name + " is not finite");
   }
-  if (!identifiable) add("J^T J is singular at the optimum: the parameters are not identifiable");
+  if (!identifiable) {
+    add(std::string("J^T J is singular at the ") + (unfinished ? "point reached" : "optimum") +
+        ": the parameters are not identifiable");
+  }
   if (!std::isfinite(fit.rmse) || !std::isfinite(fit.r_squared) || !std::isfinite(fit.aic)) {
     add("non-finite goodness of fit (RSS " + Format(best_rss) + ")");
   }

@@ -306,6 +306,34 @@ TEST(NotConverged, PureNoiseIsNotACompactionCurve) {
   }
 }
 
+// A curve that is log-linear over its window, as the short stage IV of the
+// study's jobs: Knight's law can follow it only as B -> 0 with dphi_inf B
+// fixed, so it creeps along that valley and no start converges within its
+// evaluations. The fit must then show the lowest point it reached, flagged
+// not converged and saying so, never a blank failure or a converged fit.
+TEST(NotConverged, ADegenerateLawShowsTheLowestPointReached) {
+  const std::vector<double> t = Linspace(0.012, 0.2, 95);
+  const auto phi = Sample(
+      t, [](double x) { return 0.565 + 0.0005 * std::log10(x); }, 2e-5, 91);
+  const FitResult knight = FitKnight(t, phi);
+  EXPECT_FALSE(knight.converged);
+  EXPECT_NE(knight.message.find("no start converged within 1600 evaluations"), std::string::npos)
+      << knight.message;
+  EXPECT_NE(knight.message.find("the lowest point reached is shown"), std::string::npos);
+  ASSERT_EQ(knight.parameters.size(), 4u);
+  for (const FitParameter& p : knight.parameters) {
+    EXPECT_TRUE(std::isfinite(p.value)) << p.name;
+    EXPECT_LE(p.lower, p.value) << p.name;
+    EXPECT_GE(p.upper, p.value) << p.name;
+  }
+  // It follows the curve as well as the log-linear law does, nearly.
+  EXPECT_TRUE(std::isfinite(knight.rmse) && std::isfinite(knight.r_squared));
+  const FitResult log_linear = FitLogLinear(t, phi);
+  ASSERT_TRUE(log_linear.converged);
+  EXPECT_GT(knight.r_squared, log_linear.r_squared - 0.05);
+  EXPECT_FALSE(FitAllLaws(t, phi).best == "knight");
+}
+
 TEST(LawName, Names) {
   EXPECT_EQ(LawName(CompactionLaw::kMehta), "mehta");
   EXPECT_EQ(LawName(CompactionLaw::kKnight), "knight");
