@@ -10,8 +10,8 @@ namespace gyrocomp::cli {
 
 // Columns LAW, AGAINST, PARAMETERS (value +- SE), RMSE, R^2, AIC, POINTS,
 // WINDOW, CONVERGED; the best law is starred. A fit without a solution
-// (nothing in its window, or no start converged) shows "-" for its
-// parameters and scores, never numbers it does not have.
+// (nothing in its window, or the solver failed from every start) shows "-"
+// for its parameters and scores, never numbers it does not have.
 std::string FitsTable(const v1::CompactionFits& fits);
 
 }  // namespace gyrocomp::cli

@@ -27,8 +27,8 @@ struct FitResult {
   bool converged = false;
   std::string message;       // why not, when not converged; empty otherwise
   std::vector<FitParameter> parameters;
-  // NaN where nothing was fitted (too few points, no start converged), so
-  // that a failed fit never reads as a perfect one.
+  // NaN where nothing was fitted (too few points, the solver failed from
+  // every start), so that a failed fit never reads as a perfect one.
   double rmse = std::numeric_limits<double>::quiet_NaN();
   double r_squared = std::numeric_limits<double>::quiet_NaN();
   double aic = std::numeric_limits<double>::quiet_NaN();  // n ln(RSS / n) + 2 k
