@@ -437,20 +437,16 @@ FitResult Solve(const LawSpec& spec, const Window& w, std::vector<Candidate> can
     lm.setMaxfev(evaluations);
     const Eigen::LevenbergMarquardtSpace::Status status = lm.minimize(u);
     Eigen::VectorXd r(w.t.size());
-    const bool evaluated = u.allFinite() && residuals(u, r) == 0 && r.allFinite();
-    if (evaluated && status == Eigen::LevenbergMarquardtSpace::TooManyFunctionEvaluation &&
-        r.squaredNorm() < unfinished_rss) {
-      unfinished_rss = r.squaredNorm();
-      unfinished_u = u;
-    }
-    if (!IsSolverSuccess(status) || !evaluated) {
-      last_status = std::to_string(static_cast<int>(status));
-      continue;
-    }
-    const double rss = r.squaredNorm();
-    if (rss < best_rss) {
-      best_rss = rss;
-      best_u = u;
+    const double rss =
+        u.allFinite() && residuals(u, r) == 0 && r.allFinite() ? r.squaredNorm() : kInf;
+    const bool success = IsSolverSuccess(status) && std::isfinite(rss);
+    if (!success) last_status = std::to_string(static_cast<int>(status));
+    const bool ran_out = status == Eigen::LevenbergMarquardtSpace::TooManyFunctionEvaluation;
+    if (!success && !ran_out) continue;
+    double& kept_rss = success ? best_rss : unfinished_rss;
+    if (rss < kept_rss) {
+      kept_rss = rss;
+      (success ? best_u : unfinished_u) = u;
     }
   }
   const bool unfinished = !std::isfinite(best_rss) && std::isfinite(unfinished_rss);
