@@ -24,6 +24,7 @@ add_library(gyrocomp_core
   src/free_scene.cc
   src/validation.cc
   src/force_histogram.cc
+  src/core_region.cc
   src/gyratory_scene.cc
 )
 target_include_directories(gyrocomp_core PUBLIC include)

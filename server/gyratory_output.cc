@@ -54,14 +54,15 @@ std::string CurveCsv(const v1::GyratoryResult& result) {
   std::string out;
   Row(&out, {"t_s", "t_hat", "t_tilde", "gyrations", "height_mm", "solid_fraction",
              "visco_plastic_solid_fraction", "pressure_kpa", "pressure_rms_kpa", "coordination",
-             "kinetic_energy_j", "max_overlap_ratio"});
+             "kinetic_energy_j", "max_overlap_ratio", "core_solid_fraction"});
   for (const v1::CompactionSample& s : result.samples()) {
     Row(&out, {Exact(s.t()), Exact(s.t_hat()), Exact(s.t_tilde()), Exact(s.gyrations()),
                Exact(s.height() * kMillimetresPerMetre), Exact(s.solid_fraction()),
                s.has_visco_plastic_solid_fraction() ? Exact(s.visco_plastic_solid_fraction()) : "",
                Exact(s.pressure() * kKilopascalsPerPascal),
                Exact(s.pressure_rms() * kKilopascalsPerPascal), Exact(s.coordination()),
-               Exact(s.kinetic_energy()), Exact(s.max_overlap_ratio())});
+               Exact(s.kinetic_energy()), Exact(s.max_overlap_ratio()),
+               s.has_core_solid_fraction() ? Exact(s.core_solid_fraction()) : ""});
   }
   return out;
 }
@@ -155,6 +156,7 @@ std::string Summary(const v1::GyratoryResult& result) {
     const v1::CompactionSample& last = result.samples(result.samples_size() - 1);
     out << " at t = " << General(last.t()) << " s, " << Fixed(last.gyrations(), 3)
         << " gyrations; final phi = " << Fixed(last.solid_fraction(), 4);
+    if (last.has_core_solid_fraction()) out << ", core " << Fixed(last.core_solid_fraction(), 4);
     if (last.has_visco_plastic_solid_fraction()) {
       out << " (visco-plastic " << Fixed(last.visco_plastic_solid_fraction(), 4) << ")";
     }
@@ -170,14 +172,26 @@ std::string Summary(const v1::GyratoryResult& result) {
                                                        [](const v1::FitParameter& p) {
                                                          return std::isfinite(p.value());
                                                        });
+      const bool identified = f.identifiable() || (f.converged() && f.message().empty());
       std::snprintf(line, sizeof line, "  %-22s R^2 = %-9s %s", f.law().c_str(),
                     solved ? General(f.r_squared(), 5).c_str() : "-",
-                    f.converged() ? "converged" : "not converged");
+                    identified ? "identified" : (solved ? "" : "failed"));
       out << line;
-      if (!f.converged() && !f.message().empty()) out << ": " << f.message();
+      if (!identified && !f.message().empty()) out << (solved ? "" : ": ") << f.message();
       out << "\n";
     }
-    out << "best law: " << (fits.best().empty() ? "none (no fit converged)" : fits.best()) << "\n";
+    out << "best law: " << (fits.best().empty() ? "none (no law identifiable)" : fits.best())
+        << "\n";
+    if (fits.has_creep() && fits.creep().points() >= 3) {
+      out << "creep d phi / d ln t, t >= " << General(fits.creep().window_start(), 3)
+          << " s: " << General(fits.creep().slope(), 3) << " +- "
+          << General(fits.creep().standard_error(), 2);
+      if (fits.has_core_creep()) {
+        out << " (core " << General(fits.core_creep().slope(), 3) << " +- "
+            << General(fits.core_creep().standard_error(), 2) << ")";
+      }
+      out << "\n";
+    }
   }
   const v1::TimeScales& ts = result.time_scales();
   out << "time scales: tau_s = " << General(ts.shear_time())

@@ -15,7 +15,8 @@ namespace gyrocomp::server {
 // The curve, one row per sample, with a header line:
 //   t_s, t_hat, t_tilde, gyrations, height_mm, solid_fraction,
 //   visco_plastic_solid_fraction, pressure_kpa, pressure_rms_kpa,
-//   coordination, kinetic_energy_j, max_overlap_ratio
+//   coordination, kinetic_energy_j, max_overlap_ratio, core_solid_fraction (empty:
+//   no core)
 // Numbers in the shortest form that reads back to the same double (after
 // the unit conversion of the _mm and _kpa columns); an unset
 // visco_plastic_solid_fraction is an empty cell.

@@ -179,6 +179,7 @@ void ToProto(const core::CompactionSample& s, v1::CompactionSample* out) {
   out->set_coordination(s.coordination);
   out->set_kinetic_energy(s.kinetic_energy);
   out->set_max_overlap_ratio(s.max_overlap_ratio);
+  if (std::isfinite(s.core_solid_fraction)) out->set_core_solid_fraction(s.core_solid_fraction);
 }
 
 void ToProto(const core::GyrationRow& g, v1::GyrationRow* out) {
@@ -243,6 +244,18 @@ void ToProto(const core::analysis::FitResult& f, v1::CompactionFit* out) {
   out->set_points(static_cast<std::int64_t>(f.points));
   out->set_window_start(f.t_min);
   out->set_window_end(f.t_max);
+  out->set_identifiable(f.identifiable);
+  out->set_max_correlation(f.max_correlation);
+  out->set_most_correlated(f.most_correlated);
+}
+
+void ToProto(const core::analysis::CreepSlope& c, v1::CreepSlope* out) {
+  out->set_slope(c.slope);
+  out->set_standard_error(c.standard_error);
+  out->set_residual_autocorrelation(c.residual_autocorrelation);
+  out->set_window_start(c.window_start);
+  out->set_window_end(c.window_end);
+  out->set_points(static_cast<std::int64_t>(c.points));
 }
 
 }  // namespace
@@ -358,7 +371,9 @@ core::GyratorySpec FromProto(const v1::GyratoryScene& scene) {
   spec.plate_mass = scene.plate_mass();
   if (scene.has_plate_damping_ratio()) spec.plate_damping_ratio = scene.plate_damping_ratio();
 
+  if (scene.has_core_margin_d()) spec.core_margin = scene.core_margin_d() * spec.mean_diameter;
   spec.sample_interval = scene.sample_interval();
+  spec.samples_per_decade = scene.samples_per_decade();
   spec.histogram_times.assign(scene.histogram_times().begin(), scene.histogram_times().end());
   if (scene.has_histogram_bins()) spec.histogram_bins = scene.histogram_bins();
 
@@ -382,6 +397,7 @@ core::FieldDisplays GyratoryFieldDisplays(const core::GyratorySpec& spec) {
       {"lubrication.cutoff_max", {"lubrication_cutoff_max_d", per_d, d_unit}},
       {"lubrication.cutoff_min", {"lubrication_cutoff_min_d", per_d, d_unit}},
       {"lubrication.walls", {"lubrication_walls", 1.0, ""}},
+      {"core_margin", {"core_margin_d", per_d, d_unit}},
   };
 }
 
@@ -426,6 +442,9 @@ v1::GyratoryResult ToProto(const core::GyratoryResult& result,
     fits->set_best(analysis->fits.best);
     fits->set_fit_start(analysis->fit_start);
     ToProto(analysis->per_gyration, fits->mutable_per_gyration());
+    fits->set_post_loading_start(analysis->post_loading_start);
+    ToProto(analysis->creep, fits->mutable_creep());
+    if (analysis->core_creep.valid()) ToProto(analysis->core_creep, fits->mutable_core_creep());
   }
   out.set_particle_count(result.particle_count);
   out.set_mold_diameter(result.mold_diameter);

@@ -27,16 +27,31 @@ bool Solved(const v1::CompactionFit& fit) {
                      [](const v1::FitParameter& p) { return std::isfinite(p.value()); });
 }
 
+}  // namespace
+
+std::string FitStatus(const v1::CompactionFit& fit) {
+  // Results stored before the identifiable field: a converged fit with no message.
+  if (fit.identifiable() || (fit.converged() && fit.message().empty())) return "yes";
+  if (Solved(fit)) {
+    // The message starts "not identifiable on this window: ..." (or is older).
+    const std::string prefix = "not identifiable";
+    return fit.message().rfind(prefix, 0) == 0 ? fit.message()
+                                               : prefix + " (" + fit.message() + ")";
+  }
+  return "failed" + (fit.message().empty() ? std::string() : " (" + fit.message() + ")");
+}
+
+namespace {
+
 void AddFitRow(Table* table, const v1::CompactionFit& fit, bool best, const std::string& against) {
-  std::string flag = fit.converged() ? "yes" : "NO";
-  if (!fit.converged() && !fit.message().empty()) flag += " (" + fit.message() + ")";
+  const std::string flag = FitStatus(fit);
   const std::string name = fit.law() + (best ? " *" : "");
   if (!fit.converged() && fit.points() == 0) {  // nothing was fitted
     table->AddRow({name, against, "-", "-", "-", "-", "0", "-", flag});
     return;
   }
   const std::string window = General(fit.window_start(), 3) + ".." + General(fit.window_end(), 3);
-  if (!fit.converged() && !Solved(fit)) {  // a window, but no solution in it
+  if (!Solved(fit)) {  // a window, but no solution in it
     table->AddRow({name, against, "-", "-", "-", "-", std::to_string(fit.points()), window, flag});
     return;
   }
@@ -46,9 +61,21 @@ void AddFitRow(Table* table, const v1::CompactionFit& fit, bool best, const std:
 
 }  // namespace
 
+std::string CreepLine(const v1::CompactionFits& fits) {
+  if (!fits.has_creep() || fits.creep().points() < 3) return "";
+  auto slope = [](const v1::CreepSlope& c) {
+    return General(c.slope(), 3) + " +- " + General(c.standard_error(), 2);
+  };
+  std::string out = "creep d phi / d ln t over t = " + General(fits.creep().window_start(), 3) +
+                    ".." + General(fits.creep().window_end(), 3) +
+                    " s: whole " + slope(fits.creep());
+  if (fits.has_core_creep()) out += ", core " + slope(fits.core_creep());
+  return out + "\n";
+}
+
 std::string FitsTable(const v1::CompactionFits& fits) {
   Table table({"LAW", "AGAINST", "PARAMETERS (value +- SE)", "RMSE", "R^2", "AIC", "POINTS",
-               "WINDOW", "CONVERGED"});
+               "WINDOW", "IDENTIFIED"});
   for (const v1::CompactionFit& fit : fits.laws()) {
     AddFitRow(&table, fit, fit.law() == fits.best(), "t [s]");
   }

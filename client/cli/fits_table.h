@@ -9,9 +9,18 @@
 namespace gyrocomp::cli {
 
 // Columns LAW, AGAINST, PARAMETERS (value +- SE), RMSE, R^2, AIC, POINTS,
-// WINDOW, CONVERGED; the best law is starred. A fit without a solution
+// WINDOW, IDENTIFIED; the best law is starred. A fit without a solution
 // (nothing in its window, or the solver failed from every start) shows "-"
 // for its parameters and scores, never numbers it does not have.
 std::string FitsTable(const v1::CompactionFits& fits);
+
+// "yes" for an identified law; "not identifiable on this window: <why>" for
+// a solution the window does not determine (its numbers are kept); "failed
+// (<why>)" where there is no solution.
+std::string FitStatus(const v1::CompactionFit& fit);
+
+// "creep d phi / d ln t over t = a..b s: whole X +- SE, core Y +- SE\n", or
+// empty for results stored without it.
+std::string CreepLine(const v1::CompactionFits& fits);
 
 }  // namespace gyrocomp::cli

@@ -37,7 +37,11 @@ std::string ProgressBar::Line(const ProgressView& view) const {
   std::snprintf(percent, sizeof percent, "%3.0f%%", 100 * f);
   return "[" + std::string(static_cast<std::size_t>(filled), '#') +
          std::string(static_cast<std::size_t>(kBarWidth - filled), '.') + "] " + percent +
-         "  phi " + Fixed(view.solid_fraction, 4) + "  gyr " + Fixed(view.gyrations, 2) + "  t " +
+         "  phi " + Fixed(view.solid_fraction, 4) +
+         (std::isfinite(view.core_solid_fraction)
+              ? " (core " + Fixed(view.core_solid_fraction, 4) + ")"
+              : "") +
+         "  gyr " + Fixed(view.gyrations, 2) + "  t " +
          General(view.t, 4) + " s  ETA " + (eta < 0 ? "--" : FormatDuration(eta));
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <ostream>
 #include <string>
 
@@ -18,6 +19,7 @@ struct ProgressView {
   double solid_fraction = 0;
   double gyrations = 0;
   double t = 0;  // s of stage IV
+  double core_solid_fraction = std::numeric_limits<double>::quiet_NaN();  // NaN: no core
 };
 
 class ProgressBar {
@@ -32,7 +34,7 @@ class ProgressBar {
   // Ends the bar's line (terminal) so that what follows starts on a new one.
   void Finish();
 
-  // "[#####.....]  45%  phi 0.6012  gyr 0.77  t 0.0046 s  ETA 12s"
+  // "[#####.....]  45%  phi 0.5651 (core 0.6096)  gyr 0.77  t 0.0046 s  ETA 12s"
   std::string Line(const ProgressView& view) const;
 
  private:

@@ -61,6 +61,11 @@ void PrintSummary(const std::string& id, const v1::GyratoryResult& r, std::ostre
       out << " (visco-plastic " << Fixed(last.visco_plastic_solid_fraction(), 4) << ")";
     }
     out << ", from phi " << Fixed(first.solid_fraction(), 4) << " at t = 0\n";
+    if (last.has_core_solid_fraction() && first.has_core_solid_fraction()) {
+      out << "       core region (core_margin_d from the mold and plates): phi "
+          << Fixed(last.core_solid_fraction(), 4) << ", from "
+          << Fixed(first.core_solid_fraction(), 4) << " at t = 0\n";
+    }
     out << "       plate pressure " << General(last.pressure() / 1e3) << " kPa (rms "
         << General(last.pressure_rms() / 1e3, 3) << "), coordination "
         << Fixed(last.coordination(), 2) << ", max overlap / R "
@@ -80,9 +85,10 @@ void PrintSummary(const std::string& id, const v1::GyratoryResult& r, std::ostre
         << " +- " << General(e.monte_carlo_standard_error(), 2) << ")\n";
   }
   if (r.has_fits()) {
-    out << "best fit: " << (r.fits().best().empty() ? "none converged" : r.fits().best())
+    out << "best fit: " << (r.fits().best().empty() ? "none identifiable" : r.fits().best())
         << " (t >= " << General(r.fits().fit_start()) << " s; `gyrocomp fit " << id
         << "` for all laws)\n";
+    out << CreepLine(r.fits());
   }
   if (r.stages_size() > 0) {
     Table stages({"STAGE", "END CLOCK [s]", "PHI", "KINETIC [J]", "WALL [s]", "NOTE"});
@@ -179,9 +185,10 @@ int RunFit(const GlobalOptions& global, const std::string& id, bool json) {
     return kOk;
   }
   std::cout << "fits of phi, t >= " << General(g.fits().fit_start()) << " s; * best (lowest AIC "
-            << "among the converged): " << (g.fits().best().empty() ? "none" : g.fits().best())
+            << "among the identifiable): " << (g.fits().best().empty() ? "none" : g.fits().best())
             << "\n";
   std::cout << FitsTable(g.fits());
+  std::cout << CreepLine(g.fits());
   return kOk;
 }
 

@@ -26,14 +26,15 @@ std::string CurveCsv(const v1::GyratoryResult& result) {
   std::string out;
   Row(&out, {"t_s", "t_hat", "t_tilde", "gyrations", "height_mm", "solid_fraction",
              "visco_plastic_solid_fraction", "pressure_kpa", "pressure_rms_kpa", "coordination",
-             "kinetic_energy_j", "max_overlap_ratio"});
+             "kinetic_energy_j", "max_overlap_ratio", "core_solid_fraction"});
   for (const v1::CompactionSample& s : result.samples()) {
     Row(&out, {Exact(s.t()), Exact(s.t_hat()), Exact(s.t_tilde()), Exact(s.gyrations()),
                Exact(s.height() * kMillimetresPerMetre), Exact(s.solid_fraction()),
                s.has_visco_plastic_solid_fraction() ? Exact(s.visco_plastic_solid_fraction()) : "",
                Exact(s.pressure() * kKilopascalsPerPascal),
                Exact(s.pressure_rms() * kKilopascalsPerPascal), Exact(s.coordination()),
-               Exact(s.kinetic_energy()), Exact(s.max_overlap_ratio())});
+               Exact(s.kinetic_energy()), Exact(s.max_overlap_ratio()),
+               s.has_core_solid_fraction() ? Exact(s.core_solid_fraction()) : ""});
   }
   return out;
 }

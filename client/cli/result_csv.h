@@ -11,7 +11,8 @@ namespace gyrocomp::cli {
 
 // t_s, t_hat, t_tilde, gyrations, height_mm, solid_fraction,
 // visco_plastic_solid_fraction (empty when not analysed), pressure_kpa,
-// pressure_rms_kpa, coordination, kinetic_energy_j, max_overlap_ratio.
+// pressure_rms_kpa, coordination, kinetic_energy_j, max_overlap_ratio,
+// core_solid_fraction (empty where the specimen has no core).
 std::string CurveCsv(const v1::GyratoryResult& result);
 // gyration, t_s, height_mm, solid_fraction, air_voids_percent.
 std::string GyrationsCsv(const v1::GyratoryResult& result);

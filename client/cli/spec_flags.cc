@@ -72,6 +72,9 @@ void AddSpecFlags(CLI::App* command, SpecFlags* f, SpecFlagSet set) {
             "Stop when the solid fraction reaches this, e.g. 0.62");
   AddString(command, "--sample-interval", &f->sample_interval,
             "Time between samples, e.g. 2ms" + Units(Quantity::kDuration));
+  AddString(command, "--load-time", &f->load_time,
+            "Ramp of the plate pressure, e.g. 10ms (default tau_i / 4; 0: at once)" +
+                Units(Quantity::kDuration));
   AddString(command, "--stiffness-scale", &f->stiffness_scale,
             "Softening factor on Young's modulus, e.g. 0.05 (faster, less stiff)");
   AddString(command, "--seed", &f->seed, "Random seed of the packing");
@@ -91,6 +94,7 @@ void ApplySpecFlags(const SpecFlags& f, v1::JobSpec* spec) {
                                       {"--gyrations", &f.gyrations},
                                       {"--target-phi", &f.target_phi},
                                       {"--sample-interval", &f.sample_interval},
+                                      {"--load-time", &f.load_time},
                                       {"--stiffness-scale", &f.stiffness_scale},
                                       {"--seed", &f.seed},
                                       {"--threads", &f.threads}}) {
@@ -118,6 +122,9 @@ void ApplySpecFlags(const SpecFlags& f, v1::JobSpec* spec) {
   if (f.sample_interval) {
     g->set_sample_interval(
         ParseQuantity("--sample-interval", *f.sample_interval, Quantity::kDuration));
+  }
+  if (f.load_time) {
+    g->set_load_time(ParseQuantity("--load-time", *f.load_time, Quantity::kDuration));
   }
   if (f.particles) {
     g->set_particle_count(

@@ -21,6 +21,7 @@ struct SpecFlags {
   std::optional<std::string> diameter;         // gyratory.mean_diameter_mm
   std::optional<std::string> mold_diameter;    // gyratory.mold_diameter_mm
   std::optional<std::string> sample_interval;  // gyratory.sample_interval
+  std::optional<std::string> load_time;        // gyratory.load_time
   std::optional<std::string> particles;        // gyratory.particle_count
   std::optional<std::string> stiffness_scale;  // gyratory.stiffness_scale
   std::optional<std::string> seed;             // gyratory.seed

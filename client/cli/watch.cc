@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <thread>
 
@@ -134,7 +135,10 @@ class Watcher {
         const v1::ProgressSample& s = event.sample();
         state_.next_sample = std::max(state_.next_sample, s.index() + 1);
         state_.last = {s.fraction_done(), s.sample().solid_fraction(), s.sample().gyrations(),
-                       s.sample().t()};
+                       s.sample().t(),
+                       s.sample().has_core_solid_fraction()
+                           ? s.sample().core_solid_fraction()
+                           : std::numeric_limits<double>::quiet_NaN()};
         state_.have_sample = true;
         if (!options_.json && !options_.quiet) bar_.Update(state_.last);
         break;

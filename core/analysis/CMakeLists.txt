@@ -5,6 +5,7 @@ add_library(gyrocomp_analysis
   compaction_fits.cc
   elastic_compaction.cc
   compaction_analysis.cc
+  creep_slope.cc
 )
 target_link_libraries(gyrocomp_analysis PUBLIC gyrocomp_core PRIVATE Eigen3::Eigen)
 gyrocomp_warnings(gyrocomp_analysis)

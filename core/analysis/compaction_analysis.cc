@@ -1,5 +1,6 @@
 #include "gyrocomp/core/analysis/compaction_analysis.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace gyrocomp::core::analysis {
@@ -10,12 +11,13 @@ namespace {
 constexpr double kTransientTolerance = 0.05;
 
 double FitStart(const GyratorySpec& spec, const GyratoryResult& result) {
+  const double load_time = GyratoryLoadTime(spec);
   for (const CompactionSample& s : result.samples) {
-    if (s.time > spec.load_time && std::abs(s.pressure / spec.pressure - 1.0) < kTransientTolerance) {
+    if (s.time > load_time && std::abs(s.pressure / spec.pressure - 1.0) < kTransientTolerance) {
       return s.time;
     }
   }
-  return spec.load_time;
+  return load_time;
 }
 
 }  // namespace
@@ -39,6 +41,14 @@ CompactionAnalysis AnalyzeCompaction(const GyratorySpec& spec, const GyratoryRes
   FitOptions options;
   options.t_min = a.fit_start;
   a.fits = FitAllLaws(t, phi, options);
+
+  a.post_loading_start =
+      std::max(a.fit_start, GyratoryLoadTime(spec) + kPostLoadingInertialTimes *
+                                                         result.time_scales.inertial_time);
+  a.creep = FitCreepSlope(t, phi, a.post_loading_start);
+  std::vector<double> core;
+  for (const CompactionSample& s : result.samples) core.push_back(s.core_solid_fraction);
+  a.core_creep = FitCreepSlope(t, core, a.post_loading_start);
 
   // Labs plot density against log N: the log-linear law over completed gyrations.
   std::vector<double> n, phi_n;

@@ -322,12 +322,63 @@ bool FillStatistics(const Eigen::MatrixXd& jacobian, double rss, const Window& w
         fit.parameters[static_cast<std::size_t>(i)].standard_error =
             std::sqrt(s2 * v.row(i).squaredNorm()) / norms[i];
       }
+      // corr_ij = C_ij / sqrt(C_ii C_jj) with C = s2 D^-1 v v^T D^-1: the scales cancel.
+      fit.max_correlation = 0.0;
+      for (Eigen::Index i = 0; i < v.rows(); ++i) {
+        for (Eigen::Index j = i + 1; j < v.rows(); ++j) {
+          const double c = std::abs(v.row(i).dot(v.row(j))) / (v.row(i).norm() * v.row(j).norm());
+          if (c > fit.max_correlation) {
+            fit.max_correlation = c;
+            fit.most_correlated = fit.parameters[static_cast<std::size_t>(i)].name + "," +
+                                  fit.parameters[static_cast<std::size_t>(j)].name;
+          }
+        }
+      }
     }
   }
   if (singular) {
     for (FitParameter& p : fit.parameters) p.standard_error = kInf;
   }
   return !singular;
+}
+
+std::string Significant(double v, int digits) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*g", digits, v);
+  return text;
+}
+
+// Sets fit.identifiable and, where a solution is not identifiable, explains
+// why in a reader's words: how little phi moves over the window for the
+// law's parameters, then which parameters the window leaves undetermined.
+void JudgeIdentifiability(const Window& w, FitResult& fit) {
+  fit.identifiable = false;
+  if (!HasSolution(fit)) return;
+  std::string why;
+  auto add = [&why](const std::string& s) { why += (why.empty() ? "" : "; ") + s; };
+  if (fit.max_correlation > kCorrelationLimit) {
+    const std::string pair = fit.most_correlated;
+    const std::size_t comma = pair.find(',');
+    add(pair.substr(0, comma) + " and " + pair.substr(comma + 1) + " are correlated at " +
+        Significant(fit.max_correlation, 6) + " (the window cannot tell them apart)");
+  }
+  for (const FitParameter& p : fit.parameters) {
+    if (!(p.standard_error < std::abs(p.value))) {
+      add(p.name + " = " + Significant(p.value, 3) + " +- " + Significant(p.standard_error, 2) +
+          " (its error exceeds its value)");
+    }
+  }
+  if (!fit.converged) add(fit.message);
+  fit.identifiable = why.empty();
+  if (fit.identifiable) {
+    fit.message.clear();
+    return;
+  }
+  const double rise = w.phi.maxCoeff() - w.phi.minCoeff();
+  fit.message = "not identifiable on this window: phi changes by " + Significant(rise, 2) +
+                " over t = " + Significant(w.t_min, 3) + " to " + Significant(w.t_max, 3) +
+                " s, too little to fix this law's " + std::to_string(fit.parameters.size()) +
+                " parameters: " + why;
 }
 
 bool IsSolverSuccess(Eigen::LevenbergMarquardtSpace::Status status) {
@@ -500,6 +551,7 @@ FitResult Solve(const LawSpec& spec, const Window& w, std::vector<Candidate> can
   }
   fit.converged = problems.empty();
   fit.message = problems;
+  JudgeIdentifiability(w, fit);
   return fit;
 }
 
@@ -517,6 +569,14 @@ std::string LawName(CompactionLaw law) {
       return "log_linear";
   }
   return "unknown";
+}
+
+bool HasSolution(const FitResult& fit) {
+  for (const FitParameter& p : fit.parameters) {
+    if (!std::isfinite(p.value)) return false;
+  }
+  return !fit.parameters.empty() && std::isfinite(fit.rmse) && std::isfinite(fit.r_squared) &&
+         std::isfinite(fit.aic);
 }
 
 double Evaluate(const FitResult& fit, double t) {
@@ -672,6 +732,7 @@ FitResult FitLogLinear(const std::vector<double>& t, const std::vector<double>& 
   }
   fit.converged = problems.empty();
   fit.message = problems;
+  JudgeIdentifiability(w, fit);
   return fit;
 }
 
@@ -682,7 +743,7 @@ FitReport FitAllLaws(const std::vector<double>& t, const std::vector<double>& ph
                  FitStretchedExponential(t, phi, options), FitLogLinear(t, phi, options)};
   double best_aic = kInf;
   for (const FitResult& f : report.fits) {
-    if (f.converged && f.aic < best_aic) {
+    if (f.identifiable && f.aic < best_aic) {
       best_aic = f.aic;
       report.best = LawName(f.law);
     }

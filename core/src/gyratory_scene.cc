@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "gyrocomp/core/byte_stream.h"
+#include "gyrocomp/core/core_region.h"
 #include "gyrocomp/core/insertion.h"
 #include "gyrocomp/core/observables.h"
 #include "gyrocomp/core/random.h"
@@ -65,8 +67,11 @@ class Compactor {
   TimeStepInputs LoadingTimeStepInputs() const;
   void Gyrate();
   double SampleInterval() const;
+  double FirstSampleTime() const;
+  double NextSampleTime(double scheduled) const;
   TimeStepLimits LoadingTimeStep() const;
   CompactionSample Sample(double t);
+  double CoreSolidFraction() const;
   void AddGyrationRow(int k, double t);
   void Histogram(double t);
   std::string SaveCheckpoint() const;
@@ -309,7 +314,7 @@ bool Compactor::StartLoading() {
 
   Wall& plate = sim_->walls()[bottom_];
   plate.servo = ServoControl{s.pressure, area, s.plate_mass > 0.0 ? s.plate_mass : specimen_mass_,
-                             s.plate_damping_ratio, loop_.t0, s.load_time};
+                             s.plate_damping_ratio, loop_.t0, GyratoryLoadTime(s)};
   if (!s.settle_in_fluid) sim_->SetLubrication(fluid_);
   Wall& mold = sim_->walls()[mold_];
   Gyration g;
@@ -327,7 +332,7 @@ bool Compactor::StartLoading() {
 
   AddGyrationRow(0, 0.0);
   Sample(0.0);
-  loop_.next_sample = SampleInterval();
+  loop_.next_sample = FirstSampleTime();
   return true;
 }
 
@@ -382,6 +387,26 @@ double Compactor::SampleInterval() const {
   return spec_.sample_interval > 0.0 ? spec_.sample_interval : 0.01 / spec_.gyration_speed;
 }
 
+// Log-spaced samples (samples_per_decade) while their spacing is below the
+// interval, from t_switch = interval / (10^(1/m) - 1) on the uniform grid.
+// Stateless in the scheduled time, so a resumed run keeps the same schedule.
+double Compactor::FirstSampleTime() const {
+  const double interval = SampleInterval();
+  if (spec_.samples_per_decade <= 0) return interval;
+  return std::min(interval, 0.1 * result_.time_scales.inertial_time);
+}
+
+double Compactor::NextSampleTime(double scheduled) const {
+  const double interval = SampleInterval();
+  const int m = spec_.samples_per_decade;
+  if (m <= 0) return scheduled + interval;
+  const double growth = std::pow(10.0, 1.0 / m);
+  const double t_switch = interval / (growth - 1.0);
+  if (scheduled >= t_switch) return scheduled + interval;
+  const double next = scheduled * growth;
+  return next < t_switch ? next : std::ceil(t_switch / interval) * interval;
+}
+
 CompactionSample Compactor::Sample(double t) {
   const GyratorySpec& s = spec_;
   CompactionSample c;
@@ -391,6 +416,7 @@ CompactionSample Compactor::Sample(double t) {
   c.gyrations = s.gyration_speed * t;
   c.height = Height();
   c.solid_fraction = SolidFraction(c.height, s.tilt);
+  c.core_solid_fraction = CoreSolidFraction();
   if (loop_.pressure_n > 0.0) {
     c.pressure = loop_.pressure_sum / loop_.pressure_n;
     const double mean_sq = loop_.pressure_sq / loop_.pressure_n;
@@ -408,6 +434,20 @@ CompactionSample Compactor::Sample(double t) {
   return c;
 }
 
+double Compactor::CoreSolidFraction() const {
+  const Wall& mold = sim_->walls()[mold_];
+  const double margin = GyratoryCoreMargin(spec_);
+  CoreRegion core;
+  core.axis_point = mold.center;
+  core.axis = mold.axis;
+  core.radius = radius_ - margin;
+  core.z_low = sim_->walls()[bottom_].point.z + margin;
+  core.z_high = sim_->walls()[top_].point.z - margin;
+  if (core.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const Particles& p = sim_->particles();
+  return SolidsVolumeInRegion(p.position, p.radius, core) / core.Volume();
+}
+
 void Compactor::AddGyrationRow(int k, double t) {
   const double phi = SolidFraction(Height(), spec_.tilt);
   result_.gyrations.push_back({k, t, Height(), phi, 100.0 * (1.0 - phi)});
@@ -422,7 +462,6 @@ void Compactor::Gyrate() {
   const auto started = Clock::now();
   const GyratorySpec& s = spec_;
   const double dt = sim_->time_step();
-  const double interval = SampleInterval();
   std::vector<double> histogram_times = s.histogram_times;
   std::sort(histogram_times.begin(), histogram_times.end());
   const int check = std::max(1, s.guards.check_interval);
@@ -466,7 +505,7 @@ void Compactor::Gyrate() {
     const bool gyrations_done = s.gyrations > 0.0 && s.gyration_speed * t >= s.gyrations - 1e-9;
     if (t >= loop_.next_sample - 0.5 * dt || duration_done || gyrations_done) {
       const CompactionSample c = Sample(t);
-      loop_.next_sample += interval;
+      loop_.next_sample = NextSampleTime(loop_.next_sample);
       if (s.target_solid_fraction > 0.0 && c.solid_fraction >= s.target_solid_fraction) {
         result_.stop_reason = "target_solid_fraction";
         break;
@@ -488,7 +527,35 @@ void Compactor::Gyrate() {
 }
 
 namespace {
-constexpr std::uint64_t kCheckpointTag = 0x3130305259474747ULL;  // "GGGYR001"
+constexpr std::uint64_t kCheckpointTag = 0x3230305259474747ULL;  // "GGGYR002": samples with phi_core
+constexpr std::uint64_t kCheckpointTagV1 = 0x3130305259474747ULL;  // "GGGYR001"
+
+// A sample as GGGYR001 checkpoints stored it: no core solid fraction.
+struct CompactionSampleV1 {
+  double time, t_hat, t_tilde, gyrations, height, solid_fraction, pressure, pressure_rms,
+      coordination, kinetic_energy, max_overlap_ratio;
+};
+
+std::vector<CompactionSample> FromV1(const std::vector<CompactionSampleV1>& old) {
+  std::vector<CompactionSample> out;
+  for (const CompactionSampleV1& o : old) {
+    CompactionSample c;
+    c.time = o.time;
+    c.t_hat = o.t_hat;
+    c.t_tilde = o.t_tilde;
+    c.gyrations = o.gyrations;
+    c.height = o.height;
+    c.solid_fraction = o.solid_fraction;
+    c.core_solid_fraction = std::numeric_limits<double>::quiet_NaN();
+    c.pressure = o.pressure;
+    c.pressure_rms = o.pressure_rms;
+    c.coordination = o.coordination;
+    c.kinetic_energy = o.kinetic_energy;
+    c.max_overlap_ratio = o.max_overlap_ratio;
+    out.push_back(c);
+  }
+  return out;
+}
 
 // What must match between the spec that wrote a checkpoint and the one resuming.
 std::vector<double> Fingerprint(const GyratorySpec& s) {
@@ -537,7 +604,8 @@ std::string Compactor::SaveCheckpoint() const {
 
 void Compactor::RestoreCheckpoint(const std::string& bytes) {
   ByteReader in(bytes);
-  if (in.Get<std::uint64_t>() != kCheckpointTag) {
+  const auto tag = in.Get<std::uint64_t>();
+  if (tag != kCheckpointTag && tag != kCheckpointTagV1) {
     throw std::runtime_error("not a gyratory checkpoint (bad tag)");
   }
   if (in.GetVector<double>() != Fingerprint(spec_)) {
@@ -552,7 +620,8 @@ void Compactor::RestoreCheckpoint(const std::string& bytes) {
   loop_.last_gyration = in.Get<int>();
   loop_.next_histogram = in.Get<std::uint64_t>();
   loop_.wall_seconds_before = in.Get<double>();
-  result_.samples = in.GetVector<CompactionSample>();
+  result_.samples = tag == kCheckpointTag ? in.GetVector<CompactionSample>()
+                                          : FromV1(in.GetVector<CompactionSampleV1>());
   result_.gyrations = in.GetVector<GyrationRow>();
   result_.stages.resize(in.Get<std::uint64_t>());
   for (StageReport& r : result_.stages) {
@@ -616,6 +685,15 @@ int GyratoryParticleCount(const GyratorySpec& s) {
 
 double GyratoryMoldDiameter(const GyratorySpec& s) {
   return s.mold_diameter > 0.0 ? s.mold_diameter : 20.0 * s.mean_diameter;
+}
+
+double GyratoryLoadTime(const GyratorySpec& s) {
+  if (s.load_time) return *s.load_time;
+  return kLoadTimeInertialTimes * s.mean_diameter * std::sqrt(s.material.density / s.pressure);
+}
+
+double GyratoryCoreMargin(const GyratorySpec& s) {
+  return s.core_margin > 0.0 ? s.core_margin : 2.0 * s.mean_diameter;
 }
 
 double SpecimenSolidFraction(double solids_volume, double mold_diameter, double height,

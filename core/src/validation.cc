@@ -307,10 +307,14 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string
   c.Range("settle_energy_ratio", s.settle_energy_ratio, 0.0, 1.0, true, "");
   c.Range("settle_max_time", s.settle_max_time, 0.0, 100.0, true, "s");
   c.Range("tilt_time", s.tilt_time, 0.0, 100.0, false, "s");
-  c.Range("load_time", s.load_time, 0.0, 100.0, false, "s", "0: the full pressure at once");
+  if (s.load_time) {
+    c.Range("load_time", *s.load_time, 0.0, 100.0, false, "s", "0: the full pressure at once");
+  }
+  c.Range("core_margin", s.core_margin, 0.0, 0.5 * GyratoryMoldDiameter(s), false, "m", "0: 2 d");
   c.Range("plate_mass", s.plate_mass, 0.0, 1e6, false, "kg", "0: the specimen's mass");
   c.Range("plate_damping_ratio", s.plate_damping_ratio, 0.0, 100.0, false, "");
   c.Range("sample_interval", s.sample_interval, 0.0, 1e4, false, "s", "0: 1/100 gyration");
+  c.Range("samples_per_decade", s.samples_per_decade, 0.0, 100.0, false, "", "0: uniform only");
   const double sample_interval =
       s.sample_interval > 0.0 ? s.sample_interval
                               : (s.gyration_speed > 0.0 ? 0.01 / s.gyration_speed : 1.0);

@@ -1,5 +1,7 @@
 #include "daemon/sample_proto.h"
 
+#include <limits>
+
 #include "spec_conversion.h"
 
 namespace gyrocomp::server::daemon {
@@ -19,6 +21,8 @@ core::CompactionSample SampleFromProto(const v1::CompactionSample& s) {
   out.coordination = s.coordination();
   out.kinetic_energy = s.kinetic_energy();
   out.max_overlap_ratio = s.max_overlap_ratio();
+  out.core_solid_fraction = s.has_core_solid_fraction() ? s.core_solid_fraction()
+                                                        : std::numeric_limits<double>::quiet_NaN();
   return out;
 }
 

@@ -17,6 +17,7 @@ set(CORE_TESTS
   threads_test
   vector_kernel_test
   integrator_test
+  core_region_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)

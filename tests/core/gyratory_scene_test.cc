@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "gyrocomp/core/analysis/compaction_analysis.h"
@@ -164,6 +165,82 @@ TEST(GyratoryProtocol, CancellationStopsTheRunPromptly) {
   const GyratoryResult r = RunGyratory(s, hooks);
   EXPECT_EQ(r.stop_reason, "cancelled");
   EXPECT_FALSE(r.failure.has_value());
+}
+
+// The time at which phi has made 90% of its rise from t = 0 to t_end.
+double KneeTime(const GyratoryResult& r, double t_end) {
+  const double phi0 = r.samples.front().solid_fraction;
+  double phi_end = phi0;
+  for (const CompactionSample& c : r.samples) {
+    if (c.time <= t_end) phi_end = c.solid_fraction;
+  }
+  for (const CompactionSample& c : r.samples) {
+    if (c.solid_fraction >= phi0 + 0.9 * (phi_end - phi0)) return c.time;
+  }
+  return INFINITY;
+}
+
+// The knee of phi(t) comes from the packing, not from the load ramp
+// (PHYSICS.md section 4): with the automatic ramp (tau_i / 4) phi makes 90%
+// of its loading rise within a tau_i of a step load's time (4.5 tau_i
+// here), while a ramp of 10 tau_i (the old default of 10 ms is 10 tau_i at
+// 10 kPa) delays it by about the ramp (a 2 tau_i ramp, tried, by 2 tau_i).
+// Also checks the log-spaced samples on the way.
+TEST(GyratoryLoading, AShortRampLeavesTheKneeWhereAStepLoadPutsIt) {
+  GyratorySpec s = Tiny();
+  const double tau_i = ComputeTimeScales(s).inertial_time;
+  s.duration = 40.0 * tau_i;
+  s.sample_interval = 0.5 * tau_i;
+  s.histogram_times.clear();
+  auto knee = [&](std::optional<double> load_time, int per_decade) {
+    GyratorySpec run = s;
+    run.load_time = load_time;
+    run.samples_per_decade = per_decade;
+    const GyratoryResult r = RunGyratory(run);
+    EXPECT_FALSE(r.failure.has_value()) << r.failure->message;
+    if (per_decade > 0) {
+      // Log-spaced from 0.1 tau_i while the spacing is below the interval,
+      // then uniform (each sample at the first step past its time).
+      const double dt = r.statistics.time_step.time_step;
+      const std::size_t n = r.samples.size();
+      EXPECT_GT(n, 10u);
+      if (n > 10) {
+        EXPECT_NEAR(r.samples[1].time, 0.1 * tau_i, dt);
+        EXPECT_NEAR(r.samples[2].time / r.samples[1].time, std::pow(10.0, 1.0 / per_decade),
+                    0.05);
+        EXPECT_NEAR(r.samples[n - 2].time - r.samples[n - 3].time, s.sample_interval, dt);
+      }
+    }
+    return KneeTime(r, s.duration) / tau_i;
+  };
+  const double step = knee(0.0, 0);
+  const double automatic = knee(std::nullopt, 5);
+  const double slow = knee(10.0 * tau_i, 0);
+  EXPECT_NEAR(automatic, step, 1.0) << "knees in tau_i: step " << step << ", automatic "
+                                     << automatic << ", 10 tau_i ramp " << slow;
+  EXPECT_GT(slow - step, 4.0) << "knees in tau_i: step " << step << ", 10 tau_i ramp " << slow;
+  EXPECT_LT(step, analysis::kPostLoadingInertialTimes);
+}
+
+// The core region's phi is reported beside the whole specimen's, and in a
+// specimen 8 d across it is the denser of the two (the wall layers are loose).
+TEST(GyratoryProtocol, ReportsTheCoreSolidFraction) {
+  GyratorySpec s = Tiny();
+  s.core_margin = 1.0 * s.mean_diameter;  // the tiny specimen is only a few d tall
+  s.duration = 0.01;
+  s.histogram_times.clear();
+  const GyratoryResult r = RunGyratory(s);
+  ASSERT_FALSE(r.failure.has_value());
+  for (const CompactionSample& c : r.samples) {
+    ASSERT_TRUE(std::isfinite(c.core_solid_fraction)) << c.time;
+    EXPECT_GT(c.core_solid_fraction, c.solid_fraction) << c.time;
+    EXPECT_LT(c.core_solid_fraction, 0.74) << c.time;
+  }
+  // A margin that leaves no core: NaN, not a number that reads as phi.
+  s.core_margin = 0.5 * GyratoryMoldDiameter(s);
+  const GyratoryResult none = RunGyratory(s);
+  ASSERT_FALSE(none.failure.has_value());
+  EXPECT_TRUE(std::isnan(none.samples.back().core_solid_fraction));
 }
 
 // The golden curve: phi(t) of the tiny run, fixed seed.

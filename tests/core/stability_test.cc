@@ -99,7 +99,7 @@ bool ExpectStableOrStopped(const std::string& label, const GyratorySpec& s,
     EXPECT_LT(c.solid_fraction, 0.72) << label << " at t = " << c.time;
     EXPECT_LT(c.max_overlap_ratio, s.guards.max_overlap_ratio) << label << " at t = " << c.time;
     EXPECT_GE(c.kinetic_energy, 0.0) << label;
-    if (c.time >= s.load_time + 0.5 * (s.duration - s.load_time)) {
+    if (c.time >= *s.load_time + 0.5 * (s.duration - *s.load_time)) {
       // Quasi-static after the ramp: the kinetic energy is a tiny part of
       // the work scale sigma A H, and the plate carries sigma_n.
       EXPECT_LT(c.kinetic_energy, 1e-3 * work_scale) << label << " at t = " << c.time;

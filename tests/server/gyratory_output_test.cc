@@ -43,6 +43,7 @@ v1::GyratoryResult SomeResult() {
     s->set_coordination(4.5);
     s->set_kinetic_energy(1e-6);
     s->set_max_overlap_ratio(0.004);
+    s->set_core_solid_fraction(0.6 + 0.001 / 7.0 * k);
   }
   for (int k = 0; k < 2; ++k) {
     v1::GyrationRow* g = r.add_gyrations();
@@ -62,11 +63,12 @@ TEST(CurveCsvTest, HasTheDocumentedColumnsAndReadsBackExactly) {
   EXPECT_THAT(rows[0],
               ElementsAre("t_s", "t_hat", "t_tilde", "gyrations", "height_mm", "solid_fraction",
                           "visco_plastic_solid_fraction", "pressure_kpa", "pressure_rms_kpa",
-                          "coordination", "kinetic_energy_j", "max_overlap_ratio"));
+                          "coordination", "kinetic_energy_j", "max_overlap_ratio",
+                          "core_solid_fraction"));
   for (int k = 0; k < 3; ++k) {
     const auto& row = rows[static_cast<std::size_t>(k) + 1];
     const v1::CompactionSample& s = result.samples(k);
-    ASSERT_EQ(row.size(), 12u);
+    ASSERT_EQ(row.size(), 13u);
     EXPECT_EQ(Number(row[0]), s.t());
     EXPECT_EQ(Number(row[1]), s.t_hat());
     EXPECT_EQ(Number(row[2]), s.t_tilde());
@@ -79,6 +81,7 @@ TEST(CurveCsvTest, HasTheDocumentedColumnsAndReadsBackExactly) {
     EXPECT_EQ(Number(row[9]), s.coordination());
     EXPECT_EQ(Number(row[10]), s.kinetic_energy());
     EXPECT_EQ(Number(row[11]), s.max_overlap_ratio());
+    EXPECT_EQ(Number(row[12]), s.core_solid_fraction());
   }
 }
 
@@ -87,7 +90,15 @@ TEST(CurveCsvTest, AnUnanalysedSampleHasAnEmptyViscoPlasticCell) {
   result.mutable_samples(1)->clear_visco_plastic_solid_fraction();
   const auto rows = ParseCsv(CurveCsv(result));
   EXPECT_EQ(rows[2][6], "");
-  EXPECT_EQ(rows[2].size(), 12u);
+  EXPECT_EQ(rows[2].size(), 13u);
+}
+
+TEST(CurveCsvTest, ASampleWithoutACoreHasAnEmptyCoreCell) {
+  v1::GyratoryResult result = SomeResult();
+  result.mutable_samples(1)->clear_core_solid_fraction();
+  const auto rows = ParseCsv(CurveCsv(result));
+  EXPECT_EQ(rows[2][12], "");
+  EXPECT_NE(rows[1][12], "");
 }
 
 TEST(GyrationsCsvTest, HasTheDocumentedColumns) {
@@ -202,10 +213,11 @@ TEST(SummaryTest, NamesTheStopTheFitsTheTimeScalesAndTheCorrection) {
   EXPECT_THAT(text, HasSubstr("final phi = 0.5807"));
   EXPECT_THAT(text, HasSubstr("stretched_exponential"));
   EXPECT_THAT(text, HasSubstr("R^2 = 0.98765"));
-  EXPECT_THAT(text, HasSubstr("not converged: too few points"));
+  EXPECT_THAT(text, HasSubstr("failed: too few points"));
   // The fit that found no solution shows no R^2 (0 here, as older results
   // stored it; NaN now).
-  EXPECT_THAT(text, ContainsRegex("log_linear +R\\^2 = - +not converged"));
+  EXPECT_THAT(text, ContainsRegex("log_linear +R\\^2 = - +failed"));
+  EXPECT_THAT(text, ContainsRegex("knight +R\\^2 = 0.98765 +identified"));
   EXPECT_THAT(text, HasSubstr("best law: knight"));
   EXPECT_THAT(text, HasSubstr("tau_s = 36.5 s"));
   EXPECT_THAT(text, HasSubstr("tau_v"));

@@ -294,7 +294,7 @@ TEST_F(GyrocompSimTest, GyratorySmallWritesTheResultAndBothCsvs) {
   const Csv curve = ParseCsv(ReadFile(curve_path));
   ASSERT_GE(curve.size(), 2u);
   const std::vector<std::string>& header = curve[0];
-  EXPECT_EQ(header.size(), 12u);
+  EXPECT_EQ(header.size(), 13u);
   const std::size_t t_col = Column(header, "t_s");
   const std::size_t n_col = Column(header, "gyrations");
   const std::size_t h_col = Column(header, "height_mm");

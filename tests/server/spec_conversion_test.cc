@@ -462,6 +462,8 @@ v1::GyratoryScene EveryGyratoryFieldSet() {
   g.set_plate_damping_ratio(0.7);
 
   g.set_sample_interval(0.004);
+  g.set_samples_per_decade(8);
+  g.set_core_margin_d(1.5);
   g.add_histogram_times(0.5);
   g.add_histogram_times(1.5);
   g.set_histogram_bins(30);
@@ -521,11 +523,13 @@ TEST(GyratoryFromProtoTest, EveryFieldReachesCoreInSIUnits) {
   EXPECT_DOUBLE_EQ(s.settle_max_time, 1.5);
   EXPECT_TRUE(s.settle_in_fluid);
   EXPECT_DOUBLE_EQ(s.tilt_time, 0.05);
-  EXPECT_DOUBLE_EQ(s.load_time, 0.03);
+  EXPECT_DOUBLE_EQ(*s.load_time, 0.03);
   EXPECT_DOUBLE_EQ(s.plate_mass, 0.8);
   EXPECT_DOUBLE_EQ(s.plate_damping_ratio, 0.7);
 
   EXPECT_DOUBLE_EQ(s.sample_interval, 0.004);
+  EXPECT_EQ(s.samples_per_decade, 8);
+  EXPECT_DOUBLE_EQ(s.core_margin, 1.5 * s.mean_diameter);
   EXPECT_EQ(s.histogram_times, (std::vector<double>{0.5, 1.5}));
   EXPECT_EQ(s.histogram_bins, 30);
 
@@ -720,8 +724,8 @@ TEST(ValidateGyratorySceneTest, AMinimalSceneIsValid) {
 // A result (and analysis) with every field set to something non-zero.
 core::GyratoryResult SomeGyratoryResult() {
   core::GyratoryResult r;
-  r.samples.push_back({0.0, 0.0, 0.0, 0.0, 0.03, 0.58, 1e5, 2e3, 4.5, 1e-6, 0.004});
-  r.samples.push_back({0.02, 2.8, 3.1, 0.01, 0.0299, 0.581, 1.01e5, 1.5e3, 4.6, 2e-6, 0.005});
+  r.samples.push_back({0.0, 0.0, 0.0, 0.0, 0.03, 0.58, 1e5, 2e3, 4.5, 1e-6, 0.004, 0.6});
+  r.samples.push_back({0.02, 2.8, 3.1, 0.01, 0.0299, 0.581, 1.01e5, 1.5e3, 4.6, 2e-6, 0.005, 0.605});
   r.gyrations.push_back({0, 0.0, 0.03, 0.58, 42.0});
   r.gyrations.push_back({1, 2.0, 0.029, 0.6, 40.0});
   r.stages.push_back({"settle", 0.4, 0.57, 1e-9, 3.5, "kinetic energy below 1e-06 N m g d"});
@@ -766,12 +770,18 @@ core::analysis::CompactionAnalysis SomeAnalysis() {
   f.points = 40;
   f.t_min = 0.01;
   f.t_max = 0.5;
+  f.identifiable = true;
+  f.max_correlation = 0.9;
+  f.most_correlated = "phi_f,tau";
   a.fits.fits = {f};
   a.fits.best = "knight";
   a.per_gyration = f;
   a.per_gyration.law = CompactionLaw::kLogLinear;
   a.per_gyration.t_min = 1.0;
   a.per_gyration.t_max = 20.0;
+  a.post_loading_start = 0.015;
+  a.creep = {1.1e-3, 1.5e-4, 0.8, 0.015, 0.5, 30};
+  a.core_creep = {3e-4, 1e-4, 0.7, 0.015, 0.5, 30};
   return a;
 }
 
@@ -813,6 +823,8 @@ TEST(GyratoryToProtoTest, EveryValueReachesTheMessage) {
   EXPECT_EQ(s.coordination(), 4.6);
   EXPECT_EQ(s.kinetic_energy(), 2e-6);
   EXPECT_EQ(s.max_overlap_ratio(), 0.005);
+  ASSERT_TRUE(s.has_core_solid_fraction());
+  EXPECT_EQ(s.core_solid_fraction(), 0.605);
 
   ASSERT_EQ(r.gyrations_size(), 2);
   EXPECT_EQ(r.gyrations(1).gyration(), 1);
@@ -878,6 +890,17 @@ TEST(GyratoryToProtoTest, EveryValueReachesTheMessage) {
   EXPECT_EQ(fits.per_gyration().law(), "log_linear");
   EXPECT_EQ(fits.per_gyration().window_start(), 1.0);
   EXPECT_EQ(fits.per_gyration().window_end(), 20.0);
+  EXPECT_TRUE(f.identifiable());
+  EXPECT_EQ(f.max_correlation(), 0.9);
+  EXPECT_EQ(f.most_correlated(), "phi_f,tau");
+  EXPECT_EQ(fits.post_loading_start(), 0.015);
+  EXPECT_EQ(fits.creep().slope(), 1.1e-3);
+  EXPECT_EQ(fits.creep().standard_error(), 1.5e-4);
+  EXPECT_EQ(fits.creep().residual_autocorrelation(), 0.8);
+  EXPECT_EQ(fits.creep().window_start(), 0.015);
+  EXPECT_EQ(fits.creep().window_end(), 0.5);
+  EXPECT_EQ(fits.creep().points(), 30);
+  EXPECT_EQ(fits.core_creep().slope(), 3e-4);
 
   EXPECT_EQ(r.particle_count(), 300);
   EXPECT_EQ(r.mold_diameter(), 0.04);

@@ -190,22 +190,27 @@ def _summary(result: Result) -> str:
     lines.append(f"particles: {result.particle_count}, steps: {result.stats.steps}, "
                  f"wall: {result.stats.wall_seconds:.2f} s, {result.stats.ns_per_particle_step:.1f} ns/particle-step")
     if result.fits:
-        lines.append(f"best fit: {result.best_fit or 'none converged'}")
+        lines.append(f"best fit: {result.best_fit or 'none identifiable'}")
     return "\n".join(lines)
 
 
 def _fit_table(result: Result) -> str:
-    rows = [f"{'law':<22} {'conv':<5} {'R^2':>8} {'RMSE':>10} {'AIC':>10}  parameters (± SE)"]
+    rows = [f"{'law':<22} {'status':<16} {'R^2':>8} {'RMSE':>10} {'AIC':>10}  parameters (± SE)"]
     for fit in result.fits.values():
         params = ", ".join(f"{k}={v:.4g}±{fit.standard_errors[k]:.2g}" for k, v in fit.parameters.items())
-        if not fit.converged:
-            params = fit.message or params
         if fit.solved:
             scores = f"{fit.r_squared:8.4f} {fit.rmse:10.3g} {fit.aic:10.4g}"
-        else:  # no solution: no scores to show
+        else:  # no solution: no scores to show, only why
             scores = f"{'-':>8} {'-':>10} {'-':>10}"
-        rows.append(f"{fit.law:<22} {'yes' if fit.converged else 'no':<5} {scores}  {params}")
+            params = fit.message
+        rows.append(f"{fit.law:<22} {fit.status:<16} {scores}  {params}")
+        if fit.solved and not fit.identifiable and fit.message:
+            rows.append(f"{'':<22} {fit.message}")
     rows.append(f"best: {result.best_fit or 'none'}; fits use t >= {result.fit_start:.4g} s")
+    for name, creep in (("whole", result.creep), ("core", result.core_creep)):
+        if creep is not None and creep.points >= 3:
+            rows.append(f"creep d phi / d ln t ({name}), t = {creep.window[0]:.3g}..{creep.window[1]:.3g} s: "
+                        f"{creep.slope:.3g} ± {creep.standard_error:.2g}")
     return "\n".join(rows)
 
 

@@ -3,7 +3,8 @@
 - :func:`plot_compaction`: phi against t, T_hat or T_tilde for one or several results;
 - :func:`plot_collapse`: the visco-plastic collapse, phi - Delta phi_e against T_tilde;
 - :func:`plot_histograms`: normal contact force distributions P(f / <f>);
-- :func:`plot_fits`: the data with each converged compaction law and its R^2.
+- :func:`plot_fits`: the data with each fitted compaction law and its R^2
+  (dashed where the window does not identify its parameters).
 
 Several results are labelled by what varies between them
 ("100 kPa, 30 rpm, 100 cP"); what they share goes in the title. Each function
@@ -144,11 +145,19 @@ def _title(base: str, common: str) -> str:
     return f"{base}\n({common})" if common else base
 
 
+def _has_core(result: object) -> bool:
+    values = getattr(result, "core_solid_fraction", None)
+    return values is not None and bool(np.isfinite(values).any())
+
+
 def plot_compaction(results: Results, x: str = "T_tilde", path: PathLike = None, *,
-                    logx: bool = True, visco_plastic: bool = False,
+                    logx: bool = True, visco_plastic: bool = False, core: bool = True,
                     title: Optional[str] = None) -> Union[str, Figure]:
     """Compaction curves phi (or, with ``visco_plastic``, phi - Delta phi_e)
-    against ``x`` (``"t"``, ``"T_hat"``, ``"T_tilde"`` or ``"gyrations"``)."""
+    against ``x`` (``"t"``, ``"T_hat"``, ``"T_tilde"`` or ``"gyrations"``).
+    With ``core`` (the default), each curve's core region (2 d from the mold
+    and the plates) is drawn beside it, dashed in the same colour, where the
+    result has one (the elastic correction is the same for both)."""
     if x not in X_AXES:
         raise ValueError(f"x must be one of {', '.join(X_AXES)}, not {x!r}")
     items = _as_list(results)
@@ -164,7 +173,15 @@ def plot_compaction(results: Results, x: str = "T_tilde", path: PathLike = None,
             if logx:
                 xs, ys = _positive(xs, ys)
             shown.extend(xs)
-            axes.plot(xs, ys, label=name, **_style(k, len(xs)))
+            line, = axes.plot(xs, ys, label=f"{name}, whole" if core and _has_core(result) else name,
+                              **_style(k, len(xs)))
+            if core and _has_core(result):
+                xc = getattr(result, attribute)
+                yc = result.core_solid_fraction - (result.delta_phi_e if visco_plastic else 0.0)
+                if logx:
+                    xc, yc = _positive(xc, yc)
+                axes.plot(xc, yc, color=line.get_color(), linestyle="--", linewidth=1.2,
+                          label=f"{name}, core")
         if logx:
             axes.set_xscale("log")
             _log_axis(axes.xaxis, shown)
@@ -230,8 +247,9 @@ def plot_histograms(results: Results, path: PathLike = None, *, logy: bool = Tru
 
 def plot_fits(results: Results, path: PathLike = None, *, logx: bool = True,
               title: Optional[str] = None) -> Union[str, Figure]:
-    """phi against t with each converged fitted law over its window and its
-    R^2 in the legend (one panel per result)."""
+    """phi against t (and the core's phi, where there is a core) with each
+    fitted law over its window and its R^2 in the legend, dashed where the
+    window does not identify it (one panel per result)."""
     items = _as_list(results)
     names, common = labels(items)
     columns = 1 if len(items) == 1 else 2
@@ -243,17 +261,26 @@ def plot_fits(results: Results, path: PathLike = None, *, logx: bool = True,
             t, phi = (_positive(result.t, result.solid_fraction) if logx
                       else (result.t, result.solid_fraction))
             axes.plot(t, phi, "o", color="0.35", markersize=3, label="simulation", zorder=1)
-            not_converged = []
+            if _has_core(result):
+                tc, phic = (_positive(result.t, result.core_solid_fraction) if logx
+                            else (result.t, result.core_solid_fraction))
+                axes.plot(tc, phic, ".", color="0.65", markersize=2, label="core region", zorder=1)
+            failed = []
             for law, fit in result.fits.items():
-                if not fit.converged:
-                    not_converged.append(TITLES.get(law, law))
+                if not fit.solved:
+                    failed.append(TITLES.get(law, law))
                     continue
                 lo, hi = fit.window
                 lo = max(lo, t.min()) if len(t) else lo
                 grid = np.geomspace(lo, hi, 200) if logx and lo > 0 else np.linspace(lo, hi, 200)
                 best = " (best)" if law == result.best_fit else ""
-                axes.plot(grid, fit(grid), linewidth=1.8, zorder=2,
-                          label=f"{TITLES.get(law, law)}: $R^2$ = {fit.r_squared:.4f}{best}")
+                # A law the window does not determine still fits: drawn thin and
+                # dashed, its numbers marked as not identifiable.
+                style = ({"linewidth": 1.8} if fit.identifiable
+                         else {"linewidth": 1.0, "linestyle": "--"})
+                note = "" if fit.identifiable else " (not identifiable here)"
+                axes.plot(grid, fit(grid), zorder=2, **style,
+                          label=f"{TITLES.get(law, law)}: $R^2$ = {fit.r_squared:.4f}{best}{note}")
             if result.fit_start > 0:
                 axes.axvline(result.fit_start, color="0.5", linestyle="--", linewidth=1,
                              label=f"fit start, t = {result.fit_start:.3g} s")
@@ -263,8 +290,8 @@ def plot_fits(results: Results, path: PathLike = None, *, logx: bool = True,
             axes.set_xlabel(X_AXES["t"][1])
             axes.set_ylabel(PHI_LABEL)
             heading = f"Compaction-law fits\n({name})" if len(items) == 1 else name
-            if not_converged:
-                heading += f"\nnot converged: {', '.join(not_converged)}"
+            if failed:
+                heading += f"\nno solution: {', '.join(failed)}"
             axes.set_title(title or heading)
             axes.legend(loc="best")
         if len(items) > 1 and not title:

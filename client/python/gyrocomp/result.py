@@ -24,6 +24,8 @@ from gyrocomp.v1 import result_pb2, spec_pb2
 
 # Every CompactionSample field, in the proto's order.
 SAMPLE_FIELDS = tuple(f.name for f in result_pb2.CompactionSample.DESCRIPTOR.fields)
+# Sample fields that may be absent (NaN then): not analysed, or no core region.
+OPTIONAL_SAMPLE_FIELDS = ("visco_plastic_solid_fraction", "core_solid_fraction")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -55,6 +57,9 @@ class Fit:
     aic: float
     points: int
     window: tuple[float, float]  # s (per gyration: N)
+    identifiable: bool = False
+    max_correlation: float = math.nan
+    most_correlated: str = ""
 
     @classmethod
     def from_proto(cls, fit: result_pb2.CompactionFit) -> "Fit":
@@ -70,7 +75,20 @@ class Fit:
             aic=fit.aic,
             points=fit.points,
             window=(fit.window_start, fit.window_end),
+            # Results stored before the field: a converged fit with no message.
+            identifiable=fit.identifiable or (fit.converged and not fit.message),
+            max_correlation=fit.max_correlation,
+            most_correlated=fit.most_correlated,
         )
+
+    @property
+    def status(self) -> str:
+        """``"identified"``; ``"not identifiable"`` (a solution the window does
+        not determine: ``message`` says why, the numbers are kept); or
+        ``"failed"`` (no solution: ``message`` says why)."""
+        if self.identifiable:
+            return "identified"
+        return "not identifiable" if self.solved else "failed"
 
     @property
     def solved(self) -> bool:
@@ -82,6 +100,23 @@ class Fit:
     def __call__(self, t: np.ndarray) -> np.ndarray:
         """phi at ``t`` (s; for the per-gyration fit, N) by this law."""
         return laws.evaluate(self.law, t, self.parameters)
+
+
+@dataclasses.dataclass(frozen=True)
+class CreepSlope:
+    """d phi / d ln t over the post-loading window, with its standard error
+    (allowing for the samples' lag-1 autocorrelation)."""
+
+    slope: float
+    standard_error: float
+    residual_autocorrelation: float
+    window: tuple[float, float]  # s
+    points: int
+
+    @classmethod
+    def from_proto(cls, c: result_pb2.CreepSlope) -> "CreepSlope":
+        return cls(c.slope, c.standard_error, c.residual_autocorrelation,
+                   (c.window_start, c.window_end), c.points)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -154,8 +189,8 @@ class Result:
         self.stop_reason = g.stop_reason
         self.failure = g.failure.message if g.HasField("failure") else ""
         for name in SAMPLE_FIELDS:
-            if name == "visco_plastic_solid_fraction":
-                values = [s.visco_plastic_solid_fraction if s.HasField(name) else np.nan for s in g.samples]
+            if name in OPTIONAL_SAMPLE_FIELDS:
+                values = [getattr(s, name) if s.HasField(name) else np.nan for s in g.samples]
             else:
                 values = [getattr(s, name) for s in g.samples]
             setattr(self, name, np.asarray(values, dtype=float))
@@ -170,6 +205,9 @@ class Result:
         self.best_fit = g.fits.best
         self.fit_start = g.fits.fit_start
         self.per_gyration_fit = Fit.from_proto(g.fits.per_gyration) if g.fits.HasField("per_gyration") else None
+        self.post_loading_start = g.fits.post_loading_start
+        self.creep = CreepSlope.from_proto(g.fits.creep) if g.fits.HasField("creep") else None
+        self.core_creep = CreepSlope.from_proto(g.fits.core_creep) if g.fits.HasField("core_creep") else None
         self.histograms = [
             Histogram(h.t, h.mean_force, h.contacts, np.asarray(h.edges, dtype=float),
                       np.asarray(h.density, dtype=float), np.asarray(h.counts, dtype=int))
@@ -190,6 +228,11 @@ class Result:
     @property
     def phi(self) -> np.ndarray:
         return self.solid_fraction  # type: ignore[attr-defined]
+
+    @property
+    def phi_core(self) -> np.ndarray:
+        """phi of the core region (NaN where the specimen has none)."""
+        return self.core_solid_fraction  # type: ignore[attr-defined]
 
     @property
     def T_hat(self) -> np.ndarray:  # noqa: N802 (the paper's symbol)
@@ -234,6 +277,7 @@ CURVE_COLUMNS = (
     ("pressure_kpa", "pressure", 1e-3), ("pressure_rms_kpa", "pressure_rms", 1e-3),
     ("coordination", "coordination", 1.0), ("kinetic_energy_j", "kinetic_energy", 1.0),
     ("max_overlap_ratio", "max_overlap_ratio", 1.0),
+    ("core_solid_fraction", "core_solid_fraction", 1.0),
 )
 
 

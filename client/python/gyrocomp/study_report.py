@@ -495,13 +495,14 @@ def _fit_rows(runs: Sequence[StudyRun], law: str) -> tuple[list[str], list[list[
         p, n, eta = _key(run)
         if fit is None:
             continue
-        if not fit.converged:
-            rows.append([f"{p:g}", f"{n:g}", f"{eta:g}", f"no: {fit.message}"] + [""] * (len(names) + 2))
+        if not fit.solved:
+            rows.append([f"{p:g}", f"{n:g}", f"{eta:g}", f"failed: {fit.message}"] + [""] * (len(names) + 2))
             continue
         cells = [f"{fit.parameters[k]:.4g} ± {fit.standard_errors[k]:.2g}" for k in names]
         best = " (best)" if law == run.result.best_fit else ""  # type: ignore[union-attr]
-        rows.append([f"{p:g}", f"{n:g}", f"{eta:g}", "yes" + best] + cells + [f"{fit.r_squared:.4f}", f"{fit.rmse:.2g}"])
-    return ["σ_n kPa", "n rpm", "η_f cP", "converged"] + names + ["R²", "RMSE"], rows
+        status = "yes" + best if fit.identifiable else f"not identifiable: {fit.message}"
+        rows.append([f"{p:g}", f"{n:g}", f"{eta:g}", status] + cells + [f"{fit.r_squared:.4f}", f"{fit.rmse:.2g}"])
+    return ["σ_n kPa", "n rpm", "η_f cP", "identified"] + names + ["R²", "RMSE"], rows
 
 
 FORMULAS = {

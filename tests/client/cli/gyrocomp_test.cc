@@ -187,7 +187,7 @@ const std::vector<std::string> kTinyFlags = {
     "--diameter",        "2mm",    "--particles", "150",   "--mold-diameter", "16mm",
     "--speed",           "100rpm", "--pressure",  "10kPa", "--viscosity",     "0cP",
     "--stiffness-scale", "0.005",  "--seed",      "1",     "--duration",      "20ms",
-    "--sample-interval", "2ms"};
+    "--sample-interval", "2ms",    "--load-time", "10ms"};
 
 std::vector<std::string> Concat(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -335,11 +335,12 @@ TEST_F(GyrocompCliTest, SubmitWatchesToTheEndAndEveryOutputReadsBackAsGetResult)
   EXPECT_THAT(rows[0], ::testing::ElementsAre("t_s", "t_hat", "t_tilde", "gyrations", "height_mm",
                                               "solid_fraction", "visco_plastic_solid_fraction",
                                               "pressure_kpa", "pressure_rms_kpa", "coordination",
-                                              "kinetic_energy_j", "max_overlap_ratio"));
+                                              "kinetic_energy_j", "max_overlap_ratio",
+                                              "core_solid_fraction"));
   for (int i = 0; i < direct.gyratory().samples_size(); ++i) {
     const v1::CompactionSample& s = direct.gyratory().samples(i);
     const auto& row = rows[static_cast<std::size_t>(i) + 1];
-    ASSERT_EQ(row.size(), 12u);
+    ASSERT_EQ(row.size(), 13u);
     EXPECT_EQ(Number(row[0]), s.t());
     EXPECT_EQ(Number(row[3]), s.gyrations());
     EXPECT_DOUBLE_EQ(Number(row[4]), s.height() * 1e3);

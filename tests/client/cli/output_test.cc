@@ -171,7 +171,7 @@ TEST(FitsTable, AFitWithoutASolutionShowsDashesNotNumbers) {
     if (line.rfind("stretched_exponential", 0) != 0) continue;
     ++failed_rows;
     EXPECT_THAT(line,
-                ContainsRegex("t \\[s\\] +- +- +- +- +95 +0\\.012\\.\\.0\\.2 +NO \\(the solver"));
+                ContainsRegex("t \\[s\\] +- +- +- +- +95 +0\\.012\\.\\.0\\.2 +failed \\(the solver"));
   }
   EXPECT_EQ(failed_rows, 2);
 }

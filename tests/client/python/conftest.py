@@ -34,6 +34,7 @@ TINY = {
         "duration": 0.02,
         "settle_energy_ratio": 1e-3,
         "settle_max_time": 0.1,
+        "load_time": 0.01,
         "sample_interval": 0.002,
     }
 }

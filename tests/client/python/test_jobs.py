@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import gyrocomp
-from gyrocomp.result import SAMPLE_FIELDS
+from gyrocomp.result import OPTIONAL_SAMPLE_FIELDS, SAMPLE_FIELDS
 from gyrocomp.v1 import spec_pb2
 
 from conftest import TINY, tiny
@@ -98,7 +98,9 @@ def test_result_arrays(client, tmp_path):
     for name in SAMPLE_FIELDS:
         values = getattr(result, name)
         assert values.dtype == float and len(values) == len(g.samples) == 11
-        assert np.array_equal(values, [getattr(s, name) for s in g.samples])
+        expected = [getattr(s, name) if name not in OPTIONAL_SAMPLE_FIELDS or s.HasField(name) else np.nan
+                    for s in g.samples]
+        assert np.array_equal(values, expected, equal_nan=True), name
     assert np.all(np.diff(result.t) > 0)
     assert np.allclose(result.delta_phi_e, g.elastic.delta_phi, rtol=1e-6) or np.allclose(
         result.delta_phi_e, g.elastic.monte_carlo_delta_phi, rtol=1e-6)

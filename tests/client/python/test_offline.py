@@ -157,7 +157,8 @@ def synthetic_result(pressure_kpa: float = 10.0, job_id: str = "synthetic") -> g
         phi = 0.60 - 0.05 * math.exp(-t / 0.03 * scale) - 0.02 * math.exp(-t / 0.2)
         s = g.samples.add(t=t, t_hat=t * 99, t_tilde=t * 970 * scale, gyrations=t / 0.6, height=0.008,
                           solid_fraction=phi, visco_plastic_solid_fraction=phi - 0.006, pressure=pressure_kpa * 1e3,
-                          pressure_rms=50, coordination=4 + k / 100, kinetic_energy=1e-6, max_overlap_ratio=0.01)
+                          pressure_rms=50, coordination=4 + k / 100, kinetic_energy=1e-6, max_overlap_ratio=0.01,
+                          core_solid_fraction=phi + 0.04)
         del s
     g.gyrations.add(gyration=0, t=0, height=0.0081, solid_fraction=0.53, air_voids_percent=47)
     mehta = g.fits.laws.add(law="mehta", converged=True, rmse=1e-4, r_squared=0.999, aic=-900, points=90,
@@ -196,6 +197,7 @@ def test_result_arrays_match_the_proto(tmp_path):
         assert isinstance(values, np.ndarray) and len(values) == len(samples) == len(result)
         assert values[7] == pytest.approx(getattr(samples[7], name))
     assert result.phi is result.solid_fraction and result.T_tilde is result.t_tilde
+    assert result.phi_core is result.core_solid_fraction
     assert result.delta_phi_e == pytest.approx(np.full(len(result), 0.006))
     assert result.fits["mehta"].parameters["a0"] == 0.60 and result.best_fit == "mehta"
     assert result.fits["mehta"](np.array([0.1]))[0] == pytest.approx(result.phi[50], abs=1e-9)
@@ -226,9 +228,9 @@ def test_a_fit_without_a_solution_shows_no_scores():
     assert not result.fits["stretched_exponential"].solved
     table = _fit_table(result)
     rows = {line.split()[0]: line for line in table.splitlines()[1:-1]}
-    assert re.search(r"mehta\s+yes\s+0\.9990\s+0\.0001\s+-900", rows["mehta"]), rows["mehta"]
-    assert re.search(r"knight\s+no\s+-\s+-\s+-\s+did not converge$", rows["knight"]), rows["knight"]
-    assert re.search(r"stretched_exponential\s+no\s+-\s+-\s+-\s+the solver failed$",
+    assert re.search(r"mehta\s+identified\s+0\.9990\s+0\.0001\s+-900", rows["mehta"]), rows["mehta"]
+    assert re.search(r"knight\s+failed\s+-\s+-\s+-\s+did not converge$", rows["knight"]), rows["knight"]
+    assert re.search(r"stretched_exponential\s+failed\s+-\s+-\s+-\s+the solver failed$",
                      rows["stretched_exponential"]), rows["stretched_exponential"]
     assert "nan" not in table and "0.0000" not in table
 

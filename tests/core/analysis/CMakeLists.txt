@@ -2,6 +2,7 @@
 set(ANALYSIS_TESTS
   compaction_fits_test
   elastic_compaction_test
+  creep_slope_test
 )
 foreach(name ${ANALYSIS_TESTS})
   add_executable(test_core_analysis_${name} ${name}.cc)

@@ -34,6 +34,9 @@ inline v1::JobSpec TinySpec(double duration = 0.02, double sample_interval = 0.0
   g->set_duration(duration);
   g->set_settle_energy_ratio(1e-3);
   g->set_settle_max_time(0.1);
+  // 10 ms (the default before 2026-12-18): a quicker load shocks this
+  // over-softened packing, stopped before it settled, past the 5% overlap guard.
+  g->set_load_time(0.01);
   g->set_sample_interval(sample_interval);
   return spec;
 }

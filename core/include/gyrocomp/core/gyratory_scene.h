@@ -60,12 +60,19 @@ struct GyratorySpec {
   double settle_max_time = 3.0;       // s; settling stops here regardless (reported)
   bool settle_in_fluid = false;       // stages I-III dry (fast), the fluid on from loading
   double tilt_time = 0.02;            // s to tilt the mold to theta
-  double load_time = 0.01;            // s to ramp the plate pressure from 0 to sigma_n
+  // s to ramp the plate pressure from 0 to sigma_n; unset: kLoadTimeInertialTimes
+  // tau_i (short against tau_i, so the ramp sets no time scale of its own).
+  std::optional<double> load_time;
   double plate_mass = 0.0;            // kg; 0: the specimen's mass
   double plate_damping_ratio = 0.1;   // see ServoControl; the bias on the mean is ~ c v / A
 
   // Sampling.
+  double core_margin = 0.0;              // m from the mold and both plates to the core; 0: 2 d
   double sample_interval = 0.0;          // s of stage IV; 0: 1/100 gyration
+  // > 0: before the uniform samples, log-spaced ones (this many per decade of
+  // t) from 0.1 tau_i on, until their spacing reaches sample_interval; a
+  // log-time plot then shows the loading and the slow stage alike.
+  int samples_per_decade = 0;
   std::vector<double> histogram_times;   // s of stage IV (the end is always added)
   int histogram_bins = 24;
 
@@ -84,6 +91,9 @@ struct CompactionSample {
   double coordination = 0.0;
   double kinetic_energy = 0.0;  // J
   double max_overlap_ratio = 0.0;
+  // phi of the core region (core_margin from the mold and both plates); NaN
+  // when the specimen is too small to have one.
+  double core_solid_fraction = 0.0;
 };
 
 struct GyrationRow {
@@ -154,6 +164,16 @@ GyratoryResult RunGyratory(const GyratorySpec& spec, const GyratoryHooks& hooks 
 int GyratoryParticleCount(const GyratorySpec& spec);
 // D, with the 20 d default applied.
 double GyratoryMoldDiameter(const GyratorySpec& spec);
+
+// The automatic load ramp, in inertial times tau_i = d sqrt(rho / sigma_n).
+// Short against tau_i (PHYSICS.md section 4): the knee of phi(t) then lies
+// where a step load puts it (within a quarter tau_i), while the ramp still
+// spreads the first contact of the plate over ~100 steps.
+inline constexpr double kLoadTimeInertialTimes = 0.25;
+// The load ramp a spec runs with, s (the automatic one when unset).
+double GyratoryLoadTime(const GyratorySpec& spec);
+// The core margin a spec runs with, m (2 d when unset).
+double GyratoryCoreMargin(const GyratorySpec& spec);
 
 // phi = sum V_i / V with V = pi (D/2)^2 H / cos(theta): the horizontal
 // section of the tilted mold is an ellipse (PHYSICS.md section 5).

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "gyrocomp/core/analysis/compaction_fits.h"
+#include "gyrocomp/core/analysis/creep_slope.h"
 #include "gyrocomp/core/analysis/elastic_compaction.h"
 #include "gyrocomp/core/gyratory_scene.h"
 
@@ -17,7 +18,16 @@ struct CompactionAnalysis {
   double fit_start = 0.0;             // fits use t >= fit_start (after the loading transient), s
   FitReport fits;                     // phi against t
   FitResult per_gyration;             // log-linear phi against log10 N over completed gyrations
+  // The slow stage: from the later of fit_start and kPostLoadingInertialTimes
+  // tau_i to the end, s; the creep d phi / d ln t of phi and of the core's phi there.
+  double post_loading_start = 0.0;
+  CreepSlope creep;
+  CreepSlope core_creep;  // invalid where the specimen has no core
 };
+
+// The packing's response to the load lasts a few tens of inertial times
+// tau_i = d sqrt(rho / sigma_n) once the load is on (tests/core, knee test).
+inline constexpr double kPostLoadingInertialTimes = 30.0;
 
 CompactionAnalysis AnalyzeCompaction(const GyratorySpec& spec, const GyratoryResult& result);
 

@@ -25,7 +25,16 @@ struct FitParameter {
 struct FitResult {
   CompactionLaw law = CompactionLaw::kMehta;
   bool converged = false;
-  std::string message;       // why not, when not converged; empty otherwise
+  // The window determines the law's parameters: converged, no two parameters
+  // correlated beyond kCorrelationLimit, and every standard error below its
+  // value. A fit with numbers that is not identifiable says why in `message`
+  // ("not identifiable on this window: ..."), in a reader's words.
+  bool identifiable = false;
+  std::string message;       // why not, when not identifiable; empty otherwise
+  // The largest |correlation| between two parameters at the optimum and
+  // their names ("a1,a4"); NaN and empty where it could not be computed.
+  double max_correlation = std::numeric_limits<double>::quiet_NaN();
+  std::string most_correlated;
   std::vector<FitParameter> parameters;
   // NaN where nothing was fitted (too few points, the solver failed from
   // every start), so that a failed fit never reads as a perfect one.
@@ -36,6 +45,12 @@ struct FitResult {
   double t_min = 0.0;        // the window actually fitted
   double t_max = 0.0;
 };
+
+// Parameters correlated beyond this are not determined separately by the window.
+inline constexpr double kCorrelationLimit = 0.999;
+
+// A fit that found a solution (finite parameters and scores), identifiable or not.
+bool HasSolution(const FitResult& fit);
 
 struct FitOptions {
   double t_min = 0.0;  // fit only samples with t_min <= t <= t_max
@@ -57,7 +72,7 @@ FitResult FitLogLinear(const std::vector<double>& t, const std::vector<double>& 
 
 struct FitReport {
   std::vector<FitResult> fits;  // the four laws, in the order above
-  std::string best;             // lowest AIC among the converged, or empty
+  std::string best;             // lowest AIC among the identifiable, or empty
 };
 
 FitReport FitAllLaws(const std::vector<double>& t, const std::vector<double>& phi,
