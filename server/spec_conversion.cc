@@ -442,7 +442,6 @@ v1::GyratoryResult ToProto(const core::GyratoryResult& result,
     fits->set_best(analysis->fits.best);
     fits->set_fit_start(analysis->fit_start);
     ToProto(analysis->per_gyration, fits->mutable_per_gyration());
-    fits->set_post_loading_start(analysis->post_loading_start);
     ToProto(analysis->creep, fits->mutable_creep());
     if (analysis->core_creep.valid()) ToProto(analysis->core_creep, fits->mutable_core_creep());
   }

@@ -12,12 +12,20 @@ constexpr double kTransientTolerance = 0.05;
 
 double FitStart(const GyratorySpec& spec, const GyratoryResult& result) {
   const double load_time = GyratoryLoadTime(spec);
+  const double response = load_time + kPostLoadingInertialTimes * result.time_scales.inertial_time;
+  double settled = load_time;
   for (const CompactionSample& s : result.samples) {
     if (s.time > load_time && std::abs(s.pressure / spec.pressure - 1.0) < kTransientTolerance) {
-      return s.time;
+      settled = s.time;
+      break;
     }
   }
-  return load_time;
+  // On a sample, so that the window's first point is the start.
+  const double start = std::max(settled, response);
+  for (const CompactionSample& s : result.samples) {
+    if (s.time >= start) return s.time;
+  }
+  return start;
 }
 
 }  // namespace
@@ -42,13 +50,10 @@ CompactionAnalysis AnalyzeCompaction(const GyratorySpec& spec, const GyratoryRes
   options.t_min = a.fit_start;
   a.fits = FitAllLaws(t, phi, options);
 
-  a.post_loading_start =
-      std::max(a.fit_start, GyratoryLoadTime(spec) + kPostLoadingInertialTimes *
-                                                         result.time_scales.inertial_time);
-  a.creep = FitCreepSlope(t, phi, a.post_loading_start);
+  a.creep = FitCreepSlope(t, phi, a.fit_start);
   std::vector<double> core;
   for (const CompactionSample& s : result.samples) core.push_back(s.core_solid_fraction);
-  a.core_creep = FitCreepSlope(t, core, a.post_loading_start);
+  a.core_creep = FitCreepSlope(t, core, a.fit_start);
 
   // Labs plot density against log N: the log-linear law over completed gyrations.
   std::vector<double> n, phi_n;

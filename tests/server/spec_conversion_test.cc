@@ -779,7 +779,6 @@ core::analysis::CompactionAnalysis SomeAnalysis() {
   a.per_gyration.law = CompactionLaw::kLogLinear;
   a.per_gyration.t_min = 1.0;
   a.per_gyration.t_max = 20.0;
-  a.post_loading_start = 0.015;
   a.creep = {1.1e-3, 1.5e-4, 0.8, 0.015, 0.5, 30};
   a.core_creep = {3e-4, 1e-4, 0.7, 0.015, 0.5, 30};
   return a;
@@ -893,7 +892,6 @@ TEST(GyratoryToProtoTest, EveryValueReachesTheMessage) {
   EXPECT_TRUE(f.identifiable());
   EXPECT_EQ(f.max_correlation(), 0.9);
   EXPECT_EQ(f.most_correlated(), "phi_f,tau");
-  EXPECT_EQ(fits.post_loading_start(), 0.015);
   EXPECT_EQ(fits.creep().slope(), 1.1e-3);
   EXPECT_EQ(fits.creep().standard_error(), 1.5e-4);
   EXPECT_EQ(fits.creep().residual_autocorrelation(), 0.8);

@@ -205,7 +205,6 @@ class Result:
         self.best_fit = g.fits.best
         self.fit_start = g.fits.fit_start
         self.per_gyration_fit = Fit.from_proto(g.fits.per_gyration) if g.fits.HasField("per_gyration") else None
-        self.post_loading_start = g.fits.post_loading_start
         self.creep = CreepSlope.from_proto(g.fits.creep) if g.fits.HasField("creep") else None
         self.core_creep = CreepSlope.from_proto(g.fits.core_creep) if g.fits.HasField("core_creep") else None
         self.histograms = [

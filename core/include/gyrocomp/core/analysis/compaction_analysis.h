@@ -15,18 +15,19 @@ namespace gyrocomp::core::analysis {
 struct CompactionAnalysis {
   ElasticCompaction elastic;          // at the spec's pressure and (scaled) stiffness
   std::vector<double> visco_plastic;  // phi - Delta phi_e, one per sample
-  double fit_start = 0.0;             // fits use t >= fit_start (after the loading transient), s
+  // Fits and creep use t >= fit_start: the later of the plate pressure first
+  // within 5% of sigma_n and load_time + kPostLoadingInertialTimes tau_i.
+  double fit_start = 0.0;  // s
   FitReport fits;                     // phi against t
   FitResult per_gyration;             // log-linear phi against log10 N over completed gyrations
-  // The slow stage: from the later of fit_start and kPostLoadingInertialTimes
-  // tau_i to the end, s; the creep d phi / d ln t of phi and of the core's phi there.
-  double post_loading_start = 0.0;
+  // The slow stage's creep d phi / d ln t, of phi and of the core's phi.
   CreepSlope creep;
   CreepSlope core_creep;  // invalid where the specimen has no core
 };
 
-// The packing's response to the load lasts a few tens of inertial times
-// tau_i = d sqrt(rho / sigma_n) once the load is on (tests/core, knee test).
+// The packing's response to the load: phi makes 90% of its loading rise by
+// about 5 tau_i (tiny scene, tests/core knee test) to 15 tau_i (the default
+// job), tau_i = d sqrt(rho / sigma_n); twice the latter is taken as over.
 inline constexpr double kPostLoadingInertialTimes = 30.0;
 
 CompactionAnalysis AnalyzeCompaction(const GyratorySpec& spec, const GyratoryResult& result);
