@@ -151,6 +151,11 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
   double next_sample = interval > 0.0 ? interval : spec.duration;
   const double chunk = 1000.0 * sim.time_step();  // between polls of `cancelled`
   while (sim.time() < spec.duration - 0.5 * sim.time_step() && !result.failure) {
+    // A sample time that this step already reached (an interval shorter than
+    // the step) would repeat its row: take the next step's instead.
+    if (!(sim.time() < next_sample - 0.5 * sim.time_step())) {
+      next_sample = sim.time() + sim.time_step();
+    }
     const double target = std::min(next_sample, spec.duration);
     while (sim.time() < target - 0.5 * sim.time_step()) {
       if (auto trip = sim.RunUntil(std::min(target, sim.time() + chunk))) {

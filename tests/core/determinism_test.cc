@@ -61,6 +61,33 @@ TEST(FreeScene, TrajectorySamplesAtTheRequestedInterval) {
   EXPECT_EQ(r.statistics.time_step.binding, "impact");
 }
 
+// Rows fall on steps, so an interval shorter than the step cannot have a
+// row of its own: each step is sampled once, never twice at the same time.
+TEST(FreeScene, TrajectoryIntervalShorterThanTheStepGivesOneRowPerStep) {
+  for (double fraction : {0.3, 0.999, 1.0, 1.7}) {
+    FreeSceneSpec spec = TwoSpheres(0.5);
+    spec.time_step = 1e-6;
+    spec.duration = 2e-4;
+    spec.output.trajectory_interval = fraction * spec.time_step;
+    const FreeSceneResult r = RunFreeScene(spec);
+    ASSERT_FALSE(r.failure.has_value());
+    const std::size_t ids = spec.output.trajectory_particles.size();
+    ASSERT_EQ(r.trajectory.size() % ids, 0u);
+    for (std::size_t k = ids; k < r.trajectory.size(); ++k) {
+      const double before = r.trajectory[k - ids].time;
+      ASSERT_GT(r.trajectory[k].time, before + 0.5 * spec.time_step)
+          << "interval " << fraction << " dt, row " << k;
+    }
+    const auto rows = static_cast<std::int64_t>(r.trajectory.size() / ids);
+    if (fraction <= 1.0) {
+      EXPECT_EQ(rows, r.statistics.steps + 1) << fraction;  // the start, then every step
+    } else {
+      EXPECT_LT(rows, r.statistics.steps) << fraction;
+    }
+    EXPECT_NEAR(r.trajectory.back().time, spec.duration, 0.5 * spec.time_step);
+  }
+}
+
 TEST(FreeScene, CancellationStopsTheRun) {
   int polls = 0;
   const FreeSceneResult r = RunFreeScene(SettlingBox(1), [&] { return ++polls >= 3; });
