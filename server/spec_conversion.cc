@@ -61,6 +61,7 @@ core::PlaneSpec FromProto(const v1::Plane& p) {
   out.area = p.area();
   out.mass = p.mass();
   if (p.has_damping_ratio()) out.damping_ratio = p.damping_ratio();
+  out.rigid = p.rigid();
   return out;
 }
 
@@ -72,6 +73,7 @@ core::CylinderSpec FromProto(const v1::Cylinder& c) {
   out.angular_velocity = FromProto(c.angular_velocity());
   out.material = c.material();
   if (c.has_friction()) out.friction = c.friction();
+  out.rigid = c.rigid();
   return out;
 }
 

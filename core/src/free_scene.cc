@@ -73,6 +73,12 @@ TimeStepLimits TimeStepFor(const FreeSceneSpec& spec, const std::vector<Material
                                                         std::numbers::pi * d * d);
     }
   }
+  for (const PlaneSpec& w : spec.planes) {
+    in.walls.push_back({materials[static_cast<std::size_t>(w.material)], w.rigid});
+  }
+  for (const CylinderSpec& w : spec.cylinders) {
+    in.walls.push_back({materials[static_cast<std::size_t>(w.material)], w.rigid});
+  }
   in.lubrication = spec.lubrication;
   TimeStepLimits limits = ChooseTimeStep(in);
   if (spec.time_step > 0.0) {
@@ -126,6 +132,7 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
     const double friction =
         ps.friction >= 0.0 ? ps.friction : materials[static_cast<std::size_t>(ps.material)].friction;
     Wall w = MakePlane(ps.point, ps.normal, ps.material, friction);
+    w.rigid = ps.rigid;
     w.velocity = ps.velocity;
     if (ps.target_pressure > 0.0) {
       w.servo = ServoControl{ps.target_pressure, ps.area, ps.mass, ps.damping_ratio};
@@ -137,6 +144,7 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
     const double friction =
         cs.friction >= 0.0 ? cs.friction : materials[static_cast<std::size_t>(cs.material)].friction;
     Wall w = MakeCylinder(cs.center, cs.axis, cs.radius, cs.material, friction);
+    w.rigid = cs.rigid;
     if (SquaredNorm(cs.angular_velocity) > 0.0) w.rotation = SteadyRotation{cs.angular_velocity};
     sim.AddWall(w);
   }

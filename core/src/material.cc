@@ -17,6 +17,14 @@ double EffectiveShearModulus(const Material& a, const Material& b) {
   return 1.0 / inv;
 }
 
+double EffectiveYoungsModulusOnRigid(const Material& p) {
+  return p.youngs_modulus / (1.0 - p.poisson_ratio * p.poisson_ratio);
+}
+
+double EffectiveShearModulusOnRigid(const Material& p) {
+  return p.youngs_modulus / (2.0 * (2.0 - p.poisson_ratio) * (1.0 + p.poisson_ratio));
+}
+
 double ShearModulus(const Material& m) { return m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio)); }
 
 double PairRestitution(const Material& a, const Material& b) {

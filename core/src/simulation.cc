@@ -64,10 +64,13 @@ void Simulation::Initialize() {
   wall_params_.assign(walls_.size(), {});
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const Material& mw = materials_.at(static_cast<std::size_t>(walls_[w].material));
+    const bool rigid = walls_[w].rigid;
     for (std::size_t a = 0; a < nm; ++a) {
       const Material& ma = materials_[a];
-      wall_params_[w].push_back({EffectiveYoungsModulus(ma, mw), EffectiveShearModulus(ma, mw),
-                                 damping(PairRestitution(ma, mw)), walls_[w].friction});
+      wall_params_[w].push_back(
+          {rigid ? EffectiveYoungsModulusOnRigid(ma) : EffectiveYoungsModulus(ma, mw),
+           rigid ? EffectiveShearModulusOnRigid(ma) : EffectiveShearModulus(ma, mw),
+           damping(PairRestitution(ma, mw)), walls_[w].friction});
     }
     any_friction |= walls_[w].friction > 0.0;
   }

@@ -167,7 +167,12 @@ void Simulation::RestoreState(ByteReader& in) {
   }
   const auto walls = in.Get<std::uint64_t>();
   if (walls != walls_.size()) throw std::runtime_error("engine state has another wall count");
-  for (Wall& w : walls_) w = GetWall(in, with_integral);
+  for (Wall& w : walls_) {
+    // Rigidity is set up with the scene (its contact constants are), not state.
+    const bool rigid = w.rigid;
+    w = GetWall(in, with_integral);
+    w.rigid = rigid;
+  }
   for (auto& h : wall_history_) {
     h = in.GetVector<Vec3>();
     if (h.size() != n) throw std::runtime_error("engine state has another particle count");

@@ -43,6 +43,14 @@ TimeStepLimits ChooseTimeStep(const TimeStepInputs& in) {
       out.impact = std::min(out.impact, HertzContactDuration(e_star, r_star, m_star,
                                                              in.impact_speed) /
                                             kStepsPerContact);
+      // The smallest sphere on each wall: R* = R, m* = m.
+      for (const WallStepInput& w : in.walls) {
+        const double wall_e_star = w.rigid ? EffectiveYoungsModulusOnRigid(m)
+                                           : EffectiveYoungsModulus(m, w.material);
+        const double duration =
+            HertzContactDuration(wall_e_star, r, 2.0 * m_star, in.impact_speed);
+        out.impact = std::min(out.impact, duration / kStepsPerContact);
+      }
     }
     if (in.contact_force > 0.0) {
       const double kn = HertzNormalStiffness(e_star, r_star);

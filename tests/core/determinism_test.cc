@@ -1,6 +1,8 @@
 // The same spec and seed give bit-identical results; another seed does not.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "scene_fixtures.h"
@@ -103,6 +105,42 @@ TEST(FreeScene, TwoSpheresReboundWithTheRestitution) {
   ASSERT_EQ(r.trajectory.size(), 4u);  // start and end, two particles
   EXPECT_NEAR(r.trajectory[2].velocity.x / -0.5, 0.5, 0.02);
   EXPECT_NEAR(r.trajectory[3].velocity.x / 0.5, 0.5, 0.02);
+}
+
+// The spec's `rigid` reaches the walls: a sphere thrown on a rigid floor
+// sinks in 2^(-2/5) as deep as on an elastic floor of its material (E*
+// twice as large), the step shrinks to resolve it, and both rebound with e.
+TEST(FreeScene, RigidPlaneStiffensTheContact) {
+  auto drop = [](bool rigid) {
+    FreeSceneSpec s;
+    s.materials = {Material{}};
+    ParticleSpec p;
+    p.radius = 1e-3;
+    p.position = {0, 0, 1.01e-3};
+    p.velocity = {0, 0, -1.0};
+    s.particles = {p};
+    PlaneSpec floor;
+    floor.rigid = rigid;
+    s.planes = {floor};
+    s.impact_speed = 1.0;
+    s.duration = 4e-5;
+    s.output.trajectory_particles = {0};
+    s.output.trajectory_interval = 1e-8;  // every step
+    return RunFreeScene(s);
+  };
+  auto peak_overlap = [](const FreeSceneResult& r) {
+    double peak = 0.0;
+    for (const ParticleState& row : r.trajectory) peak = std::max(peak, 1e-3 - row.position.z);
+    return peak;
+  };
+  const FreeSceneResult elastic = drop(false);
+  const FreeSceneResult rigid = drop(true);
+  ASSERT_FALSE(elastic.failure.has_value());
+  ASSERT_FALSE(rigid.failure.has_value());
+  EXPECT_NEAR(peak_overlap(rigid) / peak_overlap(elastic), std::pow(2.0, -0.4), 0.005);
+  EXPECT_LT(rigid.statistics.time_step.impact, elastic.statistics.time_step.impact);
+  EXPECT_NEAR(rigid.trajectory.back().velocity.z, 0.5, 0.005);
+  EXPECT_NEAR(elastic.trajectory.back().velocity.z, 0.5, 0.005);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@ struct ImpactSetup {
   Vec3 velocity{0.0, 0.0, -1.0};  // of the moving sphere (the other one, if any, mirrors it)
   Vec3 angular_velocity;
   bool against_wall = false;      // sphere on a plane z = 0, else two spheres
+  bool rigid_wall = false;        // the plane adds no compliance (Wall::rigid)
   double steps_per_contact = 2000.0;
   double dt = 0.0;                // overrides steps_per_contact when > 0
   double onset_phase = 0.0;       // where in a step the contact begins, in [0, 1)
@@ -57,7 +58,10 @@ inline ImpactResult RunImpact(const ImpactSetup& s) {
   ImpactResult r;
   const Material& m = s.material;
   const double mass = m.density * 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius, 3);
-  r.effective_youngs = EffectiveYoungsModulus(m, m);
+  // A rigid flat: E* = E / (1 - nu^2), written out here, not the engine's helper.
+  r.effective_youngs = s.against_wall && s.rigid_wall
+                           ? m.youngs_modulus / (1.0 - m.poisson_ratio * m.poisson_ratio)
+                           : EffectiveYoungsModulus(m, m);
   r.effective_radius = s.against_wall ? s.radius : 0.5 * s.radius;
   r.effective_mass = s.against_wall ? mass : 0.5 * mass;
   const double vn = std::abs(s.velocity.z) * (s.against_wall ? 1.0 : 2.0);
@@ -71,7 +75,9 @@ inline ImpactResult RunImpact(const ImpactSetup& s) {
   const double gap = (5.0 + s.onset_phase) * vn * config.time_step;
   if (s.against_wall) {
     sim.AddParticle(0, s.radius, 0, {0, 0, s.radius + gap}, s.velocity, s.angular_velocity);
-    sim.AddWall(MakePlane({0, 0, 0}, {0, 0, 1}, 0, m.friction));
+    Wall plane = MakePlane({0, 0, 0}, {0, 0, 1}, 0, m.friction);
+    plane.rigid = s.rigid_wall;
+    sim.AddWall(plane);
   } else {
     sim.AddParticle(0, s.radius, 0, {0, 0, s.radius + 0.5 * gap}, s.velocity, s.angular_velocity);
     sim.AddParticle(1, s.radius, 0, {0, 0, -s.radius - 0.5 * gap}, -s.velocity,

@@ -56,5 +56,21 @@ TEST(TimeStep, FastImpactsAndHeavyLoadsAndThickFluidsBind) {
   EXPECT_NEAR(t.time_step, m_star / c, 1e-6 * m_star / c);
 }
 
+// A sphere on a wall: R* = R, m* = m. On a rigid wall E* = E / (1 - nu^2),
+// twice the pair's, so its contact lasts 2^(-1/5) of two spheres' at the
+// same speed and binds; a wall of the spheres' own material lasts 2^(1/5)
+// longer and does not.
+TEST(TimeStep, RigidWallsBindTheImpactBound) {
+  TimeStepInputs in;
+  in.min_radius = 0.8e-3;
+  in.materials = {Material{}};
+  in.impact_speed = 50.0;
+  const double pair = ChooseTimeStep(in).impact;
+  in.walls = {{Material{}, false}};
+  EXPECT_EQ(ChooseTimeStep(in).impact, pair);
+  in.walls = {{Material{}, false}, {Material{}, true}};
+  EXPECT_NEAR(ChooseTimeStep(in).impact / pair, std::pow(2.0, -0.2), 1e-12);
+}
+
 }  // namespace
 }  // namespace gyrocomp::core

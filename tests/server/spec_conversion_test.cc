@@ -68,6 +68,7 @@ v1::FreeScene EveryFieldSet() {
   w->set_area(0.01);
   w->set_mass(2.0);
   w->set_damping_ratio(0.8);
+  w->set_rigid(true);
 
   v1::Cylinder* c = s.add_cylinders();
   Set(c->mutable_center(), 1.1, 1.2, 1.3);
@@ -76,6 +77,7 @@ v1::FreeScene EveryFieldSet() {
   Set(c->mutable_angular_velocity(), 0, 0, 3.14);
   c->set_material(4);
   c->set_friction(0.45);
+  c->set_rigid(true);
 
   Set(s.mutable_gravity(), 0, 0, -9.81);
   s.set_duration(0.5);
@@ -182,6 +184,7 @@ TEST(FromProtoTest, EveryFieldReachesCore) {
   EXPECT_DOUBLE_EQ(w.area, 0.01);
   EXPECT_DOUBLE_EQ(w.mass, 2.0);
   EXPECT_DOUBLE_EQ(w.damping_ratio, 0.8);
+  EXPECT_TRUE(w.rigid);
 
   ASSERT_EQ(s.cylinders.size(), 1u);
   const core::CylinderSpec& c = s.cylinders[0];
@@ -191,6 +194,7 @@ TEST(FromProtoTest, EveryFieldReachesCore) {
   ExpectVec(c.angular_velocity, 0, 0, 3.14);
   EXPECT_EQ(c.material, 4);
   EXPECT_DOUBLE_EQ(c.friction, 0.45);
+  EXPECT_TRUE(c.rigid);
 
   ExpectVec(s.gravity, 0, 0, -9.81);
   EXPECT_DOUBLE_EQ(s.duration, 0.5);

@@ -47,6 +47,7 @@ struct PlaneSpec {
   double area = 0.0;
   double mass = 0.0;
   double damping_ratio = 0.5;
+  bool rigid = false;  // true: adds no compliance to a contact (Wall::rigid)
 };
 
 struct CylinderSpec {
@@ -56,6 +57,7 @@ struct CylinderSpec {
   Vec3 angular_velocity;  // rigid rotation about the centre
   int material = 0;
   double friction = -1.0;
+  bool rigid = false;
 };
 
 struct OutputSpec {

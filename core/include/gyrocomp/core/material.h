@@ -20,6 +20,10 @@ struct Material {
 double EffectiveYoungsModulus(const Material& a, const Material& b);
 // Effective shear modulus G*: 1/G* = 2(2-nu_i)(1+nu_i)/E_i + 2(2-nu_j)(1+nu_j)/E_j.
 double EffectiveShearModulus(const Material& a, const Material& b);
+// The same against a rigid wall, which adds no compliance: only the
+// particle's term, 1/E* = (1-nu^2)/E and 1/G* = 2(2-nu)(1+nu)/E.
+double EffectiveYoungsModulusOnRigid(const Material& particle);
+double EffectiveShearModulusOnRigid(const Material& particle);
 // Shear modulus G = E / (2 (1 + nu)).
 double ShearModulus(const Material& m);
 

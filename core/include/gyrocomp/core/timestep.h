@@ -1,7 +1,7 @@
 // Choice of the time step (PHYSICS.md section 8): a fraction of the Rayleigh
 // time of the smallest sphere, bounded by the Hertz contact duration at the
-// scene's characteristic impact speed and under its load, and by the
-// explicit-damping limit of lubrication.
+// scene's characteristic impact speed (sphere-sphere and sphere-wall) and
+// under its load, and by the explicit-damping limit of lubrication.
 #pragma once
 
 #include <string>
@@ -21,9 +21,17 @@ double HertzContactDuration(double effective_youngs, double effective_radius,
 double HertzPeakOverlap(double effective_youngs, double effective_radius,
                         double effective_mass, double speed);
 
+// A wall as the impact bound sees it: its material, or rigid (E* of the
+// particle alone, walls.h).
+struct WallStepInput {
+  Material material;
+  bool rigid = false;
+};
+
 struct TimeStepInputs {
   double min_radius = 0.0;         // smallest sphere
   std::vector<Material> materials; // those of the particles
+  std::vector<WallStepInput> walls;  // none: only sphere-sphere impacts bound the step
   double rayleigh_fraction = 0.15; // f
   double impact_speed = 1.0;       // characteristic relative speed, m/s
   double contact_force = 0.0;      // characteristic static contact force, N (0: none)

@@ -70,6 +70,11 @@ struct Wall {
   WallKind kind = WallKind::kPlane;
   int material = 0;
   double friction = 0.2;  // the wall's Coulomb coefficient against particles
+  // A rigid wall adds no compliance: E* and G* of a contact are the
+  // particle's alone (EffectiveYoungsModulusOnRigid). Otherwise its material
+  // enters them like a second sphere's. Restitution and friction mix with
+  // the material's either way.
+  bool rigid = false;
 
   // Plane: points p with (p - point) . normal >= 0 are inside; normal is unit.
   Vec3 point;
