@@ -25,6 +25,11 @@ double HertzContactDuration(double e_star, double r_star, double m_star, double 
   return 2.0 * integral * HertzPeakOverlap(e_star, r_star, m_star, v) / v;
 }
 
+double StepsPerImpact(double restitution) {
+  if (restitution >= kStepsPerContactRestitution) return kStepsPerContact;
+  return kStepsPerContact * std::pow(kStepsPerContactRestitution / restitution, 0.9);
+}
+
 TimeStepLimits ChooseTimeStep(const TimeStepInputs& in) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   TimeStepLimits out;
@@ -42,14 +47,15 @@ TimeStepLimits ChooseTimeStep(const TimeStepInputs& in) {
     if (in.impact_speed > 0.0) {
       out.impact = std::min(out.impact, HertzContactDuration(e_star, r_star, m_star,
                                                              in.impact_speed) /
-                                            kStepsPerContact);
+                                            StepsPerImpact(m.restitution));
       // The smallest sphere on each wall: R* = R, m* = m.
       for (const WallStepInput& w : in.walls) {
         const double wall_e_star = w.rigid ? EffectiveYoungsModulusOnRigid(m)
                                            : EffectiveYoungsModulus(m, w.material);
         const double duration =
             HertzContactDuration(wall_e_star, r, 2.0 * m_star, in.impact_speed);
-        out.impact = std::min(out.impact, duration / kStepsPerContact);
+        out.impact =
+            std::min(out.impact, duration / StepsPerImpact(PairRestitution(m, w.material)));
       }
     }
     if (in.contact_force > 0.0) {

@@ -70,6 +70,13 @@ TEST(TimeStep, RigidWallsBindTheImpactBound) {
   EXPECT_EQ(ChooseTimeStep(in).impact, pair);
   in.walls = {{Material{}, false}, {Material{}, true}};
   EXPECT_NEAR(ChooseTimeStep(in).impact / pair, std::pow(2.0, -0.2), 1e-12);
+  // The wall's restitution mixes with the particle's and sets the steps.
+  Material lossy;
+  lossy.restitution = 0.1;
+  in.walls = {{lossy, true}};
+  const double mixed = std::sqrt(0.5 * 0.1);
+  EXPECT_NEAR(ChooseTimeStep(in).impact / pair,
+              std::pow(2.0, -0.2) * kStepsPerContact / StepsPerImpact(mixed), 1e-12);
 }
 
 }  // namespace
