@@ -73,6 +73,12 @@ TimeStepLimits TimeStepFor(const FreeSceneSpec& spec, const std::vector<Material
                                                         std::numbers::pi * d * d);
     }
   }
+  for (const PlaneSpec& w : spec.planes) {
+    in.walls.push_back({materials[static_cast<std::size_t>(w.material)], w.rigid});
+  }
+  for (const CylinderSpec& w : spec.cylinders) {
+    in.walls.push_back({materials[static_cast<std::size_t>(w.material)], w.rigid});
+  }
   in.lubrication = spec.lubrication;
   TimeStepLimits limits = ChooseTimeStep(in);
   if (spec.time_step > 0.0) {
@@ -126,6 +132,7 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
     const double friction =
         ps.friction >= 0.0 ? ps.friction : materials[static_cast<std::size_t>(ps.material)].friction;
     Wall w = MakePlane(ps.point, ps.normal, ps.material, friction);
+    w.rigid = ps.rigid;
     w.velocity = ps.velocity;
     if (ps.target_pressure > 0.0) {
       w.servo = ServoControl{ps.target_pressure, ps.area, ps.mass, ps.damping_ratio};
@@ -137,6 +144,7 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
     const double friction =
         cs.friction >= 0.0 ? cs.friction : materials[static_cast<std::size_t>(cs.material)].friction;
     Wall w = MakeCylinder(cs.center, cs.axis, cs.radius, cs.material, friction);
+    w.rigid = cs.rigid;
     if (SquaredNorm(cs.angular_velocity) > 0.0) w.rotation = SteadyRotation{cs.angular_velocity};
     sim.AddWall(w);
   }
@@ -151,6 +159,11 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
   double next_sample = interval > 0.0 ? interval : spec.duration;
   const double chunk = 1000.0 * sim.time_step();  // between polls of `cancelled`
   while (sim.time() < spec.duration - 0.5 * sim.time_step() && !result.failure) {
+    // A sample time that this step already reached (an interval shorter than
+    // the step) would repeat its row: take the next step's instead.
+    if (!(sim.time() < next_sample - 0.5 * sim.time_step())) {
+      next_sample = sim.time() + sim.time_step();
+    }
     const double target = std::min(next_sample, spec.duration);
     while (sim.time() < target - 0.5 * sim.time_step()) {
       if (auto trip = sim.RunUntil(std::min(target, sim.time() + chunk))) {
