@@ -4,6 +4,7 @@
 find_package(SQLite3 REQUIRED)
 
 add_library(gyrocomp_store
+  bounded_text.cc
   sqlite_db.cc
   schema.cc
   page_token.cc

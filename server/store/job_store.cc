@@ -8,6 +8,7 @@
 #include <random>
 #include <utility>
 
+#include "store/bounded_text.h"
 #include "store/page_token.h"
 #include "store/schema.h"
 
@@ -61,8 +62,6 @@ void BindOptionalInt64(Statement& statement, const char* name,
     statement.BindNull(name);
   }
 }
-
-std::string Quoted(std::string_view id) { return "'" + std::string(id) + "'"; }
 
 [[noreturn]] void JobNotFound(std::string_view id) {
   throw StoreError(StoreErrorCode::kNotFound, "no job " + Quoted(id));
@@ -133,6 +132,8 @@ JobStore::JobStore(const std::string& path, JobStoreOptions options)
     : options_(std::move(options)), db_(std::make_unique<Database>(path, options_.database)) {
   Migrate(*db_);
 }
+
+JobStore::JobStore(const std::string& path) : JobStore(path, JobStoreOptions()) {}
 
 JobStore::~JobStore() = default;
 
@@ -338,9 +339,26 @@ JobPage JobStore::ListJobs(const ListJobsQuery& query) {
   BindOptionalText(*select, ":sweep_id", query.sweep_id);
   // One row more than asked says whether another page follows.
   select->BindInt64(":limit", std::int64_t{page_size} + 1);
-  while (select->Step()) page.jobs.push_back(ReadJob(*select));
-  if (page.jobs.size() > static_cast<std::size_t>(page_size)) {
-    page.jobs.pop_back();
+  std::int64_t spec_bytes = 0;
+  bool more = false;
+  while (select->Step()) {
+    // A row past the page, or one whose spec would pass the byte budget:
+    // another page follows.
+    if (page.jobs.size() == static_cast<std::size_t>(page_size)) {
+      more = true;
+      break;
+    }
+    Job job = ReadJob(*select);
+    const auto size = static_cast<std::int64_t>(job.spec.size());
+    if (!page.jobs.empty() && query.max_spec_bytes > 0 &&
+        spec_bytes + size > query.max_spec_bytes) {
+      more = true;
+      break;
+    }
+    spec_bytes += size;
+    page.jobs.push_back(std::move(job));
+  }
+  if (more) {
     const Job& last = page.jobs.back();
     page.next_page_token = EncodePageToken(scope, PageCursor{last.sequence, last.id});
   }

@@ -65,6 +65,10 @@ struct ListJobsQuery {
   std::string page_token;  // empty: the first page
   std::optional<JobState> state;
   std::optional<std::string> sweep_id;
+  // > 0: end the page early (with a next_page_token) before the specs on it
+  // would pass this many bytes, so a page of large specs stays bounded in
+  // memory and on the wire. A page always holds at least one job.
+  std::int64_t max_spec_bytes = 0;
 };
 
 struct JobPage {
@@ -86,7 +90,10 @@ class JobStore {
  public:
   // Opens (creating if needed) and migrates the file. Throws SchemaError for
   // a file written by a newer gyrocompd.
-  explicit JobStore(const std::string& path, JobStoreOptions options = {});
+  explicit JobStore(const std::string& path, JobStoreOptions options);
+  // The default options. (Not a default argument: GCC 12 then warns, wrongly,
+  // of an uninitialized std::function in the options at every caller.)
+  explicit JobStore(const std::string& path);
   ~JobStore();
   JobStore(const JobStore&) = delete;
   JobStore& operator=(const JobStore&) = delete;

@@ -139,7 +139,10 @@ ScopedStatement::~ScopedStatement() {
 
 void Database::Closer::operator()(sqlite3* db) const { sqlite3_close_v2(db); }
 
-Database::Database(const std::string& path, const DatabaseOptions& options) : path_(path) {
+bool IsStoreFull(const SqliteError& error) { return (error.code() & 0xff) == SQLITE_FULL; }
+
+Database::Database(const std::string& path, const DatabaseOptions& options)
+    : path_(path), write_fault_(options.write_fault) {
   int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX;  // our callers serialize access
   if (options.create) flags |= SQLITE_OPEN_CREATE;
   sqlite3* raw = nullptr;
@@ -171,6 +174,8 @@ Database::Database(const std::string& path, const DatabaseOptions& options) : pa
                       "PRAGMA synchronous");
   }
 }
+
+Database::Database(const std::string& path) : Database(path, DatabaseOptions()) {}
 
 Database::~Database() = default;
 
@@ -222,6 +227,7 @@ Transaction::Transaction(Database& db, Mode mode) : db_(db) {
     // SQLite has no nested BEGIN; a silent join would make Commit() lie.
     throw std::logic_error("a transaction is already open on " + db_.path());
   }
+  if (mode == Mode::kImmediate) db_.BeforeWrite();
   db_.Prepare(mode == Mode::kImmediate ? "BEGIN IMMEDIATE" : "BEGIN DEFERRED")->Run();
   open_ = true;
 }

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -33,6 +34,10 @@ class SqliteError : public std::runtime_error {
   std::string sql_;
 };
 
+// SQLITE_FULL (the disk, or the database's page limit): more room would let
+// the same write succeed.
+bool IsStoreFull(const SqliteError& error);
+
 // The PRAGMA synchronous levels that are safe with WAL.
 enum class Synchronous { kNormal = 1, kFull = 2 };
 
@@ -48,6 +53,10 @@ struct DatabaseOptions {
   Synchronous synchronous = Synchronous::kFull;
   // false: fail instead of creating a missing file.
   bool create = true;
+  // Tests only: called before each write transaction begins; a fault it
+  // throws (a SqliteError with SQLITE_FULL, say) fails that write as a full
+  // disk would, on demand, without filling a real one.
+  std::function<void()> write_fault;
 };
 
 // One prepared statement. Bind parameters are numbered from 1 (SQLite's
@@ -121,7 +130,9 @@ class Database {
   // Opens (or creates) the file, then sets and checks the pragmas: WAL,
   // foreign keys on, the synchronous level, the busy timeout. Throws
   // SqliteError if the file cannot be opened or a pragma does not take.
-  explicit Database(const std::string& path, const DatabaseOptions& options = {});
+  Database(const std::string& path, const DatabaseOptions& options);
+  // The default options (an overload, not a default argument: see JobStore).
+  explicit Database(const std::string& path);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
@@ -145,6 +156,10 @@ class Database {
   std::int64_t QueryInt64(std::string_view sql);
 
   const std::string& path() const { return path_; }
+  // Runs DatabaseOptions::write_fault, if set (Transaction, before a write).
+  void BeforeWrite() const {
+    if (write_fault_) write_fault_();
+  }
 
  private:
   struct Closer {
@@ -152,6 +167,7 @@ class Database {
   };
 
   std::string path_;
+  std::function<void()> write_fault_;
   // Declared before the cache so that it is closed after every cached
   // statement has been finalized.
   std::unique_ptr<sqlite3, Closer> db_;

@@ -418,3 +418,42 @@ TEST_F(PagingTest, PageSizeDefaultsAndLimits) {
 
 }  // namespace
 }  // namespace gyrocomp::server::store
+
+namespace gyrocomp::server::store {
+namespace {
+
+TEST_F(JobsTest, AListingPageStopsBeforeItsSpecsPassTheByteBudget) {
+  for (char c = 'a'; c < 'f'; ++c) store_->CreateJob("", std::string(400, c));
+  ListJobsQuery query;
+  query.max_spec_bytes = 1000;  // two specs of 400 fit, a third does not
+  std::vector<std::string> seen;
+  for (int page = 0; page < 10; ++page) {
+    const JobPage listed = store_->ListJobs(query);
+    EXPECT_LE(listed.jobs.size(), 2u);
+    for (const Job& job : listed.jobs) seen.push_back(job.spec);
+    if (listed.next_page_token.empty()) break;
+    query.page_token = listed.next_page_token;
+  }
+  ASSERT_EQ(seen.size(), 5u);  // every job once, in order
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_EQ(seen[i][0], static_cast<char>('a' + i));
+  // A spec larger than the budget still gets a page of its own.
+  store_->CreateJob("", std::string(5000, 'z'));
+  query.page_token.clear();
+  query.max_spec_bytes = 100;
+  const JobPage first = store_->ListJobs(query);
+  EXPECT_EQ(first.jobs.size(), 1u);
+}
+
+TEST_F(JobsTest, AnUnknownIdIsQuotedCutShort) {
+  const std::string id(10000, 'q');
+  ExpectStoreError(
+      StoreErrorCode::kNotFound, [&] { store_->RequestCancel(id); }, "(10000 characters)");
+  try {
+    store_->DeleteJob(id);
+  } catch (const StoreError& error) {
+    EXPECT_LT(std::string(error.what()).size(), 120u);
+  }
+}
+
+}  // namespace
+}  // namespace gyrocomp::server::store
