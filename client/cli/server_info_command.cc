@@ -26,7 +26,9 @@ int RunServerInfo(const GlobalOptions& global, bool json) {
             << "workers     " << info.workers() << "\n"
             << "limits      " << l.max_particles() << " particles, " << General(l.max_duration_s())
             << " s simulated, " << l.max_queue() << " queued jobs, " << l.max_request_bytes()
-            << " bytes per request\n"
+            << " bytes per request,\n"
+            << "            " << General(l.max_particle_steps()) << " particle-steps, "
+            << l.max_result_rows() << " result rows per job\n"
             << "jobs        " << c.queued() << " queued, " << c.running() << " running, "
             << c.succeeded() << " succeeded, " << c.failed() << " failed, " << c.cancelled()
             << " cancelled\n";

@@ -9,6 +9,7 @@ add_library(gyrocomp_daemon
   service_error.cc
   sample_proto.cc
   job_proto.cc
+  job_cost.cc
   spec_check.cc
   event_hub.cc
   partial_result.cc

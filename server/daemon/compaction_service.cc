@@ -270,6 +270,8 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::GetServerInfo(
     limits->set_max_duration_s(limits_.spec.max_duration_s);
     limits->set_max_queue(limits_.max_queue);
     limits->set_max_request_bytes(facts_.max_request_bytes);
+    limits->set_max_particle_steps(limits_.spec.max_particle_steps);
+    limits->set_max_result_rows(limits_.spec.max_result_rows);
     v1::SweepCounts* counts = response->mutable_job_counts();
     counts->set_queued(store_.CountJobs(store::JobState::kQueued));
     counts->set_running(store_.CountJobs(store::JobState::kRunning));

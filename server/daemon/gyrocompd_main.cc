@@ -34,7 +34,8 @@ constexpr const char* kExamples =
     "  grpc_health_probe -addr 127.0.0.1:50051     (the standard health service)\n"
     "  grpcurl -plaintext 127.0.0.1:50051 list       (server reflection)\n"
     "Exit codes: 0 after a graceful shutdown (SIGTERM, SIGINT); 1 if the store cannot be\n"
-    "opened, the address bound or the TLS/token settings used (a token needs TLS);\n"
+    "opened or is in use by another gyrocompd, the address bound (another daemon on the\n"
+    "port) or the TLS/token settings used (a token needs TLS);\n"
     "64 for a bad command line or config file, or an unreadable token file.";
 
 }  // namespace
@@ -64,7 +65,18 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--max-duration-s", options.limits.spec.max_duration_s,
-                 "Longest job accepted, in simulated seconds")
+                 "Longest job accepted, in simulated seconds of every stage (settle_max_time + "
+                 "tilt_time + stage IV); also the duration given to a job stopped by "
+                 "target_solid_fraction alone")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-particle-steps", options.limits.spec.max_particle_steps,
+                 "Most work accepted per job: estimated particles x time steps")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-result-rows", options.limits.spec.max_result_rows,
+                 "Largest result accepted per job: estimated samples and gyration rows, or "
+                 "particle states of a free scene")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--max-queue", options.limits.max_queue, "Most jobs waiting in the queue")

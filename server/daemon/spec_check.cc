@@ -1,8 +1,11 @@
 #include "daemon/spec_check.h"
 
+#include <algorithm>
 #include <optional>
+#include <sstream>
 #include <string>
 
+#include "daemon/job_cost.h"
 #include "daemon/service_error.h"
 #include "gyrocomp/core/free_scene.h"
 #include "gyrocomp/core/gyratory_scene.h"
@@ -13,26 +16,62 @@ namespace gyrocomp::server::daemon {
 
 namespace {
 
+// Three significant digits: an estimate claims no more.
 std::string Text(double value) {
-  std::string s = std::to_string(value);
-  s.erase(s.find_last_not_of('0') + 1);
-  if (!s.empty() && s.back() == '.') s.pop_back();
-  return s;
+  std::ostringstream out;
+  out.precision(3);
+  out << value;
+  return out.str();
 }
 
-void CheckLimits(const std::string& what, double particles, double duration,
-                 const SpecLimits& limits) {
-  if (particles > limits.max_particles) {
-    throw LimitError(what + ": " + Text(particles) + " particles exceed this server's limit of " +
-                     std::to_string(limits.max_particles));
+void CheckLimits(const std::string& what, const JobCost& cost, const SpecLimits& limits) {
+  if (cost.particles > limits.max_particles) {
+    throw LimitError(what + ": " + Text(cost.particles) +
+                     " particles exceed this server's limit of " +
+                     std::to_string(limits.max_particles) + " (max-particles)");
   }
-  if (duration > limits.max_duration_s) {
-    throw LimitError(what + ": a duration of " + Text(duration) +
-                     " s exceeds this server's limit of " + Text(limits.max_duration_s) + " s");
+  if (cost.simulated_time > limits.max_duration_s) {
+    throw LimitError(
+        what + ": " + Text(cost.simulated_time) + " simulated s" +
+        (what == "gyratory" ? " (settle_max_time + tilt_time + stage IV from duration or "
+                              "gyrations / speed)"
+                            : "") +
+        " exceed this server's limit of " + Text(limits.max_duration_s) + " s (max-duration-s)");
   }
+  if (!(cost.particle_steps <= limits.max_particle_steps)) {
+    throw LimitError(what + ": an estimated " + Text(cost.particle_steps) + " particle-steps (" +
+                     Text(cost.particles) + " particles x " + Text(cost.steps) +
+                     " steps, at a time step of " + Text(cost.time_step) +
+                     " s) exceed this server's limit of " + Text(limits.max_particle_steps) +
+                     " (max-particle-steps); a larger time_step or rayleigh_fraction, or a "
+                     "shorter run, costs less");
+  }
+  if (!(cost.result_rows <= static_cast<double>(limits.max_result_rows))) {
+    throw LimitError(
+        what + ": an estimated " + Text(cost.result_rows) +
+        " result rows exceed this server's limit of " + std::to_string(limits.max_result_rows) +
+        (what == "gyratory" ? " (max-result-rows); a longer sample_interval gives fewer samples"
+                            : " (max-result-rows); fewer trajectory_particles or a longer "
+                              "trajectory_interval give fewer states"));
+  }
+}
+
+double StageFourCap(const core::GyratorySpec& s, const SpecLimits& limits) {
+  return std::max(0.0, limits.max_duration_s - (s.settle_max_time + s.tilt_time));
+}
+
+bool TargetOnly(const v1::GyratoryScene& g) {
+  return g.target_solid_fraction() > 0 && !(g.duration() > 0) && !(g.gyrations() > 0);
 }
 
 }  // namespace
+
+v1::JobSpec AdmittedSpec(const v1::JobSpec& spec, const SpecLimits& limits) {
+  if (!spec.has_gyratory() || !TargetOnly(spec.gyratory())) return spec;
+  v1::JobSpec admitted = spec;
+  admitted.mutable_gyratory()->set_duration(StageFourCap(FromProto(spec.gyratory()), limits));
+  return admitted;
+}
 
 void CheckJobSpec(const v1::JobSpec& spec, const SpecLimits& limits) {
   switch (spec.scene_case()) {
@@ -40,22 +79,27 @@ void CheckJobSpec(const v1::JobSpec& spec, const SpecLimits& limits) {
       const std::vector<core::Violation> violations = ValidateGyratoryScene(spec.gyratory());
       if (!violations.empty()) throw InvalidArgumentError(violations);
       const core::GyratorySpec core_spec = FromProto(spec.gyratory());
-      CheckLimits("gyratory", core::GyratoryParticleCount(core_spec), core_spec.duration, limits);
+      CheckLimits("gyratory", EstimateGyratoryCost(core_spec, StageFourCap(core_spec, limits)),
+                  limits);
       return;
     }
     case v1::JobSpec::kFreeScene: {
       const core::FreeSceneSpec core_spec = FromProto(spec.free_scene());
       const std::vector<core::Violation> violations = core::ValidateFreeScene(core_spec);
       if (!violations.empty()) throw InvalidArgumentError(violations);
-      const double particles = static_cast<double>(spec.free_scene().particles_size()) +
-                               spec.free_scene().random_fill().count();
-      CheckLimits("free_scene", particles, spec.free_scene().duration(), limits);
+      CheckLimits("free_scene", EstimateFreeSceneCost(core_spec), limits);
       return;
     }
     case v1::JobSpec::SCENE_NOT_SET:
       break;
   }
   throw InvalidArgumentError({{"spec.scene", "unset", "one of free_scene, gyratory"}});
+}
+
+double SweepPointCount(const v1::SweepSpec& sweep) {
+  const auto axis = [](int size) { return static_cast<double>(std::max(size, 1)); };
+  return axis(sweep.pressures_kpa_size()) * axis(sweep.speeds_rpm_size()) *
+         axis(sweep.viscosities_cp_size());
 }
 
 std::vector<v1::JobSpec> SweepPoints(const v1::SweepSpec& sweep) {

@@ -1,7 +1,9 @@
 // What a spec must pass before it is queued: core's validation (every
-// violation, named as the JSON names it) and the daemon's size limits.
+// violation, named as the JSON names it) and the daemon's limits on the
+// job's size, its estimated work and its result (job_cost.h).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "gyrocomp/v1/service.pb.h"
@@ -9,13 +11,32 @@
 namespace gyrocomp::server::daemon {
 
 struct SpecLimits {
-  int max_particles = 20000;      // particles per job (gyratory count, or free scene total)
-  double max_duration_s = 600.0;  // simulated seconds per job (stage IV or free scene)
+  int max_particles = 20000;  // particles per job (gyratory count, or free scene total)
+  // Simulated seconds per job, every stage (settle_max_time + tilt_time +
+  // stage IV, or the free scene's duration).
+  double max_duration_s = 600.0;
+  // Estimated particles x time steps per job: about a day of one core at
+  // 100 ns a particle-step.
+  double max_particle_steps = 1e12;
+  // Estimated rows of a job's result (samples and gyration rows, or
+  // particle states): about 20 MB of result.
+  std::int64_t max_result_rows = 200000;
 };
 
-// Throws InvalidArgumentError with every violation, or LimitError for a
-// valid spec that exceeds `limits`.
+// The spec as the server runs it: a gyratory job stopped by
+// target_solid_fraction alone (which it may never reach) gets the rest of
+// max_duration_s after its preparation as its duration, the bound its
+// estimate assumed. Anything else is returned unchanged.
+v1::JobSpec AdmittedSpec(const v1::JobSpec& spec, const SpecLimits& limits);
+
+// Throws InvalidArgumentError with every violation, or LimitError naming
+// the first limit that a valid spec exceeds.
 void CheckJobSpec(const v1::JobSpec& spec, const SpecLimits& limits);
+
+// The number of points of a sweep, from its axes alone (an empty axis
+// keeps the base's value: one point), so a huge sweep is refused before any
+// point is built.
+double SweepPointCount(const v1::SweepSpec& sweep);
 
 // The sweep's points: a copy of the base per combination, pressure
 // outermost, then speed, then viscosity. Throws InvalidArgumentError if the

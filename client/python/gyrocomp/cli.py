@@ -294,7 +294,8 @@ def run(args: argparse.Namespace) -> int:
                 c = info.job_counts
                 print(f"gyrocompd {info.version} at {client.address}, started {info.start_time}, "
                       f"{info.workers} workers\nlimits: {info.max_particles} particles, "
-                      f"{info.max_duration_s:g} s, {info.max_queue} queued, {info.max_request_bytes} bytes\n"
+                      f"{info.max_duration_s:g} s, {info.max_queue} queued, {info.max_request_bytes} bytes, "
+                      f"{info.max_particle_steps:g} particle-steps, {info.max_result_rows} result rows\n"
                       f"jobs: {c.queued} queued, {c.running} running, {c.succeeded} succeeded, "
                       f"{c.failed} failed, {c.cancelled} cancelled")
             return exit_codes.OK

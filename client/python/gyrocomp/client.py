@@ -58,6 +58,8 @@ class ServerInfo:
     max_queue: int
     max_request_bytes: int
     job_counts: Counts
+    max_particle_steps: float = 0.0  # estimated particles x time steps per job
+    max_result_rows: int = 0         # estimated samples or particle states per result
 
 
 def _state_value(state: Union[str, int, None]) -> int:
@@ -142,6 +144,8 @@ class Client:
             max_queue=info.limits.max_queue,
             max_request_bytes=info.limits.max_request_bytes,
             job_counts=Counts.from_proto(info.job_counts),
+            max_particle_steps=info.limits.max_particle_steps,
+            max_result_rows=info.limits.max_result_rows,
         )
 
     # Jobs --------------------------------------------------------------------

@@ -8,6 +8,7 @@ set(DAEMON_TESTS
   partial_result
   gyrocompd
   sweep_run
+  admission
 )
 foreach(name ${DAEMON_TESTS})
   add_executable(test_server_daemon_${name} ${name}_test.cc)
