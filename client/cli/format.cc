@@ -93,6 +93,12 @@ std::string SceneSummary(const v1::JobSpec& spec) {
   return "-";
 }
 
+std::string SceneSummary(const v1::Job& job) {
+  if (!job.spec().has_free_scene() || job.particle_count() == 0) return SceneSummary(job.spec());
+  return "free N=" + std::to_string(job.particle_count()) + " " +
+         General(job.spec().free_scene().duration()) + "s";
+}
+
 std::string StopSummary(const v1::GyratoryScene& g) {
   std::string out;
   const auto add = [&out](const std::string& part) { out += (out.empty() ? "" : " or ") + part; };

@@ -32,6 +32,9 @@ std::string FormatDuration(double seconds);
 // One line for a table: "gyratory N=150 10kPa 100rpm 0cP" (server defaults
 // for unset fields) or "free scene".
 std::string SceneSummary(const v1::JobSpec& spec);
+// As above, for a listed job: a BASIC listing leaves a free scene's
+// particles out of the spec, so N comes from the job's particle_count.
+std::string SceneSummary(const v1::Job& job);
 // The stop criteria: "duration 0.2 s", "5 gyrations", ...
 std::string StopSummary(const v1::GyratoryScene& scene);
 // "45% phi 0.6012" or "-" before the first sample.

@@ -44,7 +44,7 @@ int RunList(const GlobalOptions& global, const ListOptions& options) {
   for (const v1::Job& job : jobs) {
     std::string state_text = StateName(job.state());
     if (job.cancel_requested() && !IsFinal(job.state())) state_text += " (cancelling)";
-    table.AddRow({job.id(), state_text, SceneSummary(job.spec()), ProgressSummary(job),
+    table.AddRow({job.id(), state_text, SceneSummary(job), ProgressSummary(job),
                   FormatTime(job.create_time())});
   }
   std::cout << table.ToString();

@@ -1,18 +1,19 @@
 #include "daemon/compaction_service.h"
 
+#include <google/protobuf/util/message_differencer.h>
 #include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
 
-#include <utility>
-
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "daemon/job_proto.h"
 #include "daemon/partial_result.h"
 #include "daemon/service_error.h"
 #include "daemon/watch_reactor.h"
+#include "store/bounded_text.h"
 
 namespace gyrocomp::server::daemon {
 
@@ -27,8 +28,37 @@ grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* context, Handler&& 
   return reactor;
 }
 
+// A list page's byte budget for its specs (ListJobsResponse): under the 4
+// MiB that gRPC clients accept by default.
+constexpr std::int64_t kMaxListSpecBytes = 3 << 20;
+// The longest request_id kept: it is echoed in every Job and listing.
+constexpr std::size_t kMaxRequestIdChars = 128;
+
 void RequireId(const std::string& id, const char* field) {
   if (id.empty()) throw InvalidArgumentError({{field, "\"\"", "a non-empty id"}});
+}
+
+void CheckRequestId(const std::string& request_id) {
+  if (request_id.size() > kMaxRequestIdChars) {
+    throw InvalidArgumentError({{"request_id", store::Quoted(request_id),
+                                 "at most " + std::to_string(kMaxRequestIdChars) + " characters"}});
+  }
+}
+
+bool SameSpec(const store::Bytes& stored, const v1::JobSpec& requested) {
+  v1::JobSpec spec;
+  return spec.ParseFromString(stored) &&
+         google::protobuf::util::MessageDifferencer::Equals(spec, requested);
+}
+
+// The usual idempotency contract: a key names one request; reusing it for
+// another is the caller's mistake, not a retry.
+[[noreturn]] void KeyReused(const std::string& request_id, const std::string& what,
+                            const std::string& id) {
+  throw ConflictError("request_id " + store::Quoted(request_id) + " was already used for " + what +
+                      " " + id +
+                      " with a different spec or priority; a retry must repeat the request "
+                      "exactly, and a new request needs a new request_id");
 }
 
 std::string Serialize(const google::protobuf::Message& message) {
@@ -54,7 +84,9 @@ CompactionServiceImpl::CompactionServiceImpl(store::JobStore& store, EventHub& h
 store::Job CompactionServiceImpl::LoadJob(const std::string& job_id) {
   RequireId(job_id, "job_id");
   std::optional<store::Job> job = store_.GetJob(job_id);
-  if (!job) throw store::StoreError(store::StoreErrorCode::kNotFound, "no job \"" + job_id + "\"");
+  if (!job) {
+    throw store::StoreError(store::StoreErrorCode::kNotFound, "no job " + store::Quoted(job_id));
+  }
   return *job;
 }
 
@@ -70,11 +102,21 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitJob(grpc::CallbackServerC
                                                            const v1::SubmitJobRequest* request,
                                                            v1::Job* response) {
   return Unary(context, [&] {
-    CheckJobSpec(request->spec(), limits_.spec);
+    CheckRequestId(request->request_id());
+    const v1::JobSpec spec = AdmittedSpec(request->spec(), limits_.spec);
+    CheckJobSpec(spec, limits_.spec);
+    const auto check_same = [&](const store::Job& job) {
+      // The raw spec too: a job stored before AdmittedSpec existed has it.
+      const bool same_spec = SameSpec(job.spec, spec) || SameSpec(job.spec, request->spec());
+      if (!same_spec || job.priority != request->priority()) {
+        KeyReused(request->request_id(), "job", job.id);
+      }
+    };
     // A retried submit answers with the job it made, full queue or not: the
     // retry adds nothing to the queue, and refusing it would tell a client
     // whose first answer got lost that its job does not exist.
     if (std::optional<store::Job> existing = store_.FindJobByRequestId(request->request_id())) {
+      check_same(*existing);
       *response = JobToProto(*existing, store_);
       return;
     }
@@ -82,7 +124,8 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitJob(grpc::CallbackServerC
     // max_queue by the number in flight; the limit is a guard, not a quota.
     CheckQueueRoom(1);
     const store::CreateJobResult created =
-        store_.CreateJob(request->request_id(), Serialize(request->spec()), request->priority());
+        store_.CreateJob(request->request_id(), Serialize(spec), request->priority());
+    if (!created.created) check_same(created.job);  // a concurrent first submit won
     if (created.created) {
       spdlog::info("job {}: queued (request_id \"{}\", priority {})", created.job.id,
                    request->request_id(), request->priority());
@@ -106,13 +149,25 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::ListJobs(grpc::CallbackServerCo
       throw InvalidArgumentError(
           {{"page_size", std::to_string(request->page_size()), ">= 0 (0: the default)"}});
     }
+    if (!v1::Job::State_IsValid(request->state())) {
+      throw InvalidArgumentError({{"state", std::to_string(request->state()),
+                                   "one of 0 (every state), 1 QUEUED, 2 RUNNING, 3 SUCCEEDED, "
+                                   "4 FAILED, 5 CANCELLED"}});
+    }
+    if (!v1::JobView_IsValid(request->view())) {
+      throw InvalidArgumentError(
+          {{"view", std::to_string(request->view()), "one of 0 (BASIC), 1 BASIC, 2 FULL"}});
+    }
     store::ListJobsQuery query;
     query.page_size = request->page_size();
     query.page_token = request->page_token();
     query.state = StateFromProto(request->state());
     if (!request->sweep_id().empty()) query.sweep_id = request->sweep_id();
+    query.max_spec_bytes = kMaxListSpecBytes;
     const store::JobPage page = store_.ListJobs(query);
-    for (const store::Job& job : page.jobs) *response->add_jobs() = JobToProto(job, store_);
+    const v1::JobView view =
+        request->view() == v1::JOB_VIEW_FULL ? v1::JOB_VIEW_FULL : v1::JOB_VIEW_BASIC;
+    for (const store::Job& job : page.jobs) *response->add_jobs() = JobToProto(job, store_, view);
     response->set_next_page_token(page.next_page_token);
   });
 }
@@ -185,7 +240,20 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitSweep(grpc::CallbackServe
                                                              const v1::SubmitSweepRequest* request,
                                                              v1::Sweep* response) {
   return Unary(context, [&] {
-    const std::vector<v1::JobSpec> points = SweepPoints(request->spec());
+    CheckRequestId(request->request_id());
+    // From the axes alone, before a single point is built: a 2.6 KB request
+    // may name a million points.
+    const double count = SweepPointCount(request->spec());
+    if (count > limits_.max_queue) {
+      throw LimitError("a sweep of " + std::to_string(static_cast<long long>(count)) + " points (" +
+                       std::to_string(request->spec().pressures_kpa_size()) + " pressures x " +
+                       std::to_string(request->spec().speeds_rpm_size()) + " speeds x " +
+                       std::to_string(request->spec().viscosities_cp_size()) +
+                       " viscosities) exceeds this server's limit of " +
+                       std::to_string(limits_.max_queue) + " queued jobs (max-queue)");
+    }
+    std::vector<v1::JobSpec> points = SweepPoints(request->spec());
+    for (v1::JobSpec& point : points) point = AdmittedSpec(point, limits_.spec);
     // Every violation of every point at once, each named by its point.
     std::vector<core::Violation> violations;
     std::vector<store::Bytes> specs;
@@ -202,13 +270,25 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitSweep(grpc::CallbackServe
     }
     if (!violations.empty()) throw InvalidArgumentError(std::move(violations));
     // A retried sweep answers with the sweep it made, full queue or not (as SubmitJob).
+    const auto check_same = [&](const store::Sweep& sweep) {
+      v1::SweepSpec stored;
+      bool same = stored.ParseFromString(sweep.spec) &&
+                  google::protobuf::util::MessageDifferencer::Equals(stored, request->spec());
+      if (same && !sweep.job_ids.empty()) {
+        const std::optional<store::Job> first = store_.GetJob(sweep.job_ids.front());
+        same = !first || first->priority == request->priority();
+      }
+      if (!same) KeyReused(request->request_id(), "sweep", sweep.id);
+    };
     if (std::optional<store::Sweep> existing = store_.FindSweepByRequestId(request->request_id())) {
+      check_same(*existing);
       *response = SweepToProto(*existing);
       return;
     }
     CheckQueueRoom(points.size());
     const store::CreateSweepResult created = store_.CreateSweep(
         request->request_id(), Serialize(request->spec()), specs, request->priority());
+    if (!created.created) check_same(created.sweep);
     if (created.created) {
       spdlog::info("sweep {}: queued {} jobs", created.sweep.id, created.sweep.job_ids.size());
       runner_.Wake();
@@ -225,7 +305,7 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::GetSweep(grpc::CallbackServerCo
     std::optional<store::Sweep> sweep = store_.GetSweep(request->sweep_id());
     if (!sweep) {
       throw store::StoreError(store::StoreErrorCode::kNotFound,
-                              "no sweep \"" + request->sweep_id() + "\"");
+                              "no sweep " + store::Quoted(request->sweep_id()));
     }
     *response = SweepToProto(*sweep);
   });

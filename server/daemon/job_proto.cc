@@ -2,6 +2,7 @@
 
 #include "daemon/sample_proto.h"
 #include "gyratory_output.h"
+#include "gyrocomp/core/gyratory_scene.h"
 #include "spec_conversion.h"
 
 namespace gyrocomp::server::daemon {
@@ -50,7 +51,33 @@ double FractionDoneAt(const v1::JobSpec& spec, const v1::CompactionSample& sampl
   return FractionDone(FromProto(spec.gyratory()), SampleFromProto(sample), initial_solid_fraction);
 }
 
-v1::Job JobToProto(const store::Job& job, store::JobStore& store) {
+v1::JobSpec BasicSpec(const v1::JobSpec& spec) {
+  v1::JobSpec basic = spec;
+  if (basic.has_free_scene()) {
+    v1::FreeScene* f = basic.mutable_free_scene();
+    f->clear_materials();
+    f->clear_particles();
+    f->clear_planes();
+    f->clear_cylinders();
+    f->mutable_output()->clear_trajectory_particles();
+  }
+  if (basic.has_gyratory()) {
+    v1::GyratoryScene* g = basic.mutable_gyratory();
+    g->clear_histogram_times();
+    if (g->has_material()) g->mutable_material()->clear_name();
+  }
+  return basic;
+}
+
+int ParticleCount(const v1::JobSpec& spec) {
+  if (spec.has_gyratory()) return core::GyratoryParticleCount(FromProto(spec.gyratory()));
+  if (spec.has_free_scene()) {
+    return spec.free_scene().particles_size() + spec.free_scene().random_fill().count();
+  }
+  return 0;
+}
+
+v1::Job JobToProto(const store::Job& job, store::JobStore& store, v1::JobView view) {
   v1::Job out;
   out.set_id(job.id);
   out.set_request_id(job.request_id);
@@ -58,6 +85,8 @@ v1::Job JobToProto(const store::Job& job, store::JobStore& store) {
   out.set_state(StateToProto(job.state));
   out.set_priority(job.priority);
   out.mutable_spec()->ParseFromString(job.spec);
+  out.set_particle_count(ParticleCount(out.spec()));
+  if (view == v1::JOB_VIEW_BASIC) *out.mutable_spec() = BasicSpec(out.spec());
   out.set_failure_reason(job.failure_reason);
   out.set_cancel_requested(job.cancel_requested);
   SetTimestamp(job.created_ms, out.mutable_create_time());

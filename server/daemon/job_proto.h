@@ -15,7 +15,17 @@ std::optional<store::JobState> StateFromProto(v1::Job::State state);
 
 // Progress is read from the store: the first sample (phi at t = 0, where
 // the fraction done of a solid-fraction target counts from) and the last.
-v1::Job JobToProto(const store::Job& job, store::JobStore& store);
+// BASIC leaves out the spec's lists and names (BasicSpec).
+v1::Job JobToProto(const store::Job& job, store::JobStore& store,
+                   v1::JobView view = v1::JOB_VIEW_FULL);
+
+// The spec less what makes it large: a free scene's materials, particles,
+// walls and trajectory ids, a gyratory scene's histogram times, material
+// names. What is left is a few hundred bytes.
+v1::JobSpec BasicSpec(const v1::JobSpec& spec);
+
+// The particles a spec runs with (a gyratory count from its fill height).
+int ParticleCount(const v1::JobSpec& spec);
 
 v1::Sweep SweepToProto(const store::Sweep& sweep);
 

@@ -34,9 +34,24 @@ class LimitError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A request_id (idempotency key) already used for a different request:
+// ALREADY_EXISTS, since retrying cannot help and a new key would.
+class ConflictError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The most characters of a status message: gRPC sends it in trailing
+// metadata, which clients cap at 8 KiB by default.
+inline constexpr std::size_t kMaxStatusMessageChars = 2000;
+// Violations listed one a line in an INVALID_ARGUMENT message; the rest are counted.
+inline constexpr std::size_t kMaxListedViolations = 20;
+
 // The canonical status of the exception being handled: call from a catch
-// block. StoreError keeps its code; SqliteError and anything else is
-// INTERNAL (logged, since the caller cannot act on it).
+// block. StoreError keeps its code; a SqliteError for a full disk or
+// database is RESOURCE_EXHAUSTED; any other SqliteError and anything else is
+// INTERNAL (logged, since the caller cannot act on it). Every message is cut
+// to kMaxStatusMessageChars.
 grpc::Status StatusOfCurrentException();
 
 // Runs `handler` (returning void) and answers OK, or the status of what it threw.

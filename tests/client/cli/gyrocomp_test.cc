@@ -313,6 +313,20 @@ TEST_F(GyrocompCliTest, UnknownIdsAreNotFoundAndABadSpecIsRefusedNamingTheField)
   EXPECT_EQ(Gyrocomp({"delete", id}).code, kOk);
 }
 
+TEST_F(GyrocompCliTest, AVeryLongIdIsNotFoundNotAMetadataError) {
+  // The daemon once echoed the whole id, which overflowed gRPC's 8 KiB
+  // metadata limit: RESOURCE_EXHAUSTED, exit 5.
+  options_.runner.workers = 0;
+  Start();
+  const std::string id(10000, 'x');
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"show", id}, {"cancel", id}, {"result", id}}) {
+    const Outcome r = Gyrocomp(args);
+    EXPECT_EQ(r.code, kNotFound) << args[0] << r;
+    EXPECT_THAT(r.err, AllOf(HasSubstr("NOT_FOUND"), HasSubstr("(10000 characters)")));
+  }
+}
+
 TEST_F(GyrocompCliTest, SubmitWatchesToTheEndAndEveryOutputReadsBackAsGetResult) {
   Start();
   const std::string id_file = (dir_ / "job_id").string();

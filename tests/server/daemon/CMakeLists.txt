@@ -9,6 +9,7 @@ set(DAEMON_TESTS
   gyrocompd
   sweep_run
   admission
+  hardening
 )
 foreach(name ${DAEMON_TESTS})
   add_executable(test_server_daemon_${name} ${name}_test.cc)

@@ -47,6 +47,30 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+TEST_F(AdmissionTest, AHugeSweepIsRefusedFromItsAxesBeforeAnyPointIsBuilt) {
+  StartDaemon();
+  for (int per_axis : {100, 1000}) {
+    SCOPED_TRACE(per_axis);
+    v1::SweepSpec spec;
+    *spec.mutable_base() = TinySpec();
+    for (int i = 0; i < per_axis; ++i) {
+      spec.add_pressures_kpa(10 + i);
+      spec.add_speeds_rpm(10 + i);
+      spec.add_viscosities_cp(i);
+    }
+    const auto start = std::chrono::steady_clock::now();
+    v1::Sweep sweep;
+    const grpc::Status status = SubmitSweep(spec, &sweep);
+    // Building a million points took 4 s and 690 MB; a billion, bad_alloc.
+    EXPECT_LT(SecondsSince(start), 1.0);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+    const std::string points =
+        std::to_string(static_cast<long long>(per_axis) * per_axis * per_axis);
+    EXPECT_THAT(status.error_message(), HasSubstr("a sweep of " + points + " points"));
+    EXPECT_THAT(status.error_message(), HasSubstr("max-queue"));
+  }
+}
+
 TEST_F(AdmissionTest, MaxDurationCountsEveryStageAndEveryStopCriterion) {
   options_.limits.spec.max_duration_s = 600;
   StartDaemon();
@@ -100,6 +124,27 @@ TEST_F(AdmissionTest, ATinyTimeStepOrRayleighFractionIsRefusedByItsWork) {
   }
   // The same job at its automatic step is admitted.
   EXPECT_TRUE(SubmitStatus(TinySpec()).ok());
+}
+
+TEST_F(AdmissionTest, ATargetOnlyJobIsBoundedByTheServersDuration) {
+  options_.limits.spec.max_duration_s = 10;
+  StartDaemon();
+  v1::JobSpec spec = TinySpec();
+  spec.mutable_gyratory()->set_duration(0);
+  spec.mutable_gyratory()->set_target_solid_fraction(0.99);
+  spec.mutable_gyratory()->set_sample_interval(0.01);
+  const v1::Job job = Submit(spec);
+  // The rest of max-duration-s after settling (0.1 s) and tilting (0.02 s).
+  EXPECT_DOUBLE_EQ(job.spec().gyratory().duration(), 10 - 0.1 - 0.02);
+  EXPECT_DOUBLE_EQ(job.spec().gyratory().target_solid_fraction(), 0.99);
+  StopDaemon();
+
+  // Its work estimate assumes that duration: refused where that is too much.
+  options_.limits.spec.max_particle_steps = 1e7;
+  StartDaemon();
+  const grpc::Status status = SubmitStatus(spec);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(status.error_message(), HasSubstr("max-particle-steps"));
 }
 
 TEST_F(AdmissionTest, AFreeSceneWithTooManyTrajectoryStatesIsRefusedByItsResultSize) {
