@@ -11,11 +11,13 @@ add_library(gyrocomp_daemon
   job_proto.cc
   job_cost.cc
   spec_check.cc
+  store_files.cc
   event_hub.cc
   partial_result.cc
   job_runner.cc
   watch_reactor.cc
   compaction_service.cc
+  decode_error_interceptor.cc
   token_auth.cc
   transport_security.cc
   json_config.cc

@@ -7,8 +7,26 @@
 #include <chrono>
 #include <stdexcept>
 #include <utility>
+#include <vector>
+
+#include "daemon/decode_error_interceptor.h"
 
 namespace gyrocomp::server::daemon {
+
+namespace {
+
+// host:port names this host only (127.0.0.0/8, ::1, localhost, or a unix socket).
+bool IsLoopback(const std::string& listen) {
+  if (listen.rfind("unix:", 0) == 0) return true;
+  const std::size_t colon = listen.rfind(':');
+  std::string host = colon == std::string::npos ? listen : listen.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+}  // namespace
 
 Daemon::Daemon(DaemonOptions options) : options_(std::move(options)) {}
 
@@ -18,7 +36,9 @@ void Daemon::Start() {
   // First, so bad security settings fail before anything is opened.
   const std::shared_ptr<grpc::ServerCredentials> credentials =
       MakeServerCredentials(options_.security);
-  store_ = std::make_unique<store::JobStore>(options_.database_path);
+  lock_ = std::make_unique<StoreLock>(options_.database_path);
+  PrepareStoreFiles(options_.database_path, lock_->used_before());
+  store_ = std::make_unique<store::JobStore>(options_.database_path, options_.store);
   for (const std::string& id : store_->RecoverAfterCrash()) {
     spdlog::warn("job {}: was RUNNING when the daemon stopped; queued to resume", id);
   }
@@ -32,12 +52,26 @@ void Daemon::Start() {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
+  // gRPC sets SO_REUSEPORT by default, which lets a second daemon bind the
+  // same port and take half the connections; a port is this daemon's alone.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options_.listen, credentials, &port_);
   builder.SetMaxReceiveMessageSize(options_.max_request_bytes);
   builder.RegisterService(service_.get());
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(std::make_unique<DecodeErrorInterceptorFactory>());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   server_ = builder.BuildAndStart();
   if (!server_ || port_ == 0) {
-    throw std::runtime_error("cannot listen on " + options_.listen);
+    throw std::runtime_error("cannot listen on " + options_.listen +
+                             ": the address is in use (another gyrocompd?) or not available");
+  }
+  if (options_.security.tls_cert_path.empty() && !IsLoopback(options_.listen)) {
+    spdlog::warn(
+        "listening on {} over plaintext: anyone who can reach it can submit and cancel "
+        "jobs, and calls travel unencrypted; set tls-cert and tls-key (docs/daemon.md, "
+        "Security)",
+        options_.listen);
   }
   runner_->Start();
   // Says whether a token is required, never the token.

@@ -12,6 +12,7 @@
 #include "daemon/compaction_service.h"
 #include "daemon/event_hub.h"
 #include "daemon/job_runner.h"
+#include "daemon/store_files.h"
 #include "daemon/transport_security.h"
 #include "store/job_store.h"
 
@@ -21,7 +22,8 @@ struct DaemonOptions {
   // host:port; port 0 picks a free port (Daemon::port() tells which).
   // Loopback by default: plaintext and no token, so only this host can call.
   std::string listen = "127.0.0.1:50051";
-  std::string database_path;  // the SQLite file; created if missing
+  std::string database_path;     // the SQLite file; created if missing (0600, its folder 0700)
+  store::JobStoreOptions store;  // tests inject the clock, ids and store faults here
   JobRunnerOptions runner;
   ServiceLimits limits;
   int max_request_bytes = 4 << 20;  // larger requests are RESOURCE_EXHAUSTED (gRPC's own check)
@@ -35,9 +37,10 @@ class Daemon {
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
 
-  // Opens the store, requeues the jobs a crash left RUNNING (they resume
-  // from their checkpoints), starts the server and the workers. Throws
-  // std::runtime_error if the address cannot be bound or the security
+  // Locks and opens the store, requeues the jobs a crash left RUNNING (they
+  // resume from their checkpoints), starts the server and the workers.
+  // Throws std::runtime_error if another daemon holds the store, the address
+  // cannot be bound (it is never shared: no SO_REUSEPORT) or the security
   // settings are unusable (transport_security.h).
   void Start();
   int port() const { return port_; }
@@ -49,6 +52,7 @@ class Daemon {
 
  private:
   DaemonOptions options_;
+  std::unique_ptr<StoreLock> lock_;  // one daemon per store, for this one's life
   std::unique_ptr<store::JobStore> store_;
   std::unique_ptr<EventHub> hub_;
   std::unique_ptr<JobRunner> runner_;

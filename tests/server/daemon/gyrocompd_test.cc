@@ -19,67 +19,12 @@
 #include <vector>
 
 #include "daemon_fixture.h"
+#include "daemon_process.h"
 
 namespace gyrocomp::server::daemon::testing {
 namespace {
 
 using ::testing::HasSubstr;
-
-// A gyrocompd child with its log (stdout and stderr) in a file.
-class Process {
- public:
-  Process(const std::vector<std::string>& args, const std::filesystem::path& log) : log_(log) {
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-      dup2(fd, 1);
-      dup2(fd, 2);
-      std::vector<char*> argv;
-      std::string path = GYROCOMPD_PATH;
-      argv.push_back(path.data());
-      std::vector<std::string> copy = args;
-      for (std::string& a : copy) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(path.c_str(), argv.data());
-      _exit(127);
-    }
-  }
-  ~Process() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      Wait();
-    }
-  }
-
-  // The port from the "listening on" line, waiting up to 10 s for it.
-  int Port() {
-    const std::regex line(R"(\(port (\d+)\))");
-    for (int i = 0; i < 500; ++i) {
-      std::ifstream in(log_);
-      std::stringstream text;
-      text << in.rdbuf();
-      std::smatch match;
-      const std::string s = text.str();
-      if (std::regex_search(s, match, line)) return std::stoi(match[1]);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return 0;
-  }
-
-  void Signal(int signal) { kill(pid_, signal); }
-
-  // The exit status, or -signal if it was killed.
-  int Wait() {
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-  }
-
- private:
-  std::filesystem::path log_;
-  pid_t pid_ = -1;
-};
 
 class GyrocompdTest : public DaemonTest {
  protected:
@@ -163,13 +108,6 @@ TEST_F(GyrocompdTest, AfterKillNineARestartedDaemonResumesTheRunningJob) {
   EXPECT_EQ(second.Wait(), 0);
 }
 
-std::string ReadLog(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 TEST_F(GyrocompdTest, AConfigFileSetsTheSettingsAndFlagsOverrideIt) {
   const std::filesystem::path data = dir_ / "from-config";
   {
@@ -209,6 +147,78 @@ TEST_F(GyrocompdTest, ATokenWithoutTlsIsRefusedAtStart) {
   const std::string log = ReadLog(dir_ / "token.log");
   EXPECT_THAT(log, HasSubstr("needs TLS"));
   EXPECT_THAT(log, ::testing::Not(HasSubstr("s3cret")));  // never logged
+}
+
+TEST_F(GyrocompdTest, ASecondDaemonOnTheSameStoreOrPortExitsNonZeroSayingWhy) {
+  Process first(Args(), dir_ / "first.log");
+  const int port = first.Port();
+  ASSERT_GT(port, 0);
+
+  // The same data dir, another port: the store's lock refuses it.
+  Process same_store(Args(), dir_ / "same_store.log");
+  EXPECT_EQ(same_store.WaitWithin(20), std::optional<int>(1));
+  EXPECT_THAT(ReadLog(dir_ / "same_store.log"), HasSubstr("in use by another gyrocompd"));
+
+  // Another data dir, the same port: no SO_REUSEPORT, so the bind fails.
+  Process same_port({"--listen", "127.0.0.1:" + std::to_string(port), "--data-dir",
+                     (dir_ / "other").string(), "--workers", "1"},
+                    dir_ / "same_port.log");
+  EXPECT_EQ(same_port.WaitWithin(20), std::optional<int>(1));
+  EXPECT_THAT(ReadLog(dir_ / "same_port.log"), HasSubstr("cannot listen on 127.0.0.1:"));
+
+  // The first is still the one answering.
+  Connect(port);
+  EXPECT_FALSE(Submit(TinySpec()).id().empty());
+  first.Signal(SIGTERM);
+  EXPECT_EQ(first.Wait(), 0);
+}
+
+TEST_F(GyrocompdTest, AnEmptyOrDeletedStoreIsStartedWithAWarning) {
+  {
+    Process first(Args(), dir_ / "first.log");
+    Connect(first.Port());
+    Submit(TinySpec());
+    first.Signal(SIGTERM);
+    EXPECT_EQ(first.Wait(), 0);
+  }
+  EXPECT_THAT(ReadLog(dir_ / "first.log"), HasSubstr("creating a new, empty one"));
+  for (const char* suffix : {"", "-wal", "-shm"}) {
+    std::filesystem::remove(dir_ / (std::string("jobs.sqlite") + suffix));
+  }
+  {
+    Process deleted(Args(), dir_ / "deleted.log");
+    EXPECT_GT(deleted.Port(), 0);
+    deleted.Signal(SIGTERM);
+    EXPECT_EQ(deleted.Wait(), 0);
+  }
+  EXPECT_THAT(ReadLog(dir_ / "deleted.log"), HasSubstr("is missing although a gyrocompd has used"));
+  for (const char* suffix : {"", "-wal", "-shm"}) {
+    std::filesystem::remove(dir_ / (std::string("jobs.sqlite") + suffix));
+  }
+  std::ofstream(dir_ / "jobs.sqlite").close();  // zero length
+  {
+    Process empty(Args(), dir_ / "empty.log");
+    EXPECT_GT(empty.Port(), 0);
+    empty.Signal(SIGTERM);
+    EXPECT_EQ(empty.Wait(), 0);
+  }
+  EXPECT_THAT(ReadLog(dir_ / "empty.log"), HasSubstr("is empty (0 bytes)"));
+}
+
+TEST_F(GyrocompdTest, APlaintextListenBeyondLoopbackWarns) {
+  std::vector<std::string> args = Args();
+  args[1] = "0.0.0.0:0";
+  Process process(args, dir_ / "daemon.log");
+  EXPECT_GT(process.Port(), 0);
+  process.Signal(SIGTERM);
+  EXPECT_EQ(process.Wait(), 0);
+  EXPECT_THAT(ReadLog(dir_ / "daemon.log"), HasSubstr("over plaintext: anyone who can reach it"));
+  // Loopback does not.
+  Process local(Args(), dir_ / "local.log");
+  EXPECT_GT(local.Port(), 0);
+  local.Signal(SIGTERM);
+  EXPECT_EQ(local.Wait(), 0);
+  EXPECT_THAT(ReadLog(dir_ / "local.log"), ::testing::Not(HasSubstr("over plaintext:")));
 }
 
 }  // namespace

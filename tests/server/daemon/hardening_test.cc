@@ -226,5 +226,62 @@ TEST_F(HardeningTest, ARequestIdReusedForADifferentRequestIsAlreadyExists) {
   }
 }
 
+TEST_F(HardeningTest, TheStoreIsReadableByItsOwnerOnly) {
+  StartDaemon();
+  Submit(TinySpec());  // so the -wal file exists
+  struct stat info {};
+  for (const char* suffix : {"", "-wal", "-shm"}) {
+    SCOPED_TRACE(suffix);
+    ASSERT_EQ(::stat((options_.database_path + suffix).c_str(), &info), 0);
+    EXPECT_EQ(info.st_mode & 0777, 0600u);
+  }
+  ASSERT_EQ(::stat(dir_.c_str(), &info), 0);
+  EXPECT_EQ(info.st_mode & 0777, 0700u);
+}
+
+TEST_F(HardeningTest, ASecondDaemonOnTheSameStoreIsRefused) {
+  StartDaemon();
+  DaemonOptions second = options_;
+  second.listen = "127.0.0.1:0";
+  Daemon other(second);
+  try {
+    other.Start();
+    ADD_FAILURE() << "a second daemon started on the same store";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("in use by another gyrocompd"));
+  }
+  // The first one is unharmed.
+  EXPECT_FALSE(Submit(TinySpec()).id().empty());
+}
+
+TEST_F(HardeningTest, AnUndecodableRequestIsInvalidArgumentAndAnUnknownMethodUnimplemented) {
+  StartDaemon();
+  grpc::GenericStub generic(channel_);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  // Field 1 (job_id) as a string whose length runs past the end.
+  const std::string garbage("\x0a\xff\xff\xff\x0f", 5);
+  grpc::Slice slice(garbage);
+  grpc::ByteBuffer request(&slice, 1);
+  grpc::ByteBuffer response;
+  std::promise<grpc::Status> done;
+  generic.UnaryCall(&context, "/gyrocomp.v1.CompactionService/GetJob", grpc::StubOptions(),
+                    &request, &response, [&](grpc::Status s) { done.set_value(s); });
+  const grpc::Status status = done.get_future().get();
+  // gRPC itself says UNIMPLEMENTED with no message here; the daemon rewrites it.
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("could not be decoded as a gyrocomp.v1.GetJobRequest"));
+
+  // A method the service does not have stays UNIMPLEMENTED.
+  grpc::ClientContext unknown_context;
+  unknown_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  std::promise<grpc::Status> unknown_done;
+  generic.UnaryCall(&unknown_context, "/gyrocomp.v1.CompactionService/NoSuchMethod",
+                    grpc::StubOptions(), &request, &response,
+                    [&](grpc::Status s) { unknown_done.set_value(s); });
+  EXPECT_EQ(unknown_done.get_future().get().error_code(), grpc::StatusCode::UNIMPLEMENTED);
+}
+
 }  // namespace
 }  // namespace gyrocomp::server::daemon::testing
