@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <exception>
 #include <optional>
 #include <utility>
@@ -261,16 +262,52 @@ void JobRunner::RunJob(const store::Job& job) {
         spdlog::info("job {}: succeeded", job.id);
       }
     }
+  } catch (const store::SqliteError& e) {
+    spdlog::error("job {}: the store failed: {}", job.id, e.what());
+    RecordFailure(job, std::string("the job store failed while the job ran (") + e.what() +
+                           "); submit it again");
   } catch (const std::exception& e) {
     spdlog::error("job {}: {}", job.id, e.what());
-    try {
-      store_.TransitionJob(job.id, store::JobState::kRunning, store::JobState::kFailed,
-                           std::string("internal error: ") + e.what());
-    } catch (const std::exception& again) {
-      spdlog::error("job {}: cannot record the failure: {}", job.id, again.what());
-    }
+    RecordFailure(job, std::string("internal error: ") + e.what());
   }
   hub_.End(job.id);
+}
+
+void JobRunner::RecordFailure(const store::Job& job, const std::string& reason) {
+  // This worker owns the RUNNING job until the store has its end: a worker
+  // that gave up here would leave it RUNNING with no one to finish, cancel
+  // or delete it (a full disk, say, fails the samples and then this write
+  // too). So retry, backing off, until the store takes it; at a shutdown,
+  // leave it RUNNING: the next start requeues it (RecoverAfterCrash).
+  double delay_s = options_.store_retry_initial_s;
+  for (int attempt = 1;; ++attempt) {
+    try {
+      store_.TransitionJob(job.id, store::JobState::kRunning, store::JobState::kFailed, reason);
+      if (attempt > 1) spdlog::info("job {}: failure recorded after {} attempts", job.id, attempt);
+      return;
+    } catch (const store::StoreError& e) {
+      // Not RUNNING any more (deleted, or ended by someone else): nothing to own.
+      spdlog::warn("job {}: not recording the failure: {}", job.id, e.what());
+      return;
+    } catch (const std::exception& e) {
+      if (attempt == 1 || attempt % 10 == 0) {
+        spdlog::error(
+            "job {}: cannot record the failure yet (attempt {}): {}; retrying every "
+            "{:.1f} s at most",
+            job.id, attempt, e.what(), options_.store_retry_max_s);
+      }
+    }
+    std::unique_lock lock(mutex_);
+    if (wake_.wait_for(lock, std::chrono::duration<double>(delay_s),
+                       [&] { return stopping_.load(); })) {
+      spdlog::warn(
+          "job {}: shutting down before its failure was recorded; the next start "
+          "queues it again",
+          job.id);
+      return;
+    }
+    delay_s = std::min(2.0 * delay_s, options_.store_retry_max_s);
+  }
 }
 
 }  // namespace gyrocomp::server::daemon

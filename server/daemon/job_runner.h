@@ -26,6 +26,10 @@ struct JobRunnerOptions {
   int sample_batch = 50;                // samples per store write ...
   double sample_flush_interval_s = 1;   // ... or fewer, at most this long after the first
   double idle_poll_interval_s = 1;      // a worker with nothing to do looks again after this
+  // A job's end that the store refused (a full disk) is retried, the wait
+  // doubling from the first to the most, until the store takes it.
+  double store_retry_initial_s = 0.1;
+  double store_retry_max_s = 5;
 };
 
 class JobRunner {
@@ -49,6 +53,9 @@ class JobRunner {
   void WorkerLoop(int worker);
   bool ClaimNext(store::Job* job);
   void RunJob(const store::Job& job);
+  // Marks the RUNNING job FAILED, retrying with backoff until the store
+  // takes it or the runner stops.
+  void RecordFailure(const store::Job& job, const std::string& reason);
 
   store::JobStore& store_;
   EventHub& hub_;

@@ -9,6 +9,7 @@ set(DAEMON_TESTS
   gyrocompd
   sweep_run
   admission
+  store_fault
   hardening
 )
 foreach(name ${DAEMON_TESTS})
