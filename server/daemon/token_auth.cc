@@ -1,8 +1,13 @@
 #include "daemon/token_auth.h"
 
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace gyrocomp::server::daemon {
 
@@ -11,6 +16,18 @@ namespace {
 constexpr std::string_view kHeader = "authorization";
 constexpr std::string_view kScheme = "Bearer ";
 constexpr std::string_view kWhitespace = " \t\r\n";
+
+// RFC 6750 (via RFC 7235): the scheme name is case-insensitive.
+bool HasBearerScheme(std::string_view value) {
+  if (value.size() < kScheme.size()) return false;
+  for (std::size_t i = 0; i < kScheme.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(value[i])) !=
+        std::tolower(static_cast<unsigned char>(kScheme[i]))) {
+      return false;
+    }
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -42,20 +59,35 @@ grpc::Status BearerTokenProcessor::Process(const InputMetadata& auth_metadata, g
                                            OutputMetadata*) {
   const auto header = auth_metadata.find(grpc::string_ref(kHeader.data(), kHeader.size()));
   if (header == auth_metadata.end()) {
-    return {grpc::StatusCode::UNAUTHENTICATED,
-            "this gyrocompd requires a bearer token: send metadata "
-            "\"authorization: Bearer <token>\""};
+    return Refuse(auth_metadata, "no authorization metadata",
+                  "this gyrocompd requires a bearer token: send metadata "
+                  "\"authorization: Bearer <token>\"");
   }
   const std::string_view value(header->second.data(), header->second.size());
-  if (value.substr(0, kScheme.size()) != kScheme) {
-    return {grpc::StatusCode::UNAUTHENTICATED,
-            "the authorization metadata must be \"Bearer <token>\""};
+  if (!HasBearerScheme(value)) {
+    return Refuse(auth_metadata, "not the Bearer scheme",
+                  "the authorization metadata must be \"Bearer <token>\"");
   }
   if (!ConstantTimeEquals(value.substr(kScheme.size()), token_)) {
-    return {grpc::StatusCode::UNAUTHENTICATED, "the bearer token is not valid for this gyrocompd"};
+    return Refuse(auth_metadata, "a wrong token",
+                  "the bearer token is not valid for this gyrocompd");
   }
   consumed_auth_metadata->insert({std::string(kHeader), std::string(value)});
   return grpc::Status::OK;
+}
+
+grpc::Status BearerTokenProcessor::Refuse(const InputMetadata& auth_metadata, const char* why,
+                                          const char* message) const {
+  // The method, not the peer: gRPC gives a processor no address. Never the token.
+  std::string method = "?";
+  if (const auto path = auth_metadata.find(":path"); path != auth_metadata.end()) {
+    method = std::string(path->second.data(), std::min<std::size_t>(path->second.size(), 100));
+  }
+  spdlog::warn("refused an unauthenticated call to {}: {}", method, why);
+  // Slows a guesser to a few tries a second per connection; bounded, and on
+  // gRPC's pool for blocking processors, not its event threads.
+  std::this_thread::sleep_for(failure_delay_);
+  return {grpc::StatusCode::UNAUTHENTICATED, message};
 }
 
 }  // namespace gyrocomp::server::daemon

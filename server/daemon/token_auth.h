@@ -10,6 +10,7 @@
 
 #include <grpcpp/security/auth_metadata_processor.h>
 
+#include <chrono>
 #include <string>
 #include <string_view>
 
@@ -24,21 +25,31 @@ bool ConstantTimeEquals(std::string_view a, std::string_view b);
 // cannot be read or holds no token. The error never includes the contents.
 std::string ReadTokenFile(const std::string& path);
 
+// A refused call is logged (the method and why, never the token) and
+// answered after `failure_delay`, to slow a guesser down.
 class BearerTokenProcessor final : public grpc::AuthMetadataProcessor {
  public:
-  explicit BearerTokenProcessor(std::string token) : token_(std::move(token)) {}
+  explicit BearerTokenProcessor(std::string token,
+                                std::chrono::milliseconds failure_delay = kDefaultFailureDelay)
+      : token_(std::move(token)), failure_delay_(failure_delay) {}
 
-  // Cheap and non-blocking: runs on gRPC's own thread.
-  bool IsBlocking() const override { return false; }
+  static constexpr std::chrono::milliseconds kDefaultFailureDelay{250};
 
-  // Wants `authorization: Bearer <token>`; consumes it, so handlers (and
-  // anything they log) never see the token.
+  // Blocking, since a refusal sleeps: gRPC then runs it on its own pool.
+  bool IsBlocking() const override { return true; }
+
+  // Wants `authorization: Bearer <token>` (the scheme in any case); consumes
+  // it, so handlers (and anything they log) never see the token.
   grpc::Status Process(const InputMetadata& auth_metadata, grpc::AuthContext* context,
                        OutputMetadata* consumed_auth_metadata,
                        OutputMetadata* response_metadata) override;
 
  private:
+  grpc::Status Refuse(const InputMetadata& auth_metadata, const char* why,
+                      const char* message) const;
+
   const std::string token_;
+  const std::chrono::milliseconds failure_delay_;
 };
 
 }  // namespace gyrocomp::server::daemon

@@ -7,6 +7,8 @@
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -206,6 +208,45 @@ TEST(ConstantTimeEqualsTest, ComparesContentsAndLengths) {
   EXPECT_FALSE(ConstantTimeEquals("tokentoken", "token"));  // b cycled must not match
   EXPECT_FALSE(ConstantTimeEquals("", "token"));
   EXPECT_FALSE(ConstantTimeEquals("", ""));  // an empty token never authorizes
+}
+
+TEST_F(SecurityTest, TheBearerSchemeMatchesInAnyCase) {
+  // RFC 6750 via RFC 7235: auth-scheme names are case-insensitive.
+  options_.security.token = kToken;
+  StartDaemon();
+  ConnectTls();
+  for (const char* scheme : {"bearer ", "BEARER ", "BeArEr "}) {
+    SCOPED_TRACE(scheme);
+    v1::GetJobRequest request;
+    request.set_job_id("no-such-job");
+    v1::Job job;
+    grpc::ClientContext context;
+    context.AddMetadata("authorization", std::string(scheme) + kToken);
+    EXPECT_EQ(stub_->GetJob(&context, request, &job).error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+}
+
+TEST_F(SecurityTest, ARefusedCallIsLoggedAndSlowedButNotForever) {
+  options_.security.token = kToken;
+  StartDaemon();
+  ConnectTls();
+  auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
+  spdlog::default_logger()->sinks().push_back(sink);
+  v1::Job job;
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(GetJobWith("wrong-token", "any", &job).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  spdlog::default_logger()->sinks().pop_back();
+  const double delay =
+      std::chrono::duration<double>(BearerTokenProcessor::kDefaultFailureDelay).count();
+  EXPECT_GE(seconds, delay);
+  EXPECT_LT(seconds, delay + 5.0);
+  std::string logged;
+  for (const std::string& line : sink->last_formatted()) logged += line;
+  EXPECT_THAT(logged, HasSubstr("refused an unauthenticated call to "
+                                "/gyrocomp.v1.CompactionService/GetJob: a wrong token"));
+  EXPECT_THAT(logged, ::testing::Not(HasSubstr("wrong-token")));  // never the token
 }
 
 }  // namespace
