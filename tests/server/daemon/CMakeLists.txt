@@ -25,3 +25,13 @@ endforeach()
 target_compile_definitions(test_server_daemon_gyrocompd PRIVATE
   GYROCOMPD_PATH="$<TARGET_FILE:gyrocompd>")
 add_dependencies(test_server_daemon_gyrocompd gyrocompd)
+
+# The soak test: kill -9 cycles of a real gyrocompd (about 20 s; label soak).
+add_executable(test_server_daemon_soak soak_test.cc)
+target_link_libraries(test_server_daemon_soak PRIVATE gyrocomp_daemon GTest::gmock GTest::gtest_main)
+gyrocomp_warnings(test_server_daemon_soak)
+target_compile_definitions(test_server_daemon_soak PRIVATE GYROCOMPD_PATH="$<TARGET_FILE:gyrocompd>")
+add_dependencies(test_server_daemon_soak gyrocompd)
+# One label only: gtest_discover_tests splits a list of labels.
+gtest_discover_tests(test_server_daemon_soak DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS soak TIMEOUT 150)
