@@ -7,10 +7,13 @@ v1::JobSpec DefaultJobSpec() {
   v1::GyratoryScene* g = job.mutable_gyratory();
 
   // The letter's baseline case, stated explicitly so the spec reads as the
-  // experiment: d = 2 mm (spread 0.2), 100 kPa, 30 rpm, 0.25 deg, 100 cP.
+  // experiment: d = 2 mm (spread 0.2), 100 kPa, 0.25 deg, 100 cP, but at
+  // 100 rpm, the top of the letter's range: the slow stage compacts per
+  // gyration (about 2e-3 of phi in the first one here; an upright mold does
+  // not compact at all), so the fastest speed shows it in the least time.
   g->set_mean_diameter_mm(2.0);
   g->set_pressure_kpa(100.0);
-  g->set_speed_rpm(30.0);
+  g->set_speed_rpm(100.0);
   g->set_tilt_deg(0.25);
   g->set_viscosity_cp(100.0);
 
@@ -27,15 +30,18 @@ v1::JobSpec DefaultJobSpec() {
   // them in a layer 3 d thick), stiffness softened 20x (E = 1.5 GPa as
   // simulated: an opt-in that the result reports as youngs_modulus and the
   // elastic correction accounts for; 100x softer trips the 5% overlap
-  // guard at 100 kPa), 0.2 s of gyration (0.1 gyration at 30 rpm).
+  // guard at 100 kPa), 0.6 s of gyration (one gyration at 100 rpm). The
+  // load comes on over the automatic ramp of 2 tau_i (0.66 ms).
   g->set_particle_count(1000);
   g->set_mold_diameter_mm(20.0);
   g->set_stiffness_scale(0.05);
   g->set_rayleigh_fraction(0.2);
-  g->set_duration(0.2);
-  // A sample every 2 ms (100 in all): the default, 1/100 gyration, gives
-  // only 10 at 0.2 s and none inside the 10 ms load ramp.
-  g->set_sample_interval(0.002);
+  g->set_duration(0.6);
+  // Log-spaced samples from 0.1 tau_i (10 a decade) through the loading,
+  // whose knee lies at a few ms, then one every 5 ms: 155 samples that
+  // show both stages on a log-time axis.
+  g->set_samples_per_decade(10);
+  g->set_sample_interval(0.005);
   g->set_seed(1);
   return job;
 }

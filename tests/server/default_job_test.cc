@@ -56,7 +56,8 @@ TEST(DefaultJobTest, IsTheLettersBaselineAtTheStatedSize) {
   const core::GyratorySpec s = FromProto(DefaultJobSpec().gyratory());
   // The letter's baseline.
   EXPECT_DOUBLE_EQ(s.pressure, 100e3);
-  EXPECT_DOUBLE_EQ(s.gyration_speed, 0.5);
+  // The speed: the top of the letter's range (3-100 rpm), to show the slow stage.
+  EXPECT_DOUBLE_EQ(s.gyration_speed, 100.0 / 60.0);
   EXPECT_DOUBLE_EQ(s.tilt, 0.25 * std::numbers::pi / 180.0);
   EXPECT_DOUBLE_EQ(s.lubrication.viscosity, 0.1);
   EXPECT_DOUBLE_EQ(s.mean_diameter, 2e-3);
@@ -70,7 +71,9 @@ TEST(DefaultJobTest, IsTheLettersBaselineAtTheStatedSize) {
   EXPECT_DOUBLE_EQ(s.stiffness_scale, 0.05);
   EXPECT_DOUBLE_EQ(s.material.youngs_modulus * s.stiffness_scale, 1.5e9);
   EXPECT_DOUBLE_EQ(s.rayleigh_fraction, 0.2);
-  EXPECT_DOUBLE_EQ(s.duration, 0.2);
+  EXPECT_DOUBLE_EQ(s.duration, 0.6);
+  EXPECT_FALSE(s.load_time.has_value());  // the automatic ramp, 2 tau_i
+  EXPECT_EQ(s.samples_per_decade, 10);
   EXPECT_EQ(s.gyrations, 0.0);
   EXPECT_EQ(s.target_solid_fraction, 0.0);
   EXPECT_EQ(s.seed, 1u);
