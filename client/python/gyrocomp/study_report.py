@@ -310,10 +310,11 @@ class Finding:
     number: int
     title: str
     letter: str  # what the letter says
-    method: str
+    method: str  # the rule, its thresholds and the scoring window
     measured: str  # the numbers, in words
-    verdict: str  # "agree", "partly", "disagree" or "cannot tell"
+    verdict: str  # "agree", "disagree" or "cannot tell" (``merge_verdict`` alone may say "partly")
     values: dict[str, Any]
+    reason: str = ""  # one line: why this verdict
 
 
 def _curves(runs: Sequence[StudyRun], x: str, y: str = "solid_fraction") -> list[sf.Curve]:
@@ -325,9 +326,11 @@ def _fmt(value: float, digits: int = 4) -> str:
 
 
 def merge_verdict(merges: dict[float, sf.Merge], reached: dict[float, float]) -> str:
-    """Finding 2's verdict from each pressure's merge and the largest final phi
-    of its viscosity runs: unmerged curves that all end below the letter's
-    merge (0.59 - tolerance) cannot tell, since the letter has them apart there too."""
+    """The earlier verdict of finding 2 from fixed-tolerance merges over the
+    whole run (kept for callers of it; :func:`findings` scores finding 2 with
+    :func:`gyrocomp.study_findings.merge_rule`, after the transient and with
+    seeds). Unmerged curves that all end below the letter's merge
+    (0.59 - tolerance) cannot tell, since the letter has them apart there too."""
     if not merges or any(m.always for m in merges.values()):
         return "cannot tell"
     real = [m for m in merges.values() if m.merged]
@@ -341,121 +344,179 @@ def merge_verdict(merges: dict[float, sf.Merge], reached: dict[float, float]) ->
     return "agree" if near and same else "partly" if same or near else "disagree"
 
 
+def _seed(run: StudyRun) -> float:
+    seed = run.parameter("seed")
+    return 1.0 if seed is None else seed
+
+
+def _replicates(runs: Sequence[StudyRun]) -> list[StudyRun]:
+    """The succeeded runs with distinct (pressure, speed, viscosity, seed): the
+    same point in several groups with the same seed is one run, not a replicate."""
+    seen: dict[tuple[float, ...], StudyRun] = {}
+    for run in runs:
+        if run.ok and (_key(run) + (_seed(run),)) not in seen:
+            seen[_key(run) + (_seed(run),)] = run
+    return list(seen.values())
+
+
+def _start(run: StudyRun) -> float:
+    start = run.result.fit_start if run.result is not None else math.nan  # type: ignore[union-attr]
+    return float(start) if np.isfinite(start) else 0.0
+
+
+def _window(run: StudyRun, x: str, y: str = "solid_fraction") -> sf.Curve:
+    r = run.result
+    return sf.after(r.t, getattr(r, x), getattr(r, y), _start(run))  # type: ignore[union-attr]
+
+
+def _by(runs: Sequence[StudyRun], level: int, x: str, y: str = "solid_fraction") -> dict[float, list[sf.Curve]]:
+    """Level (index into the point: 0 pressure, 1 speed, 2 viscosity) -> each seed's curve after fit_start."""
+    out: dict[float, list[sf.Curve]] = {}
+    for run in _replicates(runs):
+        out.setdefault(_key(run)[level], []).append(_window(run, x, y))
+    return out
+
+
+def _window_words(runs: Sequence[StudyRun]) -> str:
+    starts = [_start(r) for r in _replicates(runs)]
+    if not starts:
+        return "no runs"
+    seeds = sorted({int(_seed(r)) for r in _replicates(runs)})
+    span = f"{min(starts):.3g} s" if max(starts) == min(starts) else f"{min(starts):.3g}-{max(starts):.3g} s"
+    return (f"scored on t >= fit_start of each run (the end of the loading transient: {span}), "
+            f"seeds {', '.join(map(str, seeds))}")
+
+
+def _run_tail(run: StudyRun) -> Optional[sf.ForceTail]:
+    """The mean of the force-tail fits over a run's histograms at t >= fit_start
+    (the underflow bin left out); None without one."""
+    hs = [h for h in run.result.histograms if h.t >= _start(run)]  # type: ignore[union-attr]
+    if not hs:
+        return None
+    fits = [sf.force_tail(h.centers, h.density, h.counts, edges=h.edges) for h in hs]
+
+    def mean(name: str) -> float:
+        v = [getattr(f, name) for f in fits if np.isfinite(getattr(f, name))]
+        return float(np.mean(v)) if v else math.nan
+    return sf.ForceTail(mean("beta"), mean("beta_r_squared"), mean("alpha"), mean("alpha_r_squared"),
+                        min(f.bins_above for f in fits), min(f.bins_below for f in fits))
+
+
 def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) -> list[Finding]:
-    """The four findings of the letter, each as numbers with a verdict."""
+    """The four findings of the letter, each scored by a rule of
+    :mod:`gyrocomp.study_findings` after the loading transient (t >= fit_start),
+    with seeds as replicates: "agree", "disagree" or "cannot tell"."""
     family = {p.key: p for p in panels(runs)}
     out = []
 
-    # 1. Speed hardly matters, pressure does (Fig. 2a against 2d).
-    speed = sf.spread(_curves(family["2a"].runs, "t_hat"))
-    pressure = sf.spread(_curves(family["2d"].runs, "t_hat"))
-    ratio = speed.max / pressure.max if speed.valid and pressure.valid and pressure.max > 0 else np.nan
-    verdict = ("cannot tell" if not np.isfinite(ratio) else "agree" if ratio <= SPEED_SPREAD_AGREE
-               else "disagree" if ratio >= SPEED_SPREAD_DISAGREE else "partly")
+    # 1. Speed hardly matters, pressure does (Fig. 2a against 2d); the creep slope against n.
+    speeds, pressures = family["2a"].runs, family["2d"].runs
+    creep: dict[float, list[tuple[float, float]]] = {}
+    for run in _replicates(speeds):
+        c = run.result.creep  # type: ignore[union-attr]
+        if c is not None and np.isfinite(c.slope):
+            creep.setdefault(_key(run)[1], []).append((c.slope, c.standard_error))
+    v = sf.speed_rule(_by(speeds, 1, "t_hat"), _by(pressures, 0, "t_hat"), creep)
+    d = v.values
     out.append(Finding(
         1, "Gyration speed has little effect; pressure a large one (Fig. 2a vs 2d)",
         "changing the gyration speed does not have a large effect on the compaction; the pressure changes it dramatically",
-        (f"spread = max - min of phi across the curves at fixed T_hat, on {sf.GRID_POINTS} log-spaced T_hat over "
-         f"the range all curves of the group cover; agree if the speed spread is at most {SPEED_SPREAD_AGREE:g} x "
-         f"the pressure spread, disagree from {SPEED_SPREAD_DISAGREE:g} x"),
-        (f"speeds ({speed.curves} curves, T_hat {_fmt(speed.x_min, 3)}-{_fmt(speed.x_max, 1)}): max spread "
-         f"{_fmt(speed.max)} (at T_hat {_fmt(speed.x_at_max, 2)}), RMS {_fmt(speed.rms)}; pressures "
-         f"({pressure.curves} curves): max {_fmt(pressure.max)}, RMS {_fmt(pressure.rms)}; ratio of the maxima "
-         f"{_fmt(ratio, 3)}"),
-        verdict,
-        {"speed_spread_max": speed.max, "speed_spread_rms": speed.rms, "pressure_spread_max": pressure.max,
-         "pressure_spread_rms": pressure.rms, "ratio": ratio}))
+        (f"{_window_words(list(speeds) + list(pressures))}; the seed-mean curves of each speed (and each pressure) "
+         f"on {sf.GRID_POINTS} log-spaced T_hat over the range all cover; spread = max - min across them at fixed "
+         f"T_hat, RMS over the grid, with its seed SE; agree if speed spread <= {sf.SPEED_RATIO_AGREE:g} x pressure "
+         f"spread, the pressure spread above the noise (2 seed SE, or {sf.MERGE_TOLERANCE:g} with one seed) and the "
+         f"creep exponent a of d phi/d ln t ~ n^a not clearly nonzero; disagree if the ratio exceeds "
+         f"{sf.SPEED_RATIO_DISAGREE:g} with the speed spread above the noise, or the 95% CI of a excludes 0 with "
+         f"|a| > {sf.CREEP_EXPONENT_MAX:g}; otherwise cannot tell"),
+        (f"speeds: RMS spread {_fmt(d['speed_spread_rms'])} ± {_fmt(d['speed_spread_se'])} (T_hat "
+         f"{_fmt(d['t_hat_range_speeds'][0], 1)}-{_fmt(d['t_hat_range_speeds'][1], 1)}, seeds {d['speed_seeds']}); "
+         f"pressures: {_fmt(d['pressure_spread_rms'])} ± {_fmt(d['pressure_spread_se'])} (seeds "
+         f"{d['pressure_seeds']}); ratio {_fmt(d['ratio'], 3)}; creep exponent a = {_fmt(d['creep_exponent'], 3)} "
+         f"(95% CI {_fmt(d['creep_exponent_ci'][0], 3)} to {_fmt(d['creep_exponent_ci'][1], 3)}, "
+         f"{d['creep_points']} runs; ± is the seed SE, n/a with one seed)"),
+        v.verdict, d, v.reason))
 
     # 2. The viscosity curves merge at phi ~ 0.59, the same at both pressures (Fig. 2b, 2c).
-    merges, reached = {}, {}
-    for key, panel in family.items():
+    whole, core, viscous = {}, {}, []
+    for panel in family.values():
         if panel.varies == "viscosity_cp" and panel.runs:
-            curves = _curves(panel.runs, "t_hat")
-            merges[panel.fixed.get("pressure_kpa")] = sf.merge_point(curves, tolerance)
-            reached[panel.fixed.get("pressure_kpa")] = max(float(y[-1]) for _, y in curves if len(y))
+            p = panel.fixed.get("pressure_kpa")
+            viscous += panel.runs
+            whole[p] = _by(panel.runs, 2, "t_hat")
+            cores = _by(panel.runs, 2, "t_hat", "core_solid_fraction")
+            if all(np.isfinite(y).sum() >= 2 for cs in cores.values() for _, y in cs):
+                core[p] = cores
+    v = sf.merge_rule(whole, core, tolerance=tolerance)
     parts = []
-    for p, m in merges.items():
-        if m.merged and not m.always:
-            parts.append(f"{p:g} kPa: merge at phi = {_fmt(m.phi)} (T_hat {_fmt(m.x, 2)}; apart by up to "
-                         f"{_fmt(m.max_spread)} before)")
-        elif m.always:
-            parts.append(f"{p:g} kPa: never apart by more than {tolerance:g} (max spread {_fmt(m.max_spread)})")
-        else:
-            parts.append(f"{p:g} kPa: not merged by the end (spread {_fmt(m.end_spread)} at the end, up to "
-                         f"{_fmt(m.max_spread)}; the densest run ends at phi = {_fmt(reached[p])})")
-    verdict = merge_verdict(merges, reached)
-    if verdict == "cannot tell" and merges and not any(m.merged for m in merges.values()):
-        parts.append(f"every run ends below {LETTER_MERGE_PHI} - {MERGE_PHI_TOLERANCE:g}, where the letter too "
-                     f"has the viscosity curves apart: the merge lies beyond this size")
+    for name, merges in (("whole", v.values["whole"]), ("core", v.values["core"])):
+        for p, m in merges.items():
+            where = (f"merges at phi {_fmt(m['phi'])} (T_hat {_fmt(m['x'], 1)})" if m["merged"] and not m["always"]
+                     else f"together over the window from phi {_fmt(m['start_phi'])}" if m["always"]
+                     else f"apart at the end by {_fmt(m['end_spread'])}, highest phi {_fmt(m['reached'])}")
+            parts.append(f"{name} {p}: {where}")
     out.append(Finding(
         2, "Viscosity only matters before phi ~ 0.59, at either pressure (Fig. 2b, 2c)",
         "above phi ~ 0.59 the viscosity has no effect, whatever its value; the same solid fraction at 100 and 600 kPa",
-        (f"the viscosity curves of one pressure merge at the first T_hat from which their spread (max - min of "
-         f"phi at fixed T_hat) stays within {tolerance:g} to the end; the merge phi is their mean there; agree if "
-         f"each merge phi is within {MERGE_PHI_TOLERANCE:g} of {LETTER_MERGE_PHI} and of each other, partly if "
-         f"only one of the two holds; cannot tell if the curves have not merged but every run ends below "
-         f"{LETTER_MERGE_PHI} - {MERGE_PHI_TOLERANCE:g} (the merge would lie beyond the runs)"),
-        "; ".join(parts) or "no viscosity runs", verdict,
-        {f"{p:g}kPa": dataclasses.asdict(m) for p, m in merges.items()}))
+        (f"{_window_words(viscous)}; the seed-mean viscosity curves of one pressure merge at the first T_hat from "
+         f"which their spread stays within 2 seed SE to the end of the window ({tolerance:g} where a point has one "
+         f"seed: the SE is then unknown); the merge phi is their mean there, for the whole specimen (the verdict) "
+         f"and the core (reported); agree if every pressure merges within {sf.MERGE_PHI_TOLERANCE:g} of "
+         f"{sf.LETTER_MERGE_PHI} and of each other; disagree if a merge lies further, if curves stay apart in runs "
+         f"that reach {sf.LETTER_MERGE_PHI}, or if they are never apart in a window starting below "
+         f"{sf.LETTER_MERGE_PHI - sf.MERGE_PHI_TOLERANCE:g}; cannot tell if apart in runs that end below "
+         f"{sf.LETTER_MERGE_PHI}"),
+        "; ".join(parts) or "no viscosity runs", v.verdict, v.values, v.reason))
 
     # 3. The force statistics hardly change with pressure (Fig. 3).
-    tails = {}
-    for run in unique_runs(runs):
-        if run.result is not None and run.result.histograms:
-            h = run.result.histograms[-1]
-            tails[_key(run)] = sf.force_tail(h.centers, h.density, h.counts)
-    pressure_tails = [tails[_key(r)] for r in family["2d"].runs if _key(r) in tails]
-    speed_tails = [tails[_key(r)] for r in family["2a"].runs if _key(r) in tails]
-    spread_p = sf.relative_spread([t.beta for t in pressure_tails])
-    spread_n = sf.relative_spread([t.beta for t in speed_tails])
-    r2 = np.nanmean([t.beta_r_squared for t in tails.values()]) if tails else np.nan
-    verdict = ("cannot tell" if not np.isfinite(spread_p) else
-               "agree" if spread_p <= TAIL_SPREAD_AGREE and r2 >= 0.8 else
-               "disagree" if spread_p >= TAIL_SPREAD_DISAGREE else "partly")
-    betas = ", ".join(f"{_key(r)[0]:g} kPa: {_fmt(tails[_key(r)].beta, 2)}" for r in family["2d"].runs
-                      if _key(r) in tails)
-    alphas = ", ".join(f"{_key(r)[0]:g} kPa: {_fmt(tails[_key(r)].alpha, 2)}" for r in family["2d"].runs
-                       if _key(r) in tails)
+    tails: dict[float, list[sf.ForceTail]] = {}
+    for run in _replicates(pressures):
+        tail = _run_tail(run)
+        if tail is not None:
+            tails.setdefault(_key(run)[0], []).append(tail)
+    v = sf.tail_rule(tails)
+    d = v.values
+
+    def per(name: str) -> str:
+        if name not in d:
+            return "n/a"
+        return ", ".join(f"{p:g} kPa: {m:.3g}" + (f" ± {e:.2g}" if np.isfinite(e) else "")
+                         for p, m, e in zip(d["pressures"], d[name], d[name + "_se"]))
     out.append(Finding(
         3, "Pressure hardly changes the contact-force statistics (Fig. 3)",
         "P(f/<f>) decays exponentially above the mean and as a power law below it, much the same at every pressure",
-        ("the last histogram of each run: beta = -slope of ln P against f/<f> over 1 <= f/<f> <= 4, alpha = slope of "
-         "ln P against ln f/<f> over 0.05 <= f/<f> < 1 (bins with >= 5 contacts); relative spread = (max - min) / "
-         f"mean of beta; agree if it is at most {TAIL_SPREAD_AGREE:g} across the pressures and the exponential "
-         f"fits have a mean R^2 >= 0.8, disagree from {TAIL_SPREAD_DISAGREE:g}"),
-        (f"beta by pressure: {betas or 'n/a'} (relative spread {_fmt(spread_p, 3)}; across speeds "
-         f"{_fmt(spread_n, 3)}); mean R^2 of the exponential fits {_fmt(r2, 3)}; power-law exponent alpha below "
-         f"the mean: {alphas or 'n/a'}"),
-        verdict,
-        {"beta_relative_spread_pressures": spread_p, "beta_relative_spread_speeds": spread_n,
-         "exponential_r_squared_mean": r2,
-         "tails": {f"{k[0]:g}kPa,{k[1]:g}rpm,{k[2]:g}cP": dataclasses.asdict(t) for k, t in tails.items()}}))
+        (f"{_window_words(pressures)}, every histogram with t >= fit_start, the fits averaged per run, then over "
+         "seeds: beta = -slope of ln P against f/<f> over 1 <= f/<f> <= 4, alpha = slope of ln P against "
+         "ln f/<f> over 0.05 <= f/<f> < 1 (bins with >= 5 contacts; the underflow bin 0, every f/<f> at or below "
+         f"the first edge, left out); relative spread across pressures = (max - min) / |mean| (for alpha over "
+         f"max(|mean|, {sf.ALPHA_SCALE:g})); agree if both <= {sf.TAIL_SPREAD_AGREE:g} and both fits have mean "
+         f"R^2 >= {sf.TAIL_MIN_R_SQUARED:g}; disagree if either > {sf.TAIL_SPREAD_DISAGREE:g} (and beyond 2 seed "
+         f"SE where known); cannot tell with fewer than {sf.TAIL_MIN_BINS} bins a side or between the thresholds"),
+        (f"beta {per('beta')} (relative spread {_fmt(d.get('beta_relative_spread', math.nan), 3)}, mean R^2 "
+         f"{_fmt(d.get('beta_r_squared', math.nan), 3)}); alpha {per('alpha')} (relative spread "
+         f"{_fmt(d.get('alpha_relative_spread', math.nan), 3)}, mean R^2 {_fmt(d.get('alpha_r_squared', math.nan), 3)})"),
+        v.verdict, d, v.reason))
 
-    # 4. phi - Delta phi_e collapses against T_tilde; phi does not (Fig. 4a vs 4b).
-    press = family["2d"].runs
-    c_press = sf.collapse(_curves(press, "t_tilde"), _curves(press, "t_tilde", "visco_plastic_solid_fraction"))
-    every = unique_runs(runs)
-    c_all = sf.collapse(_curves(every, "t_tilde"), _curves(every, "t_tilde", "visco_plastic_solid_fraction"))
-    ratio = c_press.rms_ratio
-    verdict = ("cannot tell" if not np.isfinite(ratio) else "agree" if ratio <= COLLAPSE_AGREE
-               else "partly" if ratio < 1 else "disagree")
+    # 4. phi - Delta phi_e collapses against T_tilde; phi does not (Fig. 4a vs 4b); T_hat as the control.
+    v = sf.collapse_rule(_by(pressures, 0, "t_tilde"), _by(pressures, 0, "t_tilde", "visco_plastic_solid_fraction"),
+                         _by(pressures, 0, "t_hat", "visco_plastic_solid_fraction"))
+    d = v.values
     out.append(Finding(
         4, "phi - Delta phi_e collapses against T_tilde (Fig. 4b), phi does not (Fig. 4a)",
         "the curves of different pressures deviate against T_tilde in the logarithmic stage; phi - Delta phi_e collapses them",
-        (f"spread of phi and of phi - Delta phi_e across the pressure runs at fixed T_tilde, over the T_tilde range "
-         f"they all cover ({sf.GRID_POINTS} log-spaced points), RMS and max; agree if the RMS spread of "
-         f"phi - Delta phi_e is at most {COLLAPSE_AGREE:g} x that of phi, partly if smaller, disagree if not"),
-        (f"pressures ({c_press.raw.curves} runs, T_tilde {_fmt(c_press.raw.x_min, 1)}-{_fmt(c_press.raw.x_max, 1)}): "
-         f"phi RMS {_fmt(c_press.raw.rms)}, max {_fmt(c_press.raw.max)}; phi - Delta phi_e RMS "
-         f"{_fmt(c_press.corrected.rms)}, max {_fmt(c_press.corrected.max)}; ratio RMS {_fmt(c_press.rms_ratio, 3)}, "
-         f"max {_fmt(c_press.max_ratio, 3)}. Every distinct run ({c_all.raw.curves}): phi RMS {_fmt(c_all.raw.rms)}, "
-         f"phi - Delta phi_e RMS {_fmt(c_all.corrected.rms)}, ratio {_fmt(c_all.rms_ratio, 3)}"),
-        verdict,
-        {"pressures": {"raw_rms": c_press.raw.rms, "raw_max": c_press.raw.max, "corrected_rms": c_press.corrected.rms,
-                       "corrected_max": c_press.corrected.max, "rms_ratio": c_press.rms_ratio,
-                       "max_ratio": c_press.max_ratio, "t_tilde_range": [c_press.raw.x_min, c_press.raw.x_max]},
-         "all": {"raw_rms": c_all.raw.rms, "corrected_rms": c_all.corrected.rms, "rms_ratio": c_all.rms_ratio,
-                 "runs": c_all.raw.curves}}))
+        (f"{_window_words(pressures)}; RMS spread across the seed-mean pressure curves of phi and of "
+         f"phi - Delta phi_e at fixed T_tilde (the range all cover, {sf.GRID_POINTS} log-spaced points), and of "
+         f"phi - Delta phi_e at fixed T_hat (the control scaling); agree if the corrected spread is <= "
+         f"{sf.COLLAPSE_AGREE:g} x that of phi and <= {sf.CONTROL_MARGIN:g} x the control's, and every corrected "
+         f"curve rises over the window by more than the corrected spread (max) and the noise (2 seed SE, or "
+         f"{sf.MERGE_TOLERANCE:g} with one seed): a flat plateau collapses under any scaling and is not counted; "
+         f"disagree if the corrected spread is above the noise and no smaller than that of phi, or (rising curves) "
+         f"than the control's; otherwise cannot tell"),
+        (f"T_tilde {_fmt(d['t_tilde_range'][0], 1)}-{_fmt(d['t_tilde_range'][1], 1)}: phi RMS "
+         f"{_fmt(d.get('raw_rms', math.nan))}, phi - Delta phi_e RMS {_fmt(d.get('corrected_rms', math.nan))} "
+         f"(ratio {_fmt(d.get('ratio', math.nan), 3)}); control against T_hat RMS "
+         f"{_fmt(d.get('control_rms', math.nan))} (ratio {_fmt(d.get('control_ratio', math.nan), 3)}); rise over "
+         f"the window by pressure {', '.join(_fmt(x) for x in d.get('rises', [])) or 'n/a'}"),
+        v.verdict, d, v.reason))
     return out
 
 
@@ -556,13 +617,15 @@ def summary(manifest: Manifest, runs: Sequence[StudyRun], found: Sequence[Findin
         name = os.path.basename(f)
         lines.append(f"- [`{name}`]({name}): {captions.get(name[:5], '')}")
     lines += ["", "## Findings", "",
-              "Each of the letter's four findings, measured on these runs (method and tolerance stated; "
+              "Each of the letter's four findings, scored by a rule that can fail on these runs after the "
+              "loading transient (t >= fit_start; method, thresholds and window stated; seeds are replicates; "
               "`findings.json` holds the numbers).", ""]
     lines += _table(["#", "finding", "verdict"], [[str(f.number), f.title, f"**{f.verdict}**"] for f in found])
     for f in found:
         lines += ["", f"### {f.number}. {f.title}", "", f"- The letter: {f.letter}.", f"- Method: {f.method}.",
                   f"- Measured: {f.measured}.", f"- Verdict: **{f.verdict}**"
-                  + (" (at this size)" if f.verdict != "cannot tell" else " at this size") + "."]
+                  + (" (at this size)" if f.verdict != "cannot tell" else " at this size")
+                  + (f": {f.reason}" if f.reason else "") + "."]
     same = repeats(runs)
     if same:
         lines += ["", "Repeated points (the same spec in several groups, a determinism check): "

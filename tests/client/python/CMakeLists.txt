@@ -8,6 +8,7 @@ set(python_suites
   test_cli          # python3 -m gyrocomp end to end, with its exit codes
   test_resume       # watch across a daemon killed (SIGKILL) or stopped mid-job
   test_study        # the letter's study: findings on synthetic curves, the quick study end to end
+  test_study_findings  # the rules that score the findings after the transient, on synthetic data
 )
 foreach(suite IN LISTS python_suites)
   add_test(NAME python_${suite}
