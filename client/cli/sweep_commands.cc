@@ -1,7 +1,10 @@
 // gyrocomp sweep: a cartesian product over pressures, speeds and
 // viscosities of a base spec, each point an ordinary job; and sweep show,
 // list, cancel.
+#include <algorithm>
+#include <charconv>
 #include <chrono>
+#include <cstdint>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -18,11 +21,32 @@
 namespace gyrocomp::cli {
 namespace {
 
+// "1,2,3" -> {1, 2, 3}: seeds are whole numbers of 0 to 2^64 - 1.
+std::vector<std::uint64_t> ParseSeedList(const std::string& text) {
+  std::vector<std::uint64_t> seeds;
+  for (std::size_t start = 0;;) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const char* first = text.data() + start;
+    const char* last = text.data() + comma;
+    std::uint64_t seed = 0;
+    const auto [rest, error] = std::from_chars(first, last, seed);
+    if (first == last || error != std::errc() || rest != last) {
+      throw UsageError("--seeds '" + text.substr(0, 64) + "': '" +
+                       std::string(first, last).substr(0, 32) +
+                       "' is not a seed (a whole number from 0 to 18446744073709551615)");
+    }
+    seeds.push_back(seed);
+    if (comma == text.size()) return seeds;
+    start = comma + 1;
+  }
+}
+
 struct SweepOptions {
   SpecFlags base;
   std::string pressures;
   std::string speeds;
   std::string viscosities;
+  std::string seeds;
   int priority = 0;
   std::string request_id;
   bool watch = false;
@@ -105,6 +129,9 @@ int RunSweep(const GlobalOptions& global, const SweepOptions& options) {
     for (double v : ParseQuantityList("--viscosity", options.viscosities, Quantity::kViscosity)) {
       spec->add_viscosities_cp(v);
     }
+  }
+  if (!options.seeds.empty()) {
+    for (std::uint64_t seed : ParseSeedList(options.seeds)) spec->add_seeds(seed);
   }
   request.set_priority(options.priority);
   request.set_request_id(options.request_id);
@@ -220,6 +247,9 @@ void AddSweepCommands(CLI::App& app, GlobalOptions& global, CommandSet& commands
   sweep->add_option(
       "--viscosity", options->viscosities,
       "Comma-separated viscosities, e.g. 0cP,100cP [" + AcceptedUnits(Quantity::kViscosity) + "]");
+  sweep->add_option("--seeds", options->seeds,
+                    "Comma-separated seeds of the random fill, e.g. 1,2,3: each point on "
+                    "packings of its own (the innermost axis)");
   sweep->add_option("--priority", options->priority, "Higher runs first (default 0)");
   sweep->add_option("--request-id", options->request_id, "Makes a retried submit idempotent");
   sweep->add_flag("--watch,-w", options->watch,
@@ -231,7 +261,7 @@ void AddSweepCommands(CLI::App& app, GlobalOptions& global, CommandSet& commands
                   "Print the SweepSpec JSON that would be submitted, and submit nothing");
   sweep->footer(
       "A list left out keeps the base's value. Points run pressure outermost, then speed,\n"
-      "then viscosity. With --watch the exit code is 0 when every point SUCCEEDED, 2 if\n"
+      "then viscosity, then seed. With --watch the exit code is 0 when every point SUCCEEDED, 2 if\n"
       "any FAILED, 3 if any was CANCELLED.\n"
       "Examples:\n"
       "  gyrocomp sweep --spec base.json --pressure 10kPa,100kPa,600kPa --viscosity 0cP,100cP\n"

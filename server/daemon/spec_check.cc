@@ -99,7 +99,7 @@ void CheckJobSpec(const v1::JobSpec& spec, const SpecLimits& limits) {
 double SweepPointCount(const v1::SweepSpec& sweep) {
   const auto axis = [](int size) { return static_cast<double>(std::max(size, 1)); };
   return axis(sweep.pressures_kpa_size()) * axis(sweep.speeds_rpm_size()) *
-         axis(sweep.viscosities_cp_size());
+         axis(sweep.viscosities_cp_size()) * axis(sweep.seeds_size());
 }
 
 std::vector<v1::JobSpec> SweepPoints(const v1::SweepSpec& sweep) {
@@ -113,16 +113,21 @@ std::vector<v1::JobSpec> SweepPoints(const v1::SweepSpec& sweep) {
     if (out.empty()) out.push_back(std::nullopt);
     return out;
   };
+  std::vector<std::optional<std::uint64_t>> seeds(sweep.seeds().begin(), sweep.seeds().end());
+  if (seeds.empty()) seeds.push_back(std::nullopt);
   std::vector<v1::JobSpec> points;
   for (const std::optional<double>& pressure : values(sweep.pressures_kpa())) {
     for (const std::optional<double>& speed : values(sweep.speeds_rpm())) {
       for (const std::optional<double>& viscosity : values(sweep.viscosities_cp())) {
-        v1::JobSpec point = sweep.base();
-        v1::GyratoryScene* scene = point.mutable_gyratory();
-        if (pressure) scene->set_pressure_kpa(*pressure);
-        if (speed) scene->set_speed_rpm(*speed);
-        if (viscosity) scene->set_viscosity_cp(*viscosity);
-        points.push_back(std::move(point));
+        for (const std::optional<std::uint64_t>& seed : seeds) {
+          v1::JobSpec point = sweep.base();
+          v1::GyratoryScene* scene = point.mutable_gyratory();
+          if (pressure) scene->set_pressure_kpa(*pressure);
+          if (speed) scene->set_speed_rpm(*speed);
+          if (viscosity) scene->set_viscosity_cp(*viscosity);
+          if (seed) scene->set_seed(*seed);
+          points.push_back(std::move(point));
+        }
       }
     }
   }

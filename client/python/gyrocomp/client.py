@@ -62,6 +62,16 @@ class ServerInfo:
     max_result_rows: int = 0         # estimated samples or particle states per result
 
 
+def _seeds(seeds: Optional[Sequence[int]]) -> list[int]:
+    """Seeds of the random fill: whole numbers from 0 to 2**64 - 1."""
+    out = []
+    for seed in seeds or ():
+        if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
+            raise ValueError(f"seeds: {seed!r} is not a seed (a whole number from 0 to 2**64 - 1)")
+        out.append(seed)
+    return out
+
+
 def _state_value(state: Union[str, int, None]) -> int:
     if state is None:
         return 0
@@ -288,16 +298,18 @@ class Client:
     # Sweeps ------------------------------------------------------------------
 
     def sweep(self, base: SpecLike = None, pressures: Any = None, speeds: Any = None,
-              viscosities: Any = None, *, priority: int = 0, request_id: Optional[str] = None,
-              **params: Any) -> Sweep:
+              viscosities: Any = None, *, seeds: Optional[Sequence[int]] = None, priority: int = 0,
+              request_id: Optional[str] = None, **params: Any) -> Sweep:
         """Submits every combination of ``pressures`` (kPa, or strings with
-        units), ``speeds`` (rpm) and ``viscosities`` (cP) applied to ``base``
-        (a spec as for submit, with ``params`` applied); each point is a job."""
+        units), ``speeds`` (rpm), ``viscosities`` (cP) and ``seeds`` (of the
+        random fill: repeats on packings of their own) applied to ``base`` (a
+        spec as for submit, with ``params`` applied); each point is a job."""
         spec = service_pb2.SweepSpec(
             base=apply_params(load_spec(base), params),
             pressures_kpa=sweep_values("pressures", pressures, "pressure", "kPa"),
             speeds_rpm=sweep_values("speeds", speeds, "speed", "rpm"),
             viscosities_cp=sweep_values("viscosities", viscosities, "viscosity", "cP"),
+            seeds=_seeds(seeds),
         )
         request = service_pb2.SubmitSweepRequest(spec=spec, request_id=request_id or "", priority=priority)
         return Sweep.from_proto(self._call("SubmitSweep", request), self)

@@ -45,6 +45,7 @@ class Sweep:
     pressures_kpa: list[float]
     speeds_rpm: list[float]
     viscosities_cp: list[float]
+    seeds: list[int] = dataclasses.field(default_factory=list)
     create_time: Optional[datetime.datetime] = None
     proto: service_pb2.Sweep = dataclasses.field(default_factory=service_pb2.Sweep, repr=False, compare=False)
     client: Optional["Client"] = dataclasses.field(default=None, repr=False, compare=False)
@@ -59,6 +60,7 @@ class Sweep:
             pressures_kpa=list(sweep.spec.pressures_kpa),
             speeds_rpm=list(sweep.spec.speeds_rpm),
             viscosities_cp=list(sweep.spec.viscosities_cp),
+            seeds=list(sweep.spec.seeds),
             create_time=timestamp(sweep, "create_time"),
             proto=sweep,
             client=client,

@@ -508,6 +508,20 @@ TEST_F(GyrocompCliTest, ASweepRunsEveryPointAndShowsThem) {
   EXPECT_THAT(bad.err, HasSubstr("--pressure '20'"));
 }
 
+TEST_F(GyrocompCliTest, SweepSeedsAreTheInnermostAxisAndMustBeWholeNumbers) {
+  const std::string base = WriteSpec(TinySpec(0.01));
+  const Outcome dry = Gyrocomp({"sweep", "--spec", base, "--seeds", "4,5,6", "--dry-run"}, false);
+  ASSERT_EQ(dry.code, kOk) << dry;
+  const v1::SweepSpec spec = ParseJson<v1::SweepSpec>(dry.out);
+  ASSERT_EQ(spec.seeds_size(), 3);
+  EXPECT_EQ(spec.seeds(2), 6u);
+  for (const char* bad : {"1,,2", "-1", "1.5", "x"}) {
+    const Outcome refused = Gyrocomp({"sweep", "--spec", base, "--seeds", bad, "--dry-run"}, false);
+    EXPECT_EQ(refused.code, kUsage) << bad;
+    EXPECT_THAT(refused.err, HasSubstr("is not a seed")) << bad;
+  }
+}
+
 TEST_F(GyrocompCliTest, TlsAndTheBearerTokenAreSentAsTheDaemonRequires) {
   if (std::system("openssl version > /dev/null 2>&1") != 0) GTEST_SKIP() << "no openssl";
   const std::string command =

@@ -33,6 +33,18 @@ def test_sweep_runs_every_point(sweep_results):
     assert sweep.id in [s.id for s in client.list_sweeps()]
 
 
+def test_a_sweep_over_seeds_repeats_each_point(client):
+    sweep = client.sweep(TINY, pressures="5kPa,10kPa", seeds=[3, 4], priority=-1)
+    try:
+        assert sweep.seeds == [3, 4] and len(sweep.job_ids) == 4
+        seeds = [client.get(j).spec.gyratory.seed for j in sweep.job_ids]
+        assert seeds == [3, 4, 3, 4]
+    finally:
+        client.cancel_sweep(sweep)
+    with pytest.raises(ValueError, match="seeds: -1 is not a seed"):
+        client.sweep(TINY, seeds=[-1])
+
+
 def test_sweep_refuses_bad_units(client):
     with pytest.raises(ValueError, match="pressures: unknown unit"):
         client.sweep(TINY, pressures=["5 furlongs"])

@@ -459,6 +459,32 @@ TEST_F(ServiceTest, SweepQueuesOneJobPerPoint) {
   EXPECT_TRUE(cancelled.done());
 }
 
+// Seeds are the innermost axis: each point repeated on packings of its own.
+TEST_F(ServiceTest, ASweepOverSeedsRepeatsEachPointWithEachSeed) {
+  options_.runner.workers = 0;
+  StartDaemon();
+  v1::SubmitSweepRequest request;
+  *request.mutable_spec()->mutable_base() = TinySpec();
+  request.mutable_spec()->add_pressures_kpa(10);
+  request.mutable_spec()->add_pressures_kpa(20);
+  for (std::uint64_t seed : {7u, 8u, 9u}) request.mutable_spec()->add_seeds(seed);
+  request.set_request_id("sweep-seeds");
+  v1::Sweep sweep;
+  grpc::ClientContext context;
+  const grpc::Status status = stub_->SubmitSweep(&context, request, &sweep);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_EQ(sweep.job_ids_size(), 6);
+  EXPECT_EQ(sweep.spec().seeds_size(), 3);
+  const std::vector<std::pair<double, std::uint64_t>> expected = {
+      {10, 7}, {10, 8}, {10, 9}, {20, 7}, {20, 8}, {20, 9}};
+  for (int k = 0; k < 6; ++k) {
+    v1::Job point;
+    ASSERT_TRUE(GetJob(sweep.job_ids(k), &point).ok());
+    EXPECT_DOUBLE_EQ(point.spec().gyratory().pressure_kpa(), expected[static_cast<std::size_t>(k)].first);
+    EXPECT_EQ(point.spec().gyratory().seed(), expected[static_cast<std::size_t>(k)].second) << k;
+  }
+}
+
 }  // namespace
 }  // namespace gyrocomp::server::daemon::testing
 
