@@ -224,8 +224,10 @@ def relative_spread(values: Sequence[float]) -> float:
 # Each rule scores one of the letter's findings on curves cut to the window after
 # the loading transient (t >= fit_start of each run: :func:`after`), with runs
 # of the same point and different seeds as replicates (mean and standard error
-# across seeds; with one seed the SE is unknown, and the rules use the
-# packing-to-packing scatter MERGE_TOLERANCE as the noise scale and say so).
+# across seeds; points with one seed take the pooled seed scatter of the
+# replicated points where there are any; with no replicated point the SE is
+# unknown, and the rules use the packing-to-packing scatter MERGE_TOLERANCE as
+# the noise scale and say so).
 # Each returns a :class:`Verdict`: "agree", "disagree" or "cannot tell", a
 # one-line reason and the numbers.
 
@@ -301,8 +303,10 @@ class Levels:
     levels: list  # the level of each row
     grid: np.ndarray
     mean: np.ndarray  # levels x grid
-    se: np.ndarray  # levels x grid; NaN with one seed
+    se: np.ndarray  # levels x grid; NaN where no level has two seeds
     seeds: list  # replicates per level
+    dropped: int = 0  # curves left out: fewer than 2 points in the window (a run that ends in the transient)
+    pooled: bool = False  # single-seed levels carry the pooled seed scatter of the replicated ones
 
     @property
     def valid(self) -> bool:
@@ -310,8 +314,9 @@ class Levels:
 
     @property
     def replicated(self) -> bool:
-        """Every level has at least two seeds (its SE is known)."""
-        return bool(self.seeds) and min(self.seeds) >= 2
+        """The SE is known: some level has at least two seeds (single-seed
+        levels then take the pooled scatter of those, see :func:`levels`)."""
+        return bool(self.seeds) and max(self.seeds) >= 2
 
     def spreads(self) -> np.ndarray:
         """max - min across the level means at each grid point."""
@@ -335,25 +340,42 @@ class Levels:
         """The noise scale of a spread: 2 x its seed SE (RMS over the grid), or
         MERGE_TOLERANCE with one seed; and words saying which."""
         if self.replicated:
-            return 2 * self.rms_se(), f"2 seed SE = {2 * self.rms_se():.2g}"
+            how = " (pooled seed scatter for the single-seed points)" if self.pooled else ""
+            return 2 * self.rms_se(), f"2 seed SE = {2 * self.rms_se():.2g}{how}"
         return MERGE_TOLERANCE, f"one seed: SE unknown, noise taken as {MERGE_TOLERANCE:g}"
 
 
 def levels(groups: dict, points: int = GRID_POINTS, x_range: Optional[tuple[float, float]] = None) -> Levels:
     """``groups``: level -> list of replicate curves (one per seed). Each level's
-    mean and SE across its seeds, on the log grid every curve covers."""
+    mean and SE across its seeds, on the log grid every curve covers. A level
+    with one seed (e.g. a sweep that repeats only the baseline over seeds)
+    takes the pooled standard deviation of the replicated levels as its SE
+    (sd / sqrt(1)); with no replicated level the SE is NaN (unknown). Curves
+    with fewer than two finite points (x > 0) are left out and counted."""
+    def usable(c: Curve) -> bool:
+        x, y = (np.asarray(a, dtype=float) for a in c)
+        return int((np.isfinite(x) & np.isfinite(y) & (x > 0)).sum()) >= 2
+
+    total = sum(len(v) for v in groups.values())
+    groups = {k: [c for c in v if usable(c)] for k, v in groups.items()}
+    dropped = total - sum(len(v) for v in groups.values())
     keys = sorted(k for k, v in groups.items() if v)
     every = [c for k in keys for c in groups[k]]
     grid = common_grid(every, points, x_range) if every else np.empty(0)
     if len(grid) < 2:
         empty = np.empty((len(keys), 0))
-        return Levels(keys, grid, empty, empty, [len(groups[k]) for k in keys])
-    mean, se = [], []
+        return Levels(keys, grid, empty, empty, [len(groups[k]) for k in keys], dropped)
+    mean, sd, n = [], [], []
     for k in keys:
         ys = np.vstack([on_grid(c, grid) for c in groups[k]])
         mean.append(ys.mean(axis=0))
-        se.append(ys.std(axis=0, ddof=1) / np.sqrt(len(ys)) if len(ys) > 1 else np.full(len(grid), np.nan))
-    return Levels(keys, grid, np.vstack(mean), np.vstack(se), [len(groups[k]) for k in keys])
+        sd.append(ys.std(axis=0, ddof=1) if len(ys) > 1 else np.full(len(grid), np.nan))
+        n.append(len(ys))
+    dof = sum(m - 1 for m in n)
+    pooled = (np.sqrt(sum((m - 1) * v**2 for m, v in zip(n, sd) if m > 1) / dof) if dof
+              else np.full(len(grid), np.nan))
+    se = [v / math.sqrt(m) if m > 1 else pooled for m, v in zip(n, sd)]
+    return Levels(keys, grid, np.vstack(mean), np.vstack(se), n, dropped, pooled=bool(dof) and min(n) == 1)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -401,6 +423,10 @@ def _g(v: float, digits: int = 3) -> str:
     return "n/a" if v is None or not np.isfinite(v) else f"{v:.{digits}g}"
 
 
+def _left_out(dropped: int) -> str:
+    return f"; {dropped} run(s) with under 2 samples after fit_start left out" if dropped else ""
+
+
 def speed_rule(speeds: dict, pressures: dict, creep: Optional[dict] = None,
                points: int = GRID_POINTS) -> Verdict:
     """F1. ``speeds``: speed (rpm) -> replicate curves (T_hat, phi) after the
@@ -420,13 +446,14 @@ def speed_rule(speeds: dict, pressures: dict, creep: Optional[dict] = None,
     law = power_law(x_s, y_s, e_s)
     vals = {"speed_spread_rms": s.rms(), "speed_spread_se": s.rms_se(), "pressure_spread_rms": p.rms(),
             "pressure_spread_se": p.rms_se(), "speed_seeds": s.seeds, "pressure_seeds": p.seeds,
+            "speeds": s.levels, "pressures": p.levels, "dropped_runs": s.dropped + p.dropped,
             "t_hat_range_speeds": [float(s.grid[0]), float(s.grid[-1])] if s.valid else [np.nan, np.nan],
             "t_hat_range_pressures": [float(p.grid[0]), float(p.grid[-1])] if p.valid else [np.nan, np.nan],
             "creep_exponent": law.exponent, "creep_exponent_se": law.standard_error,
             "creep_exponent_ci": list(law.ci), "creep_points": law.points, "creep_dropped": law.dropped}
     if not s.valid or not p.valid:
         return Verdict(CANNOT_TELL, "fewer than two speeds or pressures with a common T_hat range after the "
-                       "transient", {**vals, "ratio": np.nan})
+                       f"transient{_left_out(s.dropped + p.dropped)}", {**vals, "ratio": np.nan})
     ratio = s.rms() / p.rms() if p.rms() > 0 else np.nan
     vals["ratio"] = ratio
     noise_s, said_s = s.noise()
@@ -437,7 +464,7 @@ def speed_rule(speeds: dict, pressures: dict, creep: Optional[dict] = None,
                    f"{law.points} runs)" if np.isfinite(law.exponent) else
                    f"creep exponent not determined ({law.points} runs with a positive slope)")
     words = (f"speed spread {_g(s.rms())} ({said_s}) / pressure spread {_g(p.rms())} ({said_p}) = "
-             f"{_g(ratio)}; {creep_words}")
+             f"{_g(ratio)}; {creep_words}{_left_out(s.dropped + p.dropped)}")
     if clear:
         return Verdict(DISAGREE, f"the creep slope depends on speed: {words}", vals)
     if np.isfinite(ratio) and ratio > SPEED_RATIO_DISAGREE and s.rms() > noise_s:
@@ -446,9 +473,11 @@ def speed_rule(speeds: dict, pressures: dict, creep: Optional[dict] = None,
         return Verdict(CANNOT_TELL, f"the pressure spread is not above the noise: {words}", vals)
     if ratio <= SPEED_RATIO_AGREE:
         return Verdict(AGREE, f"speed matters little against pressure: {words}", vals)
-    return Verdict(CANNOT_TELL, f"the ratio lies between {SPEED_RATIO_AGREE:g} and {SPEED_RATIO_DISAGREE:g}"
-                   + ("" if ratio <= SPEED_RATIO_DISAGREE else " or the speed spread is within the noise")
-                   + f": {words}", vals)
+    if ratio <= SPEED_RATIO_DISAGREE:
+        return Verdict(CANNOT_TELL, f"the ratio lies between {SPEED_RATIO_AGREE:g} and {SPEED_RATIO_DISAGREE:g}: "
+                       f"{words}", vals)
+    return Verdict(CANNOT_TELL, f"a ratio above {SPEED_RATIO_DISAGREE:g}, but the speed spread is within the noise: "
+                   f"{words}", vals)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -469,7 +498,7 @@ class SeedMerge:
 
 def seed_merge(groups: dict, points: int = GRID_POINTS, tolerance: float = MERGE_TOLERANCE) -> SeedMerge:
     """``groups``: viscosity -> replicate curves (T_hat, phi) of one pressure;
-    ``tolerance`` stands in for 2 SE where a level has one seed."""
+    ``tolerance`` stands in for 2 SE where no level has two seeds."""
     lv = levels(groups, points)
     if not lv.valid:
         return SeedMerge(False, False, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan, lv.replicated)
@@ -508,7 +537,8 @@ def merge_rule(whole: dict, core: Optional[dict] = None, points: int = GRID_POIN
     parts, per = [], {}
     for p, m in sorted(merges.items()):
         c = cores.get(p)
-        core_words = ("" if c is None else f", core {'merges at ' + _g(c.phi, 4) if c.merged and not c.always else 'reaches ' + _g(c.reached, 4)}")
+        core_words = ("" if c is None else f", core merges at {_g(c.phi, 4)}" if c.merged and not c.always
+                      else f", core reaches {_g(c.reached, 4)}")
         noise = "2 seed SE" if m.replicated else f"{tolerance:g} (one seed: SE unknown)"
         if m.merged and not m.always:
             per[p] = AGREE if abs(m.phi - LETTER_MERGE_PHI) <= MERGE_PHI_TOLERANCE else DISAGREE
@@ -558,12 +588,16 @@ def tail_rule(by_pressure: dict) -> Verdict:
         return Verdict(CANNOT_TELL, f"too few bins to fit both branches (fewest {few} < {TAIL_MIN_BINS})", vals)
 
     def stats(name: str) -> tuple[np.ndarray, np.ndarray]:
-        m, e = [], []
+        """Seed means and SEs; single-seed pressures take the pooled sd of the replicated ones."""
+        m, sd, n = [], [], []
         for p in keys:
             v = np.asarray([getattr(t, name) for t in by_pressure[p]], dtype=float)
             m.append(v.mean())
-            e.append(v.std(ddof=1) / math.sqrt(len(v)) if len(v) > 1 else np.nan)
-        return np.asarray(m), np.asarray(e)
+            sd.append(v.std(ddof=1) if len(v) > 1 else np.nan)
+            n.append(len(v))
+        dof = sum(k - 1 for k in n)
+        pooled = math.sqrt(sum((k - 1) * v**2 for k, v in zip(n, sd) if k > 1) / dof) if dof else np.nan
+        return np.asarray(m), np.asarray([v / math.sqrt(k) if k > 1 else pooled for k, v in zip(n, sd)])
 
     beta, beta_se = stats("beta")
     alpha, alpha_se = stats("alpha")
@@ -571,7 +605,7 @@ def tail_rule(by_pressure: dict) -> Verdict:
     spread_a = float((alpha.max() - alpha.min()) / max(abs(alpha.mean()), ALPHA_SCALE))
     r2_b = float(np.mean([t.beta_r_squared for t in tails]))
     r2_a = float(np.mean([t.alpha_r_squared for t in tails]))
-    replicated = min(len(by_pressure[p]) for p in keys) >= 2
+    replicated = max(len(by_pressure[p]) for p in keys) >= 2
 
     def resolved(m: np.ndarray, e: np.ndarray) -> bool:
         if not replicated:
@@ -612,9 +646,11 @@ def collapse_rule(raw: dict, corrected: dict, control: dict, points: int = GRID_
     c = levels(corrected, points, x_range)
     k = levels(control, points)
     vals: dict = {"t_tilde_range": list(x_range) if x_range else [np.nan, np.nan],
-                  "t_hat_range": [float(k.grid[0]), float(k.grid[-1])] if k.valid else [np.nan, np.nan]}
+                  "t_hat_range": [float(k.grid[0]), float(k.grid[-1])] if k.valid else [np.nan, np.nan],
+                  "pressures": r.levels, "dropped_runs": r.dropped}
     if not (r.valid and c.valid and k.valid):
-        return Verdict(CANNOT_TELL, "fewer than two pressures with a common range after the transient", vals)
+        return Verdict(CANNOT_TELL, f"fewer than two pressures with a common range after the transient"
+                       f"{_left_out(r.dropped)}", vals)
     raw_rms, cor_rms, con_rms = r.rms(), c.rms(), k.rms()
     cor_max = float(c.spreads().max())
     rises = c.mean[:, -1] - c.mean[:, 0]
@@ -626,7 +662,7 @@ def collapse_rule(raw: dict, corrected: dict, control: dict, points: int = GRID_
                  "seeds": c.seeds})
     words = (f"RMS spread phi {_g(raw_rms, 2)}, phi - Delta phi_e {_g(cor_rms, 2)} (ratio {_g(ratio, 2)}), control "
              f"against T_hat {_g(con_rms, 2)} (ratio {_g(control_ratio, 2)}); smallest rise over the window "
-             f"{_g(float(rises.min()), 2)} against max spread {_g(cor_max, 2)}; {said}")
+             f"{_g(float(rises.min()), 2)} against max spread {_g(cor_max, 2)}; {said}{_left_out(r.dropped)}")
     rising = bool(np.all(rises > cor_max) and np.all(rises > noise))
     worse_raw = bool(np.isfinite(ratio) and ratio >= 1)
     worse_control = bool(rising and np.isfinite(control_ratio) and control_ratio >= 1)

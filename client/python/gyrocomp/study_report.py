@@ -121,14 +121,15 @@ def unique_runs(runs: Sequence[StudyRun]) -> list[StudyRun]:
 
 
 def repeats(runs: Sequence[StudyRun]) -> list[tuple[tuple[float, float, float], int, float]]:
-    """Points that several groups ran (the same spec): (point, how many, the
-    largest |phi difference| between them over their samples)."""
-    by_point: dict[tuple[float, float, float], list[StudyRun]] = {}
+    """Points that several groups ran (the same spec and seed): (point, how
+    many, the largest |phi difference| between them over their samples).
+    Runs of another seed are other packings, not repeats."""
+    by_point: dict[tuple[tuple[float, float, float], float], list[StudyRun]] = {}
     for run in runs:
         if run.ok:
-            by_point.setdefault(_key(run), []).append(run)
+            by_point.setdefault((_key(run), run.parameter("seed") or 1), []).append(run)
     out = []
-    for point, same in by_point.items():
+    for (point, _), same in by_point.items():
         if len(same) > 1:
             n = min(len(r.result.phi) for r in same)  # type: ignore[union-attr]
             phis = np.vstack([r.result.phi[:n] for r in same])  # type: ignore[union-attr]
@@ -369,6 +370,13 @@ def _window(run: StudyRun, x: str, y: str = "solid_fraction") -> sf.Curve:
     return sf.after(r.t, getattr(r, x), getattr(r, y), _start(run))  # type: ignore[union-attr]
 
 
+def _with_seeds(family: Sequence[StudyRun], runs: Sequence[StudyRun]) -> list[StudyRun]:
+    """A figure's runs and every run of another group (e.g. the seeds of the
+    baseline) at one of their points: the replicates of its curves."""
+    points = {_key(r) for r in family}
+    return list(family) + [r for r in runs if r.ok and _key(r) in points and r not in family]
+
+
 def _by(runs: Sequence[StudyRun], level: int, x: str, y: str = "solid_fraction") -> dict[float, list[sf.Curve]]:
     """Level (index into the point: 0 pressure, 1 speed, 2 viscosity) -> each seed's curve after fit_start."""
     out: dict[float, list[sf.Curve]] = {}
@@ -410,7 +418,7 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
     out = []
 
     # 1. Speed hardly matters, pressure does (Fig. 2a against 2d); the creep slope against n.
-    speeds, pressures = family["2a"].runs, family["2d"].runs
+    speeds, pressures = _with_seeds(family["2a"].runs, runs), _with_seeds(family["2d"].runs, runs)
     creep: dict[float, list[tuple[float, float]]] = {}
     for run in _replicates(speeds):
         c = run.result.creep  # type: ignore[union-attr]
@@ -424,7 +432,8 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
         (f"{_window_words(list(speeds) + list(pressures))}; the seed-mean curves of each speed (and each pressure) "
          f"on {sf.GRID_POINTS} log-spaced T_hat over the range all cover; spread = max - min across them at fixed "
          f"T_hat, RMS over the grid, with its seed SE; agree if speed spread <= {sf.SPEED_RATIO_AGREE:g} x pressure "
-         f"spread, the pressure spread above the noise (2 seed SE, or {sf.MERGE_TOLERANCE:g} with one seed) and the "
+         f"spread, the pressure spread above the noise (2 seed SE, or {sf.MERGE_TOLERANCE:g} with no "
+         f"replicated point) and the "
          f"creep exponent a of d phi/d ln t ~ n^a not clearly nonzero; disagree if the ratio exceeds "
          f"{sf.SPEED_RATIO_DISAGREE:g} with the speed spread above the noise, or the 95% CI of a excludes 0 with "
          f"|a| > {sf.CREEP_EXPONENT_MAX:g}; otherwise cannot tell"),
@@ -433,7 +442,7 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
          f"pressures: {_fmt(d['pressure_spread_rms'])} ± {_fmt(d['pressure_spread_se'])} (seeds "
          f"{d['pressure_seeds']}); ratio {_fmt(d['ratio'], 3)}; creep exponent a = {_fmt(d['creep_exponent'], 3)} "
          f"(95% CI {_fmt(d['creep_exponent_ci'][0], 3)} to {_fmt(d['creep_exponent_ci'][1], 3)}, "
-         f"{d['creep_points']} runs; ± is the seed SE, n/a with one seed)"),
+         f"{d['creep_points']} runs; ± is the seed SE, pooled for single-seed points, n/a without replicates)"),
         v.verdict, d, v.reason))
 
     # 2. The viscosity curves merge at phi ~ 0.59, the same at both pressures (Fig. 2b, 2c).
@@ -441,9 +450,10 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
     for panel in family.values():
         if panel.varies == "viscosity_cp" and panel.runs:
             p = panel.fixed.get("pressure_kpa")
-            viscous += panel.runs
-            whole[p] = _by(panel.runs, 2, "t_hat")
-            cores = _by(panel.runs, 2, "t_hat", "core_solid_fraction")
+            members = _with_seeds(panel.runs, runs)
+            viscous += members
+            whole[p] = _by(members, 2, "t_hat")
+            cores = _by(members, 2, "t_hat", "core_solid_fraction")
             if all(np.isfinite(y).sum() >= 2 for cs in cores.values() for _, y in cs):
                 core[p] = cores
     v = sf.merge_rule(whole, core, tolerance=tolerance)
@@ -452,14 +462,15 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
         for p, m in merges.items():
             where = (f"merges at phi {_fmt(m['phi'])} (T_hat {_fmt(m['x'], 1)})" if m["merged"] and not m["always"]
                      else f"together over the window from phi {_fmt(m['start_phi'])}" if m["always"]
+                     else "no common T_hat range after the transient" if not np.isfinite(m["reached"])
                      else f"apart at the end by {_fmt(m['end_spread'])}, highest phi {_fmt(m['reached'])}")
             parts.append(f"{name} {p}: {where}")
     out.append(Finding(
         2, "Viscosity only matters before phi ~ 0.59, at either pressure (Fig. 2b, 2c)",
         "above phi ~ 0.59 the viscosity has no effect, whatever its value; the same solid fraction at 100 and 600 kPa",
         (f"{_window_words(viscous)}; the seed-mean viscosity curves of one pressure merge at the first T_hat from "
-         f"which their spread stays within 2 seed SE to the end of the window ({tolerance:g} where a point has one "
-         f"seed: the SE is then unknown); the merge phi is their mean there, for the whole specimen (the verdict) "
+         f"which their spread stays within 2 seed SE to the end of the window (single-seed points take the pooled scatter of the "
+         f"replicated ones; {tolerance:g} where no point has two seeds: the SE is then unknown); the merge phi is their mean there, for the whole specimen (the verdict) "
          f"and the core (reported); agree if every pressure merges within {sf.MERGE_PHI_TOLERANCE:g} of "
          f"{sf.LETTER_MERGE_PHI} and of each other; disagree if a merge lies further, if curves stay apart in runs "
          f"that reach {sf.LETTER_MERGE_PHI}, or if they are never apart in a window starting below "
@@ -493,7 +504,8 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
          f"SE where known); cannot tell with fewer than {sf.TAIL_MIN_BINS} bins a side or between the thresholds"),
         (f"beta {per('beta')} (relative spread {_fmt(d.get('beta_relative_spread', math.nan), 3)}, mean R^2 "
          f"{_fmt(d.get('beta_r_squared', math.nan), 3)}); alpha {per('alpha')} (relative spread "
-         f"{_fmt(d.get('alpha_relative_spread', math.nan), 3)}, mean R^2 {_fmt(d.get('alpha_r_squared', math.nan), 3)})"),
+         f"{_fmt(d.get('alpha_relative_spread', math.nan), 3)}, mean R^2 "
+         f"{_fmt(d.get('alpha_r_squared', math.nan), 3)})"),
         v.verdict, d, v.reason))
 
     # 4. phi - Delta phi_e collapses against T_tilde; phi does not (Fig. 4a vs 4b); T_hat as the control.
@@ -508,7 +520,7 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
          f"phi - Delta phi_e at fixed T_hat (the control scaling); agree if the corrected spread is <= "
          f"{sf.COLLAPSE_AGREE:g} x that of phi and <= {sf.CONTROL_MARGIN:g} x the control's, and every corrected "
          f"curve rises over the window by more than the corrected spread (max) and the noise (2 seed SE, or "
-         f"{sf.MERGE_TOLERANCE:g} with one seed): a flat plateau collapses under any scaling and is not counted; "
+         f"{sf.MERGE_TOLERANCE:g} with no replicated point): a flat plateau collapses under any scaling and is not counted; "
          f"disagree if the corrected spread is above the noise and no smaller than that of phi, or (rising curves) "
          f"than the control's; otherwise cannot tell"),
         (f"T_tilde {_fmt(d['t_tilde_range'][0], 1)}-{_fmt(d['t_tilde_range'][1], 1)}: phi RMS "

@@ -123,6 +123,18 @@ def test_f2_disagrees_with_a_merge_far_from_059():
     assert v.verdict == sf.DISAGREE, v.reason
 
 
+def test_f2_disagrees_when_the_pressures_merge_at_different_phi():
+    v = sf.merge_rule({100.0: _merging(0.575), 600.0: _merging(0.605)})
+    assert v.verdict == sf.DISAGREE and "different phi" in v.reason, v.reason
+
+
+def test_f1_cannot_tell_between_the_thresholds():
+    speeds = {n: _seeds(0.007 * i) for i, n in enumerate((10.0, 30.0, 100.0))}  # ratio 0.014 / 0.04
+    v = sf.speed_rule(speeds, PRESSURES, FLAT_CREEP)
+    assert sf.SPEED_RATIO_AGREE < v.values["ratio"] < sf.SPEED_RATIO_DISAGREE
+    assert v.verdict == sf.CANNOT_TELL and "between" in v.reason
+
+
 def test_f2_disagrees_when_still_apart_beyond_059():
     apart = {eta: [(X, 0.58 + 0.01 * np.log10(X) + 0.01 * k + 2e-4 * s) for s in range(3)]
              for k, eta in enumerate((1.0, 100.0))}
@@ -189,7 +201,8 @@ def test_f3_cannot_tell_with_too_few_bins():
 # F4 ---------------------------------------------------------------------------------------------------
 
 def _family(pressures, delta, slope, seeds=3, correction=1.0):
-    """phi(T_tilde) = 0.57 + slope log10 T_tilde + delta(p); T_hat = T_tilde x 10^(p index / 2), as sqrt(sigma_n) over 10-1000 kPa."""
+    """phi(T_tilde) = 0.57 + slope log10 T_tilde + delta(p); T_hat = T_tilde x 10^(p index / 2)
+    (T_tilde / T_hat goes as sqrt(sigma_n): one decade over 10-1000 kPa)."""
     raw, corrected, control = {}, {}, {}
     for i, p in enumerate(pressures):
         curves = [(X, 0.57 + slope * np.log10(X) + delta[i] + 3e-4 * (s - 1)) for s in range(seeds)]
@@ -310,3 +323,28 @@ def test_report_findings_with_one_seed_say_the_se_is_unknown():
     found = study_report.findings(_study(seeds=(2,)))
     assert "SE unknown" in found[0].reason
     assert found[0].values["speed_spread_se"] is None or math.isnan(found[0].values["speed_spread_se"])
+
+
+def test_runs_that_end_in_the_transient_are_left_out_and_said():
+    short = (np.array([5.0]), np.array([0.56]))  # one sample after fit_start
+    lv = sf.levels({1.0: [_log(0.0), short], 2.0: [_log(0.01)]})
+    assert lv.valid and lv.dropped == 1 and lv.seeds == [1, 1]
+    v = sf.speed_rule({10.0: [_log(0.0)], 30.0: [short]}, PRESSURES)
+    assert v.verdict == sf.CANNOT_TELL and "1 run(s)" in v.reason
+
+
+def test_single_seed_levels_take_the_pooled_seed_scatter():
+    # The baseline on three seeds (scatter 0.001), the other levels on one.
+    lv = sf.levels({30.0: _seeds(0.0, seeds=3, scatter=0.001), 10.0: [_log(0.002)], 100.0: [_log(0.004)]})
+    assert lv.replicated and lv.pooled and lv.seeds == [1, 3, 1]
+    assert lv.se[0] == pytest.approx(np.full(len(lv.grid), 0.001))  # sd of (-1, 0, 1) x 0.001, over sqrt(1)
+    assert lv.se[1] == pytest.approx(np.full(len(lv.grid), 0.001 / math.sqrt(3)))
+    assert "pooled" in lv.noise()[1]
+
+
+def test_report_findings_use_the_baseline_seeds_of_another_group():
+    runs = _study(seeds=(1,)) + [_run("seeds", 100, 30, 100, s) for s in (1, 2, 3)]
+    found = study_report.findings(runs)
+    assert found[0].values["speed_seeds"] == [1, 3, 1, 1]  # 10, 30, 100, 300 rpm: the baseline on 3 seeds
+    assert "pooled" in found[0].reason and "SE unknown" not in found[0].reason
+    assert found[0].verdict == sf.AGREE, found[0].reason
