@@ -1,4 +1,4 @@
-"""A study preset: the letter's parametric study as three sweeps, submitted
+"""A study preset: the letter's parametric study as a sweep per group, submitted
 and found again through a manifest.
 
 The letter (Man, "Gyratory Shearing Compaction of Granular Materials") varies
@@ -7,10 +7,12 @@ one parameter at a time around 100 kPa, 30 rpm, 100 cP:
 - ``speeds``: 3, 10, 30, 100 rpm at 100 kPa and 100 cP (Fig. 2a);
 - ``viscosities``: 0, 1, 10, 100, 500, 1000 cP at 100 kPa (Fig. 2b) and at
   600 kPa (Fig. 2c), 30 rpm;
-- ``pressures``: 10, 50, 100, 600, 1000 kPa at 30 rpm and 100 cP (Fig. 2d).
+- ``pressures``: 10, 50, 100, 600, 1000 kPa at 30 rpm and 100 cP (Fig. 2d);
+- ``seeds``: the baseline on three packings (seeds 1, 2, 3), for the
+  packing-to-packing scatter that the findings compare effects with.
 
 The API's sweep is a cartesian product over one base spec, so the study is
-three sweeps of one base (a *size*: ``reduced`` or ``quick``). Each sweep's
+four sweeps of one base (a *size*: ``letter``, ``reduced`` or ``quick``). Each sweep's
 request id is ``study-<name>-<size>-<group>-<digest of its spec>``: running
 the same preset again returns the same sweeps (it resumes, it does not
 duplicate), and a changed preset makes new ones. :data:`LETTER_STUDY` is
@@ -53,21 +55,42 @@ LETTER_STUDY: dict[str, Any] = {
         {"name": "pressures", "figures": ["2d"],
          "varies": "pressure sigma_n at 30 rpm and 100 cP",
          "pressures_kpa": [10, 50, 100, 600, 1000], "speeds_rpm": [30], "viscosities_cp": [100]},
+        {"name": "seeds", "figures": ["bands"],
+         "varies": "the packing (seed of the random fill) at the baseline, 100 kPa, 30 rpm, 100 cP",
+         "pressures_kpa": [100], "speeds_rpm": [30], "viscosities_cp": [100], "seeds": [1, 2, 3]},
     ],
     "sizes": {
         "reduced": {
             "description": (
-                "1000 spheres (d = 2 mm, 0.8-1.2 d) in a 20 mm (10 d) mold, the letter's material "
-                "(30 GPa, nu 0.2, 2650 kg/m^3, friction 0.2, e 0.5) softened to E = 6 GPa "
-                "(stiffness_scale 0.2, one stiffness for every point: the overlap guard holds, 3.6% of R "
-                "at 1000 kPa), time step 0.2 of the Rayleigh time, 0.5 s of gyration (a quarter of a "
-                "gyration at 30 rpm; T_hat up to 50), sampled every 2 ms, force histograms at 0.1 s and the end"),
+                "The letter's 20 d mold (40 mm) with a specimen 8 d tall: 2769 spheres (d = 2 mm, "
+                "0.8-1.2 d), the letter's material (30 GPa, nu 0.2, 2650 kg/m^3, friction 0.2, e 0.5) "
+                "softened to E = 6 GPa (stiffness_scale 0.2, one stiffness for every point: "
+                "docs/accuracy.md measured |phi error| <= 0.003 after loading at this softening), time "
+                "step 0.2 of the Rayleigh time, the load at once (tau_i / 4), 0.4 s of gyration (0.2 "
+                "gyration at 30 rpm, T_hat up to 40), log-spaced samples then every 5 ms, force "
+                "histograms at 0.1 s and the end. What was cut to fit about 2.5 h on 2 cores: the "
+                "specimen's height (8 d, not 20 d) and the run's length (not 5 gyrations)"),
             "base": {"gyratory": {
                 "mean_diameter_mm": 2, "size_spread": 0.2,
-                "particle_count": 1000, "mold_diameter_mm": 20, "tilt_deg": 0.25,
+                "fill_height_mm": 16, "mold_diameter_mm": 40, "tilt_deg": 0.25,
                 "stiffness_scale": 0.2, "rayleigh_fraction": 0.2, "seed": 1,
-                "duration": 0.5, "sample_interval": 0.002, "histogram_times": [0.1],
-                "settle_energy_ratio": 1e-3, "settle_max_time": 0.3,
+                "duration": 0.4, "samples_per_decade": 10, "sample_interval": 0.005,
+                "histogram_times": [0.1], "settle_energy_ratio": 1e-3, "settle_max_time": 0.5,
+            }},
+        },
+        "letter": {
+            "description": (
+                "The letter's set-up: a 20 d mold (40 mm) with a specimen about as tall as it is wide "
+                "(20 d: 6923 spheres, d = 2 mm, 0.8-1.2 d), the letter's material at full stiffness "
+                "(30 GPa), the load at once, 5 gyrations (10 s at 30 rpm, T_hat up to 990), "
+                "log-spaced samples then every 20 ms, force histograms at 1 s and the "
+                "end. Its cost is in docs/study/README.md: days of one core per point"),
+            "base": {"gyratory": {
+                "mean_diameter_mm": 2, "size_spread": 0.2,
+                "fill_height_mm": 40, "mold_diameter_mm": 40, "tilt_deg": 0.25, "seed": 1,
+                "gyrations": 5,
+                "samples_per_decade": 10, "sample_interval": 0.02,
+                "histogram_times": [1.0], "settle_energy_ratio": 1e-3, "settle_max_time": 0.5,
             }},
         },
         "quick": {
@@ -117,6 +140,11 @@ def load_preset(preset: Union[str, os.PathLike, Mapping[str, Any], None] = None)
             values = group.get(axis)
             if not isinstance(values, list) or not values or not all(isinstance(v, (int, float)) for v in values):
                 problems.append(f"groups[{i}] ({group['name']}): '{axis}' must be a non-empty list of numbers")
+        seeds = group.get("seeds", [])
+        if not isinstance(seeds, list) or not all(isinstance(v, int) and not isinstance(v, bool) and 0 <= v < 2**64
+                                                  for v in seeds):
+            problems.append(f"groups[{i}] ({group['name']}): 'seeds' must be a list of whole numbers "
+                            "from 0 to 2**64 - 1 (left out: the base's seed)")
     sizes = data.get("sizes")
     if not isinstance(sizes, dict) or not sizes:
         problems.append("'sizes' must map a size name to {'description': ..., 'base': {gyratory spec}}")
@@ -140,6 +168,7 @@ def sweep_spec(preset: Mapping[str, Any], size: str, group: Mapping[str, Any]) -
         pressures_kpa=[float(v) for v in group["pressures_kpa"]],
         speeds_rpm=[float(v) for v in group["speeds_rpm"]],
         viscosities_cp=[float(v) for v in group["viscosities_cp"]],
+        seeds=[int(v) for v in group.get("seeds", [])],
     )
 
 
@@ -233,7 +262,7 @@ def submit(client: "Client", preset: Union[str, os.PathLike, Mapping[str, Any], 
         rid = request_id(data, size, group)
         sweep = client.sweep(data["sizes"][size]["base"], pressures=group["pressures_kpa"],
                              speeds=group["speeds_rpm"], viscosities=group["viscosities_cp"],
-                             request_id=rid, priority=priority)
+                             seeds=group.get("seeds"), request_id=rid, priority=priority)
         groups.append(GroupEntry(group["name"], sweep.id, rid, list(group.get("figures", [])), len(sweep.job_ids)))
     created = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     return Manifest(data["name"], size, groups, data, client.address, created)
@@ -283,7 +312,8 @@ def _group_of(data: Mapping[str, Any], sweep: Sweep, rid: str) -> Mapping[str, A
     for group in data["groups"]:
         if (sorted(group["pressures_kpa"]) == sorted(sweep.pressures_kpa)
                 and sorted(group["speeds_rpm"]) == sorted(sweep.speeds_rpm)
-                and sorted(group["viscosities_cp"]) == sorted(sweep.viscosities_cp)):
+                and sorted(group["viscosities_cp"]) == sorted(sweep.viscosities_cp)
+                and sorted(group.get("seeds", [])) == sorted(sweep.seeds)):
             return group
     raise ValueError(f"sweep {sweep.id} matches no group of study {data['name']!r} "
                      f"(pressures {sweep.pressures_kpa}, speeds {sweep.speeds_rpm}, "

@@ -1,6 +1,6 @@
 """``python3 -m gyrocomp study``: submit a study preset, and report on it.
 
-  study letter [--size reduced|quick] [--quick] [--preset FILE] [--manifest FILE] [--wait] [--out DIR]
+  study letter [--size reduced|letter|quick] [--quick] [--preset FILE] [--manifest FILE] [--wait] [--out DIR]
   study report [--manifest FILE | --sweeps ID,ID,ID | --size S] [--preset FILE] [--tolerance PHI] --out DIR
 """
 
@@ -19,8 +19,9 @@ if TYPE_CHECKING:  # pragma: no cover
     from gyrocomp.client import Client
 
 HELP = """\
-The letter's parametric study (docs/study/README.md): three sweeps (speeds,
-viscosities at 100 and 600 kPa, pressures), 21 points. 'study letter'
+The letter's parametric study (docs/study/README.md): four sweeps (speeds,
+viscosities at 100 and 600 kPa, pressures, and the baseline on three seeds),
+24 points. 'study letter'
 submits them (again: the same sweeps, so it resumes) and writes a manifest;
 'study report' draws Figures 2-5 and writes summary.md with the findings.
 """
@@ -33,8 +34,9 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     sub = p.add_subparsers(dest="study_command", metavar="SUBCOMMAND")
     sub.required = True
 
-    s = sub.add_parser("letter", help="submit the letter's study (three sweeps) and write its manifest")
-    s.add_argument("--size", default=None, help="reduced (default: a few hours on 2 cores) or quick (CI, minutes)")
+    s = sub.add_parser("letter", help="submit the letter's study (a sweep per group) and write its manifest")
+    s.add_argument("--size", default=None, help="reduced (default: the 20 d mold, hours on 2 cores), letter "
+                   "(the letter's set-up: core-days a point, for a cluster) or quick (CI, minutes)")
     s.add_argument("--quick", action="store_true", help="the same as --size quick")
     s.add_argument("--preset", metavar="FILE", help="a study preset JSON (default: the built-in one, "
                                                     "docs/study/letter_study.json)")

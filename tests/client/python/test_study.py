@@ -147,9 +147,12 @@ def test_preset_file_is_the_built_in_one():
     with open(ROOT / "docs" / "study" / "letter_study.json", encoding="utf-8") as file:
         assert json.load(file) == studies.LETTER_STUDY
     data = studies.load_preset(ROOT / "docs" / "study" / "letter_study.json")
-    points = sum(len(g["pressures_kpa"]) * len(g["speeds_rpm"]) * len(g["viscosities_cp"]) for g in data["groups"])
-    assert points == 21
-    assert set(data["sizes"]) == {"reduced", "quick"}
+    points = sum(len(g["pressures_kpa"]) * len(g["speeds_rpm"]) * len(g["viscosities_cp"]) * len(g.get("seeds", [1]))
+                 for g in data["groups"])
+    assert points == 24  # the letter's 21, and the baseline on three packings
+    assert set(data["sizes"]) == {"letter", "reduced", "quick"}
+    assert data["sizes"]["letter"]["base"]["gyratory"]["mold_diameter_mm"] == 40  # 20 d
+    assert data["sizes"]["reduced"]["base"]["gyratory"]["mold_diameter_mm"] == 40
 
 
 def test_preset_is_checked():
@@ -166,7 +169,7 @@ def test_preset_is_checked():
 def test_request_ids_name_the_study_and_follow_the_spec():
     data = studies.load_preset()
     ids = [studies.request_id(data, "quick", g) for g in data["groups"]]
-    assert all(re.fullmatch(r"study-letter-quick-(speeds|viscosities|pressures)-[0-9a-f]{12}", i) for i in ids)
+    assert all(re.fullmatch(r"study-letter-quick-(speeds|viscosities|pressures|seeds)-[0-9a-f]{12}", i) for i in ids)
     changed = json.loads(json.dumps(studies.LETTER_STUDY))
     changed["sizes"]["quick"]["base"]["gyratory"]["seed"] = 2
     assert studies.request_id(changed, "quick", changed["groups"][0]) != ids[0]
@@ -187,11 +190,13 @@ def test_quick_study_runs_every_point(quick_study):
     daemon, out, code = quick_study
     assert code == 0, (out / "summary.md").read_text() if (out / "summary.md").exists() else daemon.log.read_text()
     manifest = studies.Manifest.load(out / "manifest.json")
-    assert [g.name for g in manifest.groups] == ["speeds", "viscosities", "pressures"]
-    assert [g.points for g in manifest.groups] == [4, 12, 5]
+    assert [g.name for g in manifest.groups] == ["speeds", "viscosities", "pressures", "seeds"]
+    assert [g.points for g in manifest.groups] == [4, 12, 5, 3]
     with daemon.client() as client:
         runs = studies.collect(client, manifest)
-        assert len(runs) == 21 and all(r.ok for r in runs)
+        assert len(runs) == 24 and all(r.ok for r in runs)
+        seeds = [r.parameter("seed") for r in runs if r.group == "seeds"]
+        assert seeds == [1, 2, 3]
         # Submitting again is idempotent: the same sweeps.
         again = studies.submit(client, None, "quick")
         assert again.sweep_ids == manifest.sweep_ids
@@ -218,8 +223,8 @@ def test_quick_study_summary(quick_study):
     assert "stiffness_scale" in text and "Quick size" in text
     found = json.loads((out / "findings.json").read_text())
     assert [f["number"] for f in found["findings"]] == [1, 2, 3, 4]
-    # The repeated point (100 kPa, 30 rpm, 100 cP in every group) is deterministic.
-    assert re.search(r"100 kPa, 30 rpm, 100 cP: 3 runs, largest phi difference 0\b", text)
+    # The repeated point (100 kPa, 30 rpm, 100 cP, seed 1, in every group) is deterministic.
+    assert re.search(r"100 kPa, 30 rpm, 100 cP: 4 runs, largest phi difference 0\b", text)
 
 
 def test_report_from_sweep_ids_and_find_by_size(quick_study, tmp_path):
@@ -236,7 +241,7 @@ def test_report_from_sweep_ids_and_find_by_size(quick_study, tmp_path):
 
 def test_study_usage_errors(daemon, tmp_path, capsys):
     assert cli.main(["--address", daemon.address, "study", "letter", "--size", "huge"]) == 64
-    assert "size must be one of reduced, quick" in capsys.readouterr().err
+    assert "size must be one of reduced, letter, quick" in capsys.readouterr().err
     assert cli.main(["--address", daemon.address, "study", "report", "--size", "reduced",
                      "--out", str(tmp_path)]) == 64
     assert "no sweep of study 'letter' at size 'reduced'" in capsys.readouterr().err
