@@ -1,7 +1,9 @@
 """``python3 -m gyrocomp study``: submit a study preset, and report on it.
 
   study letter [--size reduced|letter|quick] [--quick] [--preset FILE] [--manifest FILE] [--wait] [--out DIR]
-  study report [--manifest FILE | --sweeps ID,ID,ID | --size S] [--preset FILE] [--tolerance PHI] --out DIR
+  study run [--size S] [--quick] [--preset FILE] [--priority P] [--wait-timeout S] --out DIR
+  study report [--points DIR | --manifest FILE | --sweeps ID,ID,ID | --size S] [--preset FILE]
+               [--tolerance PHI] --out DIR
 """
 
 from __future__ import annotations
@@ -47,8 +49,20 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     s.add_argument("--wait-timeout", type=float, default=None, metavar="S", help="give up waiting after S seconds")
     s.add_argument("--out", metavar="DIR", help="then write the report into DIR (implies --wait)")
 
+    u = sub.add_parser("run", help="run the study's points that have no file in DIR/points yet, one job each, "
+                                   "saving each as it finishes; then write the report from the files")
+    u.add_argument("--size", default=None, help="reduced (default), letter or quick, as for 'study letter'")
+    u.add_argument("--quick", action="store_true", help="the same as --size quick")
+    u.add_argument("--preset", metavar="FILE", help="a study preset JSON (default: the built-in one)")
+    u.add_argument("--priority", type=int, default=0, help="higher runs first (default 0)")
+    u.add_argument("--wait-timeout", type=float, default=None, metavar="S",
+                   help="stop waiting after S seconds (the finished points are saved; run again to go on)")
+    u.add_argument("--out", required=True, metavar="DIR", help="the study's folder, e.g. docs/study")
+
     r = sub.add_parser("report", help="write the figures, summary.md and findings.json of a finished study")
     source = r.add_mutually_exclusive_group()
+    source.add_argument("--points", metavar="DIR", help="from the point files of 'study run' in DIR/points "
+                                                        "(no daemon needed)")
     source.add_argument("--manifest", metavar="FILE", help="the manifest 'study letter' wrote")
     source.add_argument("--sweeps", metavar="ID,ID,ID", help="the study's sweep ids")
     r.add_argument("--size", default=None, help="without --manifest or --sweeps: find the study of this size "
@@ -92,8 +106,38 @@ def _report(client: "Client", manifest: studies.Manifest, out: str, tolerance: f
         print(path)
 
 
+def _report_points(preset: str | None, size: str, out: str, points_dir: str, tolerance: float | None,
+                   address: str = "") -> int:
+    from gyrocomp import study_points, study_report
+    from gyrocomp.study_findings import MERGE_TOLERANCE
+
+    points, found = study_points.load(points_dir, preset, size)
+    print(f"{len(found)} of {len(points)} points of size {size} have files in {points_dir}/points", flush=True)
+    if not found:
+        return exit_codes.OK
+    manifest = study_points.manifest(preset, size, points, address)
+    runs = study_points.runs_of(points, found)
+    for path in study_report.write_report(manifest, runs, out, MERGE_TOLERANCE if tolerance is None else tolerance):
+        print(path)
+    return exit_codes.OK
+
+
 def run(client: "Client", args: argparse.Namespace) -> int:
-    """Runs ``study letter`` or ``study report``."""
+    """Runs ``study letter``, ``study run`` or ``study report``."""
+    if args.study_command == "run":
+        from gyrocomp import study_points
+
+        size = _size(args)
+
+        def said(state: str, point: "study_points.Point", job_id: str) -> None:
+            g = point.spec.gyratory
+            print(f"  {state.lower()}: {g.pressure_kpa:g} kPa, {g.speed_rpm:g} rpm, {g.viscosity_cp:g} cP, "
+                  f"seed {g.seed} (job {job_id}, point {point.key})", flush=True)
+
+        _, _, failed = study_points.run(client, args.out, args.preset, size, priority=args.priority,
+                                        timeout=args.wait_timeout, on_point=said)
+        _report_points(args.preset, size, args.out, args.out, None, client.address)
+        return exit_codes.JOB_FAILED if failed else exit_codes.OK
     if args.study_command == "letter":
         size = _size(args)
         manifest = studies.submit(client, args.preset, size, priority=args.priority)
@@ -111,6 +155,8 @@ def run(client: "Client", args: argparse.Namespace) -> int:
             _report(client, manifest, args.out, None)
         return code
     if args.study_command == "report":
+        if args.points:
+            return _report_points(args.preset, args.size or "reduced", args.out, args.points, args.tolerance)
         if args.manifest:
             manifest = studies.Manifest.load(args.manifest)
         elif args.sweeps:

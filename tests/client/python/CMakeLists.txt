@@ -9,6 +9,7 @@ set(python_suites
   test_resume       # watch across a daemon killed (SIGKILL) or stopped mid-job
   test_study        # the letter's study: findings on synthetic curves, the quick study end to end
   test_study_findings  # the rules that score the findings after the transient, on synthetic data
+  test_study_points    # a study that accumulates: point files, resumed runs, reports without a daemon
 )
 foreach(suite IN LISTS python_suites)
   add_test(NAME python_${suite}

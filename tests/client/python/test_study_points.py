@@ -1,0 +1,82 @@
+"""A study that accumulates (gyrocomp.study_points): one file per finished
+point, a second run that submits nothing already done, and a report from
+the files alone, without a daemon."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+
+from gyrocomp import cli, study as studies, study_points
+
+FIGURES = ("fig2a_speeds.png", "fig3_force_histograms.png", "summary.md", "findings.json")
+
+
+def test_the_points_of_a_size_are_distinct_and_know_their_groups():
+    points = study_points.expand(studies.load_preset(), "quick")
+    assert len(points) == 20  # 24 in the groups: the baseline in four, 600 kPa / 100 cP in two
+    assert len({p.key for p in points}) == 20
+    baseline = [p for p in points if p.groups == ["speeds", "viscosities", "pressures", "seeds"]]
+    assert len(baseline) == 1
+    g = baseline[0].spec.gyratory
+    assert (g.pressure_kpa, g.speed_rpm, g.viscosity_cp, g.seed) == (100, 30, 100, 1)
+    seeds = sorted(p.spec.gyratory.seed for p in points if "seeds" in p.groups)
+    assert seeds == [1, 2, 3]
+    with pytest.raises(ValueError, match="size must be one of"):
+        study_points.expand(studies.load_preset(), "huge")
+
+
+@pytest.fixture(scope="module")
+def accumulated(daemon, tmp_path_factory):
+    """`study run --quick` against the daemon, twice."""
+    out = tmp_path_factory.mktemp("accumulated")
+    first = cli.main(["--address", daemon.address, "study", "run", "--quick", "--wait-timeout", "240",
+                      "--out", str(out)])
+    with daemon.client() as client:
+        jobs_after_first = len(client.list_jobs())
+        second = cli.main(["--address", daemon.address, "study", "run", "--quick", "--out", str(out)])
+        jobs_after_second = len(client.list_jobs())
+    return out, first, second, jobs_after_first, jobs_after_second
+
+
+def test_every_finished_point_has_its_file(accumulated):
+    out, first, _, jobs, _ = accumulated
+    assert first == 0
+    files = sorted(os.listdir(out / "points"))
+    assert len(files) == 20 and jobs == 20
+    data = json.loads((out / "points" / files[0]).read_text())
+    assert data["spec_hash"] == files[0][:-5] and data["point_version"] == 1
+    assert data["result"]["gyratory"]["samples"] and "checkpoint" not in json.dumps(data)
+    for name in FIGURES:
+        assert (out / name).exists(), name
+
+
+def test_a_second_run_submits_nothing_already_done(accumulated):
+    _, _, second, jobs_after_first, jobs_after_second = accumulated
+    assert second == 0 and jobs_after_second == jobs_after_first
+
+
+def test_the_report_regenerates_from_the_files_without_a_daemon(accumulated, tmp_path, capsys):
+    out, _, _, _, _ = accumulated
+    again = tmp_path / "again"
+    # No daemon at this address: the report needs none.
+    assert cli.main(["--address", "127.0.0.1:1", "study", "report", "--points", str(out), "--size", "quick",
+                     "--out", str(again)]) == 0
+    assert "20 of 20 points" in capsys.readouterr().out
+    text = (again / "summary.md").read_text()
+    assert "## Findings" in text
+    assert json.loads((again / "findings.json").read_text())["size"] == "quick"
+
+
+def test_a_damaged_point_file_is_refused_naming_it(accumulated, tmp_path):
+    out, _, _, _, _ = accumulated
+    copy = tmp_path / "copy"
+    (copy / "points").mkdir(parents=True)
+    name = sorted(os.listdir(out / "points"))[0]
+    data = json.loads((out / "points" / name).read_text())
+    data["spec"]["gyratory"]["pressure_kpa"] = 12345
+    (copy / "points" / name).write_text(json.dumps(data))
+    with pytest.raises(ValueError, match=f"{name}: its spec does not hash"):
+        study_points.load(copy, None, "quick")
