@@ -33,13 +33,6 @@ from gyrocomp.study import Manifest, StudyRun
 import matplotlib  # noqa: E402  (gyrocomp.plot selected the Agg backend)
 
 # The letter's statements the findings are compared with.
-LETTER_MERGE_PHI = 0.59
-MERGE_PHI_TOLERANCE = 0.02  # |phi_merge - 0.59| within this: agrees
-SPEED_SPREAD_AGREE = 0.25  # speed spread <= this x pressure spread: agrees
-SPEED_SPREAD_DISAGREE = 0.5
-TAIL_SPREAD_AGREE = 0.3  # relative spread of the tail rate across pressures
-TAIL_SPREAD_DISAGREE = 0.5
-COLLAPSE_AGREE = 0.5  # RMS spread of phi - Delta phi_e <= this x that of phi
 HCP_PHI = math.pi / (3 * math.sqrt(2))
 LETTER_YOUNGS_MODULUS = 30e9  # Pa, unsoftened
 
@@ -313,7 +306,7 @@ class Finding:
     letter: str  # what the letter says
     method: str  # the rule, its thresholds and the scoring window
     measured: str  # the numbers, in words
-    verdict: str  # "agree", "disagree" or "cannot tell" (``merge_verdict`` alone may say "partly")
+    verdict: str  # "agree", "disagree" or "cannot tell"
     values: dict[str, Any]
     reason: str = ""  # one line: why this verdict
 
@@ -324,25 +317,6 @@ def _curves(runs: Sequence[StudyRun], x: str, y: str = "solid_fraction") -> list
 
 def _fmt(value: float, digits: int = 4) -> str:
     return "n/a" if value is None or not np.isfinite(value) else f"{value:.{digits}f}"
-
-
-def merge_verdict(merges: dict[float, sf.Merge], reached: dict[float, float]) -> str:
-    """The earlier verdict of finding 2 from fixed-tolerance merges over the
-    whole run (kept for callers of it; :func:`findings` scores finding 2 with
-    :func:`gyrocomp.study_findings.merge_rule`, after the transient and with
-    seeds). Unmerged curves that all end below the letter's merge
-    (0.59 - tolerance) cannot tell, since the letter has them apart there too."""
-    if not merges or any(m.always for m in merges.values()):
-        return "cannot tell"
-    real = [m for m in merges.values() if m.merged]
-    unmerged = [p for p, m in merges.items() if not m.merged]
-    near = all(abs(m.phi - LETTER_MERGE_PHI) <= MERGE_PHI_TOLERANCE for m in real)
-    if unmerged:
-        if not all(reached.get(p, math.inf) < LETTER_MERGE_PHI - MERGE_PHI_TOLERANCE for p in unmerged):
-            return "disagree"  # apart where the letter has them merged
-        return "cannot tell" if not real else "partly" if near else "disagree"
-    same = max(m.phi for m in real) - min(m.phi for m in real) <= MERGE_PHI_TOLERANCE
-    return "agree" if near and same else "partly" if same or near else "disagree"
 
 
 def _seed(run: StudyRun) -> float:

@@ -85,25 +85,6 @@ def test_merge_point_never_or_always():
     assert not m.merged
 
 
-def test_merge_verdict_tells_short_runs_from_disagreement():
-    def merge(merged, phi=math.nan, always=False):
-        return sf.Merge(0.002, merged, 1.0 if merged else math.nan, phi, 0.01, 0.001, always)
-    apart = {100: merge(False), 600: merge(False)}
-    # Still apart, but every run ends below 0.57: the letter has them apart there too.
-    assert study_report.merge_verdict(apart, {100: 0.561, 600: 0.569}) == "cannot tell"
-    # Still apart beyond 0.59: that contradicts the letter.
-    assert study_report.merge_verdict(apart, {100: 0.561, 600: 0.60}) == "disagree"
-    both = {100: merge(True, 0.592), 600: merge(True, 0.585)}
-    assert study_report.merge_verdict(both, {100: 0.6, 600: 0.6}) == "agree"
-    assert study_report.merge_verdict({100: merge(True, 0.55), 600: merge(True, 0.552)}, {}) == "partly"
-    assert study_report.merge_verdict({100: merge(True, 0.50), 600: merge(True, 0.60)}, {}) == "disagree"
-    # One merged near 0.59, the other not yet (and short of it).
-    assert study_report.merge_verdict({100: merge(True, 0.59), 600: merge(False)}, {600: 0.56}) == "partly"
-    assert study_report.merge_verdict({100: merge(True, 0.50), 600: merge(False)}, {600: 0.56}) == "disagree"
-    assert study_report.merge_verdict({100: merge(True, 0.59, always=True)}, {}) == "cannot tell"
-    assert study_report.merge_verdict({}, {}) == "cannot tell"
-
-
 def test_perfect_collapse():
     t_tilde = np.geomspace(1, 1000, 100)
     shifts = [0.0, 0.005, 0.012]  # Delta phi_e per pressure
@@ -219,7 +200,7 @@ def test_quick_study_summary(quick_study):
     assert "## Findings" in text and "## Fitted parameters" in text and "## Size and acceleration" in text
     for number in range(1, 5):
         assert re.search(rf"^### {number}\. .*\n\n- The letter: .*\n- Method: .*\n- Measured: .*\n- Verdict: \*\*"
-                         r"(agree|partly|disagree|cannot tell)\*\*", text, re.M), number
+                         r"(agree|disagree|cannot tell)\*\*", text, re.M), number
     assert "stiffness_scale" in text and "Quick size" in text
     found = json.loads((out / "findings.json").read_text())
     assert [f["number"] for f in found["findings"]] == [1, 2, 3, 4]
