@@ -530,7 +530,8 @@ namespace {
 constexpr std::uint64_t kCheckpointTag = 0x3230305259474747ULL;  // "GGGYR002": samples with phi_core
 constexpr std::uint64_t kCheckpointTagV1 = 0x3130305259474747ULL;  // "GGGYR001"
 
-// A sample as GGGYR001 checkpoints stored it: no core solid fraction.
+// A sample as GGGYR001 checkpoints stored it: CompactionSample without
+// its last field, the core solid fraction.
 struct CompactionSampleV1 {
   double time, t_hat, t_tilde, gyrations, height, solid_fraction, pressure, pressure_rms,
       coordination, kinetic_energy, max_overlap_ratio;
@@ -539,20 +540,9 @@ struct CompactionSampleV1 {
 std::vector<CompactionSample> FromV1(const std::vector<CompactionSampleV1>& old) {
   std::vector<CompactionSample> out;
   for (const CompactionSampleV1& o : old) {
-    CompactionSample c;
-    c.time = o.time;
-    c.t_hat = o.t_hat;
-    c.t_tilde = o.t_tilde;
-    c.gyrations = o.gyrations;
-    c.height = o.height;
-    c.solid_fraction = o.solid_fraction;
-    c.core_solid_fraction = std::numeric_limits<double>::quiet_NaN();
-    c.pressure = o.pressure;
-    c.pressure_rms = o.pressure_rms;
-    c.coordination = o.coordination;
-    c.kinetic_energy = o.kinetic_energy;
-    c.max_overlap_ratio = o.max_overlap_ratio;
-    out.push_back(c);
+    out.push_back({o.time, o.t_hat, o.t_tilde, o.gyrations, o.height, o.solid_fraction, o.pressure,
+                   o.pressure_rms, o.coordination, o.kinetic_energy, o.max_overlap_ratio,
+                   std::numeric_limits<double>::quiet_NaN()});
   }
   return out;
 }
