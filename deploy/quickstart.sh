@@ -99,6 +99,6 @@ echo "   curve.png: phi of the whole specimen and of its core (2 d from the wall
 echo "== the full picture: docs/study/README.md, the letter's curves in its 20 d mold over decades of"
 echo "   T_hat. A longer run costs about 100 s of one core per gyration of this job"
 echo "   ($gyrocomp submit --spec $spec --duration 1.2s --watch: two gyrations);"
-echo "   a letter-size point about 2.6 core-hours per simulated second."
+echo "   a letter-size point about 3 core-hours per simulated second (docs/study/README.md)."
 echo "   (the daemon stops now; its store $data_dir/jobs.sqlite keeps the job: start gyrocompd"
 echo "    with --data-dir $data_dir and run '$gyrocomp show $job' to see it again)"

@@ -38,6 +38,9 @@ std::string FitStatus(const v1::CompactionFit& fit) {
     return fit.message().rfind(prefix, 0) == 0 ? fit.message()
                                                : prefix + " (" + fit.message() + ")";
   }
+  // A window with too few samples (a per-gyration fit of a run of one
+  // gyration) is nothing to fit, not a failure of the fit.
+  if (fit.message().rfind("too few points", 0) == 0) return "not fitted (" + fit.message() + ")";
   return "failed" + (fit.message().empty() ? std::string() : " (" + fit.message() + ")");
 }
 

@@ -15,8 +15,9 @@ namespace gyrocomp::cli {
 std::string FitsTable(const v1::CompactionFits& fits);
 
 // "yes" for an identified law; "not identifiable on this window: <why>" for
-// a solution the window does not determine (its numbers are kept); "failed
-// (<why>)" where there is no solution.
+// a solution the window does not determine (its numbers are kept); "not
+// fitted (too few points: ...)" for a window without enough samples; "failed
+// (<why>)" where the solver found no solution.
 std::string FitStatus(const v1::CompactionFit& fit);
 
 // "creep d phi / d ln t over t = a..b s: whole X +- SE, core Y +- SE\n", or

@@ -21,6 +21,7 @@ namespace {
 using ::testing::ContainsRegex;
 using ::testing::HasSubstr;
 using ::testing::Not;
+using ::testing::StartsWith;
 
 TEST(ProgressBar, OffATerminalItPrintsOneLinePerTenthOfTheRun) {
   std::ostringstream out;
@@ -125,6 +126,18 @@ TEST(ResultCsv, TheCurveHasAHeaderWithUnitsAndExactNumbers) {
 // A fit whose solver failed in a window of points has NaN parameters and
 // scores (0 in results stored before that): its row shows "-" for them,
 // never "nan" or an RMSE of 0 that would read as a perfect fit.
+TEST(FitsTable, AWindowWithTooFewPointsIsNotFittedRatherThanFailed) {
+  v1::CompactionFit fit;
+  fit.set_law("log_linear");
+  fit.set_message("too few points: 1 in the window for 2 parameters (need at least 4)");
+  fit.set_points(1);
+  EXPECT_THAT(FitStatus(fit), StartsWith("not fitted (too few points"));
+  fit.set_message("the solver failed from all 8 starts");
+  EXPECT_THAT(FitStatus(fit), StartsWith("failed (the solver"));
+  fit.set_identifiable(true);
+  EXPECT_EQ(FitStatus(fit), "yes");
+}
+
 TEST(FitsTable, AFitWithoutASolutionShowsDashesNotNumbers) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   v1::CompactionFits fits;
