@@ -547,7 +547,8 @@ def _fit_rows(runs: Sequence[StudyRun], law: str) -> tuple[list[str], list[list[
             continue
         cells = [f"{fit.parameters[k]:.4g} ± {fit.standard_errors[k]:.2g}" for k in names]
         best = " (best)" if law == run.result.best_fit else ""  # type: ignore[union-attr]
-        status = "yes" + best if fit.identifiable else f"not identifiable: {fit.message}"
+        status = "yes" + best if fit.identifiable else (
+            fit.message if fit.message.startswith("not identifiable") else f"not identifiable: {fit.message}")
         rows.append([f"{p:g}", f"{n:g}", f"{eta:g}", status] + cells + [f"{fit.r_squared:.4f}", f"{fit.rmse:.2g}"])
     return ["σ_n kPa", "n rpm", "η_f cP", "identified"] + names + ["R²", "RMSE"], rows
 
