@@ -82,14 +82,19 @@ TEST_F(AdmissionTest, MaxDurationCountsEveryStageAndEveryStopCriterion) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_THAT(status.error_message(), HasSubstr("max-duration-s"));
 
-  for (const char* field : {"settle_max_time", "tilt_time"}) {
-    SCOPED_TRACE(field);
+  // TinySpec with 100 s in one of the preparation stages.
+  const auto long_stage = [](const std::string& field) {
     v1::JobSpec spec = TinySpec();
-    if (std::string(field) == "settle_max_time") {
+    if (field == "settle_max_time") {
       spec.mutable_gyratory()->set_settle_max_time(100);
     } else {
       spec.mutable_gyratory()->set_tilt_time(100);
     }
+    return spec;
+  };
+  for (const char* field : {"settle_max_time", "tilt_time"}) {
+    SCOPED_TRACE(field);
+    const v1::JobSpec spec = long_stage(field);
     EXPECT_TRUE(SubmitStatus(spec).ok());  // 100 s of 600
   }
   StopDaemon();
@@ -97,12 +102,7 @@ TEST_F(AdmissionTest, MaxDurationCountsEveryStageAndEveryStopCriterion) {
   StartDaemon();
   for (const char* field : {"settle_max_time", "tilt_time"}) {
     SCOPED_TRACE(field);
-    v1::JobSpec spec = TinySpec();
-    if (std::string(field) == "settle_max_time") {
-      spec.mutable_gyratory()->set_settle_max_time(100);
-    } else {
-      spec.mutable_gyratory()->set_tilt_time(100);
-    }
+    const v1::JobSpec spec = long_stage(field);
     status = SubmitStatus(spec);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
     EXPECT_THAT(status.error_message(), HasSubstr("max-duration-s"));
