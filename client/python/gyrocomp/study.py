@@ -58,6 +58,16 @@ LETTER_STUDY: dict[str, Any] = {
         {"name": "seeds", "figures": ["bands"],
          "varies": "the packing (seed of the random fill) at the baseline, 100 kPa, 30 rpm, 100 cP",
          "pressures_kpa": [100], "speeds_rpm": [30], "viscosities_cp": [100], "seeds": [1, 2, 3]},
+        {"name": "upright", "figures": ["controls"], "control": True,
+         "varies": "control: the baseline (100 kPa, 30 rpm, 100 cP) in an upright mold (tilt 0): "
+                   "how much of the creep the gyration drives",
+         "pressures_kpa": [100], "speeds_rpm": [30], "viscosities_cp": [100],
+         "set": {"gyratory": {"tilt_deg": 0}}},
+        {"name": "stiff", "figures": ["controls"], "control": True, "sizes": ["reduced"],
+         "varies": "control: 600 kPa, 30 rpm, 100 cP at the letter's full stiffness (30 GPa): the "
+                   "softening's error at high pressure",
+         "pressures_kpa": [600], "speeds_rpm": [30], "viscosities_cp": [100],
+         "set": {"gyratory": {"stiffness_scale": 1, "rayleigh_fraction": 0.15}}},
     ],
     "sizes": {
         "reduced": {
@@ -77,6 +87,14 @@ LETTER_STUDY: dict[str, Any] = {
                 "duration": 0.4, "samples_per_decade": 10, "sample_interval": 0.005,
                 "histogram_times": [0.1], "settle_energy_ratio": 1e-3, "settle_max_time": 0.5,
             }},
+            "adjust": [{
+                "pressures_kpa": [600, 1000],
+                "set": {"gyratory": {"guards": {"max_overlap_ratio": 0.1}}},
+                "why": ("the softened spheres' largest overlap is 1.5-2% of R at 100 kPa and grows as "
+                        "sigma_n^(2/3): 5-7.5% at 600-1000 kPa (the mean 0.7-1.0%), past the 5% guard, "
+                        "which is there for blow-ups; the guard is 10% at these pressures and the group "
+                        "'stiff' measures the softening's error at 600 kPa"),
+            }],
         },
         "letter": {
             "description": (
@@ -154,9 +172,74 @@ def load_preset(preset: Union[str, os.PathLike, Mapping[str, Any], None] = None)
             problems.append(f"sizes.{name}.base must be a job spec with a 'gyratory' scene")
             continue
         load_spec(size["base"])  # raises InvalidSpec naming the bad field
+    for i, group in enumerate(groups):
+        if isinstance(group, dict) and "sizes" in group and (
+                not isinstance(group["sizes"], list) or not all(isinstance(v, str) for v in group["sizes"])):
+            problems.append(f"groups[{i}] ({group.get('name')}): 'sizes' must be a list of size names "
+                            "(left out: every size)")
+        if isinstance(group, dict) and "set" in group and not isinstance(group["set"], dict):
+            problems.append(f"groups[{i}] ({group.get('name')}): 'set' must be a spec fragment such as "
+                            "{'gyratory': {'tilt_deg': 0}}")
+    for name, size in sizes.items():
+        for k, adjust in enumerate(size.get("adjust", []) if isinstance(size, dict) else []):
+            if (not isinstance(adjust, dict) or not isinstance(adjust.get("set"), dict)
+                    or not isinstance(adjust.get("pressures_kpa"), list) or not adjust["pressures_kpa"]
+                    or not all(isinstance(v, (int, float)) for v in adjust["pressures_kpa"])):
+                problems.append(f"sizes.{name}.adjust[{k}] must be {{'pressures_kpa': [numbers], 'set': "
+                                "{spec fragment}, 'why': text}")
+    if not problems:
+        for group in groups:
+            for name in sizes:
+                for pressure in group["pressures_kpa"]:
+                    load_spec(point_base(data, name, group, pressure))  # a bad 'set' names its field
     if problems:
         raise ValueError("study preset: " + "; ".join(problems))
     return data
+
+
+def groups_at(preset: Mapping[str, Any], size: str) -> list[Mapping[str, Any]]:
+    """The groups that run at a size: every group, but those whose ``sizes`` leave it out."""
+    return [g for g in preset["groups"] if size in g.get("sizes", preset["sizes"])]
+
+
+def control_groups(preset: Mapping[str, Any]) -> set[str]:
+    """The names of the groups marked ``control``: runs that are no replicate of
+    the study's points (another mold, another stiffness), kept out of the figures
+    and the findings' families and compared with them on their own."""
+    return {g["name"] for g in preset["groups"] if g.get("control")}
+
+
+def _merged(base: Mapping[str, Any], change: Mapping[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(dict(base))
+    for key, value in change.items():
+        out[key] = _merged(out[key], value) if isinstance(value, Mapping) and isinstance(out.get(key), Mapping) \
+            else copy.deepcopy(value)
+    return out
+
+
+def point_base(preset: Mapping[str, Any], size: str, group: Mapping[str, Any], pressure: float) -> dict[str, Any]:
+    """The spec (JSON form) of a group's points at one pressure before the
+    axes are set: the size's base, then the group's ``set`` (a control such
+    as an upright mold), then each of the size's ``adjust`` entries that
+    names this pressure (e.g. the overlap guard of a softened material at
+    high pressure). A point that neither changes has the base's bytes."""
+    spec = copy.deepcopy(preset["sizes"][size]["base"])
+    if group.get("set"):
+        spec = _merged(spec, group["set"])
+    for adjust in preset["sizes"][size].get("adjust", []):
+        if any(float(p) == float(pressure) for p in adjust["pressures_kpa"]):
+            spec = _merged(spec, adjust["set"])
+    return spec
+
+
+def _sweep_base(preset: Mapping[str, Any], size: str, group: Mapping[str, Any]) -> dict[str, Any]:
+    """One base for a group's sweep; a size that adjusts some of its pressures has none."""
+    bases = {json.dumps(point_base(preset, size, group, p), sort_keys=True) for p in group["pressures_kpa"]}
+    if len(bases) > 1:
+        raise ValueError(f"size {size!r} adjusts the points of group {group['name']!r} by pressure "
+                         "('adjust'), which one sweep cannot hold: run it point by point with "
+                         "`gyrocomp study run`")
+    return point_base(preset, size, group, group["pressures_kpa"][0])
 
 
 def sweep_spec(preset: Mapping[str, Any], size: str, group: Mapping[str, Any]) -> service_pb2.SweepSpec:
@@ -164,7 +247,7 @@ def sweep_spec(preset: Mapping[str, Any], size: str, group: Mapping[str, Any]) -
     if size not in preset["sizes"]:
         raise ValueError(f"size must be one of {', '.join(preset['sizes'])}, not {size!r}")
     return service_pb2.SweepSpec(
-        base=load_spec(preset["sizes"][size]["base"]),
+        base=load_spec(_sweep_base(preset, size, group)),
         pressures_kpa=[float(v) for v in group["pressures_kpa"]],
         speeds_rpm=[float(v) for v in group["speeds_rpm"]],
         viscosities_cp=[float(v) for v in group["viscosities_cp"]],
@@ -258,9 +341,9 @@ def submit(client: "Client", preset: Union[str, os.PathLike, Mapping[str, Any], 
     if size not in data["sizes"]:
         raise ValueError(f"size must be one of {', '.join(data['sizes'])}, not {size!r}")
     groups = []
-    for group in data["groups"]:
+    for group in groups_at(data, size):
         rid = request_id(data, size, group)
-        sweep = client.sweep(data["sizes"][size]["base"], pressures=group["pressures_kpa"],
+        sweep = client.sweep(_sweep_base(data, size, group), pressures=group["pressures_kpa"],
                              speeds=group["speeds_rpm"], viscosities=group["viscosities_cp"],
                              seeds=group.get("seeds"), request_id=rid, priority=priority)
         groups.append(GroupEntry(group["name"], sweep.id, rid, list(group.get("figures", [])), len(sweep.job_ids)))
@@ -273,7 +356,7 @@ def find(client: "Client", preset: Union[str, os.PathLike, Mapping[str, Any], No
     """The manifest of a study already submitted with this preset and size,
     from the daemon's sweeps (by request id); ValueError if a group has none."""
     data = load_preset(preset)
-    wanted = {request_id(data, size, g): g for g in data["groups"]}
+    wanted = {request_id(data, size, g): g for g in groups_at(data, size)}
     found = {s.proto.request_id: s for s in client.list_sweeps() if s.proto.request_id in wanted}
     missing = [g["name"] for rid, g in wanted.items() if rid not in found]
     if missing:

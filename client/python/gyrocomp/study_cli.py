@@ -21,10 +21,12 @@ if TYPE_CHECKING:  # pragma: no cover
     from gyrocomp.client import Client
 
 HELP = """\
-The letter's parametric study (docs/study/README.md): four sweeps (speeds,
-viscosities at 100 and 600 kPa, pressures, and the baseline on three seeds),
-24 points. 'study letter'
-submits them (again: the same sweeps, so it resumes) and writes a manifest;
+The letter's parametric study (docs/study/README.md): speeds, viscosities at
+100 and 600 kPa, pressures, and the baseline on three seeds (20 distinct
+points), and the controls (an upright mold; full stiffness at 600 kPa).
+'study run' runs each point without a file in DIR/points as one job and
+writes its file as it finishes; 'study letter' submits one sweep per group
+instead (sizes whose groups have one base each) and writes a manifest;
 'study report' draws Figures 2-5 and writes summary.md with the findings.
 """
 

@@ -427,16 +427,42 @@ def _left_out(dropped: int) -> str:
     return f"; {dropped} run(s) with under 2 samples after fit_start left out" if dropped else ""
 
 
+def gyration_drive(creep: Optional[dict], upright: Optional[tuple[float, float, float]]) -> dict:
+    """The tilt-0 control of F1: ``upright`` = (speed, slope, SE) of the
+    creep slope d phi/d ln t of the baseline in an upright mold; it is set
+    against the mean slope of the gyrating runs at that speed (their SE:
+    the seeds' scatter over sqrt(n), or the fit SE with one run). The
+    gyration drives the creep if the gyrating slope is above the upright
+    one by more than 2 combined SE."""
+    out: dict = {"upright_slope": np.nan, "upright_se": np.nan, "gyrating_slope": np.nan,
+                 "gyrating_se": np.nan, "gyration_driven": None}
+    if upright is None:
+        return out
+    speed, slope, err = upright
+    out["upright_slope"], out["upright_se"] = float(slope), float(err)
+    runs = [(s, e) for s, e in (creep or {}).get(speed, []) if np.isfinite(s)]
+    if not runs or not np.isfinite(slope):
+        return out
+    values = np.array([s for s, _ in runs])
+    se = (float(values.std(ddof=1) / math.sqrt(len(values))) if len(values) > 1 else float(runs[0][1]))
+    out["gyrating_slope"], out["gyrating_se"] = float(values.mean()), se
+    out["gyration_driven"] = bool(values.mean() - slope > 2 * math.hypot(se, err))
+    return out
+
+
 def speed_rule(speeds: dict, pressures: dict, creep: Optional[dict] = None,
-               points: int = GRID_POINTS) -> Verdict:
+               points: int = GRID_POINTS, upright: Optional[tuple[float, float, float]] = None) -> Verdict:
     """F1. ``speeds``: speed (rpm) -> replicate curves (T_hat, phi) after the
     transient, at one pressure; ``pressures``: pressure -> likewise at one speed;
-    ``creep``: speed -> list of (slope, standard error) of d phi/d ln t, one a run.
+    ``creep``: speed -> list of (slope, standard error) of d phi/d ln t, one a run;
+    ``upright``: the tilt-0 control's (speed, creep slope, SE), see :func:`gyration_drive`.
 
     Agree: speed/pressure RMS spread <= SPEED_RATIO_AGREE, the pressure spread
-    above the noise, and the creep exponent not clearly nonzero. Disagree: the
-    ratio > SPEED_RATIO_DISAGREE with the speed spread above the noise, or the
-    creep exponent clearly nonzero (95% CI excludes 0 and |a| > CREEP_EXPONENT_MAX).
+    above the noise, the creep exponent not clearly nonzero, and (where the
+    control ran) the gyration driving the creep: an upright mold that creeps
+    as fast makes speed independence trivial. Disagree: the ratio >
+    SPEED_RATIO_DISAGREE with the speed spread above the noise, or the creep
+    exponent clearly nonzero (95% CI excludes 0 and |a| > CREEP_EXPONENT_MAX).
     Otherwise cannot tell."""
     s, p = levels(speeds, points), levels(pressures, points)
     x_s, y_s, e_s = [], [], []
@@ -450,7 +476,8 @@ def speed_rule(speeds: dict, pressures: dict, creep: Optional[dict] = None,
             "t_hat_range_speeds": [float(s.grid[0]), float(s.grid[-1])] if s.valid else [np.nan, np.nan],
             "t_hat_range_pressures": [float(p.grid[0]), float(p.grid[-1])] if p.valid else [np.nan, np.nan],
             "creep_exponent": law.exponent, "creep_exponent_se": law.standard_error,
-            "creep_exponent_ci": list(law.ci), "creep_points": law.points, "creep_dropped": law.dropped}
+            "creep_exponent_ci": list(law.ci), "creep_points": law.points, "creep_dropped": law.dropped,
+            **gyration_drive(creep, upright)}
     if not s.valid or not p.valid:
         return Verdict(CANNOT_TELL, "fewer than two speeds or pressures with a common T_hat range after the "
                        f"transient{_left_out(s.dropped + p.dropped)}", {**vals, "ratio": np.nan})
@@ -465,12 +492,18 @@ def speed_rule(speeds: dict, pressures: dict, creep: Optional[dict] = None,
                    f"creep exponent not determined ({law.points} runs with a positive slope)")
     words = (f"speed spread {_g(s.rms())} ({said_s}) / pressure spread {_g(p.rms())} ({said_p}) = "
              f"{_g(ratio)}; {creep_words}{_left_out(s.dropped + p.dropped)}")
+    if vals["gyration_driven"] is not None:
+        words += (f"; creep slope {_g(vals['gyrating_slope'])} ± {_g(vals['gyrating_se'])} gyrating, "
+                  f"{_g(vals['upright_slope'])} ± {_g(vals['upright_se'])} upright (tilt 0)")
     if clear:
         return Verdict(DISAGREE, f"the creep slope depends on speed: {words}", vals)
     if np.isfinite(ratio) and ratio > SPEED_RATIO_DISAGREE and s.rms() > noise_s:
         return Verdict(DISAGREE, f"speed matters about as much as pressure: {words}", vals)
     if not np.isfinite(ratio) or p.rms() <= noise_p:
         return Verdict(CANNOT_TELL, f"the pressure spread is not above the noise: {words}", vals)
+    if vals["gyration_driven"] is False:
+        return Verdict(CANNOT_TELL, f"an upright mold creeps about as fast, so the gyration does not drive what "
+                       f"is compared: {words}", vals)
     if ratio <= SPEED_RATIO_AGREE:
         return Verdict(AGREE, f"speed matters little against pressure: {words}", vals)
     if ratio <= SPEED_RATIO_DISAGREE:

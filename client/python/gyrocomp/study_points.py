@@ -27,7 +27,7 @@ from google.protobuf import json_format
 from gyrocomp.errors import WaitTimeout
 from gyrocomp.result import Result
 from gyrocomp.spec import load_spec
-from gyrocomp.study import GroupEntry, Manifest, StudyRun, load_preset
+from gyrocomp.study import GroupEntry, Manifest, StudyRun, groups_at, load_preset, point_base
 from gyrocomp.v1 import result_pb2, spec_pb2
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -56,10 +56,10 @@ def expand(preset: Mapping[str, Any], size: str) -> list[Point]:
     speed, viscosity and seed, as a sweep expands them)."""
     if size not in preset["sizes"]:
         raise ValueError(f"size must be one of {', '.join(preset['sizes'])}, not {size!r}")
-    base = load_spec(preset["sizes"][size]["base"])
     points: dict[str, Point] = {}
-    for group in preset["groups"]:
+    for group in groups_at(preset, size):
         for pressure in group["pressures_kpa"]:
+            base = load_spec(point_base(preset, size, group, pressure))
             for speed in group["speeds_rpm"]:
                 for viscosity in group["viscosities_cp"]:
                     for seed in group.get("seeds") or [None]:
@@ -136,7 +136,7 @@ def manifest(preset: Union[str, os.PathLike, Mapping[str, Any], None], size: str
     """A manifest for the report: the groups and their point counts (no sweeps)."""
     data = load_preset(preset)
     groups = [GroupEntry(g["name"], "", "", list(g.get("figures", [])),
-                         sum(1 for p in points if g["name"] in p.groups)) for g in data["groups"]]
+                         sum(1 for p in points if g["name"] in p.groups)) for g in groups_at(data, size)]
     created = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     return Manifest(data["name"], size, groups, data, address, created)
 

@@ -20,7 +20,8 @@ import datetime
 import json
 import math
 import os
-from typing import Any, Callable, Optional, Sequence
+import textwrap
+from typing import Any, Callable, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -28,7 +29,7 @@ from gyrocomp import plot
 from gyrocomp import study_findings as sf
 from gyrocomp.fits import TITLES
 from gyrocomp.result import Result
-from gyrocomp.study import Manifest, StudyRun
+from gyrocomp.study import control_groups, Manifest, StudyRun
 
 import matplotlib  # noqa: E402  (gyrocomp.plot selected the Agg backend)
 
@@ -142,9 +143,59 @@ def _colours(count: int, cmap: str = "viridis") -> list:
     return [mapping(0.05 + 0.85 * k / max(count - 1, 1)) for k in range(count)]
 
 
-def _footnote(figure: Any, manifest: Manifest) -> None:
-    figure.text(0.995, 0.005, f"study {manifest.study}, size {manifest.size}", ha="right", va="bottom",
-                fontsize=8, color="0.4")
+def caption(manifest: Manifest, runs: Sequence[StudyRun]) -> str:
+    """What every figure states: its size, the simulated stiffness, the seeds
+    it shows and the scoring window of the findings."""
+    shown = [r for r in runs if r.ok]
+    first = shown[0].result if shown else None
+    size = f"size {manifest.size}"
+    if first is not None:
+        size += (f": {first.particle_count} spheres, {first.mold_diameter * 1e3:g} mm mold "
+                 f"({first.mold_diameter / 2e-3 if first.mold_diameter else 0:.0f} d)")
+    moduli = sorted({r.result.youngs_modulus for r in shown})  # type: ignore[union-attr]
+    stiffness = ("E = " + " and ".join(f"{e / 1e9:g}" for e in moduli) + " GPa (the letter: 30)") if moduli else ""
+    seeds = sorted({int(_seed(r)) for r in shown})
+    bands = any(n > 1 for n in _seed_counts(shown).values())
+    seed_words = (f"seeds {', '.join(map(str, seeds))}" if seeds else "no runs") + (
+        " (band: mean ± SE of the seeds)" if bands else "")
+    starts = [_start(r) for r in shown]
+    window = (f"scored on t >= fit_start = {min(starts):.3g}" + (f"-{max(starts):.3g}" if max(starts) > min(starts)
+              else "") + " s (after the loading)") if starts else ""
+    return "; ".join(w for w in (f"study {manifest.study}, {size}", stiffness, seed_words, window) if w)
+
+
+def _footnote(figure: Any, manifest: Manifest, runs: Sequence[StudyRun] = ()) -> None:
+    # A figure-level label, so the constrained layout leaves room for it under the axes.
+    width = int(figure.get_figwidth() * 17)  # characters a line at 7 pt
+    figure.supxlabel(textwrap.fill(caption(manifest, runs), width), fontsize=7, color="0.35", x=0.995,
+                     ha="right", multialignment="right")
+
+
+def _seed_counts(runs: Sequence[StudyRun]) -> dict[tuple[float, float, float], int]:
+    counts: dict[tuple[float, float, float], set[float]] = {}
+    for run in runs:
+        counts.setdefault(_key(run), set()).add(_seed(run))
+    return {k: len(v) for k, v in counts.items()}
+
+
+def _seed_band(runs: Sequence[StudyRun], attribute: str, y: Callable[[Result], np.ndarray]
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The seeds of one point on the first one's abscissae: x, the mean and
+    its standard error (the seeds' scatter over sqrt(n)); log-x interpolation
+    where a seed's samples sit elsewhere."""
+    xs = np.asarray(getattr(runs[0].result, attribute), dtype=float)
+    keep = xs > 0
+    xs = xs[keep]
+    rows = []
+    for run in runs:
+        x = np.asarray(getattr(run.result, attribute), dtype=float)
+        v = np.asarray(y(run.result), dtype=float)  # type: ignore[arg-type]
+        good = (x > 0) & np.isfinite(v)
+        rows.append(np.interp(np.log(xs), np.log(x[good]), v[good], left=np.nan, right=np.nan))
+    stack = np.vstack(rows)
+    mean = np.nanmean(stack, axis=0)
+    se = np.nanstd(stack, axis=0, ddof=1) / np.sqrt(np.sum(np.isfinite(stack), axis=0))
+    return xs, mean, se
 
 
 def _curve_figure(path: str, manifest: Manifest, runs: Sequence[StudyRun], x: str,
@@ -157,12 +208,18 @@ def _curve_figure(path: str, manifest: Manifest, runs: Sequence[StudyRun], x: st
         axes = figure.add_subplot()
         shown: list[float] = []
         labelled: set[str] = set()
+        by_point: dict[tuple[float, float, float], list[StudyRun]] = {}
         for run in runs:
-            result = run.result
-            assert result is not None
-            xs, ys = plot._positive(getattr(result, attribute), y(result))
+            by_point.setdefault(_key(run), []).append(run)
+        for same in by_point.values():
+            run = same[0]
+            if len(same) > 1:  # the seeds of one point: their mean and a band of its SE
+                xs, ys, se = _seed_band(same, attribute, y)
+                axes.fill_between(xs, ys - se, ys + se, color=colour(run), alpha=0.3, linewidth=0)
+            else:
+                xs, ys = plot._positive(getattr(run.result, attribute), y(run.result))  # type: ignore[arg-type]
             shown.extend(xs)
-            name = label(run)
+            name = label(run) + (f" (mean ± SE, {len(same)} seeds)" if len(same) > 1 and not legend_key else "")
             group_label = legend_key(run) if legend_key else name
             style = plot._style(style_key(run), len(xs))
             style["markerfacecolor"] = "none"
@@ -179,22 +236,24 @@ def _curve_figure(path: str, manifest: Manifest, runs: Sequence[StudyRun], x: st
             axes.legend(title=legend_title, loc="upper left")
         else:
             axes.text(0.5, 0.5, "no succeeded runs", transform=axes.transAxes, ha="center")
-        _footnote(figure, manifest)
+        _footnote(figure, manifest, runs)
         figure.savefig(path, dpi=figure.dpi)
     return path
 
 
-def figure2(path: str, manifest: Manifest, panel: Panel) -> str:
-    """phi against T_hat, one curve per run of the panel."""
+def figure2(path: str, manifest: Manifest, panel: Panel, runs: Sequence[StudyRun] = ()) -> str:
+    """phi against T_hat, one curve per point of the panel; a point that
+    ``runs`` (the whole study) holds on several seeds is their mean with a band."""
     symbol, unit = SYMBOLS[panel.varies]
     fixed = ", ".join(_value(n, v) for n, v in panel.fixed.items())
     cols = _colours(len(panel.runs))
-    index = {id(r): k for k, r in enumerate(panel.runs)}
+    index = {_key(r): k for k, r in enumerate(panel.runs)}
+    shown = [r for r in _replicates(_with_seeds(panel.runs, runs)) if _key(r) in index]
     return _curve_figure(
-        path, manifest, panel.runs, "T_hat", lambda r: r.solid_fraction, plot.PHI_LABEL,
+        path, manifest, shown, "T_hat", lambda r: r.solid_fraction, plot.PHI_LABEL,
         f"{panel.title}\n({fixed}, " + r"$\theta$ = 0.25°)", f"{NAMES[panel.varies]} {symbol}",
-        lambda r: f"{r.parameter(panel.varies):g} {unit}", lambda r: cols[index[id(r)]],
-        lambda r: index[id(r)])
+        lambda r: f"{r.parameter(panel.varies):g} {unit}", lambda r: cols[index[_key(r)]],
+        lambda r: index[_key(r)])
 
 
 def figure4(path: str, manifest: Manifest, runs: Sequence[StudyRun], visco_plastic: bool) -> str:
@@ -250,7 +309,7 @@ def figure3(path: str, manifest: Manifest, family: Sequence[Panel]) -> str:
         for axes in axes_list[::columns]:
             axes.set_ylabel(r"$P(f/\langle f\rangle)$")
         figure.suptitle("Fig. 3: distribution of the normal contact forces at the end of each run")
-        _footnote(figure, manifest)
+        _footnote(figure, manifest, [r for panel in family for r in panel.runs])
         figure.savefig(path, dpi=figure.dpi)
     return path
 
@@ -290,7 +349,7 @@ def figure5(path: str, manifest: Manifest, runs: Sequence[StudyRun]) -> str:
         axes.set_title("Fig. 5: elastic compaction of a close-packed cell\n"
                        r"($F_c = 0.25\,\sigma_n \pi d^2 = k_n \delta_n^{3/2}$)")
         axes.legend(loc="upper left")
-        _footnote(figure, manifest)
+        _footnote(figure, manifest, runs)
         figure.savefig(path, dpi=figure.dpi)
     return path
 
@@ -384,10 +443,22 @@ def _run_tail(run: StudyRun) -> Optional[sf.ForceTail]:
                         min(f.bins_above for f in fits), min(f.bins_below for f in fits))
 
 
-def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) -> list[Finding]:
+def _upright(controls: Sequence[StudyRun]) -> Optional[tuple[float, float, float]]:
+    """The tilt-0 control's (speed, creep slope, SE), None without one."""
+    for run in controls:
+        if run.ok and run.parameter("tilt_deg") == 0 and run.result.creep is not None:  # type: ignore[union-attr]
+            c = run.result.creep  # type: ignore[union-attr]
+            return (_key(run)[1], c.slope, c.standard_error)
+    return None
+
+
+def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE,
+             controls: Sequence[StudyRun] = ()) -> list[Finding]:
     """The four findings of the letter, each scored by a rule of
     :mod:`gyrocomp.study_findings` after the loading transient (t >= fit_start),
-    with seeds as replicates: "agree", "disagree" or "cannot tell"."""
+    with seeds as replicates: "agree", "disagree" or "cannot tell". ``controls``
+    (runs of the preset's control groups, no replicates of ``runs``): the
+    upright mold of F1."""
     family = {p.key: p for p in panels(runs)}
     out = []
 
@@ -398,7 +469,7 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
         c = run.result.creep  # type: ignore[union-attr]
         if c is not None and np.isfinite(c.slope):
             creep.setdefault(_key(run)[1], []).append((c.slope, c.standard_error))
-    v = sf.speed_rule(_by(speeds, 1, "t_hat"), _by(pressures, 0, "t_hat"), creep)
+    v = sf.speed_rule(_by(speeds, 1, "t_hat"), _by(pressures, 0, "t_hat"), creep, upright=_upright(controls))
     d = v.values
     out.append(Finding(
         1, "Gyration speed has little effect; pressure a large one (Fig. 2a vs 2d)",
@@ -410,13 +481,18 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
          f"replicated point) and the "
          f"creep exponent a of d phi/d ln t ~ n^a not clearly nonzero; disagree if the ratio exceeds "
          f"{sf.SPEED_RATIO_DISAGREE:g} with the speed spread above the noise, or the 95% CI of a excludes 0 with "
-         f"|a| > {sf.CREEP_EXPONENT_MAX:g}; otherwise cannot tell"),
+         f"|a| > {sf.CREEP_EXPONENT_MAX:g}; where the upright control (tilt 0) ran, agree also needs the "
+         f"gyrating creep slope at its speed above the upright one by 2 combined SE, else cannot tell; "
+         f"otherwise cannot tell"),
         (f"speeds: RMS spread {_fmt(d['speed_spread_rms'])} ± {_fmt(d['speed_spread_se'])} (T_hat "
          f"{_fmt(d['t_hat_range_speeds'][0], 1)}-{_fmt(d['t_hat_range_speeds'][1], 1)}, seeds {d['speed_seeds']}); "
          f"pressures: {_fmt(d['pressure_spread_rms'])} ± {_fmt(d['pressure_spread_se'])} (seeds "
          f"{d['pressure_seeds']}); ratio {_fmt(d['ratio'], 3)}; creep exponent a = {_fmt(d['creep_exponent'], 3)} "
          f"(95% CI {_fmt(d['creep_exponent_ci'][0], 3)} to {_fmt(d['creep_exponent_ci'][1], 3)}, "
-         f"{d['creep_points']} runs; ± is the seed SE, pooled for single-seed points, n/a without replicates)"),
+         f"{d['creep_points']} runs; ± is the seed SE, pooled for single-seed points, n/a without replicates); "
+         + (f"creep slope d phi/d ln t at the control's speed {_fmt(d['gyrating_slope'], 5)} ± "
+            f"{_fmt(d['gyrating_se'], 5)} gyrating, {_fmt(d['upright_slope'], 5)} ± {_fmt(d['upright_se'], 5)} "
+            f"upright (tilt 0)" if np.isfinite(d["upright_slope"]) else "no upright control")),
         v.verdict, d, v.reason))
 
     # 2. The viscosity curves merge at phi ~ 0.59, the same at both pressures (Fig. 2b, 2c).
@@ -506,6 +582,96 @@ def findings(runs: Sequence[StudyRun], tolerance: float = sf.MERGE_TOLERANCE) ->
     return out
 
 
+# Controls -------------------------------------------------------------------------------------------
+
+def _reference(run: StudyRun, runs: Sequence[StudyRun]) -> Optional[StudyRun]:
+    """The study's run that a control changes one thing of: the same point and seed."""
+    for other in runs:
+        if other.ok and _key(other) == _key(run) and _seed(other) == _seed(run):
+            return other
+    return None
+
+
+def control_comparisons(runs: Sequence[StudyRun], controls: Sequence[StudyRun]) -> dict[str, Any]:
+    """Each control against its reference run, after the transient (t >= the
+    later fit_start), on the log-spaced T_hat grid both cover: the control
+    minus the reference for phi, the core's phi and phi - Delta phi_e (mean,
+    RMS, at the end), and both creep slopes with their SE."""
+    out: dict[str, Any] = {}
+    for run in controls:
+        ref = _reference(run, runs)
+        entry: dict[str, Any] = {"point": list(_key(run)), "seed": _seed(run), "ok": run.ok,
+                                 "reference_job": ref.job_id if ref is not None else None}
+        if run.ok and ref is not None:
+            start = max(_start(run), _start(ref))
+            for name in ("solid_fraction", "core_solid_fraction", "visco_plastic_solid_fraction"):
+                pair = [sf.after(r.result.t, r.result.t_hat, getattr(r.result, name), start)  # type: ignore[union-attr]
+                        for r in (run, ref)]
+                if any(np.isfinite(y).sum() < 2 for _, y in pair):
+                    continue
+                grid = sf.common_grid(pair)
+                if grid is None or len(grid) < 2:
+                    continue
+                diff = sf.on_grid(pair[0], grid) - sf.on_grid(pair[1], grid)
+                entry[name] = {"mean": float(np.mean(diff)), "rms": float(np.sqrt(np.mean(diff**2))),
+                               "end": float(diff[-1]), "t_hat": [float(grid[0]), float(grid[-1])]}
+            for label, r in (("control", run), ("reference", ref)):
+                c = r.result.creep  # type: ignore[union-attr]
+                entry[f"{label}_creep"] = [c.slope, c.standard_error] if c is not None else None
+                entry[f"{label}_youngs_modulus"] = r.result.youngs_modulus  # type: ignore[union-attr]
+                entry[f"{label}_phi_end"] = float(r.result.phi[-1])  # type: ignore[union-attr]
+                entry[f"{label}_core_phi_end"] = float(r.result.phi_core[-1])  # type: ignore[union-attr]
+        out[run.group] = entry
+    return out
+
+
+def _control_words(group: str, c: dict[str, Any], preset: Mapping[str, Any]) -> str:
+    what = next((g.get("varies", "") for g in preset.get("groups", []) if g["name"] == group), "")
+    if not c["ok"] or c["reference_job"] is None:
+        return f"- **{group}** ({what}): " + ("did not succeed" if not c["ok"] else "no reference run yet")
+    parts = []
+    for name, label in (("solid_fraction", "phi"), ("core_solid_fraction", "core phi"),
+                        ("visco_plastic_solid_fraction", "phi - Delta phi_e")):
+        if name in c:
+            d = c[name]
+            parts.append(f"{label} {d['mean']:+.4f} on average (RMS {d['rms']:.4f}, {d['end']:+.4f} at the end)")
+    creep = ""
+    if c.get("control_creep") and c.get("reference_creep"):
+        (a, ae), (b, be) = c["control_creep"], c["reference_creep"]
+        creep = f"; creep slope d phi/d ln t {a:.2e} ± {ae:.1e} against {b:.2e} ± {be:.1e} in the study's run"
+    span = next((c[n]["t_hat"] for n in ("solid_fraction",) if n in c), None)
+    where = f" over T_hat {span[0]:.3g}-{span[1]:.3g}" if span else ""
+    return (f"- **{group}** ({what}): control minus the study's run{where}: " + "; ".join(parts) + creep
+            + f"; E {c['control_youngs_modulus'] / 1e9:g} against {c['reference_youngs_modulus'] / 1e9:g} GPa.")
+
+
+def figure_controls(path: str, manifest: Manifest, runs: Sequence[StudyRun], controls: Sequence[StudyRun]) -> str:
+    """Each control beside its reference run: phi (solid) and the core's (dashed) against T_hat."""
+    shown = [(c, _reference(c, runs)) for c in controls if c.ok]
+    with matplotlib.rc_context(plot.STYLE):
+        figure = plot._figure(5.6 * max(len(shown), 1), 5.0)
+        axes_list = figure.subplots(1, max(len(shown), 1), squeeze=False).ravel()
+        for axes, (control, ref) in zip(axes_list, shown):
+            for run, colour, name in ((ref, "tab:blue", "the study's run"), (control, "tab:red", control.group)):
+                if run is None:
+                    continue
+                r = run.result
+                xs, ys = plot._positive(r.t_hat, r.phi)  # type: ignore[union-attr]
+                axes.plot(xs, ys, color=colour, label=f"{name}: whole")
+                xs, ys = plot._positive(r.t_hat, r.phi_core)  # type: ignore[union-attr]
+                axes.plot(xs, ys, color=colour, linestyle="--", label=f"{name}: core")
+            p, n, eta = _key(control)
+            axes.set_title(f"control '{control.group}' at {p:g} kPa, {n:g} rpm, {eta:g} cP", fontsize=11)
+            axes.set_xscale("log")
+            axes.set_xlabel(plot.X_AXES["T_hat"][1])
+            axes.set_ylabel(plot.PHI_LABEL)
+            axes.legend(loc="lower right", fontsize=8)
+        figure.suptitle("Controls: one thing changed against the study's run (same point and seed)")
+        _footnote(figure, manifest, [r for pair in shown for r in pair if r is not None])
+        figure.savefig(path, dpi=figure.dpi)
+    return path
+
+
 # Summary --------------------------------------------------------------------------------------------
 
 def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
@@ -561,7 +727,8 @@ FORMULAS = {
 }
 
 
-def summary(manifest: Manifest, runs: Sequence[StudyRun], found: Sequence[Finding], files: Sequence[str]) -> str:
+def summary(manifest: Manifest, runs: Sequence[StudyRun], found: Sequence[Finding], files: Sequence[str],
+            controls: Sequence[StudyRun] = ()) -> str:
     """summary.md: the size, the figures, the findings, the runs, the fits."""
     ok = [r for r in runs if r.ok]
     base = manifest.base.get("gyratory", {})
@@ -599,6 +766,7 @@ def summary(manifest: Manifest, runs: Sequence[StudyRun], found: Sequence[Findin
         "fig4b": "Fig. 4(b): phi - Delta phi_e against T_tilde, every run, coloured by pressure.",
         "fig5_": "Fig. 5: Delta phi_e against delta_n/r, the HCP closed form, each pressure's run, and the "
                  "unsoftened (30 GPa) values.",
+        "figC_": "Controls: each control run beside the study's run it changes one thing of.",
     }
     for f in files:
         name = os.path.basename(f)
@@ -613,6 +781,17 @@ def summary(manifest: Manifest, runs: Sequence[StudyRun], found: Sequence[Findin
                   f"- Measured: {f.measured}.", f"- Verdict: **{f.verdict}**"
                   + (" (at this size)" if f.verdict != "cannot tell" else " at this size")
                   + (f": {f.reason}" if f.reason else "") + "."]
+    if controls:
+        lines += ["", "## Controls", "",
+                  "Runs that change one thing of a study point (same spec and seed otherwise); they are no "
+                  "replicates and stay out of the figures' families and the findings, but for the upright mold "
+                  "in F1.", ""]
+        lines += [_control_words(g, c, manifest.preset) for g, c in control_comparisons(runs, controls).items()]
+    adjust = manifest.preset.get("sizes", {}).get(manifest.size, {}).get("adjust", [])
+    if adjust:
+        lines += ["", "Points adjusted at this size: " + "; ".join(
+            f"at {', '.join(f'{p:g}' for p in a['pressures_kpa'])} kPa `{json.dumps(a['set'])}` ({a.get('why', '')})"
+            for a in adjust) + "."]
     same = repeats(runs)
     if same:
         lines += ["", "Repeated points (the same spec in several groups, a determinism check): "
@@ -620,10 +799,11 @@ def summary(manifest: Manifest, runs: Sequence[StudyRun], found: Sequence[Findin
                               for (p, n, eta), k, d in same) + "."]
     lines += ["", "## Runs", "",
               "phi at the first and last sample; T_hat and T_tilde at the end; delta_n/r and Delta phi_e of the "
-              "elastic correction (closed form); the largest overlap / R over the run (the guard stops at 0.05); "
+              "elastic correction (closed form); the largest overlap / R over the run (the guard stops at 0.05 "
+              "unless the size adjusts it); "
               "wall seconds.", ""]
     lines += _table(["group", "σ_n kPa", "n rpm", "η_f cP", "job", "state", "φ start", "φ end", "T̂ end", "T̃ end",
-                     "δ_n/r / Δφ_e", "max overlap/R", "wall s"], [_run_row(r) for r in runs])
+                     "δ_n/r / Δφ_e", "max overlap/R", "wall s"], [_run_row(r) for r in list(runs) + list(controls)])
     lines += ["", "## Fitted parameters", "",
               "Fitted by the daemon to phi(t) with t in s from the fit start (after the loading transient); ± is "
               "the standard error. One row per distinct run.", ""]
@@ -661,23 +841,29 @@ def write_report(manifest: Manifest, runs: Sequence[StudyRun], out_dir: str | os
     returns the paths written."""
     out = os.fspath(out_dir)
     os.makedirs(out, exist_ok=True)
+    marked = control_groups(manifest.preset)
+    controls = [r for r in runs if r.group in marked]
+    runs = [r for r in runs if r.group not in marked]
     family = panels(runs)
-    files = [figure2(os.path.join(out, p.file), manifest, p) for p in family]
+    files = [figure2(os.path.join(out, p.file), manifest, p, runs) for p in family]
     files.append(figure3(os.path.join(out, "fig3_force_histograms.png"), manifest, family))
-    every = unique_runs(runs)
+    every = _replicates(runs)
     files.append(figure4(os.path.join(out, "fig4a_phi_T_tilde.png"), manifest, every, visco_plastic=False))
     files.append(figure4(os.path.join(out, "fig4b_visco_plastic_T_tilde.png"), manifest, every, visco_plastic=True))
-    files.append(figure5(os.path.join(out, "fig5_elastic_compaction.png"), manifest, every))
-    found = findings(runs, tolerance)
-    text = summary(manifest, runs, found, files)
+    files.append(figure5(os.path.join(out, "fig5_elastic_compaction.png"), manifest, unique_runs(runs)))
+    if controls:
+        files.append(figure_controls(os.path.join(out, "figC_controls.png"), manifest, runs, controls))
+    found = findings(runs, tolerance, controls)
+    text = summary(manifest, runs, found, files, controls)
     with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as file:
         file.write(text)
     with open(os.path.join(out, "findings.json"), "w", encoding="utf-8") as file:
         json.dump(_jsonable({"study": manifest.study, "size": manifest.size, "tolerance": tolerance,
-                             "findings": [dataclasses.asdict(f) for f in found]}), file, indent=2)
+                             "findings": [dataclasses.asdict(f) for f in found],
+                             "controls": control_comparisons(runs, controls)}), file, indent=2)
         file.write("\n")
     return files + [os.path.join(out, "summary.md"), os.path.join(out, "findings.json")]
 
 
-__all__ = ["write_report", "findings", "summary", "panels", "Finding", "Panel", "hcp_delta_phi",
+__all__ = ["write_report", "findings", "summary", "panels", "caption", "control_comparisons", "Finding", "Panel", "hcp_delta_phi",
            "hertz_overlap_ratio", "unique_runs", "repeats"]

@@ -129,8 +129,9 @@ def test_preset_file_is_the_built_in_one():
         assert json.load(file) == studies.LETTER_STUDY
     data = studies.load_preset(ROOT / "docs" / "study" / "letter_study.json")
     points = sum(len(g["pressures_kpa"]) * len(g["speeds_rpm"]) * len(g["viscosities_cp"]) * len(g.get("seeds", [1]))
-                 for g in data["groups"])
+                 for g in data["groups"] if not g.get("control"))
     assert points == 24  # the letter's 21, and the baseline on three packings
+    assert studies.control_groups(data) == {"upright", "stiff"}
     assert set(data["sizes"]) == {"letter", "reduced", "quick"}
     assert data["sizes"]["letter"]["base"]["gyratory"]["mold_diameter_mm"] == 40  # 20 d
     assert data["sizes"]["reduced"]["base"]["gyratory"]["mold_diameter_mm"] == 40
@@ -149,8 +150,9 @@ def test_preset_is_checked():
 
 def test_request_ids_name_the_study_and_follow_the_spec():
     data = studies.load_preset()
-    ids = [studies.request_id(data, "quick", g) for g in data["groups"]]
-    assert all(re.fullmatch(r"study-letter-quick-(speeds|viscosities|pressures|seeds)-[0-9a-f]{12}", i) for i in ids)
+    ids = [studies.request_id(data, "quick", g) for g in studies.groups_at(data, "quick")]
+    assert all(re.fullmatch(r"study-letter-quick-(speeds|viscosities|pressures|seeds|upright)-[0-9a-f]{12}", i)
+               for i in ids) and len(ids) == 5  # 'stiff' runs at the reduced size only
     changed = json.loads(json.dumps(studies.LETTER_STUDY))
     changed["sizes"]["quick"]["base"]["gyratory"]["seed"] = 2
     assert studies.request_id(changed, "quick", changed["groups"][0]) != ids[0]
@@ -171,11 +173,12 @@ def test_quick_study_runs_every_point(quick_study):
     daemon, out, code = quick_study
     assert code == 0, (out / "summary.md").read_text() if (out / "summary.md").exists() else daemon.log.read_text()
     manifest = studies.Manifest.load(out / "manifest.json")
-    assert [g.name for g in manifest.groups] == ["speeds", "viscosities", "pressures", "seeds"]
-    assert [g.points for g in manifest.groups] == [4, 12, 5, 3]
+    assert [g.name for g in manifest.groups] == ["speeds", "viscosities", "pressures", "seeds", "upright"]
+    assert [g.points for g in manifest.groups] == [4, 12, 5, 3, 1]
     with daemon.client() as client:
         runs = studies.collect(client, manifest)
-        assert len(runs) == 24 and all(r.ok for r in runs)
+        assert len(runs) == 25 and all(r.ok for r in runs)
+        assert [r.parameter("tilt_deg") for r in runs if r.group == "upright"] == [0]
         seeds = [r.parameter("seed") for r in runs if r.group == "seeds"]
         assert seeds == [1, 2, 3]
         # Submitting again is idempotent: the same sweeps.
@@ -223,6 +226,9 @@ def test_report_from_sweep_ids_and_find_by_size(quick_study, tmp_path):
 def test_study_usage_errors(daemon, tmp_path, capsys):
     assert cli.main(["--address", daemon.address, "study", "letter", "--size", "huge"]) == 64
     assert "size must be one of reduced, letter, quick" in capsys.readouterr().err
-    assert cli.main(["--address", daemon.address, "study", "report", "--size", "reduced",
+    assert cli.main(["--address", daemon.address, "study", "report", "--size", "letter",
                      "--out", str(tmp_path)]) == 64
-    assert "no sweep of study 'letter' at size 'reduced'" in capsys.readouterr().err
+    assert "no sweep of study 'letter' at size 'letter'" in capsys.readouterr().err
+    # The reduced size adjusts its 600 and 1000 kPa points: one sweep a group cannot hold them.
+    assert cli.main(["--address", daemon.address, "study", "letter", "--size", "reduced"]) == 64
+    assert "run it point by point with `gyrocomp study run`" in capsys.readouterr().err

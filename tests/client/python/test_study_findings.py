@@ -4,7 +4,10 @@ flat plateau that must not agree. No daemon."""
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -81,6 +84,21 @@ def test_f1_disagrees_when_the_creep_slope_follows_speed():
     v = sf.speed_rule(speeds, PRESSURES, creep)
     assert v.verdict == sf.DISAGREE and "creep" in v.reason
     assert v.values["creep_exponent"] == pytest.approx(0.8, abs=0.05)
+
+
+def test_f1_needs_the_gyration_to_drive_the_creep():
+    speeds = {n: _seeds(0.0005 * i) for i, n in enumerate((10.0, 30.0, 100.0, 300.0))}
+    driven = sf.speed_rule(speeds, PRESSURES, FLAT_CREEP, upright=(30.0, 1e-4, 5e-5))
+    assert driven.verdict == sf.AGREE and driven.values["gyration_driven"] is True, driven.reason
+    assert "upright" in driven.reason
+    # The upright mold creeps as fast as the gyrating one: speed independence says nothing.
+    slope = np.mean([s for s, _ in FLAT_CREEP[30.0]])
+    trivial = sf.speed_rule(speeds, PRESSURES, FLAT_CREEP, upright=(30.0, slope, 5e-5))
+    assert trivial.verdict == sf.CANNOT_TELL and trivial.values["gyration_driven"] is False
+    assert "upright mold creeps about as fast" in trivial.reason
+    # No gyrating run at the control's speed: the control is reported, not judged.
+    alone = sf.speed_rule(speeds, PRESSURES, FLAT_CREEP, upright=(3.0, 1e-4, 5e-5))
+    assert alone.values["gyration_driven"] is None and alone.verdict == sf.AGREE
 
 
 def test_f1_cannot_tell_without_a_pressure_effect_or_a_second_curve():
@@ -348,3 +366,44 @@ def test_report_findings_use_the_baseline_seeds_of_another_group():
     assert found[0].values["speed_seeds"] == [1, 3, 1, 1]  # 10, 30, 100, 300 rpm: the baseline on 3 seeds
     assert "pooled" in found[0].reason and "SE unknown" not in found[0].reason
     assert found[0].verdict == sf.AGREE, found[0].reason
+
+
+def _control(group: str, creep: float, tilt: float = 0.0, stiffness: float = 1.0) -> StudyRun:
+    run = _run(group, 100, 30, 100, 1)
+    run.result.spec.gyratory.tilt_deg = tilt
+    run.result.spec.gyratory.stiffness_scale = stiffness
+    run.result.creep = dataclasses.replace(run.result.creep, slope=creep)
+    return run
+
+
+def test_report_keeps_controls_out_of_the_families_and_scores_the_upright_one(tmp_path):
+    from gyrocomp.study import Manifest, load_preset
+
+    preset = load_preset()
+    manifest = Manifest("letter", "reduced", [], preset, "", "")
+    runs = _study()
+    # An upright mold that creeps as fast as the gyrating runs: F1 cannot agree.
+    trivial = study_report.findings(runs, controls=[_control("upright", 0.0043)])
+    assert trivial[0].verdict == sf.CANNOT_TELL and "upright" in trivial[0].reason
+    files = study_report.write_report(manifest, runs + [_control("upright", 1e-4)], tmp_path)
+    names = {os.path.basename(f) for f in files}
+    assert "figC_controls.png" in names and "fig2a_speeds.png" in names
+    text = (tmp_path / "summary.md").read_text()
+    assert "## Controls" in text and "**upright**" in text
+    found = json.loads((tmp_path / "findings.json").read_text())
+    assert found["findings"][0]["verdict"] == sf.AGREE  # the control is no replicate of the baseline
+    assert found["findings"][0]["values"]["gyration_driven"] is True
+    assert found["findings"][0]["values"]["speed_seeds"] == [3, 3, 3, 3]
+    upright = found["controls"]["upright"]
+    assert upright["control_creep"][0] == pytest.approx(1e-4) and upright["solid_fraction"]["rms"] < 1e-12
+
+
+def test_every_figure_states_size_stiffness_seeds_and_window():
+    from gyrocomp.study import Manifest, load_preset
+
+    manifest = Manifest("letter", "reduced", [], load_preset(), "", "")
+    words = study_report.caption(manifest, _study())
+    assert words.startswith("study letter, size reduced")
+    assert "E = 0 GPa" in words  # the synthetic runs carry no modulus; a real one says e.g. 6
+    assert "seeds 1, 2, 3 (band: mean ± SE of the seeds)" in words
+    assert f"fit_start = {FIT_START:.3g} s" in words
