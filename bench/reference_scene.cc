@@ -1,5 +1,5 @@
 // gyrocomp-bench-scene: the whole-scene reference benchmark, the same scene
-// the peer decks build (shared/bench/peers/decks/lig_stiff.in for LIGGGHTS,
+// the peer decks build (bench/peers/decks/lig_stiff.in for LIGGGHTS,
 // lmp_time.in for LAMMPS): a dense, loaded bed of spheres read from a LAMMPS
 // granular data file, in a 40 mm vertical cylinder (axis x = y = 0) on a flat
 // bottom at z = 0, under a top plate at --plate-z that is either fixed (as in
@@ -561,7 +561,7 @@ int Run(SceneOptions o) {
 int main(int argc, char** argv) {
   namespace bench = gyrocomp::bench;
   bench::SceneOptions o;
-  CLI::App app{"Times the reference scene (shared/bench/peers) in gyrocomp: a dense bed in a 40 mm "
+  CLI::App app{"Times the reference scene (bench/peers) in gyrocomp: a dense bed in a 40 mm "
                "cylinder under a fixed or servo plate."};
   app.add_option("--data", o.data_path, "LAMMPS granular data file (id type diameter density x y z)")
       ->required()

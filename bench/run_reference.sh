@@ -1,8 +1,8 @@
 #!/bin/bash
 # The reference scene side by side: gyrocomp (1 and 2 threads), LIGGGHTS and LAMMPS
-# (1 and 2 MPI processes) on the same starting bed, with the shared peer
-# decks (shared/bench/peers/decks), the same dt (1e-7 s), warm-up (1000
-# steps) and timed step counts as shared/bench/peers/run_timing.sh.
+# (1 and 2 MPI processes) on the same starting bed, with the peer decks of
+# bench/peers/decks, the same dt (1e-7 s), warm-up (1000 steps) and timed
+# step counts as bench/peers/run_timing.sh.
 #
 # usage: bench/run_reference.sh [NS] [REPEATS] [PEER_REPEATS] [PEER_PROCS]
 #   NS            particle counts, default "1000 5000" (needs data/dense_N.data)
@@ -10,7 +10,7 @@
 #   PEER_REPEATS  repeats of each peer run, default REPEATS
 #   PEER_PROCS    MPI process counts for the peers, default "1 2"
 # environment:
-#   GYROCOMP_SHARED     the shared folder (default: ../shared beside the repo)
+#   GYROCOMP_PEERS      the peers' decks and beds (default: bench/peers)
 #   GYROCOMP_BUILD_DIR  CMake build folder (default: <repo>/build)
 #   GYROCOMP_BENCH_BIN  a prebuilt gyrocomp-bench-scene (skips the build)
 #   GYROCOMP_WORK_DIR   where to copy the data and write logs (default: mktemp)
@@ -25,8 +25,7 @@ set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/.." && pwd)
-shared=${GYROCOMP_SHARED:-"$here/../../shared"}
-peers="$shared/bench/peers"
+peers=${GYROCOMP_PEERS:-"$here/peers"}
 NS=${1:-"1000 5000"}
 REPS=${2:-3}
 PEER_REPS=${3:-$REPS}
@@ -39,7 +38,7 @@ python=/usr/bin/python3
 die() { echo "run_reference.sh: $*" >&2; exit 1; }
 
 if [ ! -d "$peers/decks" ] || [ ! -d "$peers/data" ]; then
-  die "no peer decks/data under $peers (set GYROCOMP_SHARED)"
+  die "no peer decks/data under $peers (set GYROCOMP_PEERS)"
 fi
 for n in $NS; do
   if [ ! -f "$peers/data/dense_$n.data" ] || [ ! -f "$peers/data/dense_$n.plate" ]; then
@@ -71,7 +70,7 @@ if [ -z "${GYROCOMP_BENCH_BIN:-}" ]; then
 fi
 [ -x "$bin" ] || die "no gyrocomp-bench-scene at $bin"
 
-# --- a writable copy of the beds and decks (shared/ is read-only) -----------
+# --- a copy of the beds and decks, so the peers' outputs stay out of the checkout
 work=${GYROCOMP_WORK_DIR:-$(mktemp -d /tmp/gyrocomp-reference.XXXXXX)}
 mkdir -p "$work/logs"
 cp -r "$peers/data" "$peers/decks" "$work/"

@@ -6,7 +6,7 @@
 #   lubrication 100 cP lubrication vs dry
 #   threads     2 threads vs 1
 #   scaling     ns per particle-step and peak memory for N = 1000 ... 100000
-#               (N = 20000: its own bed if shared/bench/peers/run_setup.sh made
+#               (N = 20000: its own bed if bench/peers/run_setup.sh made
 #               it, else the 5000 bed stacked 4 times; N = 100000: the 20000 bed
 #               stacked 5 times, or the 5000 bed 20 times; see --stack). A
 #               stacked bed loses contacts while its copies settle on each
@@ -16,13 +16,12 @@
 #               its long list; a vanishing friction (1e-9) runs the tangential
 #               springs and rotation that friction 0 skips
 # usage: bench/run_targets.sh [ROUNDS] [STEPS]   (defaults 3 and 2000)
-# environment: GYROCOMP_SHARED, GYROCOMP_BUILD_DIR, GYROCOMP_BENCH_BIN as run_reference.sh
+# environment: GYROCOMP_PEERS, GYROCOMP_BUILD_DIR, GYROCOMP_BENCH_BIN as run_reference.sh
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/.." && pwd)
-shared=${GYROCOMP_SHARED:-"$here/../../shared"}
-data="$shared/bench/peers/data"
+data="${GYROCOMP_PEERS:-"$here/peers"}/data"
 build=${GYROCOMP_BUILD_DIR:-"$repo/build"}
 bin=${GYROCOMP_BENCH_BIN:-"$build/bench/gyrocomp-bench-scene"}
 ROUNDS=${1:-3}
