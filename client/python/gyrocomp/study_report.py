@@ -198,44 +198,63 @@ def _seed_band(runs: Sequence[StudyRun], attribute: str, y: Callable[[Result], n
     return xs, mean, se
 
 
+def _draw_curves(axes: Any, runs: Sequence[StudyRun], attribute: str, y: Callable[[Result], np.ndarray],
+                 label: Callable[[StudyRun], str], colour: Callable[[StudyRun], Any],
+                 style_key: Callable[[StudyRun], int], legend_key: Optional[Callable[[StudyRun], str]]) -> list[float]:
+    """One curve per point (a point on several seeds: their mean and a band
+    of its SE); returns the abscissae drawn."""
+    shown: list[float] = []
+    labelled: set[str] = set()
+    by_point: dict[tuple[float, float, float], list[StudyRun]] = {}
+    for run in runs:
+        by_point.setdefault(_key(run), []).append(run)
+    for same in by_point.values():
+        run = same[0]
+        if len(same) > 1:
+            xs, ys, se = _seed_band(same, attribute, y)
+            axes.fill_between(xs, ys - se, ys + se, color=colour(run), alpha=0.3, linewidth=0)
+        else:
+            xs, ys = plot._positive(getattr(run.result, attribute), y(run.result))  # type: ignore[arg-type]
+        shown.extend(xs)
+        name = label(run) + (f" (mean ± SE, {len(same)} seeds)" if len(same) > 1 and not legend_key else "")
+        group_label = legend_key(run) if legend_key else name
+        style = plot._style(style_key(run), len(xs))
+        style["markerfacecolor"] = "none"
+        axes.plot(xs, ys, color=colour(run), label=None if group_label in labelled else group_label, **style)
+        labelled.add(group_label)
+    return shown
+
+
 def _curve_figure(path: str, manifest: Manifest, runs: Sequence[StudyRun], x: str,
                   y: Callable[[Result], np.ndarray], ylabel: str, title: str, legend_title: str,
                   label: Callable[[StudyRun], str], colour: Callable[[StudyRun], Any],
-                  style_key: Callable[[StudyRun], int], legend_key: Optional[Callable[[StudyRun], str]] = None) -> str:
+                  style_key: Callable[[StudyRun], int], legend_key: Optional[Callable[[StudyRun], str]] = None,
+                  core: Optional[Callable[[Result], np.ndarray]] = None) -> str:
+    """The curves of ``y``; with ``core``, a second panel beside it with the
+    core region's curves (the wall layers dominate a specimen of 10-20 d)."""
     attribute, xlabel = plot.X_AXES[x]
     with matplotlib.rc_context(plot.STYLE):
-        figure = plot._figure(7.4, 5.0)
-        axes = figure.add_subplot()
-        shown: list[float] = []
-        labelled: set[str] = set()
-        by_point: dict[tuple[float, float, float], list[StudyRun]] = {}
-        for run in runs:
-            by_point.setdefault(_key(run), []).append(run)
-        for same in by_point.values():
-            run = same[0]
-            if len(same) > 1:  # the seeds of one point: their mean and a band of its SE
-                xs, ys, se = _seed_band(same, attribute, y)
-                axes.fill_between(xs, ys - se, ys + se, color=colour(run), alpha=0.3, linewidth=0)
-            else:
-                xs, ys = plot._positive(getattr(run.result, attribute), y(run.result))  # type: ignore[arg-type]
-            shown.extend(xs)
-            name = label(run) + (f" (mean ± SE, {len(same)} seeds)" if len(same) > 1 and not legend_key else "")
-            group_label = legend_key(run) if legend_key else name
-            style = plot._style(style_key(run), len(xs))
-            style["markerfacecolor"] = "none"
-            axes.plot(xs, ys, color=colour(run), label=None if group_label in labelled else group_label,
-                      **style)
-            labelled.add(group_label)
-        axes.set_xscale("log")
-        if shown:
-            plot._log_axis(axes.xaxis, shown)
-        axes.set_xlabel(xlabel)
-        axes.set_ylabel(ylabel)
-        axes.set_title(title)
-        if runs:
-            axes.legend(title=legend_title, loc="upper left")
+        figure = plot._figure(12.4 if core else 7.4, 5.0)
+        panels_ = [(y, ylabel, "whole specimen")] + ([(core, "core solid fraction (2 d from the walls)",
+                                                       "core region")] if core else [])
+        axes_list = figure.subplots(1, len(panels_), squeeze=False, sharex=True).ravel()
+        for k, (axes, (values, name, where)) in enumerate(zip(axes_list, panels_)):
+            shown = _draw_curves(axes, runs, attribute, values, label, colour, style_key, legend_key)
+            axes.set_xscale("log")
+            if shown:
+                plot._log_axis(axes.xaxis, shown)
+            axes.set_xlabel(xlabel)
+            axes.set_ylabel(name)
+            if core:
+                axes.set_title(where, fontsize=11)
+            if not runs:
+                axes.text(0.5, 0.5, "no succeeded runs", transform=axes.transAxes, ha="center")
+            elif k == 0:
+                axes.legend(title=legend_title, loc="upper left")
+        if core:
+            figure.suptitle(title)
         else:
-            axes.text(0.5, 0.5, "no succeeded runs", transform=axes.transAxes, ha="center")
+            axes_list[0].set_title(title)
         _footnote(figure, manifest, runs)
         figure.savefig(path, dpi=figure.dpi)
     return path
@@ -253,7 +272,14 @@ def figure2(path: str, manifest: Manifest, panel: Panel, runs: Sequence[StudyRun
         path, manifest, shown, "T_hat", lambda r: r.solid_fraction, plot.PHI_LABEL,
         f"{panel.title}\n({fixed}, " + r"$\theta$ = 0.25°)", f"{NAMES[panel.varies]} {symbol}",
         lambda r: f"{r.parameter(panel.varies):g} {unit}", lambda r: cols[index[_key(r)]],
-        lambda r: index[_key(r)])
+        lambda r: index[_key(r)], core=_core_if_any(shown))
+
+
+def _core_if_any(runs: Sequence[StudyRun]) -> Optional[Callable[[Result], np.ndarray]]:
+    """The core's phi where every run has one (a specimen too small for a core has none)."""
+    if runs and all(np.isfinite(r.result.phi_core).any() for r in runs):  # type: ignore[union-attr]
+        return lambda r: r.phi_core
+    return None
 
 
 def figure4(path: str, manifest: Manifest, runs: Sequence[StudyRun], visco_plastic: bool) -> str:
