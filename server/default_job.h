@@ -1,4 +1,4 @@
-// The default job: the letter's baseline gyratory compaction (PHYSICS.md
+// The default job: the letter's baseline gyratory compaction (docs/physics.md
 // sections 4-7) at a size that runs in minutes on a laptop. `gyrocomp-sim
 // --default` runs it; docs/examples/default.json is the same spec as JSON
 // (tests/server/default_job_test.cc keeps the two equal).

@@ -1,5 +1,5 @@
 // Conversion between the API messages (gyrocomp.v1) and core's plain structs,
-// done once at the edge so that core never sees protobuf (DESIGN.md).
+// done once at the edge so that core never sees protobuf.
 #pragma once
 
 #include <vector>

@@ -182,7 +182,7 @@ def table() -> None:
             rows.append((name, r["meta"]["cpu_s"], None))
             continue
         raw = np.interp(tr, r["t"], r["phi"]) - pr
-        # Elastic correction (PHYSICS.md section 7) added back: the softened
+        # Elastic correction (docs/physics.md section 7) added back: the softened
         # packing overlaps more; swap its Delta phi_e for the real material's.
         corr = raw - r["dphi_e"] + ref["dphi_e"]
         rows.append((name, r["meta"]["cpu_s"], {
@@ -208,7 +208,7 @@ def table() -> None:
     ref_cpu = ref["meta"]["cpu_s"]
     # The front is over the real settings (the threads=2 floor is not one)
     # and how their phi is read: raw, or -- when softened -- with the elastic
-    # correction swapped back to the real material (PHYSICS.md section 7).
+    # correction swapped back to the real material (docs/physics.md section 7).
     cand = []
     for n, c, m in rows:
         if m is None or n in NOT_SETTINGS:

@@ -1,4 +1,4 @@
-# gyrocomp: the command-line client. It depends on the API only (DESIGN.md):
+# gyrocomp: the command-line client. It depends on the API only:
 # gyrocomp_proto (messages and gRPC stubs), gRPC, protobuf and CLI11; never
 # core/ or server/.
 find_package(CLI11 CONFIG REQUIRED)

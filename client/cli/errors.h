@@ -1,5 +1,5 @@
 // Errors of a command: an exit code and one line for stderr. gRPC statuses
-// are translated to exit codes here, once (STYLE.md habit 7).
+// are translated to exit codes here, once.
 #pragma once
 
 #include <grpcpp/support/status.h>

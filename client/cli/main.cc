@@ -1,4 +1,4 @@
-// gyrocomp: the command-line client of gyrocompd (DESIGN.md "client/").
+// gyrocomp: the command-line client of gyrocompd.
 // It depends on the API (proto/gyrocomp/v1) only.
 #include <CLI/CLI.hpp>
 #include <exception>

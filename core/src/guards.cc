@@ -1,4 +1,4 @@
-// The stability checks of PHYSICS.md section 8.
+// The stability checks of docs/physics.md section 8.
 #include <cmath>
 #include <sstream>
 #include <string>

@@ -1,4 +1,4 @@
-// gyrocompd: the gyratory-compaction job daemon (DESIGN.md "server/").
+// gyrocompd: the gyratory-compaction job daemon.
 // Runs until SIGTERM or SIGINT, then shuts down gracefully: no new calls,
 // running jobs checkpoint and are requeued to resume at the next start.
 #include <spdlog/spdlog.h>

@@ -1,4 +1,4 @@
-// A job's life cycle (DESIGN.md "Job states"):
+// A job's life cycle:
 //
 //   QUEUED  -> RUNNING | CANCELLED
 //   RUNNING -> SUCCEEDED | FAILED | CANCELLED

@@ -1,4 +1,4 @@
-"""The compaction laws the daemon fits (PHYSICS.md section 6), as functions.
+"""The compaction laws the daemon fits (docs/physics.md section 6), as functions.
 
 Each law's parameters are named as in the result (``FitParameter.name``);
 :func:`evaluate` computes phi(t) for a fit so a plot can overlay it.

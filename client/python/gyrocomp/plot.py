@@ -31,7 +31,7 @@ from gyrocomp.result import Result  # noqa: E402
 Results = Union[Result, Sequence[Result]]
 PathLike = Union[str, os.PathLike, None]
 
-# The abscissae: attribute, axis label (PHYSICS.md's symbols), short name.
+# The abscissae: attribute, axis label (docs/physics.md's symbols), short name.
 X_AXES = {
     "t": ("t", r"time $t$ (s)"),
     "T_hat": ("t_hat", r"$\hat{T} = t\,\sqrt{g/r}$"),
@@ -196,7 +196,7 @@ def plot_compaction(results: Results, x: str = "T_tilde", path: PathLike = None,
 
 def plot_collapse(results: Results, path: PathLike = None, *, logx: bool = True,
                   title: Optional[str] = None) -> Union[str, Figure]:
-    """The visco-plastic collapse (PHYSICS.md section 7, the letter's Fig. 4b):
+    """The visco-plastic collapse (docs/physics.md section 7, the letter's Fig. 4b):
     phi - Delta phi_e against T_tilde, one curve per result."""
     items = _as_list(results)
     missing = [r.job_id for r in items if not np.isfinite(r.visco_plastic_solid_fraction).any()]

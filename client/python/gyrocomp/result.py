@@ -4,7 +4,7 @@ fits, the force histograms, the time scales and the run statistics.
 ``Result.proto`` keeps the JobResult message; every field of a
 CompactionSample is an array attribute of the same name (``t``, ``t_hat``,
 ``solid_fraction`` ...), with the short names ``phi``, ``T_hat`` and
-``T_tilde`` as in PHYSICS.md.
+``T_tilde`` as in docs/physics.md.
 """
 
 from __future__ import annotations
@@ -139,7 +139,7 @@ class Histogram:
 
 @dataclasses.dataclass(frozen=True)
 class TimeScales:
-    """PHYSICS.md section 5 (s, 1/s, and the dimensionless numbers)."""
+    """docs/physics.md section 5 (s, 1/s, and the dimensionless numbers)."""
 
     shear_rate: float
     shear_time: float
@@ -223,7 +223,7 @@ class Result:
         self.mold_diameter = g.mold_diameter
         self.youngs_modulus = g.youngs_modulus
 
-    # Names of PHYSICS.md.
+    # Names of docs/physics.md.
     @property
     def phi(self) -> np.ndarray:
         return self.solid_fraction  # type: ignore[attr-defined]

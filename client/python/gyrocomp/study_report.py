@@ -41,7 +41,7 @@ SYMBOLS = {"pressure_kpa": (r"$\sigma_n$", "kPa"), "speed_rpm": ("$n$", "rpm"), 
 NAMES = {"pressure_kpa": "pressure", "speed_rpm": "gyration speed", "viscosity_cp": "fluid viscosity"}
 
 
-# Physics of Fig. 5 (PHYSICS.md section 7), closed form -------------------------------------------
+# Physics of Fig. 5 (docs/physics.md section 7), closed form -------------------------------------------
 
 def hcp_delta_phi(overlap_ratio: np.ndarray | float) -> np.ndarray | float:
     """Delta phi_e of an HCP cell whose 12 contacts per sphere all overlap by

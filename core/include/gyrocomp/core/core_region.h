@@ -1,5 +1,5 @@
 // The core of a gyratory specimen: the part at least a margin away from the
-// mold and from both plates (PHYSICS.md section 5, wall layers). In a 10-20 d
+// mold and from both plates (docs/physics.md section 5, wall layers). In a 10-20 d
 // specimen the layers next to the walls are markedly looser than the bulk,
 // so phi of the core is reported beside phi of the whole specimen.
 #pragma once

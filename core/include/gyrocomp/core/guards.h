@@ -1,4 +1,4 @@
-// Stability guards (PHYSICS.md section 8): checked every few hundred steps;
+// Stability guards (docs/physics.md section 8): checked every few hundred steps;
 // a tripped guard stops the run with a precise reason.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The gyratory compaction experiment (PHYSICS.md sections 4-5, Fig. 1):
+// The gyratory compaction experiment (docs/physics.md sections 4-5, Fig. 1):
 //   I   fill: random insertion without overlap in a tall upright mold;
 //   II  settle under gravity to a loose random packing (kinetic energy negligible);
 //   III place the top plate on the packing and tilt the mold to theta;
@@ -166,7 +166,7 @@ int GyratoryParticleCount(const GyratorySpec& spec);
 double GyratoryMoldDiameter(const GyratorySpec& spec);
 
 // The automatic load ramp, in inertial times tau_i = d sqrt(rho / sigma_n).
-// Short against tau_i (PHYSICS.md section 4): the knee of phi(t) then lies
+// Short against tau_i (docs/physics.md section 4): the knee of phi(t) then lies
 // where a step load puts it (within a quarter tau_i), while the ramp still
 // spreads the first contact of the plate over ~100 steps.
 inline constexpr double kLoadTimeInertialTimes = 0.25;
@@ -176,7 +176,7 @@ double GyratoryLoadTime(const GyratorySpec& spec);
 double GyratoryCoreMargin(const GyratorySpec& spec);
 
 // phi = sum V_i / V with V = pi (D/2)^2 H / cos(theta): the horizontal
-// section of the tilted mold is an ellipse (PHYSICS.md section 5).
+// section of the tilted mold is an ellipse (docs/physics.md section 5).
 double SpecimenSolidFraction(double solids_volume, double mold_diameter, double height,
                              double tilt);
 

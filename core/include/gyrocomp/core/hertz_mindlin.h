@@ -1,5 +1,5 @@
 // The Hertz-Mindlin contact law with Tsuji-type damping and Coulomb friction
-// (PHYSICS.md section 2), as a pure kernel: one pair's state in, its force out.
+// (docs/physics.md section 2), as a pure kernel: one pair's state in, its force out.
 #pragma once
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Lubrication between two spheres in a viscous fluid (PHYSICS.md section 3),
+// Lubrication between two spheres in a viscous fluid (docs/physics.md section 3),
 // as a pure kernel. Active while the surface gap h < h_max; uses
 // h_eff = max(h, h_min) so that it stays finite in and near contact.
 #pragma once

@@ -1,5 +1,5 @@
 // Material properties of particles and walls, and the pair quantities that
-// the contact laws use (PHYSICS.md section 1).
+// the contact laws use (docs/physics.md section 1).
 #pragma once
 
 #include <string>

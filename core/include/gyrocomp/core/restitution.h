@@ -6,7 +6,7 @@
 // so the restitution depends on b alone, not on the speed, size or stiffness.
 // The Tsuji relation b = -ln e / sqrt(ln^2 e + pi^2) assumes the force may turn
 // attractive; with the no-attraction clamp it overestimates e. We invert the
-// clamped law numerically instead (PHYSICS.md section 2).
+// clamped law numerically instead (docs/physics.md section 2).
 #pragma once
 
 namespace gyrocomp::core {

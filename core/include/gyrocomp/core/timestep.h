@@ -1,4 +1,4 @@
-// Choice of the time step (PHYSICS.md section 8): a fraction of the Rayleigh
+// Choice of the time step (docs/physics.md section 8): a fraction of the Rayleigh
 // time of the smallest sphere, bounded by the Hertz contact duration at the
 // scene's characteristic impact speed (sphere-sphere and sphere-wall) and
 // under its load, and by the explicit-damping limit of lubrication.

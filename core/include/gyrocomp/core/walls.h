@@ -1,5 +1,5 @@
 // Walls: a plane (optionally moving at a fixed velocity), a plane under
-// stress control (the servo plate of PHYSICS.md section 4) and a cylinder
+// stress control (the servo plate of docs/physics.md section 4) and a cylinder
 // that particles stay inside, with an arbitrary axis that may rotate rigidly
 // about the cylinder's centre or gyrate without spinning (the mold).
 #pragma once
@@ -44,7 +44,7 @@ struct SteadyRotation {
   Vec3 angular_velocity;  // rad/s
 };
 
-// Gyration without spin (PHYSICS.md section 4): orientation
+// Gyration without spin (docs/physics.md section 4): orientation
 // Q(t) = Rz(psi) Rx(theta) Rz(-psi), psi = psi0 + 2 pi n (t - t0), so the axis
 // is a(t) = Q z and the angular velocity is psi' (z - a(t)).
 // While tilting (tilt_rate > 0) theta ramps from 0 at tilt_start_time up to

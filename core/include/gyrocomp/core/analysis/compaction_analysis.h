@@ -1,5 +1,5 @@
 // Everything a gyratory job reports beyond the raw curve: the elastic
-// correction and the visco-plastic curve phi - Delta phi_e (PHYSICS.md
+// correction and the visco-plastic curve phi - Delta phi_e (docs/physics.md
 // section 7), and the compaction-law fits (section 6).
 #pragma once
 

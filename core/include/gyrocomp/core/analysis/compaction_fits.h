@@ -1,4 +1,4 @@
-// Compaction-law fits (PHYSICS.md section 6): Mehta's two exponentials,
+// Compaction-law fits (docs/physics.md section 6): Mehta's two exponentials,
 // Knight's logarithmic law, the stretched exponential and the log-linear
 // second stage, by bounded nonlinear least squares from several starts.
 #pragma once

@@ -1,4 +1,4 @@
-// "Elastic" compaction (PHYSICS.md section 7, Fig. 5): the solid-fraction
+// "Elastic" compaction (docs/physics.md section 7, Fig. 5): the solid-fraction
 // change of a hexagonal close packing whose contacts all overlap by the
 // Hertz overlap under the applied pressure.
 #pragma once
