@@ -4,6 +4,7 @@
 # its results live in bench/RESULTS.md).
 set(bench_suites
   accuracy_study  # bench/accuracy/accuracy_study.py: the knobs' siblings, the error window, the tables
+  reach           # bench/reach.py, bench/sim_cpu.py: the baseline point's spec, CPU per stage, the reach figure
 )
 foreach(suite IN LISTS bench_suites)
   add_test(NAME bench_${suite}
