@@ -126,7 +126,8 @@ def test_a_real_run_of_the_quick_size_through_the_script(tmp_path):
     assert "quick" in out.stdout
     (rec,) = json.loads((tmp_path / "records.json").read_text())
     assert rec["size"] == "quick" and rec["particles"] == 150
-    assert rec["stage_iv_simulated_s"] == pytest.approx(0.004, rel=1e-6)
+    # Stage IV stops at the first step that reaches its duration.
+    assert 0.004 - 1e-12 <= rec["stage_iv_simulated_s"] <= 0.004 + 1.001 * rec["time_step"]
     assert rec["stage_iv_cpu_s"] > 0 and rec["settle_tilt_cpu_s"] > 0
     # The stages' CPU marks add up to no more than the whole process (one tick of slack).
     assert rec["settle_tilt_cpu_s"] + rec["stage_iv_cpu_s"] <= rec["process_cpu_s"] + 0.02
