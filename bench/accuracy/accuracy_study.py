@@ -313,7 +313,7 @@ def table() -> None:
         for n, _, _, _, f in a["cand_cpu"]:
             front[n] = front.get(n, False) or f
         print(f"reference: {REFERENCE}, {ref_cpu:.0f} CPU s, dt {ref['dt']:.3g} s; "
-              f"errors over t in [{w['t0']:.3f}, {w['t1']:.3f}] s of stage IV ({w['n']} samples); "
+              f"errors over t in [{w['t0']:.4f}, {w['t1']:.4f}] s of stage IV ({w['n']} samples); "
               f"Delta phi_e at full stiffness {ref['dphi_e']:.5f}")
         hdr = (f"{'setting':30} {'dt (s)':>9} {'bind':>8} {'CPU s':>7} {'speed-up':>8} "
                f"{'IV CPU s':>8} {'IV x':>5} "
@@ -354,7 +354,7 @@ def table() -> None:
     if knobs:
         w = knobs[0]["knob"]["phi"]
         print(f"\nKnobs against their exact sibling (the knob off; the same settled packing), "
-              f"errors over t in [{w['t0']:.3f}, {w['t1']:.3f}] s of stage IV ({w['n']} samples):")
+              f"errors over t in [{w['t0']:.4f}, {w['t1']:.4f}] s of stage IV ({w['n']} samples):")
         print(f"{'setting':30} {'exact sibling':22} {'CPU s':>7} {'IV CPU s':>8} {'job x':>6} {'IV x':>6} "
               f"{'max|dphi|':>9} {'rms':>8} {'mean':>8} {'max|d(phi-dphi_e)|':>18} {'rms':>8}")
         for m in knobs:
