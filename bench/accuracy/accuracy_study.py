@@ -101,6 +101,10 @@ SETTINGS: dict[str, dict] = {
     "E x0.05 f=0.4": {"rayleigh_fraction": 0.4},
     "E x1    f=0.3": {"stiffness_scale": 1.0, "rayleigh_fraction": 0.3},
     "E x0.2  f=0.2 threads=2": {"stiffness_scale": 0.2, "threads": 2},  # its packing scatter
+    # A smaller step in stage IV from the same settled packing (the settling
+    # step is bound by the fall, not by f): how far a change of stage IV alone
+    # moves phi when it should not -- the floor of the knobs' comparison.
+    "E x0.2  f=0.1": {"stiffness_scale": 0.2, "rayleigh_fraction": 0.1},
     # Not run in the recorded study (time): "E x0.05 f=0.05" (f below 0.1
     # moved phi by 1e-5 at E x0.05) and "E x1 f=0.1".
     #
@@ -120,6 +124,10 @@ SETTINGS: dict[str, dict] = {
 # sibling -- the same overrides without the knob, i.e. the knob off -- in
 # stage IV alone, from the same settled packing.
 KNOBS = ("lubrication_cutoff_max_d",)
+# Pairs that differ in stage IV's step alone (rayleigh_fraction): the floor
+# of a stage-IV-only comparison, printed when both have run and settled the
+# same packing.
+STAGE_IV_FLOORS = (("E x0.2  f=0.1", "E x0.2  f=0.2"), ("E x0.05 f=0.1", "def  E x0.05 f=0.2"))
 # Under load the loaded-contact bound caps the step below 0.17 t_R at E x0.05
 # (and the settling step is bound by the fall there), so f = 0.3 and 0.4 run
 # bit for bit as f = 0.2; at E x1 the cap is near f = 0.28, and f = 0.4
@@ -368,6 +376,15 @@ def table() -> None:
             if k["phi0"] != 0.0:
                 print(f"  {m['name']}: phi at t = 0 differs from its sibling's by {k['phi0']:.2e} "
                       "(the knob reached the settling)")
+    for a_name, b_name in STAGE_IV_FLOORS:
+        ra, rb = load(a_name), load(b_name)
+        if not ra or not rb or ra["failed"] or rb["failed"]:
+            continue
+        e = window_errors(rb["t"], rb["phi"], ra["t"], ra["phi"], T_AFTER)
+        same = "the same settled packing" if ra["phi0"] == rb["phi0"] else \
+            f"different packings (phi at t = 0 differs by {ra['phi0'] - rb['phi0']:.2e})"
+        print(f"stage-IV floor: {a_name} against {b_name} ({same}): max |dphi| {e['max']:.5f}, "
+              f"rms {e['rms']:.5f}, mean {e['mean']:.5f}")
 
 
 def plot(out: Path) -> None:
