@@ -170,7 +170,10 @@ def window_errors(t_ref: np.ndarray, y_ref: np.ndarray, t: np.ndarray, y: np.nda
     mask = t_ref >= t_after - 1e-9
     if not np.any(mask):
         raise ValueError(f"the reference has no sample at t >= {t_after}")
-    if t[-1] < t_ref[mask][-1] - 1e-9:
+    # Runs end at the first step past the duration, so their last samples
+    # differ by up to a step; more than half a sample short is an error.
+    spacing = t_ref[-1] - t_ref[-2] if len(t_ref) > 1 else 0.0
+    if t[-1] < t_ref[mask][-1] - 0.5 * spacing - 1e-12:
         raise ValueError(f"the run ends at {t[-1]}, before the reference's window does")
     err = np.interp(t_ref[mask], t, y) - y_ref[mask]
     return {"max": float(np.max(np.abs(err))), "rms": float(np.sqrt(np.mean(err**2))),
