@@ -430,7 +430,7 @@ def plot(out: Path) -> None:
             ax.plot(red[key], red["raw"]["max"], "*", ms=18, mfc="none", mec="tab:green", mew=1.5,
                     label="reduced study's numerics (E x0.2, f 0.2, h_max = d)")
         ax.axhline(0.003, color="tab:orange", ls="--", lw=1, label="goal 0.003 (issue 6)")
-        ax.axhspan(0, 0.002, color="0.92", zorder=-1, label="packing scatter, about 0.002")
+        ax.axhspan(0, 0.002, color="0.92", zorder=-1, label="below 0.002: packing scatter (0.002-0.0045 measured)")
         ax.set_xscale("log")
         ax.set_xlabel(f"CPU seconds, {title}")
         ax.grid(True, which="both", lw=0.3)
