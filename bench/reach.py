@@ -67,8 +67,10 @@ def spec_for(size: str, duration: float, preset: Optional[Mapping[str, Any]] = N
     if not duration > 0:
         raise ValueError(f"duration must be > 0 s, not {duration}")
     data = study.load_preset(preset)
+    controls = study.control_groups(data)  # e.g. the upright mold at the same point
     points = [p for p in study_points.expand(data, size)
-              if all(getattr(p.spec.gyratory, k) == v for k, v in BASELINE.items())]
+              if all(getattr(p.spec.gyratory, k) == v for k, v in BASELINE.items())
+              and not set(p.groups) <= controls]
     seed = data["sizes"][size]["base"]["gyratory"].get("seed", 1)
     points = [p for p in points if p.spec.gyratory.seed == seed] or points
     if len(points) != 1:
