@@ -388,7 +388,26 @@ struct RepeatResult {
   // thread): the threads claim blocks as they go, so this shows how fast
   // each one's core ran.
   std::string member_work = "-";
+  // Each thread's waits per timed step, us, at the barriers + between or at
+  // the end of the team's runs (thread_team.h's TeamWaits; "-" on one thread).
+  std::string waits = "-";
 };
+
+// The members' waits between two snapshots, per step, as "b+r/b+r" in us.
+std::string WaitsPerStep(const std::vector<core::TeamWaits>& before,
+                         const std::vector<core::TeamWaits>& after, std::int64_t steps) {
+  if (after.empty() || before.size() != after.size() || steps <= 0) return "-";
+  std::string out;
+  for (std::size_t m = 0; m < after.size(); ++m) {
+    const double per_step = 1e-3 / static_cast<double>(steps);
+    char member[48];
+    std::snprintf(member, sizeof member, "%s%.2f+%.2f", m > 0 ? "/" : "",
+                  per_step * static_cast<double>(after[m].barrier_ns - before[m].barrier_ns),
+                  per_step * static_cast<double>(after[m].run_ns - before[m].run_ns));
+    out += member;
+  }
+  return out;
+}
 
 // Runs `steps` steps through RunUntil (guards on); a trip is an error.
 std::int64_t RunSteps(core::Simulation& sim, int steps, const char* phase) {
@@ -412,12 +431,14 @@ RepeatResult RunRepeat(const Bed& bed, const SceneOptions& o) {
   if (o.warmup_steps > 0) RunSteps(*sim, o.warmup_steps, "warm-up");
   const std::uint64_t builds1 = sim->neighbor_list().build_count();
   const std::vector<double> work0 = sim->pair_work_by_member();
+  const std::vector<core::TeamWaits> waits0 = sim->team_waits();
 
   const std::clock_t cpu_start = std::clock();
   const auto start = std::chrono::steady_clock::now();
   r.steps = RunSteps(*sim, o.steps, "timed run");
   const auto stop = std::chrono::steady_clock::now();
   const std::clock_t cpu_stop = std::clock();
+  r.waits = WaitsPerStep(waits0, sim->team_waits(), r.steps);
 
   r.wall_seconds = std::chrono::duration<double>(stop - start).count();
   r.cpu_seconds = static_cast<double>(cpu_stop - cpu_start) / CLOCKS_PER_SEC;
@@ -537,7 +558,7 @@ int Run(SceneOptions o) {
         "repeat index=%d n=%zu steps=%lld wall_s=%.6f cpu_use=%.3f ns_per_particle_step=%.2f "
         "neighbor_builds=%llu warmup_neighbor_builds=%llu contacts_per_particle=%.4f "
         "particle_contacts=%lld wall_contacts=%d/%d/%d sliding=%lld max_overlap_ratio=%.4g "
-        "plate_z=%.9g plate_load_n=%.6g member_work=%s\n",
+        "plate_z=%.9g plate_load_n=%.6g member_work=%s waits_us_per_step=%s\n",
         k, bed.particles.size(), static_cast<long long>(r.steps), r.wall_seconds,
         r.cpu_seconds / r.wall_seconds, r.ns_per_particle_step,
         static_cast<unsigned long long>(r.neighbor_builds),
@@ -545,7 +566,7 @@ int Run(SceneOptions o) {
         static_cast<long long>(r.contacts.particle_contacts), r.wall_contacts[kCylinderWall],
         r.wall_contacts[kBottomWall], r.wall_contacts[kPlateWall],
         static_cast<long long>(r.contacts.sliding_contacts), r.contacts.max_overlap_ratio,
-        r.plate_z, r.plate_load, r.member_work.c_str());
+        r.plate_z, r.plate_load, r.member_work.c_str(), r.waits.c_str());
     std::fflush(stdout);
   }
   std::printf("median n=%zu steps=%d repeats=%d wall_s=%.6f ns_per_particle_step=%.2f "

@@ -4,7 +4,7 @@
 # interleave every case, so a busy machine slows all of them alike):
 #   gyrating    mold gyrating (0.25 deg, 30 rpm) + servo plate vs static servo plate
 #   lubrication 100 cP lubrication vs dry
-#   threads     2 threads vs 1
+#   threads     2 threads vs 1, dry and at 100 cP (with each member's waits per step)
 #   scaling     ns per particle-step and peak memory for N = 1000 ... 100000
 #               (N = 20000: its own bed if shared/bench/peers/run_setup.sh made
 #               it, else the 5000 bed stacked 4 times; N = 100000: the 20000 bed
@@ -46,6 +46,7 @@ cases=(
   "gyrating|${bed5000[*]} --gyrate"
   "dry|${bed5000[*]}"
   "lubrication_100cP|${bed5000[*]} --viscosity 0.1"
+  "lubrication_100cP_threads_2|${bed5000[*]} --viscosity 0.1 --threads 2"
   "threads_1|${bed5000[*]} --threads 1"
   "threads_2|${bed5000[*]} --threads 2"
   "lubrication_pass_on_dry|${bed5000[*]} --viscosity 1e-9"

@@ -66,12 +66,22 @@ def main() -> int:
         print("| %s | %.2f (%.2f-%.2f) | %.2f | %s |" % (
             label, statistics.median(wall), min(wall), max(wall), statistics.median(cpu), target))
 
+    # The two-thread runs' waits per step (reference_scene.cc: each member's
+    # us at the barriers + at or between the team's runs).
+    for name in ("threads_2", "lubrication_100cP_threads_2"):
+        if name in runs:
+            waits = ", ".join(runs[name][r].get("waits_us_per_step", "?") for r in sorted(runs[name]))
+            print()
+            print("%s: waits per step, us (member 0 barrier+run / member 1), by round: %s" % (name, waits))
+
     print()
     print("| ratio | wall, median (range) | CPU-ns, median | target |")
     print("|---|---|---|---|")
     ratio("gyrating", "static_servo", "gyrating / static (servo plate)", "<= 1.3")
-    ratio("lubrication_100cP", "dry", "lubrication 100 cP / dry", "<= 3")
-    ratio("threads_1", "threads_2", "speed-up, 2 threads over 1 (wall)", ">= 1.7")
+    ratio("lubrication_100cP", "dry", "lubrication 100 cP / dry", "<= 2.5 (issue 24)")
+    ratio("threads_1", "threads_2", "speed-up, 2 threads over 1 (wall)", ">= 1.8 (issue 24)")
+    ratio("lubrication_100cP", "lubrication_100cP_threads_2", "speed-up, 2 threads over 1, 100 cP",
+          ">= 1.8 (issue 24)")
     ratio("lubrication_pass_on_dry", "dry", "dry with the lubrication pass / skipped", "(saving)")
     ratio("friction_1e-9", "frictionless", "friction 1e-9 / 0 (tangential + rotation skipped)", "(saving)")
     ratio("N100000", "N1000", "cost per particle-step, N = 100000 / 1000", "<= 1.5")

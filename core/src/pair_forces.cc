@@ -154,6 +154,8 @@ void Simulation::FillKernelParticles(KernelParticles& out) const {
   out.inv_mass = particles_.inv_mass.data();
   out.material = particles_.material.data();
   out.id = particles_.id.data();
+  out.site = lane_records_ ? lane_sites_.data() : nullptr;
+  out.damper = lane_records_ ? lane_dampers_.data() : nullptr;
 }
 
 void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end,

@@ -175,6 +175,8 @@ GYROCOMP_LANES D Div(D a, D b) { return _mm256_div_pd(a, b); }
 GYROCOMP_LANES D Set(double a) { return _mm256_set1_pd(a); }
 GYROCOMP_LANES D Sqrt(D a) { return _mm256_sqrt_pd(a); }
 GYROCOMP_LANES D Min(D a, D b) { return _mm256_min_pd(a, b); }
+// a > b ? a : b, as the scalar code's tests pick (b where unordered or both zero).
+GYROCOMP_LANES D Max(D a, D b) { return _mm256_max_pd(a, b); }
 GYROCOMP_LANES D Negate(D a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
 GYROCOMP_LANES D Zero() { return _mm256_setzero_pd(); }
 GYROCOMP_LANES M CmpLT(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
@@ -255,6 +257,19 @@ GYROCOMP_LANES void Transpose(D r0, D r1, D r2, D r3, D* lane) {
   lane[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
   lane[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
   lane[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+// Four 32-byte records (`stride` doubles apart from base) at idx, as four
+// columns: an aligned load per lane and a four-by-four transpose.
+GYROCOMP_LANES void GatherQuads(const double* base, std::size_t stride, const std::uint32_t* idx,
+                                D& c0, D& c1, D& c2, D& c3) {
+  D column[4];
+  Transpose(_mm256_load_pd(base + stride * idx[0]), _mm256_load_pd(base + stride * idx[1]),
+            _mm256_load_pd(base + stride * idx[2]), _mm256_load_pd(base + stride * idx[3]),
+            column);
+  c0 = column[0];
+  c1 = column[1];
+  c2 = column[2];
+  c3 = column[3];
 }
 GYROCOMP_LANES void PartnerShares(const double* fx, const double* fy, const double* fz,
                                   const double* tx, const double* ty, const double* tz,
@@ -379,6 +394,8 @@ GYROCOMP_LANES D Div(D a, D b) { return _mm512_div_pd(a, b); }
 GYROCOMP_LANES D Set(double a) { return _mm512_set1_pd(a); }
 GYROCOMP_LANES D Sqrt(D a) { return _mm512_sqrt_pd(a); }
 GYROCOMP_LANES D Min(D a, D b) { return _mm512_min_pd(a, b); }
+// a > b ? a : b, as the scalar code's tests pick (b where unordered or both zero).
+GYROCOMP_LANES D Max(D a, D b) { return _mm512_max_pd(a, b); }
 GYROCOMP_LANES D Negate(D a) { return _mm512_xor_pd(a, _mm512_set1_pd(-0.0)); }
 GYROCOMP_LANES D Zero() { return _mm512_setzero_pd(); }
 GYROCOMP_LANES M CmpLT(D a, D b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
@@ -422,6 +439,24 @@ GYROCOMP_LANES void GatherColumns(const Vec3* a, const std::uint32_t* idx, D& x,
 }
 GYROCOMP_LANES D Gather(const double* a, const std::uint32_t* idx) {
   return Join(avx2_lanes::Gather(a, idx), avx2_lanes::Gather(a, idx + 4));
+}
+
+// Eight 32-byte records (`stride` doubles apart from base) at idx, as four
+// columns: an aligned load per lane, the rows joined in the order 0 2, 1 3,
+// 4 6, 5 7, so that unpacking pairs of rows and then picking 128-bit
+// quarters puts the lanes in order.
+GYROCOMP_LANES void GatherQuads(const double* base, std::size_t stride, const std::uint32_t* idx,
+                                D& c0, D& c1, D& c2, D& c3) {
+  auto row = [&](int l) { return _mm256_load_pd(base + stride * idx[l]); };
+  const D a0 = Join(row(0), row(2)), a1 = Join(row(1), row(3));
+  const D a2 = Join(row(4), row(6)), a3 = Join(row(5), row(7));
+  // t0: c0 of rows 0 1 | c2 of rows 0 1 | c0 of rows 2 3 | c2 of rows 2 3.
+  const D t0 = _mm512_unpacklo_pd(a0, a1), t1 = _mm512_unpackhi_pd(a0, a1);
+  const D t2 = _mm512_unpacklo_pd(a2, a3), t3 = _mm512_unpackhi_pd(a2, a3);
+  c0 = _mm512_shuffle_f64x2(t0, t2, 0x88);
+  c1 = _mm512_shuffle_f64x2(t1, t3, 0x88);
+  c2 = _mm512_shuffle_f64x2(t0, t2, 0xdd);
+  c3 = _mm512_shuffle_f64x2(t1, t3, 0xdd);
 }
 
 // The contact constants of the lanes' pairs, one column per field.

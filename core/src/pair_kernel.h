@@ -21,6 +21,7 @@
 
 #include "gyrocomp/core/fluid_load.h"
 #include "gyrocomp/core/hertz_mindlin.h"
+#include "gyrocomp/core/lane_records.h"
 #include "gyrocomp/core/lubrication.h"
 #include "gyrocomp/core/spill_targets.h"
 #include "gyrocomp/core/vec3.h"
@@ -38,6 +39,10 @@ struct KernelParticles {
   const double* inv_mass = nullptr;
   const int* material = nullptr;
   const std::int64_t* id = nullptr;
+  // The packed copies of position, radius and damper velocities (the wet
+  // pass needs them; null elsewhere).
+  const LaneSite* site = nullptr;
+  const LaneDamper* damper = nullptr;
 };
 
 // What one pass reads and where it writes (pointers into the engine's arrays).

@@ -3,7 +3,7 @@
 // included by pair_forces_vector.cc once per instruction set (AVX2: four
 // lanes; AVX-512: eight), each time inside that set's `#pragma GCC target`
 // and namespace. The includer first defines the lane type D, the mask type
-// M, kLanes and the primitives: Add Sub Mul Div Set Sqrt Min Negate Zero,
+// M, kLanes and the primitives: Add Sub Mul Div Set Sqrt Min Max Negate Zero,
 // CmpLT CmpGT CmpLE CmpNGE, And AndNot Pick Bits, LaneIndex, SplitExponent,
 // GatherColumns (Vec3s), Gather (doubles), GatherParams, Load and Store;
 // PartnerLoads, PartnerShares and AddShare for the lubrication partners;
@@ -41,6 +41,17 @@ GYROCOMP_LANES V3 Gather(const Vec3* a, const std::uint32_t* idx) {
   V3 v;
   GatherColumns(a, idx, v.x, v.y, v.z);
   return v;
+}
+
+// Position and radius, and the damper velocities, from the packed records
+// (lane_records.h): the same values as the four arrays' gathers.
+GYROCOMP_LANES void GatherSites(const LaneSite* s, const std::uint32_t* idx, V3& x, D& r) {
+  GatherQuads(&s[0].x.x, 4, idx, x.x, x.y, x.z, r);
+}
+GYROCOMP_LANES void GatherDampers(const LaneDamper* d, const std::uint32_t* idx, V3& v, V3& w) {
+  D pad;
+  GatherQuads(&d[0].v.x, 8, idx, v.x, v.y, v.z, pad);
+  GatherQuads(&d[0].w.x, 8, idx, w.x, w.y, w.z, pad);
 }
 
 struct Columns {
@@ -169,11 +180,18 @@ GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, con
                                Gather(in.angular_velocity, b.i), Gather(in.angular_velocity, b.j),
                                ai, aj, n),
                Set(in.time_step));
-  c.rel = in.predict
-              ? SurfaceVelocity(Gather(in.damper_velocity, b.i), Gather(in.damper_velocity, b.j),
-                                Gather(in.damper_angular_velocity, b.i),
-                                Gather(in.damper_angular_velocity, b.j), ai, aj, n)
-              : Mul(c.slip, Set(1.0 / in.time_step));
+  if (!in.predict) {
+    c.rel = Mul(c.slip, Set(1.0 / in.time_step));
+  } else if (in.damper) {
+    V3 vi, wi, vj, wj;
+    GatherDampers(in.damper, b.i, vi, wi);
+    GatherDampers(in.damper, b.j, vj, wj);
+    c.rel = SurfaceVelocity(vi, vj, wi, wj, ai, aj, n);
+  } else {
+    c.rel = SurfaceVelocity(Gather(in.damper_velocity, b.i), Gather(in.damper_velocity, b.j),
+                            Gather(in.damper_angular_velocity, b.i),
+                            Gather(in.damper_angular_velocity, b.j), ai, aj, n);
+  }
   c.mass = Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
   c.p = LaneParams(in.params, in.material_count, in.material, b.i, b.j);
   const LawOutput out = HertzMindlinLanes(c, Gather(in.history, b.k));
@@ -238,8 +256,18 @@ GYROCOMP_LANES Geometry PairGeometry(const V3& xi, const V3& xj, D ri, D rj) {
 
 // Pairs the pre-pass found touching: geometry, then Hertz-Mindlin.
 GYROCOMP_LANES void ComputeContactBlock(const PairKernelInput& in, ContactBlock& b) {
-  const Geometry g = PairGeometry(Gather(in.position, b.i), Gather(in.position, b.j),
-                                  Gather(in.radius, b.i), Gather(in.radius, b.j));
+  V3 xi, xj;
+  D ri, rj;
+  if (in.site) {
+    GatherSites(in.site, b.i, xi, ri);
+    GatherSites(in.site, b.j, xj, rj);
+  } else {
+    xi = Gather(in.position, b.i);
+    xj = Gather(in.position, b.j);
+    ri = Gather(in.radius, b.i);
+    rj = Gather(in.radius, b.j);
+  }
+  const Geometry g = PairGeometry(xi, xj, ri, rj);
   const M contact = CmpGT(g.overlap, Zero());
   ContactLanes(in, b, g.n, g.overlap, g.r_star, g.ri, g.rj, contact);
   b.contact_mask &= (1 << b.count) - 1;
@@ -338,8 +366,12 @@ template <bool kSpill>
     __builtin_prefetch(&(spill ? in.spill.torque : in.torque)[j], 1);
     __builtin_prefetch(&in.velocity[j]);
     __builtin_prefetch(&in.angular_velocity[j]);
-    __builtin_prefetch(&in.damper_velocity[j]);
-    __builtin_prefetch(&in.damper_angular_velocity[j]);
+    if (in.damper) {
+      __builtin_prefetch(&in.damper[j]);
+    } else {
+      __builtin_prefetch(&in.damper_velocity[j]);
+      __builtin_prefetch(&in.damper_angular_velocity[j]);
+    }
   }
   int n = 0;
   for (int h = 0; h < hits.count; h += kLanes, ++n) {
@@ -374,18 +406,23 @@ struct FluidBlock {
 // and are zeroed, so that the row's partial sums can add all of them).
 GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
                                       const std::uint32_t* j, int count, FluidBlock& b) {
-  const Geometry g = PairGeometry(Broadcast(in.position[i]), Gather(in.position, j),
-                                  Set(in.radius[i]), Gather(in.radius, j));
+  const LaneSite& site_i = in.site[i];
+  V3 xj;
+  D rj;
+  GatherSites(in.site, j, xj, rj);
+  const Geometry g = PairGeometry(Broadcast(site_i.x), xj, Set(site_i.radius), rj);
   const LubricationParams& lub = in.lubrication;
   const D gap = Negate(g.overlap);
   const D h_min = Set(lub.cutoff_min);
-  const D h_eff = Pick(h_min, gap, CmpGT(gap, h_min));
+  const D h_eff = Max(gap, h_min);  // EffectiveGap's test, one instruction
   const D half_gap = Mul(Set(0.5), h_eff);
   const D ai = Add(g.ri, half_gap);
   const D aj = Add(g.rj, half_gap);
-  const V3 rel = SurfaceVelocity(Broadcast(in.damper_velocity[i]), Gather(in.damper_velocity, j),
-                                 Broadcast(in.damper_angular_velocity[i]),
-                                 Gather(in.damper_angular_velocity, j), ai, aj, g.n);
+  const LaneDamper& damper_i = in.damper[i];
+  V3 vj, wj;
+  GatherDampers(in.damper, j, vj, wj);
+  const V3 rel =
+      SurfaceVelocity(Broadcast(damper_i.v), vj, Broadcast(damper_i.w), wj, ai, aj, g.n);
   // Beyond h_max the force is zero (and still added, as the scalar loop
   // does); so are the idle lanes.
   const M active = And(CmpNGE(gap, Set(lub.cutoff_max)), CmpLT(LaneIndex(), Set(count)));
@@ -397,7 +434,7 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
 
   const D zero = Zero();
   D bracket = Add(Mul(Set(kEightFifteenths), LogRatio(g.r_star, h_eff)), Set(0.9588));
-  bracket = Pick(bracket, zero, CmpLT(bracket, zero));
+  bracket = Max(zero, bracket);  // zero where bracket < 0, as the scalar test
   const V3 vt = Sub(rel, Mul(g.n, dh_dt));
   const V3 tangential = Pick(Zero3(), Mul(vt, Mul(minus_six_pi_eta_r, bracket)), active);
   const V3 force = Pick(Zero3(), Add(squeeze, tangential), active);
@@ -565,8 +602,8 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
     fluid_count -= whole;
   };
   for (std::size_t i = row_begin; i < row_end; ++i) {
-    const V3 xi = Broadcast(in.position[i]);
-    const D ri = Set(in.radius[i]);
+    const V3 xi = Broadcast(in.site[i].x);
+    const D ri = Set(in.site[i].radius);
     const Ids row = Splat(static_cast<std::uint32_t>(i));
     const std::uint32_t row_end_entry = offsets[i + 1];
     const std::uint32_t end = in.sure_begin ? in.sure_begin[i] : row_end_entry;
@@ -580,8 +617,11 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
       const unsigned n = std::min<unsigned>(kLanes, end - k);
       alignas(32) std::uint32_t j[kLanes];
       const Ids jv = LoadPartners(partners + k, n, j);
-      const V3 d = Sub(xi, Gather(in.position, j));
-      const D rsum = Add(ri, Gather(in.radius, j));
+      V3 xj;
+      D rj;
+      GatherSites(in.site, j, xj, rj);
+      const V3 d = Sub(xi, xj);
+      const D rsum = Add(ri, rj);
       const D dist2 = Dot(d, d);
       const D range = Add(rsum, reach);
       const int real = (1 << n) - 1;

@@ -323,6 +323,23 @@ void Simulation::StartForcePass(std::size_t begin, std::size_t end) {
                         predicted_angular_velocity_.data(), from, to);
     }
     ResetForces(particles_, config_.gravity, from, to);
+    if (lane_records_) FillLaneRecords(from, to);
+  }
+}
+
+void Simulation::FillLaneRecords(std::size_t begin, std::size_t end) {
+  const Vec3* x = particles_.position.data();
+  const double* radius = particles_.radius.data();
+  const Vec3* v = predict_velocities_ ? predicted_velocity_.data() : particles_.velocity.data();
+  const Vec3* w = predict_velocities_ ? predicted_angular_velocity_.data()
+                                      : particles_.angular_velocity.data();
+  LaneSite* __restrict site = lane_sites_.data();
+  LaneDamper* __restrict damper = lane_dampers_.data();
+  for (std::size_t i = begin; i < end; ++i) {
+    site[i].x = x[i];
+    site[i].radius = radius[i];
+    damper[i].v = v[i];
+    damper[i].w = w[i];
   }
 }
 
@@ -332,6 +349,11 @@ void Simulation::ComputeForces(bool then_kick) {
   if (predict_velocities_) {
     predicted_velocity_.resize(n);
     predicted_angular_velocity_.resize(n);
+  }
+  lane_records_ = vector_kernel_ && config_.lubrication.enabled();
+  if (lane_records_) {
+    lane_sites_.Resize(n);
+    lane_dampers_.Resize(n);
   }
   if (team_active_ && n > 0) {
     ComputeForcesThreaded(then_kick);
@@ -367,14 +389,14 @@ void Simulation::ComputeForcesThreaded(bool then_kick) {
                   [&](std::size_t begin, std::size_t end) { StartForcePass(begin, end); });
     // The blocks write their rows' forces directly, and read the predicted
     // velocities of any member's particles.
-    team_->Sync();
+    team_->Sync(m);
     double work = 0.0;
     pair_claims_.ForEach(m, [&](std::size_t b) {
       ComputePairForces(blocks_[b].begin, blocks_[b].end, sinks_[b]);
       work += blocks_[b].work;
     });
     member_work_[static_cast<std::size_t>(m)] += work;
-    team_->Sync();  // every pair force is in its place
+    team_->Sync(m);  // every pair force is in its place
     finish_claims_.ForEach(m, [&](std::size_t b) { FinishBlock(b, then_kick); });
   });
   FinishForcePass();

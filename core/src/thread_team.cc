@@ -1,5 +1,6 @@
 #include "gyrocomp/core/thread_team.h"
 
+#include <chrono>
 #include <thread>
 
 namespace gyrocomp::core {
@@ -12,6 +13,14 @@ namespace {
 // virtual machine, which at N = 1000 made two threads slower than one.
 constexpr int kSpinIterations = 20000;
 
+// A monotonic clock in ns for the wait counters (a vDSO call, tens of ns:
+// a few a step against a step of a hundred microseconds or more).
+inline std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
 inline void CpuRelax() {
 #if defined(__x86_64__) || defined(__i386__)
   __builtin_ia32_pause();
@@ -22,7 +31,8 @@ inline void CpuRelax() {
 
 }  // namespace
 
-ThreadTeam::ThreadTeam(int size) : size_(size < 1 ? 1 : size) {
+ThreadTeam::ThreadTeam(int size)
+    : size_(size < 1 ? 1 : size), waits_(std::make_unique<WaitCounters[]>(size_)) {
   for (int m = 1; m < size_; ++m) threads_.emplace_back([this, m] { Worker(m); });
 }
 
@@ -51,21 +61,27 @@ void ThreadTeam::Run(const std::function<void(int)>& work) {
   }
   wake_.notify_all();
   work(0);
-  for (int spin = 0; spin < kSpinIterations; ++spin) {
-    if (running_.load(std::memory_order_acquire) == 0) return;
-    CpuRelax();
+  const std::int64_t start = NowNs();
+  bool done = false;
+  for (int spin = 0; spin < kSpinIterations && !done; ++spin) {
+    done = running_.load(std::memory_order_acquire) == 0;
+    if (!done) CpuRelax();
   }
-  std::unique_lock lock(mutex_);
-  done_.wait(lock, [this] { return running_.load(std::memory_order_acquire) == 0; });
+  if (!done) {
+    std::unique_lock lock(mutex_);
+    done_.wait(lock, [this] { return running_.load(std::memory_order_acquire) == 0; });
+  }
+  waits_[0].run_ns.fetch_add(NowNs() - start, std::memory_order_relaxed);
 }
 
-void ThreadTeam::Sync() {
+void ThreadTeam::Sync(int member) {
   const unsigned long generation = barrier_generation_.load(std::memory_order_acquire);
   if (arrived_.fetch_add(1, std::memory_order_acq_rel) == size_ - 1) {
     arrived_.store(0, std::memory_order_relaxed);
     barrier_generation_.fetch_add(1, std::memory_order_release);
     return;
   }
+  const std::int64_t start = NowNs();
   for (int spin = 0; barrier_generation_.load(std::memory_order_acquire) == generation; ++spin) {
     if (spin < kSpinIterations) {
       CpuRelax();
@@ -73,10 +89,21 @@ void ThreadTeam::Sync() {
       std::this_thread::yield();
     }
   }
+  waits_[member].barrier_ns.fetch_add(NowNs() - start, std::memory_order_relaxed);
+}
+
+std::vector<TeamWaits> ThreadTeam::waits() const {
+  std::vector<TeamWaits> out(static_cast<std::size_t>(size_));
+  for (int m = 0; m < size_; ++m) {
+    out[static_cast<std::size_t>(m)] = {waits_[m].barrier_ns.load(std::memory_order_relaxed),
+                                        waits_[m].run_ns.load(std::memory_order_relaxed)};
+  }
+  return out;
 }
 
 void ThreadTeam::Worker(int member) {
   unsigned long seen = 0;
+  std::int64_t idle_since = -1;  // the end of this member's last run
   for (;;) {
     // Poll for the next run a while (without the mutex: taking it while
     // the caller still held it cost a sleep and a wake-up in the kernel),
@@ -92,7 +119,11 @@ void ThreadTeam::Worker(int member) {
     }
     seen = generation_.load(std::memory_order_acquire);
     if (stop_.load(std::memory_order_relaxed)) return;
+    if (idle_since >= 0) {
+      waits_[member].run_ns.fetch_add(NowNs() - idle_since, std::memory_order_relaxed);
+    }
     (*work_.load(std::memory_order_relaxed))(member);
+    idle_since = NowNs();
     if (running_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
       // The caller may be asleep on done_: it checks running_ under the
       // mutex, so notify holding it.

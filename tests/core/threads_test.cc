@@ -50,12 +50,31 @@ TEST(ThreadTeam, RunsEveryMemberAndMeetsAtTheBarrier) {
   for (int round = 0; round < 100; ++round) {
     team.Run([&](int m) {
       before[m] = round;
-      team.Sync();
+      team.Sync(m);
       // Everyone has written `before` for this round.
       for (int k = 0; k < 3; ++k) after[m] += before[k] == round ? 1 : 0;
     });
   }
   for (int m = 0; m < 3; ++m) EXPECT_EQ(after[m], 300);
+}
+
+// The waits are counted where they happen: a member held up before the
+// barrier makes the others wait there, and member 0 held up after it makes
+// the workers wait for the next run.
+TEST(ThreadTeam, CountsEachMembersWaits) {
+  using std::chrono::milliseconds;
+  ThreadTeam team(2);
+  team.Run([&](int m) {
+    if (m == 1) std::this_thread::sleep_for(milliseconds(50));
+    team.Sync(m);
+    if (m == 0) std::this_thread::sleep_for(milliseconds(50));
+  });
+  team.Run([](int) {});
+  const std::vector<TeamWaits> waits = team.waits();
+  ASSERT_EQ(waits.size(), 2u);
+  EXPECT_GE(waits[0].barrier_ns, 40'000'000);
+  EXPECT_LT(waits[1].barrier_ns, 40'000'000);
+  EXPECT_GE(waits[1].run_ns, 40'000'000);  // member 0's sleep after the barrier
 }
 
 // Every block is worked exactly once per run, whoever claims it; a member

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
@@ -155,6 +156,31 @@ INSTANTIATE_TEST_SUITE_P(
       return std::string(std::get<0>(p.param).name) + "_lanes" +
              std::to_string(std::get<1>(p.param));
     });
+
+// FNV-1a of the particles' positions, velocities and spins.
+std::uint64_t StateHash(const Particles& p) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const std::vector<Vec3>* field : {&p.position, &p.velocity, &p.angular_velocity}) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(field->data());
+    for (std::size_t k = 0; k < field->size() * sizeof(Vec3); ++k) {
+      h = (h ^ bytes[k]) * 1099511628211ULL;
+    }
+  }
+  return h;
+}
+
+// The wet lattice's bits after 200 steps of the scalar loop (the vector
+// loops give the same, above), pinned: a change of the lubrication law's
+// arithmetic or of its summation order changes them, and should be made
+// on purpose, with the golden files. Last changed by the fused
+// multiply-adds in lubrication.h (std::fma). With compiler flags that fuse
+// other operations (-march=native, -ffp-contract=fast on an FMA target)
+// the bits differ; the Release and Debug builds of CMakeLists.txt agree.
+TEST(WetBits, PinnedForTheScalarLoop) {
+  auto sim = Lattice(Variant{"wet", 0.4, 0.6, 0.1}, false);
+  for (int step = 0; step < 200; ++step) sim->Step();
+  EXPECT_EQ(StateHash(sim->particles()), 0xe8af8c5e584ead1cULL) << std::hex << StateHash(sim->particles());
+}
 
 TEST(VectorLanes, TheWidestByDefaultAndFourOnRequest) {
   if (!Simulation::VectorKernelAvailable()) GTEST_SKIP() << "no AVX2 on this CPU";

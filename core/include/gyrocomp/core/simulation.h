@@ -14,6 +14,7 @@
 #include "gyrocomp/core/fluid_load.h"
 #include "gyrocomp/core/guards.h"
 #include "gyrocomp/core/hertz_mindlin.h"
+#include "gyrocomp/core/lane_records.h"
 #include "gyrocomp/core/lubrication.h"
 #include "gyrocomp/core/material.h"
 #include "gyrocomp/core/neighbor_list.h"
@@ -106,6 +107,11 @@ class Simulation {
   // passes' worth (each block counts its share of the estimated work): the
   // members claim blocks as they go, so one on a slower core does less.
   const std::vector<double>& pair_work_by_member() const { return member_work_; }
+  // How long each team member has waited so far (thread_team.h); empty
+  // without a team.
+  std::vector<TeamWaits> team_waits() const {
+    return team_ ? team_->waits() : std::vector<TeamWaits>{};
+  }
   const std::vector<Material>& materials() const { return materials_; }
 
   // Index of the particle with stable id `id` (linear search; for tests and output).
@@ -192,6 +198,8 @@ class Simulation {
   // Predicts [begin, end)'s velocities (for the dampers) and resets their
   // forces to gravity.
   void StartForcePass(std::size_t begin, std::size_t end);
+  // The packed records of [begin, end) from the particles' arrays.
+  void FillLaneRecords(std::size_t begin, std::size_t end);
   void ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
   void ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end, ForceSink& sink);
   void ComputeWallForces(std::size_t begin, std::size_t end, ForceSink& sink,
@@ -236,6 +244,11 @@ class Simulation {
   bool predict_velocities_ = false;
   std::vector<Vec3> predicted_velocity_;
   std::vector<Vec3> predicted_angular_velocity_;
+  // The wet vector pass's packed copies of position and radius and of the
+  // damper velocities (lane_records.h), written at each pass's start.
+  bool lane_records_ = false;
+  ZeroedArray<LaneSite> lane_sites_;
+  ZeroedArray<LaneDamper> lane_dampers_;
   // Threaded force pass: the team, the blocks of rows (cut by estimated
   // work at each rebuild, a number that depends on the particle count only,
   // so that any team size gives the same bits) and each block's buffers.

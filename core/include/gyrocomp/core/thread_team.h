@@ -6,12 +6,23 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 namespace gyrocomp::core {
+
+// How long one member has waited, in total, ns: at the barrier, and for
+// the run's others (member 0: for the workers to finish each run; a worker:
+// from the end of one run to the start of the next, member 0's serial work
+// in between included).
+struct TeamWaits {
+  std::int64_t barrier_ns = 0;
+  std::int64_t run_ns = 0;
+};
 
 class ThreadTeam {
  public:
@@ -26,10 +37,18 @@ class ThreadTeam {
   // Called by every member inside work: waits until all members arrive.
   // A counting barrier that polls (then yields): std::barrier sleeps in the
   // kernel, and its wake-up alone cost more than a small force pass.
-  void Sync();
+  void Sync(int member);
+  // Each member's waits so far (read between runs).
+  std::vector<TeamWaits> waits() const;
 
  private:
   void Worker(int member);
+
+  // A member's wait counters, each on its own cache line (written by the
+  // member, read by the caller between runs).
+  struct alignas(64) WaitCounters {
+    std::atomic<std::int64_t> barrier_ns{0}, run_ns{0};
+  };
 
   int size_;
   std::atomic<int> arrived_{0};                     // members at the barrier
@@ -44,6 +63,7 @@ class ThreadTeam {
   std::atomic<unsigned long> generation_{0};  // bumped (under mutex_) for each run
   std::atomic<int> running_{0};               // workers still in the current run
   std::atomic<bool> stop_{false};
+  std::unique_ptr<WaitCounters[]> waits_;
   std::vector<std::thread> threads_;
 };
 

@@ -34,6 +34,7 @@ class ZeroedArray {
     size_ = n;
   }
   T* data() { return data_; }
+  const T* data() const { return data_; }
   std::size_t size() const { return size_; }
 
  private:
