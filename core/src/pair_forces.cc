@@ -113,13 +113,13 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
         LubricationState s;
         s.normal = normal;
         s.gap = h;
-        s.relative_velocity = vd[i] - vd[j] - Cross(wd[i] * ai + wd[j] * aj, normal);
+        s.relative_velocity = LubricationSurfaceVelocity(vd[i], vd[j], wd[i], wd[j], ai, aj, normal);
         s.effective_radius = r_star;
         const LubricationForce f = LubricationPairForce(s, lub);
         FluidLoad& load_j = (j < spill_from ? fluid_load : spill_fluid_load)[j];
         fluid_force_i[lane] += f.force;
         load_j.force -= f.force;
-        const Vec3 t = Cross(f.tangential, normal);
+        const Vec3 t = FusedCross(f.tangential, normal);
         fluid_torque_i[lane] += t * ai;
         load_j.torque += t * aj;
         lane = (lane + 1) & 3;

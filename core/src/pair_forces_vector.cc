@@ -35,7 +35,9 @@ namespace gyrocomp::core {
 
 #if GYROCOMP_PAIR_KERNEL_AVX2
 
-bool VectorPairKernelAvailable() { return __builtin_cpu_supports("avx2"); }
+bool VectorPairKernelAvailable() {
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
 
 int WidestPairKernelLanes() {
   if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) return 8;
@@ -108,7 +110,7 @@ struct FluidSum {
   alignas(32) double force[3][kRowSums]{}, torque[3][kRowSums]{};
 };
 
-#define GYROCOMP_AVX2 [[gnu::target("avx2"), gnu::always_inline]] inline
+#define GYROCOMP_AVX2 [[gnu::target("avx2,fma"), gnu::always_inline]] inline
 
 // The row sums in registers while a chunk's blocks are added.
 struct RowSums {
@@ -158,7 +160,7 @@ GYROCOMP_AVX2 void AddRowSums(FluidLoad* fluid, std::size_t row, const RowSums& 
 
 // ---- AVX2: four lanes ------------------------------------------------------
 #pragma GCC push_options
-#pragma GCC target("avx2")
+#pragma GCC target("avx2,fma")
 namespace avx2_lanes {
 namespace {
 
@@ -171,6 +173,14 @@ constexpr int kLanes = 4;
 GYROCOMP_LANES D Add(D a, D b) { return _mm256_add_pd(a, b); }
 GYROCOMP_LANES D Sub(D a, D b) { return _mm256_sub_pd(a, b); }
 GYROCOMP_LANES D Mul(D a, D b) { return _mm256_mul_pd(a, b); }
+GYROCOMP_LANES D Fma(D a, D b, D c) { return _mm256_fmadd_pd(a, b, c); }   // a b + c
+GYROCOMP_LANES D Fms(D a, D b, D c) { return _mm256_fmsub_pd(a, b, c); }   // a b - c
+GYROCOMP_LANES D Fnma(D a, D b, D c) { return _mm256_fnmadd_pd(a, b, c); } // c - a b
+// a b (+ c) where mask, else +0: Pick(Zero(), ..., mask)'s bits.
+GYROCOMP_LANES D MulKeep(D a, D b, M mask) { return _mm256_and_pd(_mm256_mul_pd(a, b), mask); }
+GYROCOMP_LANES D FmaKeep(D a, D b, D c, M mask) {
+  return _mm256_and_pd(_mm256_fmadd_pd(a, b, c), mask);
+}
 GYROCOMP_LANES D Div(D a, D b) { return _mm256_div_pd(a, b); }
 GYROCOMP_LANES D Set(double a) { return _mm256_set1_pd(a); }
 GYROCOMP_LANES D Sqrt(D a) { return _mm256_sqrt_pd(a); }
@@ -377,7 +387,7 @@ void DryPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
 
 // ---- AVX-512: eight lanes --------------------------------------------------
 #pragma GCC push_options
-#pragma GCC target("avx512f,avx512dq")
+#pragma GCC target("avx512f,avx512dq,fma")
 namespace avx512_lanes {
 namespace {
 
@@ -390,6 +400,12 @@ constexpr int kLanes = 8;
 GYROCOMP_LANES D Add(D a, D b) { return _mm512_add_pd(a, b); }
 GYROCOMP_LANES D Sub(D a, D b) { return _mm512_sub_pd(a, b); }
 GYROCOMP_LANES D Mul(D a, D b) { return _mm512_mul_pd(a, b); }
+GYROCOMP_LANES D Fma(D a, D b, D c) { return _mm512_fmadd_pd(a, b, c); }   // a b + c
+GYROCOMP_LANES D Fms(D a, D b, D c) { return _mm512_fmsub_pd(a, b, c); }   // a b - c
+GYROCOMP_LANES D Fnma(D a, D b, D c) { return _mm512_fnmadd_pd(a, b, c); } // c - a b
+// a b (+ c) where mask, else +0, in one instruction.
+GYROCOMP_LANES D MulKeep(D a, D b, M mask) { return _mm512_maskz_mul_pd(mask, a, b); }
+GYROCOMP_LANES D FmaKeep(D a, D b, D c, M mask) { return _mm512_maskz_fmadd_pd(mask, a, b, c); }
 GYROCOMP_LANES D Div(D a, D b) { return _mm512_div_pd(a, b); }
 GYROCOMP_LANES D Set(double a) { return _mm512_set1_pd(a); }
 GYROCOMP_LANES D Sqrt(D a) { return _mm512_sqrt_pd(a); }

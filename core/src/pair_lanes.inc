@@ -3,14 +3,16 @@
 // included by pair_forces_vector.cc once per instruction set (AVX2: four
 // lanes; AVX-512: eight), each time inside that set's `#pragma GCC target`
 // and namespace. The includer first defines the lane type D, the mask type
-// M, kLanes and the primitives: Add Sub Mul Div Set Sqrt Min Max Negate Zero,
-// CmpLT CmpGT CmpLE CmpNGE, And AndNot Pick Bits, LaneIndex, SplitExponent,
-// GatherColumns (Vec3s), Gather (doubles), GatherParams, Load and Store;
+// M, kLanes and the primitives: Add Sub Mul Fma Fms Fnma MulKeep FmaKeep
+// Div Set Sqrt Min Max Negate Zero, CmpLT CmpGT CmpLE CmpNGE, And AndNot
+// Pick Bits, LaneIndex, SplitExponent, GatherColumns (Vec3s), Gather
+// (doubles), GatherQuads (32-byte records), GatherParams, Load and Store;
 // PartnerLoads, PartnerShares and AddShare for the lubrication partners;
 // and for the pre-pass's indices Ids, kIdsStored, LoadPartners, EntryIds,
 // Splat, StoreIds and StoreSelected. Each lane does the operations of
-// hertz_mindlin.h and lubrication.h in their order, without fused
-// multiply-adds (the file is built with -ffp-contract=off), and the results
+// hertz_mindlin.h and lubrication.h in their order, fused multiply-adds
+// only where those write std::fma (the file is built with
+// -ffp-contract=off, so the compiler fuses nothing else), and the results
 // are added serially in the order pair_kernel.h gives, so every width gives
 // the scalar loops' bits. No include guard: included twice.
 
@@ -52,6 +54,18 @@ GYROCOMP_LANES void GatherDampers(const LaneDamper* d, const std::uint32_t* idx,
   D pad;
   GatherQuads(&d[0].v.x, 8, idx, v.x, v.y, v.z, pad);
   GatherQuads(&d[0].w.x, 8, idx, w.x, w.y, w.z, pad);
+}
+
+// lubrication.h's fused forms, in the same operations.
+GYROCOMP_LANES V3 FusedMulAdd(const V3& a, D b, const V3& c) {
+  return {Fma(a.x, b, c.x), Fma(a.y, b, c.y), Fma(a.z, b, c.z)};
+}
+GYROCOMP_LANES D FusedDot(const V3& a, const V3& b) {
+  return Fma(a.z, b.z, Fma(a.y, b.y, Mul(a.x, b.x)));
+}
+GYROCOMP_LANES V3 FusedCross(const V3& a, const V3& b) {
+  return {Fms(a.y, b.z, Mul(a.z, b.y)), Fms(a.z, b.x, Mul(a.x, b.z)),
+          Fms(a.x, b.y, Mul(a.y, b.x))};
 }
 
 struct Columns {
@@ -213,13 +227,13 @@ GYROCOMP_LANES D SeriesPolynomial(D z) {
   const D z2 = Mul(z, z);
   const D z4 = Mul(z2, z2);
   const D z8 = Mul(z4, z4);
-  const D p01 = Add(Set(kSeries[0]), Mul(Set(kSeries[1]), z));
-  const D p23 = Add(Set(kSeries[2]), Mul(Set(kSeries[3]), z));
-  const D p45 = Add(Set(kSeries[4]), Mul(Set(kSeries[5]), z));
-  const D p67 = Add(Set(kSeries[6]), Mul(Set(kSeries[7]), z));
-  const D p89 = Add(Set(kSeries[8]), Mul(Set(kSeries[9]), z));
-  const D high = Add(Mul(Add(p45, Mul(p67, z2)), z4), Mul(p89, z8));
-  return Add(p01, Add(Mul(p23, z2), high));
+  const D p01 = Fma(Set(kSeries[1]), z, Set(kSeries[0]));
+  const D p23 = Fma(Set(kSeries[3]), z, Set(kSeries[2]));
+  const D p45 = Fma(Set(kSeries[5]), z, Set(kSeries[4]));
+  const D p67 = Fma(Set(kSeries[7]), z, Set(kSeries[6]));
+  const D p89 = Fma(Set(kSeries[9]), z, Set(kSeries[8]));
+  const D high = Fma(Fma(p67, z2, p45), z4, Mul(p89, z8));
+  return Add(p01, Fma(p23, z2, high));
 }
 
 // LogRatio (log_positive.h) in kLanes lanes, for lanes in its fast range
@@ -239,7 +253,7 @@ GYROCOMP_LANES D LogRatio(D a, D b) {
   e = Pick(e, Sub(e, Set(1.0)), below);
   const D s = Div(Sub(ma, mb), Add(ma, mb));
   const D p = SeriesPolynomial(Mul(s, s));
-  return Add(Mul(e, Set(kLn2High)), Add(Mul(Mul(Set(2.0), s), p), Mul(e, Set(kLn2Low))));
+  return Fma(e, Set(kLn2High), Fma(Mul(Set(2.0), s), p, Mul(e, Set(kLn2Low))));
 }
 
 // The geometry of a block's pairs.
@@ -421,24 +435,29 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
   const LaneDamper& damper_i = in.damper[i];
   V3 vj, wj;
   GatherDampers(in.damper, j, vj, wj);
-  const V3 rel =
-      SurfaceVelocity(Broadcast(damper_i.v), vj, Broadcast(damper_i.w), wj, ai, aj, g.n);
+  // lubrication.h's LubricationSurfaceVelocity.
+  const V3 rel = Sub(Sub(Broadcast(damper_i.v), vj),
+                     FusedCross(FusedMulAdd(Broadcast(damper_i.w), ai, Mul(wj, aj)), g.n));
   // Beyond h_max the force is zero (and still added, as the scalar loop
   // does); so are the idle lanes.
   const M active = And(CmpNGE(gap, Set(lub.cutoff_max)), CmpLT(LaneIndex(), Set(count)));
 
   const double six_pi_eta = 6.0 * std::numbers::pi * lub.viscosity;
   const D minus_six_pi_eta_r = Mul(Set(-six_pi_eta), g.r_star);
-  const D dh_dt = Dot(rel, g.n);
-  const V3 squeeze = Mul(g.n, Div(Mul(Mul(minus_six_pi_eta_r, g.r_star), dh_dt), h_eff));
+  const D dh_dt = FusedDot(rel, g.n);
+  const D squeeze = Div(Mul(Mul(minus_six_pi_eta_r, g.r_star), dh_dt), h_eff);
 
   const D zero = Zero();
-  D bracket = Add(Mul(Set(kEightFifteenths), LogRatio(g.r_star, h_eff)), Set(0.9588));
+  D bracket = Fma(Set(kEightFifteenths), LogRatio(g.r_star, h_eff), Set(0.9588));
   bracket = Max(zero, bracket);  // zero where bracket < 0, as the scalar test
-  const V3 vt = Sub(rel, Mul(g.n, dh_dt));
-  const V3 tangential = Pick(Zero3(), Mul(vt, Mul(minus_six_pi_eta_r, bracket)), active);
-  const V3 force = Pick(Zero3(), Add(squeeze, tangential), active);
-  const V3 torque = Cross(tangential, g.n);
+  const V3 vt = {Fnma(g.n.x, dh_dt, rel.x), Fnma(g.n.y, dh_dt, rel.y), Fnma(g.n.z, dh_dt, rel.z)};
+  const D coefficient = Mul(minus_six_pi_eta_r, bracket);
+  const V3 tangential = {MulKeep(vt.x, coefficient, active), MulKeep(vt.y, coefficient, active),
+                         MulKeep(vt.z, coefficient, active)};
+  const V3 force = {FmaKeep(g.n.x, squeeze, tangential.x, active),
+                    FmaKeep(g.n.y, squeeze, tangential.y, active),
+                    FmaKeep(g.n.z, squeeze, tangential.z, active)};
+  const V3 torque = FusedCross(tangential, g.n);
   Store(b.force, force);
   Store(b.torque_i, Mul(torque, ai));
   Store(b.torque_j, Mul(torque, aj));

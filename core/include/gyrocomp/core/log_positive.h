@@ -30,21 +30,23 @@ inline constexpr double kSeries[kTerms] = {1.0,        1.0 / 3.0,  1.0 / 5.0,  1
 // then powers z^2, z^4, z^8, so that the longest chain of dependent
 // operations is eight multiplications and additions deep instead of
 // Horner's eighteen (in the lubrication blocks that chain sets the pace).
-// The vector loops do these operations in this order.
+// Each a * b + c is one fused operation (std::fma): one rounding instead
+// of two, and one instruction in the vector loops, which do these
+// operations in this order.
 inline double SeriesPolynomial(double z) {
   static_assert(kTerms == 10, "the scheme below is written out for ten terms");
   const double z2 = z * z;
   const double z4 = z2 * z2;
   const double z8 = z4 * z4;
-  const double p01 = kSeries[0] + kSeries[1] * z;
-  const double p23 = kSeries[2] + kSeries[3] * z;
-  const double p45 = kSeries[4] + kSeries[5] * z;
-  const double p67 = kSeries[6] + kSeries[7] * z;
-  const double p89 = kSeries[8] + kSeries[9] * z;
+  const double p01 = std::fma(kSeries[1], z, kSeries[0]);
+  const double p23 = std::fma(kSeries[3], z, kSeries[2]);
+  const double p45 = std::fma(kSeries[5], z, kSeries[4]);
+  const double p67 = std::fma(kSeries[7], z, kSeries[6]);
+  const double p89 = std::fma(kSeries[9], z, kSeries[8]);
   // The small terms first and 1 + z/3 last, so that only one addition
   // rounds at the sum's size (as Horner's last step does).
-  const double high = (p45 + p67 * z2) * z4 + p89 * z8;
-  return p01 + (p23 * z2 + high);
+  const double high = std::fma(std::fma(p67, z2, p45), z4, p89 * z8);
+  return p01 + std::fma(p23, z2, high);
 }
 
 inline bool IsPositiveNormal(double x) {
@@ -82,7 +84,8 @@ inline double LogRatio(double a, double b) {
   const double s = (ma - mb) / (ma + mb);
   const double z = s * s;
   const double p = SeriesPolynomial(z);
-  return e * kLn2High + (2.0 * s * p + e * kLn2Low);
+  // e * kLn2High is exact, so fusing it changes nothing but the count.
+  return std::fma(e, kLn2High, std::fma(2.0 * s, p, e * kLn2Low));
 }
 
 // ln x, as LogRatio(x, 1) (the same bits as x's own series would give:

@@ -31,6 +31,27 @@ struct LubricationForce {
   Vec3 tangential;  // its tangential part (for torques)
 };
 
+// Fused a * b + c per component, a . b and a x b (std::fma: one rounding
+// where the plain expressions round twice). The vector loops do the same
+// fused operations, so they give these bits; and they need fewer
+// instructions than the plain ones.
+inline Vec3 FusedMulAdd(const Vec3& a, double b, const Vec3& c) {
+  return {std::fma(a.x, b, c.x), std::fma(a.y, b, c.y), std::fma(a.z, b, c.z)};
+}
+inline double FusedDot(const Vec3& a, const Vec3& b) {
+  return std::fma(a.z, b.z, std::fma(a.y, b.y, a.x * b.x));
+}
+inline Vec3 FusedCross(const Vec3& a, const Vec3& b) {
+  return {std::fma(a.y, b.z, -(a.z * b.y)), std::fma(a.z, b.x, -(a.x * b.z)),
+          std::fma(a.x, b.y, -(a.y * b.x))};
+}
+// The velocity of i's surface point minus j's, lever arms ai and aj, for
+// the lubrication law: (v_i - v_j) - (w_i ai + w_j aj) x n, fused.
+inline Vec3 LubricationSurfaceVelocity(const Vec3& vi, const Vec3& vj, const Vec3& wi,
+                                       const Vec3& wj, double ai, double aj, const Vec3& n) {
+  return (vi - vj) - FusedCross(FusedMulAdd(wi, ai, wj * aj), n);
+}
+
 // Effective gap max(h, h_min).
 inline double EffectiveGap(double gap, const LubricationParams& p) {
   return gap > p.cutoff_min ? gap : p.cutoff_min;
@@ -46,14 +67,14 @@ inline LubricationForce LubricationPairForce(const LubricationState& s, const Lu
   const double r = s.effective_radius;
   const double six_pi_eta = 6.0 * std::numbers::pi * p.viscosity;
 
-  const double dh_dt = Dot(s.relative_velocity, s.normal);
-  out.force = s.normal * (-six_pi_eta * r * r * dh_dt / h);
+  const double dh_dt = FusedDot(s.relative_velocity, s.normal);
+  const double squeeze = -six_pi_eta * r * r * dh_dt / h;
 
-  double bracket = (8.0 / 15.0) * LogRatio(r, h) + 0.9588;
+  double bracket = std::fma(8.0 / 15.0, LogRatio(r, h), 0.9588);
   if (bracket < 0.0) bracket = 0.0;
-  const Vec3 vt = s.relative_velocity - s.normal * dh_dt;
+  const Vec3 vt = FusedMulAdd(s.normal, -dh_dt, s.relative_velocity);
   out.tangential = vt * (-six_pi_eta * r * bracket);
-  out.force += out.tangential;
+  out.force = FusedMulAdd(s.normal, squeeze, out.tangential);
   return out;
 }
 
