@@ -113,7 +113,8 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
         LubricationState s;
         s.normal = normal;
         s.gap = h;
-        s.relative_velocity = LubricationSurfaceVelocity(vd[i], vd[j], wd[i], wd[j], ai, aj, normal);
+        s.relative_velocity =
+            LubricationSurfaceVelocity(vd[i], vd[j], wd[i], wd[j], ai, aj, normal);
         s.effective_radius = r_star;
         const LubricationForce f = LubricationPairForce(s, lub);
         FluidLoad& load_j = (j < spill_from ? fluid_load : spill_fluid_load)[j];

@@ -179,7 +179,8 @@ std::uint64_t StateHash(const Particles& p) {
 TEST(WetBits, PinnedForTheScalarLoop) {
   auto sim = Lattice(Variant{"wet", 0.4, 0.6, 0.1}, false);
   for (int step = 0; step < 200; ++step) sim->Step();
-  EXPECT_EQ(StateHash(sim->particles()), 0x6a7ec44ccd17ad18ULL) << std::hex << StateHash(sim->particles());
+  const std::uint64_t hash = StateHash(sim->particles());
+  EXPECT_EQ(hash, 0x6a7ec44ccd17ad18ULL) << std::hex << hash;
 }
 
 TEST(VectorLanes, TheWidestByDefaultAndFourOnRequest) {
