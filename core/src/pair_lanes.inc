@@ -3,14 +3,16 @@
 // included by pair_forces_vector.cc once per instruction set (AVX2: four
 // lanes; AVX-512: eight), each time inside that set's `#pragma GCC target`
 // and namespace. The includer first defines the lane type D, the mask type
-// M, kLanes and the primitives: Add Sub Mul Div Set Sqrt Min Negate Zero,
-// CmpLT CmpGT CmpLE CmpNGE, And AndNot Pick Bits, LaneIndex, SplitExponent,
-// GatherColumns (Vec3s), Gather (doubles), GatherParams, Load and Store;
+// M, kLanes and the primitives: Add Sub Mul Fma Fms Fnma MulKeep FmaKeep
+// Div Set Sqrt Min Max Negate Zero, CmpLT CmpGT CmpLE CmpNGE, And AndNot
+// Pick Bits, LaneIndex, SplitExponent, GatherColumns (Vec3s), Gather
+// (doubles), GatherQuads (32-byte records), GatherParams, Load and Store;
 // PartnerLoads, PartnerShares and AddShare for the lubrication partners;
 // and for the pre-pass's indices Ids, kIdsStored, LoadPartners, EntryIds,
 // Splat, StoreIds and StoreSelected. Each lane does the operations of
-// hertz_mindlin.h and lubrication.h in their order, without fused
-// multiply-adds (the file is built with -ffp-contract=off), and the results
+// hertz_mindlin.h and lubrication.h in their order, fused multiply-adds
+// only where those write std::fma (the file is built with
+// -ffp-contract=off, so the compiler fuses nothing else), and the results
 // are added serially in the order pair_kernel.h gives, so every width gives
 // the scalar loops' bits. No include guard: included twice.
 
@@ -41,6 +43,29 @@ GYROCOMP_LANES V3 Gather(const Vec3* a, const std::uint32_t* idx) {
   V3 v;
   GatherColumns(a, idx, v.x, v.y, v.z);
   return v;
+}
+
+// Position and radius, and the damper velocities, from the packed records
+// (lane_records.h): the same values as the four arrays' gathers.
+GYROCOMP_LANES void GatherSites(const LaneSite* s, const std::uint32_t* idx, V3& x, D& r) {
+  GatherQuads(&s[0].x.x, 4, idx, x.x, x.y, x.z, r);
+}
+GYROCOMP_LANES void GatherDampers(const LaneDamper* d, const std::uint32_t* idx, V3& v, V3& w) {
+  D pad;
+  GatherQuads(&d[0].v.x, 8, idx, v.x, v.y, v.z, pad);
+  GatherQuads(&d[0].w.x, 8, idx, w.x, w.y, w.z, pad);
+}
+
+// lubrication.h's fused forms, in the same operations.
+GYROCOMP_LANES V3 FusedMulAdd(const V3& a, D b, const V3& c) {
+  return {Fma(a.x, b, c.x), Fma(a.y, b, c.y), Fma(a.z, b, c.z)};
+}
+GYROCOMP_LANES D FusedDot(const V3& a, const V3& b) {
+  return Fma(a.z, b.z, Fma(a.y, b.y, Mul(a.x, b.x)));
+}
+GYROCOMP_LANES V3 FusedCross(const V3& a, const V3& b) {
+  return {Fms(a.y, b.z, Mul(a.z, b.y)), Fms(a.z, b.x, Mul(a.x, b.z)),
+          Fms(a.x, b.y, Mul(a.y, b.x))};
 }
 
 struct Columns {
@@ -169,11 +194,18 @@ GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, con
                                Gather(in.angular_velocity, b.i), Gather(in.angular_velocity, b.j),
                                ai, aj, n),
                Set(in.time_step));
-  c.rel = in.predict
-              ? SurfaceVelocity(Gather(in.damper_velocity, b.i), Gather(in.damper_velocity, b.j),
-                                Gather(in.damper_angular_velocity, b.i),
-                                Gather(in.damper_angular_velocity, b.j), ai, aj, n)
-              : Mul(c.slip, Set(1.0 / in.time_step));
+  if (!in.predict) {
+    c.rel = Mul(c.slip, Set(1.0 / in.time_step));
+  } else if (in.damper) {
+    V3 vi, wi, vj, wj;
+    GatherDampers(in.damper, b.i, vi, wi);
+    GatherDampers(in.damper, b.j, vj, wj);
+    c.rel = SurfaceVelocity(vi, vj, wi, wj, ai, aj, n);
+  } else {
+    c.rel = SurfaceVelocity(Gather(in.damper_velocity, b.i), Gather(in.damper_velocity, b.j),
+                            Gather(in.damper_angular_velocity, b.i),
+                            Gather(in.damper_angular_velocity, b.j), ai, aj, n);
+  }
   c.mass = Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
   c.p = LaneParams(in.params, in.material_count, in.material, b.i, b.j);
   const LawOutput out = HertzMindlinLanes(c, Gather(in.history, b.k));
@@ -195,13 +227,13 @@ GYROCOMP_LANES D SeriesPolynomial(D z) {
   const D z2 = Mul(z, z);
   const D z4 = Mul(z2, z2);
   const D z8 = Mul(z4, z4);
-  const D p01 = Add(Set(kSeries[0]), Mul(Set(kSeries[1]), z));
-  const D p23 = Add(Set(kSeries[2]), Mul(Set(kSeries[3]), z));
-  const D p45 = Add(Set(kSeries[4]), Mul(Set(kSeries[5]), z));
-  const D p67 = Add(Set(kSeries[6]), Mul(Set(kSeries[7]), z));
-  const D p89 = Add(Set(kSeries[8]), Mul(Set(kSeries[9]), z));
-  const D high = Add(Mul(Add(p45, Mul(p67, z2)), z4), Mul(p89, z8));
-  return Add(p01, Add(Mul(p23, z2), high));
+  const D p01 = Fma(Set(kSeries[1]), z, Set(kSeries[0]));
+  const D p23 = Fma(Set(kSeries[3]), z, Set(kSeries[2]));
+  const D p45 = Fma(Set(kSeries[5]), z, Set(kSeries[4]));
+  const D p67 = Fma(Set(kSeries[7]), z, Set(kSeries[6]));
+  const D p89 = Fma(Set(kSeries[9]), z, Set(kSeries[8]));
+  const D high = Fma(Fma(p67, z2, p45), z4, Mul(p89, z8));
+  return Add(p01, Fma(p23, z2, high));
 }
 
 // LogRatio (log_positive.h) in kLanes lanes, for lanes in its fast range
@@ -221,7 +253,7 @@ GYROCOMP_LANES D LogRatio(D a, D b) {
   e = Pick(e, Sub(e, Set(1.0)), below);
   const D s = Div(Sub(ma, mb), Add(ma, mb));
   const D p = SeriesPolynomial(Mul(s, s));
-  return Add(Mul(e, Set(kLn2High)), Add(Mul(Mul(Set(2.0), s), p), Mul(e, Set(kLn2Low))));
+  return Fma(e, Set(kLn2High), Fma(Mul(Set(2.0), s), p, Mul(e, Set(kLn2Low))));
 }
 
 // The geometry of a block's pairs.
@@ -238,8 +270,18 @@ GYROCOMP_LANES Geometry PairGeometry(const V3& xi, const V3& xj, D ri, D rj) {
 
 // Pairs the pre-pass found touching: geometry, then Hertz-Mindlin.
 GYROCOMP_LANES void ComputeContactBlock(const PairKernelInput& in, ContactBlock& b) {
-  const Geometry g = PairGeometry(Gather(in.position, b.i), Gather(in.position, b.j),
-                                  Gather(in.radius, b.i), Gather(in.radius, b.j));
+  V3 xi, xj;
+  D ri, rj;
+  if (in.site) {
+    GatherSites(in.site, b.i, xi, ri);
+    GatherSites(in.site, b.j, xj, rj);
+  } else {
+    xi = Gather(in.position, b.i);
+    xj = Gather(in.position, b.j);
+    ri = Gather(in.radius, b.i);
+    rj = Gather(in.radius, b.j);
+  }
+  const Geometry g = PairGeometry(xi, xj, ri, rj);
   const M contact = CmpGT(g.overlap, Zero());
   ContactLanes(in, b, g.n, g.overlap, g.r_star, g.ri, g.rj, contact);
   b.contact_mask &= (1 << b.count) - 1;
@@ -338,8 +380,12 @@ template <bool kSpill>
     __builtin_prefetch(&(spill ? in.spill.torque : in.torque)[j], 1);
     __builtin_prefetch(&in.velocity[j]);
     __builtin_prefetch(&in.angular_velocity[j]);
-    __builtin_prefetch(&in.damper_velocity[j]);
-    __builtin_prefetch(&in.damper_angular_velocity[j]);
+    if (in.damper) {
+      __builtin_prefetch(&in.damper[j]);
+    } else {
+      __builtin_prefetch(&in.damper_velocity[j]);
+      __builtin_prefetch(&in.damper_angular_velocity[j]);
+    }
   }
   int n = 0;
   for (int h = 0; h < hits.count; h += kLanes, ++n) {
@@ -374,34 +420,44 @@ struct FluidBlock {
 // and are zeroed, so that the row's partial sums can add all of them).
 GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
                                       const std::uint32_t* j, int count, FluidBlock& b) {
-  const Geometry g = PairGeometry(Broadcast(in.position[i]), Gather(in.position, j),
-                                  Set(in.radius[i]), Gather(in.radius, j));
+  const LaneSite& site_i = in.site[i];
+  V3 xj;
+  D rj;
+  GatherSites(in.site, j, xj, rj);
+  const Geometry g = PairGeometry(Broadcast(site_i.x), xj, Set(site_i.radius), rj);
   const LubricationParams& lub = in.lubrication;
   const D gap = Negate(g.overlap);
   const D h_min = Set(lub.cutoff_min);
-  const D h_eff = Pick(h_min, gap, CmpGT(gap, h_min));
+  const D h_eff = Max(gap, h_min);  // EffectiveGap's test, one instruction
   const D half_gap = Mul(Set(0.5), h_eff);
   const D ai = Add(g.ri, half_gap);
   const D aj = Add(g.rj, half_gap);
-  const V3 rel = SurfaceVelocity(Broadcast(in.damper_velocity[i]), Gather(in.damper_velocity, j),
-                                 Broadcast(in.damper_angular_velocity[i]),
-                                 Gather(in.damper_angular_velocity, j), ai, aj, g.n);
+  const LaneDamper& damper_i = in.damper[i];
+  V3 vj, wj;
+  GatherDampers(in.damper, j, vj, wj);
+  // lubrication.h's LubricationSurfaceVelocity.
+  const V3 rel = Sub(Sub(Broadcast(damper_i.v), vj),
+                     FusedCross(FusedMulAdd(Broadcast(damper_i.w), ai, Mul(wj, aj)), g.n));
   // Beyond h_max the force is zero (and still added, as the scalar loop
   // does); so are the idle lanes.
   const M active = And(CmpNGE(gap, Set(lub.cutoff_max)), CmpLT(LaneIndex(), Set(count)));
 
   const double six_pi_eta = 6.0 * std::numbers::pi * lub.viscosity;
   const D minus_six_pi_eta_r = Mul(Set(-six_pi_eta), g.r_star);
-  const D dh_dt = Dot(rel, g.n);
-  const V3 squeeze = Mul(g.n, Div(Mul(Mul(minus_six_pi_eta_r, g.r_star), dh_dt), h_eff));
+  const D dh_dt = FusedDot(rel, g.n);
+  const D squeeze = Div(Mul(Mul(minus_six_pi_eta_r, g.r_star), dh_dt), h_eff);
 
   const D zero = Zero();
-  D bracket = Add(Mul(Set(kEightFifteenths), LogRatio(g.r_star, h_eff)), Set(0.9588));
-  bracket = Pick(bracket, zero, CmpLT(bracket, zero));
-  const V3 vt = Sub(rel, Mul(g.n, dh_dt));
-  const V3 tangential = Pick(Zero3(), Mul(vt, Mul(minus_six_pi_eta_r, bracket)), active);
-  const V3 force = Pick(Zero3(), Add(squeeze, tangential), active);
-  const V3 torque = Cross(tangential, g.n);
+  D bracket = Fma(Set(kEightFifteenths), LogRatio(g.r_star, h_eff), Set(0.9588));
+  bracket = Max(zero, bracket);  // zero where bracket < 0, as the scalar test
+  const V3 vt = {Fnma(g.n.x, dh_dt, rel.x), Fnma(g.n.y, dh_dt, rel.y), Fnma(g.n.z, dh_dt, rel.z)};
+  const D coefficient = Mul(minus_six_pi_eta_r, bracket);
+  const V3 tangential = {MulKeep(vt.x, coefficient, active), MulKeep(vt.y, coefficient, active),
+                         MulKeep(vt.z, coefficient, active)};
+  const V3 force = {FmaKeep(g.n.x, squeeze, tangential.x, active),
+                    FmaKeep(g.n.y, squeeze, tangential.y, active),
+                    FmaKeep(g.n.z, squeeze, tangential.z, active)};
+  const V3 torque = FusedCross(tangential, g.n);
   Store(b.force, force);
   Store(b.torque_i, Mul(torque, ai));
   Store(b.torque_j, Mul(torque, aj));
@@ -565,8 +621,8 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
     fluid_count -= whole;
   };
   for (std::size_t i = row_begin; i < row_end; ++i) {
-    const V3 xi = Broadcast(in.position[i]);
-    const D ri = Set(in.radius[i]);
+    const V3 xi = Broadcast(in.site[i].x);
+    const D ri = Set(in.site[i].radius);
     const Ids row = Splat(static_cast<std::uint32_t>(i));
     const std::uint32_t row_end_entry = offsets[i + 1];
     const std::uint32_t end = in.sure_begin ? in.sure_begin[i] : row_end_entry;
@@ -580,8 +636,11 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
       const unsigned n = std::min<unsigned>(kLanes, end - k);
       alignas(32) std::uint32_t j[kLanes];
       const Ids jv = LoadPartners(partners + k, n, j);
-      const V3 d = Sub(xi, Gather(in.position, j));
-      const D rsum = Add(ri, Gather(in.radius, j));
+      V3 xj;
+      D rj;
+      GatherSites(in.site, j, xj, rj);
+      const V3 d = Sub(xi, xj);
+      const D rsum = Add(ri, rj);
       const D dist2 = Dot(d, d);
       const D range = Add(rsum, reach);
       const int real = (1 << n) - 1;
