@@ -163,6 +163,13 @@ def load_preset(preset: Union[str, os.PathLike, Mapping[str, Any], None] = None)
                                                   for v in seeds):
             problems.append(f"groups[{i}] ({group['name']}): 'seeds' must be a list of whole numbers "
                             "from 0 to 2**64 - 1 (left out: the base's seed)")
+        if "sizes" in group and (not isinstance(group["sizes"], list)
+                                 or not all(isinstance(v, str) for v in group["sizes"])):
+            problems.append(f"groups[{i}] ({group['name']}): 'sizes' must be a list of size names "
+                            "(left out: every size)")
+        if "set" in group and not isinstance(group["set"], dict):
+            problems.append(f"groups[{i}] ({group['name']}): 'set' must be a spec fragment such as "
+                            "{'gyratory': {'tilt_deg': 0}}")
     sizes = data.get("sizes")
     if not isinstance(sizes, dict) or not sizes:
         problems.append("'sizes' must map a size name to {'description': ..., 'base': {gyratory spec}}")
@@ -172,16 +179,7 @@ def load_preset(preset: Union[str, os.PathLike, Mapping[str, Any], None] = None)
             problems.append(f"sizes.{name}.base must be a job spec with a 'gyratory' scene")
             continue
         load_spec(size["base"])  # raises InvalidSpec naming the bad field
-    for i, group in enumerate(groups):
-        if isinstance(group, dict) and "sizes" in group and (
-                not isinstance(group["sizes"], list) or not all(isinstance(v, str) for v in group["sizes"])):
-            problems.append(f"groups[{i}] ({group.get('name')}): 'sizes' must be a list of size names "
-                            "(left out: every size)")
-        if isinstance(group, dict) and "set" in group and not isinstance(group["set"], dict):
-            problems.append(f"groups[{i}] ({group.get('name')}): 'set' must be a spec fragment such as "
-                            "{'gyratory': {'tilt_deg': 0}}")
-    for name, size in sizes.items():
-        for k, adjust in enumerate(size.get("adjust", []) if isinstance(size, dict) else []):
+        for k, adjust in enumerate(size.get("adjust", [])):
             if (not isinstance(adjust, dict) or not isinstance(adjust.get("set"), dict)
                     or not isinstance(adjust.get("pressures_kpa"), list) or not adjust["pressures_kpa"]
                     or not all(isinstance(v, (int, float)) for v in adjust["pressures_kpa"])):

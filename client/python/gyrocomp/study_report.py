@@ -159,8 +159,7 @@ def caption(manifest: Manifest, runs: Sequence[StudyRun]) -> str:
     seed_words = (f"seeds {', '.join(map(str, seeds))}" if seeds else "no runs") + (
         " (band: mean ± SE of the seeds)" if bands else "")
     starts = [_start(r) for r in shown]
-    window = (f"scored on t >= fit_start = {min(starts):.3g}" + (f"-{max(starts):.3g}" if max(starts) > min(starts)
-              else "") + " s (after the loading)") if starts else ""
+    window = f"scored on t >= fit_start = {_span(starts)} (after the loading)" if starts else ""
     return "; ".join(w for w in (f"study {manifest.study}, {size}", stiffness, seed_words, window) if w)
 
 
@@ -444,13 +443,18 @@ def _by(runs: Sequence[StudyRun], level: int, x: str, y: str = "solid_fraction")
     return out
 
 
+def _span(starts: Sequence[float]) -> str:
+    """The runs' fit_start: one value, or the range they cover."""
+    low, high = min(starts), max(starts)
+    return f"{low:.3g} s" if high == low else f"{low:.3g}-{high:.3g} s"
+
+
 def _window_words(runs: Sequence[StudyRun]) -> str:
     starts = [_start(r) for r in _replicates(runs)]
     if not starts:
         return "no runs"
     seeds = sorted({int(_seed(r)) for r in _replicates(runs)})
-    span = f"{min(starts):.3g} s" if max(starts) == min(starts) else f"{min(starts):.3g}-{max(starts):.3g} s"
-    return (f"scored on t >= fit_start of each run (the end of the loading transient: {span}), "
+    return (f"scored on t >= fit_start of each run (the end of the loading transient: {_span(starts)}), "
             f"seeds {', '.join(map(str, seeds))}")
 
 
@@ -754,7 +758,7 @@ FORMULAS = {
 
 
 def summary(manifest: Manifest, runs: Sequence[StudyRun], found: Sequence[Finding], files: Sequence[str],
-            controls: Sequence[StudyRun] = ()) -> str:
+            controls: Sequence[StudyRun] = (), compared: Optional[dict[str, Any]] = None) -> str:
     """summary.md: the size, the figures, the findings, the runs, the fits."""
     ok = [r for r in runs if r.ok]
     base = manifest.base.get("gyratory", {})
@@ -812,7 +816,9 @@ def summary(manifest: Manifest, runs: Sequence[StudyRun], found: Sequence[Findin
                   "Runs that change one thing of a study point (same spec and seed otherwise); they are no "
                   "replicates and stay out of the figures' families and the findings, but for the upright mold "
                   "in F1.", ""]
-        lines += [_control_words(g, c, manifest.preset) for g, c in control_comparisons(runs, controls).items()]
+        if compared is None:
+            compared = control_comparisons(runs, controls)
+        lines += [_control_words(g, c, manifest.preset) for g, c in compared.items()]
     adjust = manifest.preset.get("sizes", {}).get(manifest.size, {}).get("adjust", [])
     if adjust:
         lines += ["", "Points adjusted at this size: " + "; ".join(
@@ -880,13 +886,14 @@ def write_report(manifest: Manifest, runs: Sequence[StudyRun], out_dir: str | os
     if controls:
         files.append(figure_controls(os.path.join(out, "figC_controls.png"), manifest, runs, controls))
     found = findings(runs, tolerance, controls)
-    text = summary(manifest, runs, found, files, controls)
+    compared = control_comparisons(runs, controls)
+    text = summary(manifest, runs, found, files, controls, compared)
     with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as file:
         file.write(text)
     with open(os.path.join(out, "findings.json"), "w", encoding="utf-8") as file:
         json.dump(_jsonable({"study": manifest.study, "size": manifest.size, "tolerance": tolerance,
                              "findings": [dataclasses.asdict(f) for f in found],
-                             "controls": control_comparisons(runs, controls)}), file, indent=2)
+                             "controls": compared}), file, indent=2)
         file.write("\n")
     return files + [os.path.join(out, "summary.md"), os.path.join(out, "findings.json")]
 
