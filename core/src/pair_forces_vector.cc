@@ -82,6 +82,13 @@ struct FluidHits {
   FluidHits() { std::fill(lanes, lanes + kFluidChunk / kLanes, kLanes); }
 };
 
+// A chunk's lubrication results: the blocks' lane l of pair h at h.
+struct FluidResults {
+  alignas(64) double force[3][kFluidChunk];
+  alignas(64) double torque_i[3][kFluidChunk];
+  alignas(64) double torque_j[3][kFluidChunk];
+};
+
 // The contact stream's running row and totals, carried from block to block.
 struct ContactSum {
   std::size_t row = SIZE_MAX;
@@ -343,6 +350,8 @@ GYROCOMP_LANES Ids LoadPartners(const std::uint32_t* partners, unsigned n, std::
   return _mm_load_si128(reinterpret_cast<const __m128i*>(j));
 }
 
+namespace lanes_base = avx2_lanes;
+#include "twin_lanes.inc"
 #include "pair_lanes.inc"
 
 // Dry: a pre-pass tests each list entry's range without a data-dependent
@@ -544,6 +553,8 @@ GYROCOMP_LANES Ids LoadPartners(const std::uint32_t* partners, unsigned n, std::
   return v;
 }
 
+namespace lanes_base = avx512_lanes;
+#include "twin_lanes.inc"
 #include "pair_lanes.inc"
 
 #undef GYROCOMP_LANES

@@ -9,74 +9,36 @@
 // (doubles), GatherQuads (32-byte records), GatherParams, Load and Store;
 // PartnerLoads, PartnerShares and AddShare for the lubrication partners;
 // and for the pre-pass's indices Ids, kIdsStored, LoadPartners, EntryIds,
-// Splat, StoreIds and StoreSelected. Each lane does the operations of
-// hertz_mindlin.h and lubrication.h in their order, fused multiply-adds
-// only where those write std::fma (the file is built with
-// -ffp-contract=off, so the compiler fuses nothing else), and the results
-// are added serially in the order pair_kernel.h gives, so every width gives
-// the scalar loops' bits. No include guard: included twice.
+// Splat, StoreIds and StoreSelected; and, from twin_lanes.inc, the
+// namespace `twin`: the lubrication block at twice the width. Each lane
+// does the operations of hertz_mindlin.h and lubrication.h in their order,
+// fused multiply-adds only where those write std::fma (the file is built
+// with -ffp-contract=off, so the compiler fuses nothing else), and the
+// results are added serially in the order pair_kernel.h gives, so every
+// width gives the scalar loops' bits. No include guard: included twice.
 
-struct V3 {
-  D x, y, z;
-};
+#include "lane_vectors.inc"
 
-GYROCOMP_LANES V3 Add(const V3& a, const V3& b) {
-  return {Add(a.x, b.x), Add(a.y, b.y), Add(a.z, b.z)};
+// A lubrication block's rows: one, its particle broadcast to every lane.
+GYROCOMP_LANES void BlockRows(const PairKernelInput& in, const std::uint32_t* row,
+                              const int* lanes, BlockRow& r) {
+  const std::size_t i = row[0];
+  r.x = Broadcast(in.site[i].x);
+  r.radius = Set(in.site[i].radius);
+  r.v = Broadcast(in.damper[i].v);
+  r.w = Broadcast(in.damper[i].w);
+  r.real = CmpLT(LaneIndex(), Set(lanes[0]));
 }
-GYROCOMP_LANES V3 Sub(const V3& a, const V3& b) {
-  return {Sub(a.x, b.x), Sub(a.y, b.y), Sub(a.z, b.z)};
-}
-GYROCOMP_LANES V3 Mul(const V3& a, D s) { return {Mul(a.x, s), Mul(a.y, s), Mul(a.z, s)}; }
-GYROCOMP_LANES D Dot(const V3& a, const V3& b) {
-  return Add(Add(Mul(a.x, b.x), Mul(a.y, b.y)), Mul(a.z, b.z));
-}
-GYROCOMP_LANES V3 Cross(const V3& a, const V3& b) {
-  return {Sub(Mul(a.y, b.z), Mul(a.z, b.y)), Sub(Mul(a.z, b.x), Mul(a.x, b.z)),
-          Sub(Mul(a.x, b.y), Mul(a.y, b.x))};
-}
-GYROCOMP_LANES V3 Pick(const V3& a, const V3& b, M mask) {
-  return {Pick(a.x, b.x, mask), Pick(a.y, b.y, mask), Pick(a.z, b.z, mask)};
-}
-GYROCOMP_LANES V3 Zero3() { return {Zero(), Zero(), Zero()}; }
-GYROCOMP_LANES V3 Broadcast(const Vec3& v) { return {Set(v.x), Set(v.y), Set(v.z)}; }
+
+#include "fluid_lanes.inc"
+
 GYROCOMP_LANES V3 Gather(const Vec3* a, const std::uint32_t* idx) {
   V3 v;
   GatherColumns(a, idx, v.x, v.y, v.z);
   return v;
 }
 
-// Position and radius, and the damper velocities, from the packed records
-// (lane_records.h): the same values as the four arrays' gathers.
-GYROCOMP_LANES void GatherSites(const LaneSite* s, const std::uint32_t* idx, V3& x, D& r) {
-  GatherQuads(&s[0].x.x, 4, idx, x.x, x.y, x.z, r);
-}
-GYROCOMP_LANES void GatherDampers(const LaneDamper* d, const std::uint32_t* idx, V3& v, V3& w) {
-  D pad;
-  GatherQuads(&d[0].v.x, 8, idx, v.x, v.y, v.z, pad);
-  GatherQuads(&d[0].w.x, 8, idx, w.x, w.y, w.z, pad);
-}
 
-// lubrication.h's fused forms, in the same operations.
-GYROCOMP_LANES V3 FusedMulAdd(const V3& a, D b, const V3& c) {
-  return {Fma(a.x, b, c.x), Fma(a.y, b, c.y), Fma(a.z, b, c.z)};
-}
-GYROCOMP_LANES D FusedDot(const V3& a, const V3& b) {
-  return Fma(a.z, b.z, Fma(a.y, b.y, Mul(a.x, b.x)));
-}
-GYROCOMP_LANES V3 FusedCross(const V3& a, const V3& b) {
-  return {Fms(a.y, b.z, Mul(a.z, b.y)), Fms(a.z, b.x, Mul(a.x, b.z)),
-          Fms(a.x, b.y, Mul(a.y, b.x))};
-}
-
-struct Columns {
-  alignas(64) double x[kLanes], y[kLanes], z[kLanes];
-};
-GYROCOMP_LANES void Store(Columns& c, const V3& v) {
-  Store(c.x, v.x);
-  Store(c.y, v.y);
-  Store(c.z, v.z);
-}
-inline Vec3 Lane(const Columns& c, int l) { return {c.x[l], c.y[l], c.z[l]}; }
 
 // Up to kLanes touching pairs, computed together, then added in order.
 struct ContactBlock {
@@ -221,52 +183,6 @@ GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, con
   Store(b.history, out.history);
 }
 
-// log_positive.h's SeriesPolynomial in kLanes lanes, its operations in its order.
-GYROCOMP_LANES D SeriesPolynomial(D z) {
-  using namespace log_positive;
-  const D z2 = Mul(z, z);
-  const D z4 = Mul(z2, z2);
-  const D z8 = Mul(z4, z4);
-  const D p01 = Fma(Set(kSeries[1]), z, Set(kSeries[0]));
-  const D p23 = Fma(Set(kSeries[3]), z, Set(kSeries[2]));
-  const D p45 = Fma(Set(kSeries[5]), z, Set(kSeries[4]));
-  const D p67 = Fma(Set(kSeries[7]), z, Set(kSeries[6]));
-  const D p89 = Fma(Set(kSeries[9]), z, Set(kSeries[8]));
-  const D high = Fma(Fma(p67, z2, p45), z4, Mul(p89, z8));
-  return Add(p01, Fma(p23, z2, high));
-}
-
-// LogRatio (log_positive.h) in kLanes lanes, for lanes in its fast range
-// (a and b positive normal numbers, as R* and h_eff always are).
-GYROCOMP_LANES D LogRatio(D a, D b) {
-  using namespace log_positive;
-  D ma, ea, mb, eb;
-  SplitExponent(a, ma, ea);
-  SplitExponent(b, mb, eb);
-  D e = Sub(ea, eb);
-  const D sqrt2 = Set(kSqrt2);
-  const M above = CmpGT(ma, Mul(sqrt2, mb));
-  const M below = CmpGT(mb, Mul(sqrt2, ma));  // never with above
-  mb = Pick(mb, Mul(mb, Set(2.0)), above);
-  e = Pick(e, Add(e, Set(1.0)), above);
-  ma = Pick(ma, Mul(ma, Set(2.0)), below);
-  e = Pick(e, Sub(e, Set(1.0)), below);
-  const D s = Div(Sub(ma, mb), Add(ma, mb));
-  const D p = SeriesPolynomial(Mul(s, s));
-  return Fma(e, Set(kLn2High), Fma(Mul(Set(2.0), s), p, Mul(e, Set(kLn2Low))));
-}
-
-// The geometry of a block's pairs.
-struct Geometry {
-  V3 n;
-  D overlap, r_star, ri, rj;
-};
-GYROCOMP_LANES Geometry PairGeometry(const V3& xi, const V3& xj, D ri, D rj) {
-  const V3 d = Sub(xi, xj);
-  const D rsum = Add(ri, rj);
-  const D dist = Sqrt(Dot(d, d));
-  return {Mul(d, Div(Set(1.0), dist)), Sub(rsum, dist), Div(Mul(ri, rj), rsum), ri, rj};
-}
 
 // Pairs the pre-pass found touching: geometry, then Hertz-Mindlin.
 GYROCOMP_LANES void ComputeContactBlock(const PairKernelInput& in, ContactBlock& b) {
@@ -410,89 +326,48 @@ template <bool kSpill>
   hits.count = 0;
 }
 
-// The lubrication results of up to kLanes pairs of one row.
-struct FluidBlock {
-  Columns force, torque_i, torque_j;
-};
 
-// Lubrication (lubrication.h, LubricationPairForce) for up to kLanes pairs
-// of row i (partners j, `count` of them; the other lanes repeat the first
-// and are zeroed, so that the row's partial sums can add all of them).
-GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, std::size_t i,
-                                      const std::uint32_t* j, int count, FluidBlock& b) {
-  const LaneSite& site_i = in.site[i];
-  V3 xj;
-  D rj;
-  GatherSites(in.site, j, xj, rj);
-  const Geometry g = PairGeometry(Broadcast(site_i.x), xj, Set(site_i.radius), rj);
-  const LubricationParams& lub = in.lubrication;
-  const D gap = Negate(g.overlap);
-  const D h_min = Set(lub.cutoff_min);
-  const D h_eff = Max(gap, h_min);  // EffectiveGap's test, one instruction
-  const D half_gap = Mul(Set(0.5), h_eff);
-  const D ai = Add(g.ri, half_gap);
-  const D aj = Add(g.rj, half_gap);
-  const LaneDamper& damper_i = in.damper[i];
-  V3 vj, wj;
-  GatherDampers(in.damper, j, vj, wj);
-  // lubrication.h's LubricationSurfaceVelocity.
-  const V3 rel = Sub(Sub(Broadcast(damper_i.v), vj),
-                     FusedCross(FusedMulAdd(Broadcast(damper_i.w), ai, Mul(wj, aj)), g.n));
-  // Beyond h_max the force is zero (and still added, as the scalar loop
-  // does); so are the idle lanes.
-  const M active = And(CmpNGE(gap, Set(lub.cutoff_max)), CmpLT(LaneIndex(), Set(count)));
-
-  const double six_pi_eta = 6.0 * std::numbers::pi * lub.viscosity;
-  const D minus_six_pi_eta_r = Mul(Set(-six_pi_eta), g.r_star);
-  const D dh_dt = FusedDot(rel, g.n);
-  const D squeeze = Div(Mul(Mul(minus_six_pi_eta_r, g.r_star), dh_dt), h_eff);
-
-  const D zero = Zero();
-  D bracket = Fma(Set(kEightFifteenths), LogRatio(g.r_star, h_eff), Set(0.9588));
-  bracket = Max(zero, bracket);  // zero where bracket < 0, as the scalar test
-  const V3 vt = {Fnma(g.n.x, dh_dt, rel.x), Fnma(g.n.y, dh_dt, rel.y), Fnma(g.n.z, dh_dt, rel.z)};
-  const D coefficient = Mul(minus_six_pi_eta_r, bracket);
-  const V3 tangential = {MulKeep(vt.x, coefficient, active), MulKeep(vt.y, coefficient, active),
-                         MulKeep(vt.z, coefficient, active)};
-  const V3 force = {FmaKeep(g.n.x, squeeze, tangential.x, active),
-                    FmaKeep(g.n.y, squeeze, tangential.y, active),
-                    FmaKeep(g.n.z, squeeze, tangential.z, active)};
-  const V3 torque = FusedCross(tangential, g.n);
-  Store(b.force, force);
-  Store(b.torque_i, Mul(torque, ai));
-  Store(b.torque_j, Mul(torque, aj));
-}
-
-// The lubrication blocks of a chunk, all of them, then each one's forces
+// The lubrication blocks of a chunk, all of them (two at a time, twin's
+// interleaved lanes, where the chunk has two left), then each one's forces
 // added to its row's partial sums (four at a time: lanes l and l + 4 go to
 // sum l, in that order) and, lane by lane, to the partners' loads.
 template <bool kSpill>
 [[gnu::noinline]] void ComputeFluidHits(const PairKernelInput& in, FluidHits<kLanes>& hits,
                                         FluidSum& sum) {
-  FluidBlock blocks[kFluidChunk / kLanes];
+  FluidResults results;
   const int n = hits.count / kLanes;
-  for (int b = 0; b < n; ++b) {
-    ComputeFluidBlock(in, hits.row[b * kLanes], &hits.j[b * kLanes], hits.lanes[b], blocks[b]);
+  int b = 0;
+  for (; b + 1 < n; b += 2) {
+    const std::size_t h = static_cast<std::size_t>(b) * kLanes;
+    twin::ComputeFluidBlock(in, &hits.row[h], &hits.lanes[b], &hits.j[h], results, h);
+  }
+  for (; b < n; ++b) {
+    const std::size_t h = static_cast<std::size_t>(b) * kLanes;
+    ComputeFluidBlock(in, &hits.row[h], &hits.lanes[b], &hits.j[h], results, h);
   }
   FluidLoad* __restrict fluid = in.fluid;
   FluidLoad* __restrict spill_fluid = in.spill.fluid;
   RowSums row_sums = LoadRowSums(sum);
-  for (int b = 0; b < n; ++b) {
-    const FluidBlock& block = blocks[b];
-    const std::size_t i = hits.row[b * kLanes];
+  for (b = 0; b < n; ++b) {
+    const std::size_t h = static_cast<std::size_t>(b) * kLanes;
+    const std::size_t i = hits.row[h];
     if (i != sum.row) {
       if (sum.row != SIZE_MAX) AddRowSums(fluid, sum.row, row_sums);
       row_sums = ZeroRowSums();
       sum.row = i;
     }
+    const double* const force[3] = {results.force[0] + h, results.force[1] + h,
+                                    results.force[2] + h};
+    const double* const torque_i[3] = {results.torque_i[0] + h, results.torque_i[1] + h,
+                                       results.torque_i[2] + h};
     for (int q = 0; q < kLanes; q += kRowSums) {
-      AddToRowSums(row_sums, block.force.x + q, block.force.y + q, block.force.z + q,
-                   block.torque_i.x + q, block.torque_i.y + q, block.torque_i.z + q);
+      AddToRowSums(row_sums, force[0] + q, force[1] + q, force[2] + q, torque_i[0] + q,
+                   torque_i[1] + q, torque_i[2] + q);
     }
-    const std::uint32_t* j = &hits.j[b * kLanes];
+    const std::uint32_t* j = &hits.j[h];
     PartnerLoads shares;
-    PartnerShares(block.force.x, block.force.y, block.force.z, block.torque_j.x, block.torque_j.y,
-                  block.torque_j.z, shares);
+    PartnerShares(force[0], force[1], force[2], results.torque_j[0] + h, results.torque_j[1] + h,
+                  results.torque_j[2] + h, shares);
     for (int l = 0; l < hits.lanes[b]; ++l) {
       const bool spill = kSpill && j[l] >= in.spill.from;
       AddShare((spill ? spill_fluid : fluid)[j[l]], shares, l);
