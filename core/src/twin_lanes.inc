@@ -6,8 +6,8 @@
 // window holds little more than one block, so one block at a time waits on
 // it: two interleaved ran the wet step 4-5% faster (N = 5000, 100 cP: 155
 // against 162 ns per particle-step at eight lanes, 240 against 250 at
-// four). Each lane does the
-// same operations as at the base width: the same bits.
+// four). Each lane does the same operations as at the base width: the
+// same bits.
 //
 // The includer defines the base width's D, M, kLanes and primitives, and
 // `lanes_base`, its namespace. No include guard: included once per width.
