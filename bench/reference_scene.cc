@@ -242,6 +242,7 @@ struct SceneOptions {
   bool scalar_kernel = false;  // the scalar pair loop instead of the vector one
   int lanes = 0;               // the vector loop's lanes: 0 widest, 4 AVX2, 8 AVX-512
   double viscosity = 0.0;  // Pa s; > 0: lubrication with cut-offs 1 and 0.1 mean diameters
+  bool lubrication_single = false;  // the pair lubrication law in float (a knob)
   // Geometry of the decks: zcylinder 0.020 0. 0. and zplane 0.0.
   double mold_radius = 0.020;  // m
   // Material of the decks, particles and walls alike.
@@ -307,7 +308,7 @@ std::unique_ptr<core::Simulation> BuildScene(const Bed& bed, const SceneOptions&
   config.vector_lanes = o.lanes;
   if (o.viscosity > 0.0) {
     // The reference bed's mean diameter is 2 mm.
-    config.lubrication = {o.viscosity, 2e-3, 2e-4, false};
+    config.lubrication = {o.viscosity, 2e-3, 2e-4, false, o.lubrication_single};
   }
   auto sim = std::make_unique<core::Simulation>(std::move(materials), config);
   for (const BedParticle& p : bed.particles) {
@@ -532,7 +533,7 @@ void PrintHeader(const Bed& bed, const SceneOptions& o, const GeometryCheck& g) 
   std::printf(
       "# warm-up %d steps untimed, then %d timed steps, %d repeat(s), %d thread(s)%s, %s pair "
       "loop\n",
-      o.warmup_steps, o.steps, o.repeats, o.threads, o.viscosity > 0.0 ? ", lubrication on" : "",
+      o.warmup_steps, o.steps, o.repeats, o.threads, o.viscosity > 0.0 ? (o.lubrication_single ? ", lubrication on (single precision)" : ", lubrication on") : "",
       !vector      ? "scalar"
       : lanes == 8 ? "AVX-512 (8 lanes)"
                    : "AVX2 (4 lanes)");
@@ -622,6 +623,8 @@ int main(int argc, char** argv) {
                  "8 AVX-512 (4 where the CPU lacks it)")
       ->capture_default_str()
       ->check(CLI::IsMember({0, 4, 8}));
+  app.add_flag("--lubrication-single", o.lubrication_single,
+               "The pair lubrication law in single precision (lubrication_single.h; a knob)");
   app.add_option("--viscosity", o.viscosity, "Interstitial fluid viscosity, Pa s (0: dry)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);

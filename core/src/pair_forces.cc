@@ -5,6 +5,8 @@
 #include "gyrocomp/core/simulation.h"
 #include "pair_kernel.h"
 
+#include "gyrocomp/core/lubrication_single.h"
+
 namespace gyrocomp::core {
 
 void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, ForceSink& sink) {
@@ -105,7 +107,16 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
         ClearTangentialHistory(history[k]);
       }
 
-      if (fluid) {
+      if (fluid && lub.single_precision) {
+        const LubricationPairLoad f =
+            LubricationPairForceSingle(d, ri, rj, vd[i] - vd[j], wd[i], wd[j], lub);
+        FluidLoad& load_j = (j < spill_from ? fluid_load : spill_fluid_load)[j];
+        fluid_force_i[lane] += f.force;
+        load_j.force -= f.force;
+        fluid_torque_i[lane] += f.torque_i;
+        load_j.torque += f.torque_j;
+        lane = (lane + 1) & 3;
+      } else if (fluid) {
         const double h = -overlap;
         const double h_eff = EffectiveGap(h, lub);
         const double ai = ri + 0.5 * h_eff;

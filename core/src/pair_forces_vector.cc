@@ -12,6 +12,7 @@
 #include "pair_kernel.h"
 
 #include "gyrocomp/core/log_positive.h"
+#include "gyrocomp/core/lubrication_single.h"
 
 #include <algorithm>
 #include <bit>
@@ -352,6 +353,58 @@ GYROCOMP_LANES Ids LoadPartners(const std::uint32_t* partners, unsigned n, std::
 
 namespace lanes_base = avx2_lanes;
 #include "twin_lanes.inc"
+// The single-precision lubrication block's float lanes: eight, two blocks.
+namespace single {
+using F = __m256;
+using FM = __m256;  // all bits set in a lane where true
+GYROCOMP_LANES F Add(F a, F b) { return _mm256_add_ps(a, b); }
+GYROCOMP_LANES F Sub(F a, F b) { return _mm256_sub_ps(a, b); }
+GYROCOMP_LANES F Mul(F a, F b) { return _mm256_mul_ps(a, b); }
+GYROCOMP_LANES F Div(F a, F b) { return _mm256_div_ps(a, b); }
+GYROCOMP_LANES F Fma(F a, F b, F c) { return _mm256_fmadd_ps(a, b, c); }
+GYROCOMP_LANES F Fms(F a, F b, F c) { return _mm256_fmsub_ps(a, b, c); }
+GYROCOMP_LANES F Fnma(F a, F b, F c) { return _mm256_fnmadd_ps(a, b, c); }
+GYROCOMP_LANES F MulKeep(F a, F b, FM m) { return _mm256_and_ps(_mm256_mul_ps(a, b), m); }
+GYROCOMP_LANES F FmaKeep(F a, F b, F c, FM m) { return _mm256_and_ps(_mm256_fmadd_ps(a, b, c), m); }
+GYROCOMP_LANES F Sqrt(F a) { return _mm256_sqrt_ps(a); }
+GYROCOMP_LANES F Max(F a, F b) { return _mm256_max_ps(a, b); }
+GYROCOMP_LANES F Negate(F a) { return _mm256_xor_ps(a, _mm256_set1_ps(-0.0f)); }
+GYROCOMP_LANES F Set(float a) { return _mm256_set1_ps(a); }
+GYROCOMP_LANES F Zero() { return _mm256_setzero_ps(); }
+GYROCOMP_LANES FM CmpGT(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
+GYROCOMP_LANES FM CmpNGE(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_NGE_UQ); }
+GYROCOMP_LANES FM And(FM a, FM b) { return _mm256_and_ps(a, b); }
+GYROCOMP_LANES F Pick(F a, F b, FM m) { return _mm256_blendv_ps(a, b, m); }
+// x = 2^e m, m in [1, 2), as lubrication_single.h splits it.
+GYROCOMP_LANES void SplitExponent(F x, F& m, F& e) {
+  using namespace log_single;
+  const __m256i bits = _mm256_castps_si256(x);
+  m = _mm256_castsi256_ps(
+      _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(static_cast<int>(kMantissaBits))),
+                      _mm256_set1_epi32(static_cast<int>(kExponentOfOne))));
+  e = Sub(_mm256_castsi256_ps(_mm256_or_si256(_mm256_srli_epi32(bits, 23),
+                                              _mm256_set1_epi32(static_cast<int>(kTwoPow23Bits)))),
+          Set(kTwoPow23PlusBias));
+}
+// Twin's two blocks of doubles as one vector of floats (rounded to
+// nearest, as static_cast<float> rounds), and back (exactly).
+GYROCOMP_LANES F Narrow(twin::D a) {
+  return _mm256_set_m128(_mm256_cvtpd_ps(a.hi), _mm256_cvtpd_ps(a.lo));
+}
+GYROCOMP_LANES twin::D Widen(F a) {
+  return {_mm256_cvtps_pd(_mm256_castps256_ps128(a)), _mm256_cvtps_pd(_mm256_extractf128_ps(a, 1))};
+}
+// The lanes of the two blocks that hold pairs.
+GYROCOMP_LANES FM RealLanes(const int* lanes) {
+  const F count = _mm256_set_ps(static_cast<float>(lanes[1]), static_cast<float>(lanes[1]),
+                                static_cast<float>(lanes[1]), static_cast<float>(lanes[1]),
+                                static_cast<float>(lanes[0]), static_cast<float>(lanes[0]),
+                                static_cast<float>(lanes[0]), static_cast<float>(lanes[0]));
+  return _mm256_cmp_ps(_mm256_set_ps(3.0f, 2.0f, 1.0f, 0.0f, 3.0f, 2.0f, 1.0f, 0.0f), count,
+                       _CMP_LT_OQ);
+}
+#include "fluid_lanes_single.inc"
+}  // namespace single
 #include "pair_lanes.inc"
 
 // Dry: a pre-pass tests each list entry's range without a data-dependent
@@ -555,6 +608,56 @@ GYROCOMP_LANES Ids LoadPartners(const std::uint32_t* partners, unsigned n, std::
 
 namespace lanes_base = avx512_lanes;
 #include "twin_lanes.inc"
+// The single-precision lubrication block's float lanes: sixteen, two blocks.
+namespace single {
+using F = __m512;
+using FM = __mmask16;  // bit l set where lane l is true
+GYROCOMP_LANES F Add(F a, F b) { return _mm512_add_ps(a, b); }
+GYROCOMP_LANES F Sub(F a, F b) { return _mm512_sub_ps(a, b); }
+GYROCOMP_LANES F Mul(F a, F b) { return _mm512_mul_ps(a, b); }
+GYROCOMP_LANES F Div(F a, F b) { return _mm512_div_ps(a, b); }
+GYROCOMP_LANES F Fma(F a, F b, F c) { return _mm512_fmadd_ps(a, b, c); }
+GYROCOMP_LANES F Fms(F a, F b, F c) { return _mm512_fmsub_ps(a, b, c); }
+GYROCOMP_LANES F Fnma(F a, F b, F c) { return _mm512_fnmadd_ps(a, b, c); }
+GYROCOMP_LANES F MulKeep(F a, F b, FM m) { return _mm512_maskz_mul_ps(m, a, b); }
+GYROCOMP_LANES F FmaKeep(F a, F b, F c, FM m) { return _mm512_maskz_fmadd_ps(m, a, b, c); }
+GYROCOMP_LANES F Sqrt(F a) { return _mm512_sqrt_ps(a); }
+GYROCOMP_LANES F Max(F a, F b) { return _mm512_max_ps(a, b); }
+GYROCOMP_LANES F Negate(F a) { return _mm512_xor_ps(a, _mm512_set1_ps(-0.0f)); }
+GYROCOMP_LANES F Set(float a) { return _mm512_set1_ps(a); }
+GYROCOMP_LANES F Zero() { return _mm512_setzero_ps(); }
+GYROCOMP_LANES FM CmpGT(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
+GYROCOMP_LANES FM CmpNGE(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_NGE_UQ); }
+GYROCOMP_LANES FM And(FM a, FM b) { return _kand_mask16(a, b); }
+GYROCOMP_LANES F Pick(F a, F b, FM m) { return _mm512_mask_blend_ps(m, a, b); }
+// x = 2^e m, m in [1, 2), as lubrication_single.h splits it.
+GYROCOMP_LANES void SplitExponent(F x, F& m, F& e) {
+  using namespace log_single;
+  const __m512i bits = _mm512_castps_si512(x);
+  m = _mm512_castsi512_ps(
+      _mm512_or_si512(_mm512_and_si512(bits, _mm512_set1_epi32(static_cast<int>(kMantissaBits))),
+                      _mm512_set1_epi32(static_cast<int>(kExponentOfOne))));
+  e = Sub(_mm512_castsi512_ps(_mm512_or_si512(_mm512_srli_epi32(bits, 23),
+                                              _mm512_set1_epi32(static_cast<int>(kTwoPow23Bits)))),
+          Set(kTwoPow23PlusBias));
+}
+// Twin's two blocks of doubles as one vector of floats (rounded to
+// nearest, as static_cast<float> rounds), and back (exactly).
+GYROCOMP_LANES F Narrow(twin::D a) {
+  return _mm512_insertf32x8(_mm512_castps256_ps512(_mm512_cvtpd_ps(a.lo)), _mm512_cvtpd_ps(a.hi),
+                            1);
+}
+GYROCOMP_LANES twin::D Widen(F a) {
+  return {_mm512_cvtps_pd(_mm512_castps512_ps256(a)), _mm512_cvtps_pd(_mm512_extractf32x8_ps(a, 1))};
+}
+// The lanes of the two blocks that hold pairs.
+GYROCOMP_LANES FM RealLanes(const int* lanes) {
+  const __mmask16 low = static_cast<__mmask16>((1u << lanes[0]) - 1u);
+  const __mmask16 high = static_cast<__mmask16>(((1u << lanes[1]) - 1u) << 8);
+  return static_cast<FM>(low | high);
+}
+#include "fluid_lanes_single.inc"
+}  // namespace single
 #include "pair_lanes.inc"
 
 #undef GYROCOMP_LANES

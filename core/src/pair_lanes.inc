@@ -337,13 +337,31 @@ template <bool kSpill>
   FluidResults results;
   const int n = hits.count / kLanes;
   int b = 0;
-  for (; b + 1 < n; b += 2) {
-    const std::size_t h = static_cast<std::size_t>(b) * kLanes;
-    twin::ComputeFluidBlock(in, &hits.row[h], &hits.lanes[b], &hits.j[h], results, h);
-  }
-  for (; b < n; ++b) {
-    const std::size_t h = static_cast<std::size_t>(b) * kLanes;
-    ComputeFluidBlock(in, &hits.row[h], &hits.lanes[b], &hits.j[h], results, h);
+  if (in.lubrication.single_precision) {
+    for (; b + 1 < n; b += 2) {
+      const std::size_t h = static_cast<std::size_t>(b) * kLanes;
+      single::ComputeFluidBlock(in, &hits.row[h], &hits.lanes[b], &hits.j[h], results, h);
+    }
+    if (b < n) {  // a last block alone, beside an empty copy of it (the hits
+                  // past it may hold the next row's pairs: not written to)
+      const std::size_t h = static_cast<std::size_t>(b) * kLanes;
+      std::uint32_t row[2 * kLanes], j[2 * kLanes];
+      std::copy_n(&hits.row[h], kLanes, row);
+      std::copy_n(&hits.j[h], kLanes, j);
+      std::copy_n(&hits.row[h], kLanes, row + kLanes);
+      std::copy_n(&hits.j[h], kLanes, j + kLanes);
+      const int lanes[2] = {hits.lanes[b], 0};
+      single::ComputeFluidBlock(in, row, lanes, j, results, h);
+    }
+  } else {
+    for (; b + 1 < n; b += 2) {
+      const std::size_t h = static_cast<std::size_t>(b) * kLanes;
+      twin::ComputeFluidBlock(in, &hits.row[h], &hits.lanes[b], &hits.j[h], results, h);
+    }
+    for (; b < n; ++b) {
+      const std::size_t h = static_cast<std::size_t>(b) * kLanes;
+      ComputeFluidBlock(in, &hits.row[h], &hits.lanes[b], &hits.j[h], results, h);
+    }
   }
   FluidLoad* __restrict fluid = in.fluid;
   FluidLoad* __restrict spill_fluid = in.spill.fluid;

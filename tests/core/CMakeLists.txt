@@ -7,6 +7,7 @@ set(CORE_TESTS
   walls_test
   servo_plate_test
   lubrication_test
+  lubrication_single_test
   neighbor_list_test
   determinism_test
   guards_test

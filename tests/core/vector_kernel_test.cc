@@ -31,6 +31,7 @@ struct Variant {
   double reach = 2e-3;      // lubrication h_max, m
   double speed = 0.2;       // largest initial velocity component, m/s
   bool moving_walls = false;  // a rising floor and a gyrating mold
+  bool single = false;        // the lubrication law in single precision (the knob)
 };
 void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 
@@ -45,7 +46,7 @@ std::unique_ptr<Simulation> Lattice(const Variant& v, bool vector_kernel, int la
   config.vector_kernel = vector_kernel;
   config.vector_lanes = lanes;
   config.gravity = {0, 0, -9.81};
-  if (v.viscosity > 0.0) config.lubrication = {v.viscosity, v.reach, 2e-4, false};
+  if (v.viscosity > 0.0) config.lubrication = {v.viscosity, v.reach, 2e-4, false, v.single};
   auto sim = std::make_unique<Simulation>(materials, config);
   Random rng(7);
   const double r = 1e-3, spacing = 1.97 * r;  // most neighbours overlap
@@ -150,7 +151,12 @@ INSTANTIATE_TEST_SUITE_P(
             Variant{"rattling", 0.4, 1.0, 0.0, false, 1, 2e-3, 1.0},
             Variant{"rattling_two_threads", 0.4, 1.0, 0.0, false, 2, 2e-3, 1.0},
             Variant{"moving_walls", 0.4, 0.6, 0.0, false, 1, 2e-3, 0.2, true},
-            Variant{"moving_walls_mixed_two_threads", 0.4, 0.6, 0.0, true, 2, 2e-3, 0.2, true}),
+            Variant{"moving_walls_mixed_two_threads", 0.4, 0.6, 0.0, true, 2, 2e-3, 0.2, true},
+            // The single-precision lubrication knob: its float lanes, two
+            // blocks at a time, an odd last block, two threads.
+            Variant{"wet_single", 0.4, 0.6, 0.1, false, 1, 2e-3, 0.2, false, true},
+            Variant{"mixed_wet_single_two_threads", 0.4, 0.6, 0.05, true, 2, 2e-3, 0.2, false, true},
+            Variant{"wet_wide_reach_single", 0.4, 0.6, 0.1, false, 1, 6e-3, 0.2, false, true}),
         ::testing::Values(4, 8)),
     [](const ::testing::TestParamInfo<std::tuple<Variant, int>>& p) {
       return std::string(std::get<0>(p.param).name) + "_lanes" +

@@ -16,6 +16,9 @@ struct LubricationParams {
   double cutoff_max = 0.0; // h_max, m (default: the mean diameter)
   double cutoff_min = 0.0; // h_min, m (default: 0.1 mean diameter)
   bool walls = false;      // also between particles and walls (R* = R_i)
+  // The pair law in single precision (lubrication_single.h; a knob, off by
+  // default): the walls' law stays in double.
+  bool single_precision = false;
   bool enabled() const { return viscosity > 0.0; }
 };
 
