@@ -353,6 +353,7 @@ core::GyratorySpec FromProto(const v1::GyratoryScene& scene) {
     spec.lubrication.cutoff_min = min_d * spec.mean_diameter;
   }
   spec.lubrication.walls = scene.lubrication_walls();
+  spec.lubrication.single_precision = scene.lubrication_single_precision();
 
   if (scene.has_rayleigh_fraction()) spec.rayleigh_fraction = scene.rayleigh_fraction();
   spec.time_step = scene.time_step();
@@ -399,6 +400,7 @@ core::FieldDisplays GyratoryFieldDisplays(const core::GyratorySpec& spec) {
       {"lubrication.cutoff_max", {"lubrication_cutoff_max_d", per_d, d_unit}},
       {"lubrication.cutoff_min", {"lubrication_cutoff_min_d", per_d, d_unit}},
       {"lubrication.walls", {"lubrication_walls", 1.0, ""}},
+      {"lubrication.single_precision", {"lubrication_single_precision", 1.0, ""}},
       {"core_margin", {"core_margin_d", per_d, d_unit}},
   };
 }

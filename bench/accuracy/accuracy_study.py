@@ -7,9 +7,10 @@ CSVs and prints, for every setting: the CPU seconds of the process, the
 speed-up against the reference, the largest and the RMS |phi error| after
 the loading transient, and whether the setting is on the Pareto front of
 (CPU time, largest error). Settings that change only stage IV (the
-lubrication range `lubrication_cutoff_max_d` below 1, issue 24 item 3a) are
-also compared with their exact sibling: the same setting with h_max = d,
-which settles the same packing.
+lubrication range `lubrication_cutoff_max_d` below 1, issue 24 item 3a, and
+the single-precision lubrication law `lubrication_single_precision`, 3b) are
+also compared with their exact sibling: the same setting with the knob
+off, which settles the same packing.
 
 Usage:
   bench/accuracy/accuracy_study.py run [--only NAME ...]   # run what is missing
@@ -118,12 +119,16 @@ SETTINGS: dict[str, dict] = {
     "E x0.05 f=0.2 hmax 0.5d": {"lubrication_cutoff_max_d": 0.5},
     "E x0.05 f=0.2 hmax 0.25d": {"lubrication_cutoff_max_d": 0.25},
     "E x0.05 f=0.2 hmax 0.15d": {"lubrication_cutoff_max_d": 0.15},
+    # The pair lubrication law in single precision (issue 24, item 3b), on
+    # the same two numerics, each against its exact sibling.
+    "E x0.2  f=0.2 single": {"stiffness_scale": 0.2, "lubrication_single_precision": True},
+    "E x0.05 f=0.2 single": {"lubrication_single_precision": True},
 }
 # Knobs that act in stage IV only (the fluid is off while the packing
 # settles, `settle_in_fluid` false): a run with one differs from its exact
 # sibling -- the same overrides without the knob, i.e. the knob off -- in
 # stage IV alone, from the same settled packing.
-KNOBS = ("lubrication_cutoff_max_d",)
+KNOBS = ("lubrication_cutoff_max_d", "lubrication_single_precision")
 # Pairs that differ in stage IV's step alone (rayleigh_fraction): the floor
 # of a stage-IV-only comparison, printed when both have run and settled the
 # same packing.

@@ -445,6 +445,7 @@ v1::GyratoryScene EveryGyratoryFieldSet() {
   g.set_lubrication_cutoff_max_d(0.5);
   g.set_lubrication_cutoff_min_d(0.02);
   g.set_lubrication_walls(true);
+  g.set_lubrication_single_precision(true);
 
   g.set_rayleigh_fraction(0.3);
   g.set_time_step(2e-7);
@@ -511,6 +512,7 @@ TEST(GyratoryFromProtoTest, EveryFieldReachesCoreInSIUnits) {
   EXPECT_DOUBLE_EQ(s.lubrication.cutoff_max, 1.5e-3);  // 0.5 d, d = 3 mm
   EXPECT_DOUBLE_EQ(s.lubrication.cutoff_min, 6e-5);    // 0.02 d
   EXPECT_TRUE(s.lubrication.walls);
+  EXPECT_TRUE(s.lubrication.single_precision);
 
   EXPECT_DOUBLE_EQ(s.rayleigh_fraction, 0.3);
   EXPECT_DOUBLE_EQ(s.time_step, 2e-7);
@@ -570,6 +572,7 @@ TEST(GyratoryFromProtoTest, UnsetFieldsTakeCoreDefaults) {
   EXPECT_EQ(s.lubrication.cutoff_max, d.lubrication.cutoff_max);
   EXPECT_EQ(s.lubrication.cutoff_min, d.lubrication.cutoff_min);
   EXPECT_EQ(s.lubrication.walls, d.lubrication.walls);
+  EXPECT_EQ(s.lubrication.single_precision, d.lubrication.single_precision);
   EXPECT_EQ(s.rayleigh_fraction, d.rayleigh_fraction);
   EXPECT_EQ(s.time_step, d.time_step);
   EXPECT_EQ(s.stiffness_scale, d.stiffness_scale);
