@@ -1,11 +1,12 @@
-// The lubrication law (lubrication.h, LubricationPairForce) for kLanes
-// pairs at a time, with the log of log_positive.h. Included by
-// pair_lanes.inc for its width and by twin_lanes.inc for twice it, after
-// lane_vectors.inc and the includer's BlockRows (which broadcasts each
-// row's particle to its lanes). No include guard: included once per width.
+// The pair lubrication law for kLanes pairs at a time: lubrication_law.inc
+// (the law written once) in this width's lanes, with log_positive.h's log
+// written out in them. Included by pair_lanes.inc for its width and by
+// twin_lanes.inc for twice it, after lane_vectors.inc and the includer's
+// BlockRows (which broadcasts each row's particle to its lanes). No include
+// guard: included once per width.
 
 // log_positive.h's SeriesPolynomial in kLanes lanes, its operations in its order.
-GYROCOMP_LANES D SeriesPolynomial(D z) {
+GYROCOMP_LANES D LaneSeriesPolynomial(D z) {
   using namespace log_positive;
   const D z2 = Mul(z, z);
   const D z4 = Mul(z2, z2);
@@ -21,7 +22,7 @@ GYROCOMP_LANES D SeriesPolynomial(D z) {
 
 // LogRatio (log_positive.h) in kLanes lanes, for lanes in its fast range
 // (a and b positive normal numbers, as R* and h_eff always are).
-GYROCOMP_LANES D LogRatio(D a, D b) {
+GYROCOMP_LANES D LaneLogRatio(D a, D b) {
   using namespace log_positive;
   D ma, ea, mb, eb;
   SplitExponent(a, ma, ea);
@@ -35,10 +36,32 @@ GYROCOMP_LANES D LogRatio(D a, D b) {
   ma = Pick(ma, Mul(ma, Set(2.0)), below);
   e = Pick(e, Sub(e, Set(1.0)), below);
   const D s = Div(Sub(ma, mb), Add(ma, mb));
-  const D p = SeriesPolynomial(Mul(s, s));
+  const D p = LaneSeriesPolynomial(Mul(s, s));
   return Fma(e, Set(kLn2High), Fma(Mul(Set(2.0), s), p, Mul(e, Set(kLn2Low))));
 }
 
+
+// The lanes' arithmetic for lubrication_law.inc.
+struct LaneArithmetic {
+  using N = D;
+  using Mask = M;
+  GYROCOMP_LANES static D Constant(double a) { return Set(a); }
+  GYROCOMP_LANES static D Plus(D a, D b) { return Add(a, b); }
+  GYROCOMP_LANES static D Minus(D a, D b) { return Sub(a, b); }
+  GYROCOMP_LANES static D Times(D a, D b) { return Mul(a, b); }
+  GYROCOMP_LANES static D Over(D a, D b) { return Div(a, b); }
+  GYROCOMP_LANES static D FusedMultiplyAdd(D a, D b, D c) { return Fma(a, b, c); }
+  GYROCOMP_LANES static D FusedMultiplySubtract(D a, D b, D c) { return Fms(a, b, c); }
+  GYROCOMP_LANES static D FusedNegatedMultiplyAdd(D a, D b, D c) { return Fnma(a, b, c); }
+  GYROCOMP_LANES static D Larger(D a, D b) { return Max(a, b); }
+  GYROCOMP_LANES static M NotAtLeast(D a, D b) { return CmpNGE(a, b); }
+  GYROCOMP_LANES static M Both(M a, M b) { return And(a, b); }
+  GYROCOMP_LANES static D TimesWhere(D a, D b, M m) { return MulKeep(a, b, m); }
+  GYROCOMP_LANES static D FusedMultiplyAddWhere(D a, D b, D c, M m) { return FmaKeep(a, b, c, m); }
+  GYROCOMP_LANES static D LogRatio(D a, D b) { return LaneLogRatio(a, b); }
+};
+
+#include "gyrocomp/core/lubrication_law.inc"
 
 // Lubrication for the chunk's pairs h .. h + kLanes - 1: partners j, rows
 // `row` (one per entry), each row's block holding lanes[b] real pairs (the
@@ -47,6 +70,7 @@ GYROCOMP_LANES D LogRatio(D a, D b) {
 GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, const std::uint32_t* row,
                                       const int* lanes, const std::uint32_t* j, FluidResults& out,
                                       std::size_t h) {
+  using A = LaneArithmetic;
   BlockRow r;
   BlockRows(in, row, lanes, r);
   V3 xj;
@@ -55,36 +79,18 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, const std::uint
   const Geometry g = PairGeometry(r.x, xj, r.radius, rj);
   const LubricationParams& lub = in.lubrication;
   const D gap = Negate(g.overlap);
-  const D h_min = Set(lub.cutoff_min);
-  const D h_eff = Max(gap, h_min);  // EffectiveGap's test, one instruction
+  const D h_eff = Max(gap, Set(lub.cutoff_min));  // EffectiveGap's test, one instruction
   const D half_gap = Mul(Set(0.5), h_eff);
   const D ai = Add(g.ri, half_gap);
   const D aj = Add(g.rj, half_gap);
   V3 vj, wj;
   GatherDampers(in.damper, j, vj, wj);
-  // lubrication.h's LubricationSurfaceVelocity.
-  const V3 rel = Sub(Sub(r.v, vj), FusedCross(FusedMulAdd(r.w, ai, Mul(wj, aj)), g.n));
+  const V3 rel = lubrication_law::SurfaceVelocity<A>(Sub(r.v, vj), r.w, wj, ai, aj, g.n);
   // Beyond h_max the force is zero (and still added, as the scalar loop
   // does); so are the idle lanes.
-  const M active = And(CmpNGE(gap, Set(lub.cutoff_max)), r.real);
-
-  const double six_pi_eta = 6.0 * std::numbers::pi * lub.viscosity;
-  const D minus_six_pi_eta_r = Mul(Set(-six_pi_eta), g.r_star);
-  const D dh_dt = FusedDot(rel, g.n);
-  const D squeeze = Div(Mul(Mul(minus_six_pi_eta_r, g.r_star), dh_dt), h_eff);
-
-  const D zero = Zero();
-  D bracket = Fma(Set(kEightFifteenths), LogRatio(g.r_star, h_eff), Set(0.9588));
-  bracket = Max(zero, bracket);  // zero where bracket < 0, as the scalar test
-  const V3 vt = {Fnma(g.n.x, dh_dt, rel.x), Fnma(g.n.y, dh_dt, rel.y), Fnma(g.n.z, dh_dt, rel.z)};
-  const D coefficient = Mul(minus_six_pi_eta_r, bracket);
-  const V3 tangential = {MulKeep(vt.x, coefficient, active), MulKeep(vt.y, coefficient, active),
-                         MulKeep(vt.z, coefficient, active)};
-  const V3 force = {FmaKeep(g.n.x, squeeze, tangential.x, active),
-                    FmaKeep(g.n.y, squeeze, tangential.y, active),
-                    FmaKeep(g.n.z, squeeze, tangential.z, active)};
-  const V3 torque = FusedCross(tangential, g.n);
-  Store(out.force, h, force);
+  const auto f = lubrication_law::PairForce<A>(g.n, gap, rel, g.r_star, r.real, lub);
+  const V3 torque = lubrication_law::FusedCross<A>(f.tangential, g.n);
+  Store(out.force, h, f.force);
   Store(out.torque_i, h, Mul(torque, ai));
   Store(out.torque_j, h, Mul(torque, aj));
 }

@@ -9,28 +9,12 @@
 // RealLanes (the lanes that hold a pair). No include guard: included once
 // per instruction set.
 
-struct V3 {
-  F x, y, z;
-};
+using V3 = Triple<F>;
 GYROCOMP_LANES V3 Narrow(const twin::V3& v) { return {Narrow(v.x), Narrow(v.y), Narrow(v.z)}; }
 GYROCOMP_LANES twin::V3 Widen(const V3& v) { return {Widen(v.x), Widen(v.y), Widen(v.z)}; }
-GYROCOMP_LANES V3 Mul(const V3& a, F s) { return {Mul(a.x, s), Mul(a.y, s), Mul(a.z, s)}; }
-GYROCOMP_LANES V3 Sub(const V3& a, const V3& b) {
-  return {Sub(a.x, b.x), Sub(a.y, b.y), Sub(a.z, b.z)};
-}
-GYROCOMP_LANES V3 FusedMulAdd(const V3& a, F b, const V3& c) {
-  return {Fma(a.x, b, c.x), Fma(a.y, b, c.y), Fma(a.z, b, c.z)};
-}
-GYROCOMP_LANES F FusedDot(const V3& a, const V3& b) {
-  return Fma(a.z, b.z, Fma(a.y, b.y, Mul(a.x, b.x)));
-}
-GYROCOMP_LANES V3 FusedCross(const V3& a, const V3& b) {
-  return {Fms(a.y, b.z, Mul(a.z, b.y)), Fms(a.z, b.x, Mul(a.x, b.z)),
-          Fms(a.x, b.y, Mul(a.y, b.x))};
-}
 
 // lubrication_single.h's SeriesPolynomial and LogRatioSingle in float lanes.
-GYROCOMP_LANES F SeriesPolynomial(F z) {
+GYROCOMP_LANES F LaneSeriesPolynomial(F z) {
   using namespace log_single;
   const F z2 = Mul(z, z);
   const F z4 = Mul(z2, z2);
@@ -38,7 +22,7 @@ GYROCOMP_LANES F SeriesPolynomial(F z) {
   const F p23 = Fma(Set(kSeries[3]), z, Set(kSeries[2]));
   return Add(p01, Fma(p23, z2, Mul(Set(kSeries[4]), z4)));
 }
-GYROCOMP_LANES F LogRatio(F a, F b) {
+GYROCOMP_LANES F LaneLogRatio(F a, F b) {
   using namespace log_single;
   F ma, ea, mb, eb;
   SplitExponent(a, ma, ea);
@@ -52,15 +36,38 @@ GYROCOMP_LANES F LogRatio(F a, F b) {
   ma = Pick(ma, Mul(ma, Set(2.0f)), below);
   e = Pick(e, Sub(e, Set(1.0f)), below);
   const F s = Div(Sub(ma, mb), Add(ma, mb));
-  const F p = SeriesPolynomial(Mul(s, s));
+  const F p = LaneSeriesPolynomial(Mul(s, s));
   return Fma(e, Set(kLn2High), Fma(Mul(Set(2.0f), s), p, Mul(e, Set(kLn2Low))));
 }
 
+// The float lanes' arithmetic for lubrication_law.inc.
+struct LaneArithmetic {
+  using N = F;
+  using Mask = FM;
+  GYROCOMP_LANES static F Constant(double a) { return Set(static_cast<float>(a)); }
+  GYROCOMP_LANES static F Plus(F a, F b) { return Add(a, b); }
+  GYROCOMP_LANES static F Minus(F a, F b) { return Sub(a, b); }
+  GYROCOMP_LANES static F Times(F a, F b) { return Mul(a, b); }
+  GYROCOMP_LANES static F Over(F a, F b) { return Div(a, b); }
+  GYROCOMP_LANES static F FusedMultiplyAdd(F a, F b, F c) { return Fma(a, b, c); }
+  GYROCOMP_LANES static F FusedMultiplySubtract(F a, F b, F c) { return Fms(a, b, c); }
+  GYROCOMP_LANES static F FusedNegatedMultiplyAdd(F a, F b, F c) { return Fnma(a, b, c); }
+  GYROCOMP_LANES static F Larger(F a, F b) { return Max(a, b); }
+  GYROCOMP_LANES static FM NotAtLeast(F a, F b) { return CmpNGE(a, b); }
+  GYROCOMP_LANES static FM Both(FM a, FM b) { return And(a, b); }
+  GYROCOMP_LANES static F TimesWhere(F a, F b, FM m) { return MulKeep(a, b, m); }
+  GYROCOMP_LANES static F FusedMultiplyAddWhere(F a, F b, F c, FM m) { return FmaKeep(a, b, c, m); }
+  GYROCOMP_LANES static F LogRatio(F a, F b) { return LaneLogRatio(a, b); }
+};
+
+#include "gyrocomp/core/lubrication_law.inc"
+
 // The chunk's pairs h .. h + 2 kHalf - 1 (twin's ComputeFluidBlock's
-// arguments and results).
+// arguments and results): lubrication_single.h's LubricationPairForceSingle.
 GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, const std::uint32_t* row,
                                       const int* lanes, const std::uint32_t* j, FluidResults& out,
                                       std::size_t h) {
+  using A = LaneArithmetic;
   twin::BlockRow r;
   twin::BlockRows(in, row, lanes, r);
   twin::V3 xj, vj, wj;
@@ -68,38 +75,24 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, const std::uint
   twin::GatherSites(in.site, j, xj, rj_wide);
   twin::GatherDampers(in.damper, j, vj, wj);
   const V3 d = Narrow(twin::Sub(r.x, xj));
-  const V3 dv = Narrow(twin::Sub(r.v, vj));
-  const V3 w_i = Narrow(r.w), w_j = Narrow(wj);
   const F ri = Narrow(r.radius), rj = Narrow(rj_wide);
 
   const F rsum = Add(ri, rj);
   const F dist = Sqrt(Add(Add(Mul(d.x, d.x), Mul(d.y, d.y)), Mul(d.z, d.z)));
-  const V3 n = Mul(d, Div(Set(1.0f), dist));
+  const F inv_dist = Div(Set(1.0f), dist);
+  const V3 n = {Mul(d.x, inv_dist), Mul(d.y, inv_dist), Mul(d.z, inv_dist)};
   const F gap = Negate(Sub(rsum, dist));
   const F r_star = Div(Mul(ri, rj), rsum);
   const LubricationParams& lub = in.lubrication;
-  const FM active = And(CmpNGE(gap, Set(static_cast<float>(lub.cutoff_max))), RealLanes(lanes));
-  const F h_eff = Max(gap, Set(static_cast<float>(lub.cutoff_min)));
+  const F h_eff = A::Larger(gap, A::Constant(lub.cutoff_min));
   const F half_gap = Mul(Set(0.5f), h_eff);
   const F ai = Add(ri, half_gap);
   const F aj = Add(rj, half_gap);
-  const V3 rel = Sub(dv, FusedCross(FusedMulAdd(w_i, ai, Mul(w_j, aj)), n));
-
-  const float six_pi_eta = static_cast<float>(6.0 * std::numbers::pi * lub.viscosity);
-  const F minus_six_pi_eta_r = Mul(Set(-six_pi_eta), r_star);
-  const F dh_dt = FusedDot(rel, n);
-  const F squeeze = Div(Mul(Mul(minus_six_pi_eta_r, r_star), dh_dt), h_eff);
-  F bracket = Fma(Set(8.0f / 15.0f), LogRatio(r_star, h_eff), Set(0.9588f));
-  bracket = Max(Zero(), bracket);  // zero where bracket < 0, as the scalar test
-  const F coefficient = Mul(minus_six_pi_eta_r, bracket);
-  const V3 tangential = {MulKeep(Fnma(n.x, dh_dt, rel.x), coefficient, active),
-                         MulKeep(Fnma(n.y, dh_dt, rel.y), coefficient, active),
-                         MulKeep(Fnma(n.z, dh_dt, rel.z), coefficient, active)};
-  const V3 force = {FmaKeep(n.x, squeeze, tangential.x, active),
-                    FmaKeep(n.y, squeeze, tangential.y, active),
-                    FmaKeep(n.z, squeeze, tangential.z, active)};
-  const V3 torque = FusedCross(tangential, n);
-  twin::Store(out.force, h, Widen(force));
-  twin::Store(out.torque_i, h, Widen(Mul(torque, ai)));
-  twin::Store(out.torque_j, h, Widen(Mul(torque, aj)));
+  const V3 rel = lubrication_law::SurfaceVelocity<A>(Narrow(twin::Sub(r.v, vj)), Narrow(r.w),
+                                                     Narrow(wj), ai, aj, n);
+  const auto f = lubrication_law::PairForce<A>(n, gap, rel, r_star, RealLanes(lanes), lub);
+  const V3 t = lubrication_law::FusedCross<A>(f.tangential, n);
+  twin::Store(out.force, h, Widen(f.force));
+  twin::Store(out.torque_i, h, Widen(V3{Mul(t.x, ai), Mul(t.y, ai), Mul(t.z, ai)}));
+  twin::Store(out.torque_j, h, Widen(V3{Mul(t.x, aj), Mul(t.y, aj), Mul(t.z, aj)}));
 }

@@ -1,13 +1,11 @@
-// The lane code both kinds of vector block share: three-vectors of lanes,
-// the packed records' gathers, lubrication.h's fused forms, columns of
-// results, and a pair's geometry. Included by pair_lanes.inc for its width
+// The lane code both kinds of vector block share: three-vectors of lanes
+// (triple.h's Triple), the packed records' gathers, columns of results,
+// and a pair's geometry. Included by pair_lanes.inc for its width
 // and by twin_lanes.inc for twice that width, after the includer has
 // defined D, M, kLanes and the primitives pair_lanes.inc lists. No include
 // guard: included once per width.
 
-struct V3 {
-  D x, y, z;
-};
+using V3 = Triple<D>;
 
 GYROCOMP_LANES V3 Add(const V3& a, const V3& b) {
   return {Add(a.x, b.x), Add(a.y, b.y), Add(a.z, b.z)};
@@ -38,18 +36,6 @@ GYROCOMP_LANES void GatherDampers(const LaneDamper* d, const std::uint32_t* idx,
   D pad;
   GatherQuads(&d[0].v.x, 8, idx, v.x, v.y, v.z, pad);
   GatherQuads(&d[0].w.x, 8, idx, w.x, w.y, w.z, pad);
-}
-
-// lubrication.h's fused forms, in the same operations.
-GYROCOMP_LANES V3 FusedMulAdd(const V3& a, D b, const V3& c) {
-  return {Fma(a.x, b, c.x), Fma(a.y, b, c.y), Fma(a.z, b, c.z)};
-}
-GYROCOMP_LANES D FusedDot(const V3& a, const V3& b) {
-  return Fma(a.z, b.z, Fma(a.y, b.y, Mul(a.x, b.x)));
-}
-GYROCOMP_LANES V3 FusedCross(const V3& a, const V3& b) {
-  return {Fms(a.y, b.z, Mul(a.z, b.y)), Fms(a.z, b.x, Mul(a.x, b.z)),
-          Fms(a.x, b.y, Mul(a.y, b.x))};
 }
 
 struct Columns {

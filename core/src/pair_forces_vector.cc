@@ -32,6 +32,11 @@
 #define GYROCOMP_PAIR_KERNEL_AVX2 0
 #endif
 
+// The lane code puts the intrinsics' vector types in templates (triple.h's
+// Triple, lubrication_law.inc's arithmetic), which drops their may_alias
+// attribute, as GCC warns; the lanes are never read through another type.
+#pragma GCC diagnostic ignored "-Wignored-attributes"
+
 namespace gyrocomp::core {
 
 #if GYROCOMP_PAIR_KERNEL_AVX2
@@ -51,7 +56,6 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double));
 static_assert(sizeof(HertzMindlinParams) == 4 * sizeof(double));
 
 constexpr double kTwoThirds = 2.0 / 3.0;
-constexpr double kEightFifteenths = 8.0 / 15.0;
 
 // The pairs the pre-pass found, a chunk at a time, so that the blocks then
 // run back to back (a mispredicted range test in between would cost more

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "gyrocomp/core/log_positive.h"
+#include "gyrocomp/core/triple.h"
 #include "gyrocomp/core/vec3.h"
 
 namespace gyrocomp::core {
@@ -34,25 +35,54 @@ struct LubricationForce {
   Vec3 tangential;  // its tangential part (for torques)
 };
 
+// The scalar loops' arithmetic for lubrication_law.inc, in T (double, or
+// float for the single-precision knob) with its LogRatio. Each operation
+// rounds once (std::fma for the fused ones).
+template <class T, T (*kLogRatio)(T, T)>
+struct ScalarArithmetic {
+  using N = T;
+  using Mask = bool;
+  static T Constant(double a) { return static_cast<T>(a); }
+  static T Plus(T a, T b) { return a + b; }
+  static T Minus(T a, T b) { return a - b; }
+  static T Times(T a, T b) { return a * b; }
+  static T Over(T a, T b) { return a / b; }
+  static T FusedMultiplyAdd(T a, T b, T c) { return std::fma(a, b, c); }
+  static T FusedMultiplySubtract(T a, T b, T c) { return std::fma(a, b, -c); }
+  static T FusedNegatedMultiplyAdd(T a, T b, T c) { return std::fma(-a, b, c); }
+  static T Larger(T a, T b) { return a > b ? a : b; }
+  static bool NotAtLeast(T a, T b) { return !(a >= b); }
+  static bool Both(bool a, bool b) { return a && b; }
+  static T TimesWhere(T a, T b, bool m) { return m ? a * b : T(0); }
+  static T FusedMultiplyAddWhere(T a, T b, T c, bool m) { return m ? std::fma(a, b, c) : T(0); }
+  static T LogRatio(T a, T b) { return kLogRatio(a, b); }
+};
+using DoubleArithmetic = ScalarArithmetic<double, &LogRatio>;
+
+#include "gyrocomp/core/lubrication_law.inc"
+
+inline Triple<double> ToTriple(const Vec3& v) { return {v.x, v.y, v.z}; }
+inline Vec3 ToVec3(const Triple<double>& v) { return {v.x, v.y, v.z}; }
+
 // Fused a * b + c per component, a . b and a x b (std::fma: one rounding
-// where the plain expressions round twice). The vector loops do the same
-// fused operations, so they give these bits; and they need fewer
-// instructions than the plain ones.
+// where the plain expressions round twice), as lubrication_law.inc does
+// them; the vector loops do the same fused operations, so they give these
+// bits, and with fewer instructions than the plain ones.
 inline Vec3 FusedMulAdd(const Vec3& a, double b, const Vec3& c) {
-  return {std::fma(a.x, b, c.x), std::fma(a.y, b, c.y), std::fma(a.z, b, c.z)};
+  return ToVec3(lubrication_law::FusedMulAdd<DoubleArithmetic>(ToTriple(a), b, ToTriple(c)));
 }
 inline double FusedDot(const Vec3& a, const Vec3& b) {
-  return std::fma(a.z, b.z, std::fma(a.y, b.y, a.x * b.x));
+  return lubrication_law::FusedDot<DoubleArithmetic>(ToTriple(a), ToTriple(b));
 }
 inline Vec3 FusedCross(const Vec3& a, const Vec3& b) {
-  return {std::fma(a.y, b.z, -(a.z * b.y)), std::fma(a.z, b.x, -(a.x * b.z)),
-          std::fma(a.x, b.y, -(a.y * b.x))};
+  return ToVec3(lubrication_law::FusedCross<DoubleArithmetic>(ToTriple(a), ToTriple(b)));
 }
 // The velocity of i's surface point minus j's, lever arms ai and aj, for
 // the lubrication law: (v_i - v_j) - (w_i ai + w_j aj) x n, fused.
 inline Vec3 LubricationSurfaceVelocity(const Vec3& vi, const Vec3& vj, const Vec3& wi,
                                        const Vec3& wj, double ai, double aj, const Vec3& n) {
-  return (vi - vj) - FusedCross(FusedMulAdd(wi, ai, wj * aj), n);
+  return ToVec3(lubrication_law::SurfaceVelocity<DoubleArithmetic>(
+      ToTriple(vi - vj), ToTriple(wi), ToTriple(wj), ai, aj, ToTriple(n)));
 }
 
 // Effective gap max(h, h_min).
@@ -60,25 +90,13 @@ inline double EffectiveGap(double gap, const LubricationParams& p) {
   return gap > p.cutoff_min ? gap : p.cutoff_min;
 }
 
-// Zero beyond h_max; otherwise the normal squeeze force
-// -6 pi eta R*^2 (dh/dt) / h_eff n and the tangential force
-// -6 pi eta R* v_t [(8/15) ln(R*/h_eff) + 0.9588], the bracket clamped at >= 0.
+// Zero beyond h_max (or without fluid); otherwise lubrication_law.inc's
+// PairForce in double.
 inline LubricationForce LubricationPairForce(const LubricationState& s, const LubricationParams& p) {
-  LubricationForce out;
-  if (!p.enabled() || s.gap >= p.cutoff_max) return out;
-  const double h = EffectiveGap(s.gap, p);
-  const double r = s.effective_radius;
-  const double six_pi_eta = 6.0 * std::numbers::pi * p.viscosity;
-
-  const double dh_dt = FusedDot(s.relative_velocity, s.normal);
-  const double squeeze = -six_pi_eta * r * r * dh_dt / h;
-
-  double bracket = std::fma(8.0 / 15.0, LogRatio(r, h), 0.9588);
-  if (bracket < 0.0) bracket = 0.0;
-  const Vec3 vt = FusedMulAdd(s.normal, -dh_dt, s.relative_velocity);
-  out.tangential = vt * (-six_pi_eta * r * bracket);
-  out.force = FusedMulAdd(s.normal, squeeze, out.tangential);
-  return out;
+  if (!p.enabled()) return {};
+  const auto f = lubrication_law::PairForce<DoubleArithmetic>(
+      ToTriple(s.normal), s.gap, ToTriple(s.relative_velocity), s.effective_radius, true, p);
+  return {ToVec3(f.force), ToVec3(f.tangential)};
 }
 
 // Normal damping coefficient 6 pi eta R*^2 / h_min of a pair at the closest

@@ -74,13 +74,12 @@ inline float LogRatioSingle(float a, float b) {
   return std::fma(e, kLn2High, std::fma(2.0f * s, p, e * kLn2Low));
 }
 
-struct Vec3f {
-  float x = 0.0f, y = 0.0f, z = 0.0f;
-};
-inline Vec3f ToSingle(const Vec3& v) {
+using FloatArithmetic = ScalarArithmetic<float, &LogRatioSingle>;
+
+inline Triple<float> ToSingle(const Vec3& v) {
   return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
 }
-inline Vec3 ToDouble(const Vec3f& v) {
+inline Vec3 ToDouble(const Triple<float>& v) {
   return {static_cast<double>(v.x), static_cast<double>(v.y), static_cast<double>(v.z)};
 }
 
@@ -90,53 +89,31 @@ struct LubricationPairLoad {
 };
 
 // The law for particles i and j: dx = x_i - x_j, dv = v_i - v_j (the
-// dampers'), w_i and w_j their angular velocities, all in double.
+// dampers'), w_i and w_j their angular velocities, all in double; the
+// pair's geometry as the double loops form it, in float.
 inline LubricationPairLoad LubricationPairForceSingle(const Vec3& dx, double ri, double rj,
                                                       const Vec3& dv, const Vec3& wi,
                                                       const Vec3& wj, const LubricationParams& p) {
-  const Vec3f d = ToSingle(dx), v = ToSingle(dv), w_i = ToSingle(wi), w_j = ToSingle(wj);
+  using A = FloatArithmetic;
+  using lubrication_law::FusedCross;
+  const Triple<float> d = ToSingle(dx);
   const float r_i = static_cast<float>(ri), r_j = static_cast<float>(rj);
   const float rsum = r_i + r_j;
   const float dist = std::sqrt((d.x * d.x + d.y * d.y) + d.z * d.z);
   const float inv_dist = 1.0f / dist;
-  const Vec3f n = {d.x * inv_dist, d.y * inv_dist, d.z * inv_dist};
+  const Triple<float> n = {d.x * inv_dist, d.y * inv_dist, d.z * inv_dist};
   const float gap = -(rsum - dist);
   const float r_star = (r_i * r_j) / rsum;
-  // Beyond h_max the force is zero; the torques are still formed from it,
-  // as the vector lanes form them (their zeros' signs then agree).
-  const bool active = !(gap >= static_cast<float>(p.cutoff_max));
-  const float h_min = static_cast<float>(p.cutoff_min);
-  const float h = gap > h_min ? gap : h_min;
+  const float h = A::Larger(gap, A::Constant(p.cutoff_min));
   const float half_gap = 0.5f * h;
   const float ai = r_i + half_gap;
   const float aj = r_j + half_gap;
-  // (v_i - v_j) - (w_i ai + w_j aj) x n, fused as lubrication.h fuses it.
-  const Vec3f arm = {std::fma(w_i.x, ai, w_j.x * aj), std::fma(w_i.y, ai, w_j.y * aj),
-                     std::fma(w_i.z, ai, w_j.z * aj)};
-  const Vec3f spin = {std::fma(arm.y, n.z, -(arm.z * n.y)), std::fma(arm.z, n.x, -(arm.x * n.z)),
-                      std::fma(arm.x, n.y, -(arm.y * n.x))};
-  const Vec3f rel = {v.x - spin.x, v.y - spin.y, v.z - spin.z};
-
-  const float six_pi_eta = static_cast<float>(6.0 * std::numbers::pi * p.viscosity);
-  const float minus_six_pi_eta_r = -six_pi_eta * r_star;
-  const float dh_dt = std::fma(rel.z, n.z, std::fma(rel.y, n.y, rel.x * n.x));
-  const float squeeze = minus_six_pi_eta_r * r_star * dh_dt / h;
-  float bracket = std::fma(8.0f / 15.0f, LogRatioSingle(r_star, h), 0.9588f);
-  if (bracket < 0.0f) bracket = 0.0f;
-  const float coefficient = minus_six_pi_eta_r * bracket;
-  const auto keep = [active](float x) { return active ? x : 0.0f; };
-  const Vec3f t = {keep(std::fma(n.x, -dh_dt, rel.x) * coefficient),
-                   keep(std::fma(n.y, -dh_dt, rel.y) * coefficient),
-                   keep(std::fma(n.z, -dh_dt, rel.z) * coefficient)};
-  const Vec3f f = {keep(std::fma(n.x, squeeze, t.x)), keep(std::fma(n.y, squeeze, t.y)),
-                   keep(std::fma(n.z, squeeze, t.z))};
-  const Vec3f torque = {std::fma(t.y, n.z, -(t.z * n.y)), std::fma(t.z, n.x, -(t.x * n.z)),
-                        std::fma(t.x, n.y, -(t.y * n.x))};
-  LubricationPairLoad out;
-  out.force = ToDouble(f);
-  out.torque_i = ToDouble({torque.x * ai, torque.y * ai, torque.z * ai});
-  out.torque_j = ToDouble({torque.x * aj, torque.y * aj, torque.z * aj});
-  return out;
+  const Triple<float> rel =
+      lubrication_law::SurfaceVelocity<A>(ToSingle(dv), ToSingle(wi), ToSingle(wj), ai, aj, n);
+  const auto f = lubrication_law::PairForce<A>(n, gap, rel, r_star, true, p);
+  const Triple<float> t = FusedCross<A>(f.tangential, n);
+  return {ToDouble(f.force), ToDouble({t.x * ai, t.y * ai, t.z * ai}),
+          ToDouble({t.x * aj, t.y * aj, t.z * aj})};
 }
 
 }  // namespace gyrocomp::core
