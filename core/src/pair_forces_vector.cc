@@ -55,7 +55,6 @@ namespace {
 static_assert(sizeof(Vec3) == 3 * sizeof(double));
 static_assert(sizeof(HertzMindlinParams) == 4 * sizeof(double));
 
-constexpr double kTwoThirds = 2.0 / 3.0;
 
 // The pairs the pre-pass found, a chunk at a time, so that the blocks then
 // run back to back (a mispredicted range test in between would cost more

@@ -18,6 +18,8 @@
 // width gives the scalar loops' bits. No include guard: included twice.
 
 #include "lane_vectors.inc"
+#include "lane_arithmetic.inc"
+#include "gyrocomp/core/hertz_mindlin_law.inc"
 
 // A lubrication block's rows: one, its particle broadcast to every lane.
 GYROCOMP_LANES void BlockRows(const PairKernelInput& in, const std::uint32_t* row,
@@ -78,66 +80,11 @@ GYROCOMP_LANES Params LaneParams(const HertzMindlinParams* params, std::size_t m
   return GatherParams(pp);
 }
 
-// What the contact law needs of a block (hertz_mindlin.h's ContactState)
-// and what it gives.
-struct LawInput {
-  V3 n;
-  D overlap, r_star, mass;
-  V3 slip, rel;
-  Params p;
-  M contact;  // lanes in contact (the Coulomb test counts only these)
-};
-struct LawOutput {
-  V3 force, tangential, history;
-  D sn;       // 2 E* sqrt(R* delta), dF/d(delta) of the Hertz spring
-  M sliding;  // at the Coulomb limit, with friction
-};
-
-// Hertz-Mindlin (hertz_mindlin.h, HertzMindlinForce) in kLanes lanes; `h`
-// is the history before the step.
-GYROCOMP_LANES LawOutput HertzMindlinLanes(const LawInput& c, V3 h) {
-  const V3& n = c.n;
-  const Params& p = c.p;
-  const D sqrt_rd = Sqrt(Mul(c.r_star, c.overlap));
-  const D vn = Dot(c.rel, n);
-  const D sn = Mul(Mul(Set(2.0), p.youngs), sqrt_rd);
-  const D kn_delta = Mul(Mul(Set(kTwoThirds), sn), c.overlap);
-  const D damping = Mul(Set(kHertzDampingPrefactor), p.damping);
-  const D gamma_n = Mul(damping, Sqrt(Mul(sn, c.mass)));
-  D fn = Sub(kn_delta, Mul(gamma_n, vn));
-  const D zero = Zero();
-  fn = Pick(fn, zero, CmpLT(fn, zero));
-  const V3 normal_force = Mul(n, fn);
-
-  // Tangential: the history rotated into the tangent plane at its length.
-  const V3 vt = Sub(c.rel, Mul(n, vn));
-  const D h2 = Dot(h, h);
-  const V3 projected = Sub(h, Mul(n, Dot(h, n)));
-  const D p2 = Dot(projected, projected);
-  const V3 rotated = Pick(Zero3(), Mul(projected, Sqrt(Div(h2, p2))), CmpGT(p2, zero));
-  h = Pick(h, rotated, CmpGT(h2, zero));
-  h = Add(h, Sub(c.slip, Mul(n, Dot(c.slip, n))));
-
-  const D st = Mul(Mul(Set(8.0), p.shear), sqrt_rd);
-  const D gamma_t = Mul(damping, Sqrt(Mul(st, c.mass)));
-  // -st as the scalar code negates it: flip the sign bit (0 - st differs at 0).
-  V3 ft = Sub(Mul(h, Negate(st)), Mul(vt, gamma_t));
-
-  const D limit = Mul(p.friction, fn);
-  const D ft2 = Dot(ft, ft);
-  const M sliding = And(CmpGT(ft2, Mul(limit, limit)), c.contact);
-  if (Bits(sliding) != 0) {  // most blocks hold no sliding pair: skip a root and two divisions
-    const V3 ft_limited = Mul(ft, Div(limit, Sqrt(ft2)));
-    ft = Pick(ft, ft_limited, sliding);
-    h = Pick(h, Mul(ft_limited, Div(Set(-1.0), st)), sliding);
-  }
-
-  // Without friction: no history and no tangential force.
-  const M frictionless = CmpLE(p.friction, zero);
-  ft = Pick(ft, Zero3(), frictionless);
-  h = Pick(h, Zero3(), frictionless);
-  return {Pick(Add(normal_force, ft), normal_force, frictionless), ft, h, sn,
-          AndNot(frictionless, sliding)};
+// The contact law in these lanes (hertz_mindlin_law.inc).
+using ContactLaw = hertz_mindlin_law::Input<LaneArithmetic>;
+using ContactLawOutput = hertz_mindlin_law::Output<LaneArithmetic>;
+GYROCOMP_LANES hertz_mindlin_law::Constants<LaneArithmetic> LawConstants(const Params& p) {
+  return {p.youngs, p.shear, p.damping, p.friction};
 }
 
 // Hertz-Mindlin for a block of particle pairs: the pair's surface
@@ -147,7 +94,7 @@ GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, con
   const D half_overlap = Mul(Set(0.5), overlap);
   const D ai = Sub(ri, half_overlap);
   const D aj = Sub(rj, half_overlap);
-  LawInput c;
+  ContactLaw c;
   c.n = n;
   c.overlap = overlap;
   c.r_star = r_star;
@@ -169,8 +116,8 @@ GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, con
                             Gather(in.damper_angular_velocity, b.j), ai, aj, n);
   }
   c.mass = Div(Set(1.0), Add(Gather(in.inv_mass, b.i), Gather(in.inv_mass, b.j)));
-  c.p = LaneParams(in.params, in.material_count, in.material, b.i, b.j);
-  const LawOutput out = HertzMindlinLanes(c, Gather(in.history, b.k));
+  c.p = LawConstants(LaneParams(in.params, in.material_count, in.material, b.i, b.j));
+  const ContactLawOutput out = hertz_mindlin_law::Force<LaneArithmetic>(c, Gather(in.history, b.k));
   const V3 torque = Cross(out.tangential, n);
 
   b.contact_mask = Bits(contact);
@@ -409,7 +356,7 @@ struct WallBlock {
 GYROCOMP_LANES void ComputeWallBlock(const WallKernelInput& in, const WallContactBatch& batch,
                                      std::size_t h, WallBlock& b) {
   const std::uint32_t* i = &batch.particle[h];
-  LawInput c;
+  ContactLaw c;
   c.n = {Load(batch.nx + h), Load(batch.ny + h), Load(batch.nz + h)};
   c.overlap = Load(batch.overlap + h);
   const V3 wall_velocity = {Load(batch.vx + h), Load(batch.vy + h), Load(batch.vz + h)};
@@ -422,9 +369,9 @@ GYROCOMP_LANES void ComputeWallBlock(const WallKernelInput& in, const WallContac
                   Cross(Mul(Gather(in.damper_angular_velocity, i), ai), c.n)),
               wall_velocity);
   c.mass = Div(Set(1.0), Gather(in.inv_mass, i));
-  c.p = LaneParams(in.params, in.material_count, in.material, i, nullptr);
+  c.p = LawConstants(LaneParams(in.params, in.material_count, in.material, i, nullptr));
   c.contact = CmpGT(c.overlap, Zero());
-  const LawOutput out = HertzMindlinLanes(c, Gather(in.history, i));
+  const ContactLawOutput out = hertz_mindlin_law::Force<LaneArithmetic>(c, Gather(in.history, i));
   b.sliding_mask = Bits(out.sliding);
   Store(b.force, out.force);
   Store(b.torque, Mul(Cross(out.tangential, c.n), ai));

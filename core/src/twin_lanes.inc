@@ -56,7 +56,12 @@ GYROCOMP_LANES M CmpGT(D a, D b) { return {lanes_base::CmpGT(a.lo, b.lo), lanes_
 GYROCOMP_LANES M CmpNGE(D a, D b) {
   return {lanes_base::CmpNGE(a.lo, b.lo), lanes_base::CmpNGE(a.hi, b.hi)};
 }
+GYROCOMP_LANES M CmpLE(D a, D b) { return {lanes_base::CmpLE(a.lo, b.lo), lanes_base::CmpLE(a.hi, b.hi)}; }
 GYROCOMP_LANES M And(M a, M b) { return {lanes_base::And(a.lo, b.lo), lanes_base::And(a.hi, b.hi)}; }
+GYROCOMP_LANES M AndNot(M a, M b) {
+  return {lanes_base::AndNot(a.lo, b.lo), lanes_base::AndNot(a.hi, b.hi)};
+}
+GYROCOMP_LANES int Bits(M m) { return lanes_base::Bits(m.lo) | (lanes_base::Bits(m.hi) << kHalf); }
 GYROCOMP_LANES D Pick(D a, D b, M m) {
   return {lanes_base::Pick(a.lo, b.lo, m.lo), lanes_base::Pick(a.hi, b.hi, m.hi)};
 }
@@ -75,6 +80,7 @@ GYROCOMP_LANES void GatherQuads(const double* base, std::size_t stride, const st
 }
 
 #include "lane_vectors.inc"
+#include "lane_arithmetic.inc"
 
 // Two rows' blocks: the first row's particle in the low lanes, the
 // second's in the high ones (row holds one row per entry; lanes, each

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "gyrocomp/core/scalar_arithmetic.h"
+#include "gyrocomp/core/triple.h"
 #include "gyrocomp/core/vec3.h"
 
 namespace gyrocomp::core {
@@ -42,69 +44,37 @@ inline double HertzNormalStiffness(double effective_youngs, double effective_rad
   return (4.0 / 3.0) * effective_youngs * std::sqrt(effective_radius);
 }
 
-// Computes the contact force on i and advances the tangential displacement
-// history by one step: the history is rotated into the current tangent plane
-// (keeping its length), incremented by the tangential part of the slip, and
-// scaled back when the Coulomb limit is exceeded so the spring alone gives
-// mu |F_n|.
-// Inline: it is the innermost call of the force loop.
-inline ContactForce HertzMindlinForce(const ContactState& c, const HertzMindlinParams& p,
-                                      Vec3& history);
-
 // 2 sqrt(5/6), the prefactor of the Tsuji damping coefficients.
 inline constexpr double kHertzDampingPrefactor = 1.8257418583505538;
 
+#include "gyrocomp/core/hertz_mindlin_law.inc"
+
+// Computes the contact force on i and advances the tangential displacement
+// history by one step (hertz_mindlin_law.inc's Force in double): the
+// history is rotated into the current tangent plane (keeping its length),
+// incremented by the tangential part of the slip, and scaled back when the
+// Coulomb limit is exceeded so the spring alone gives mu |F_n|.
+// Inline: it is the innermost call of the force loop.
 inline ContactForce HertzMindlinForce(const ContactState& c, const HertzMindlinParams& p,
                                       Vec3& history) {
-  const Vec3& n = c.normal;
-  const double sqrt_rd = std::sqrt(c.effective_radius * c.overlap);
-
-  // Normal: Hertz spring plus damping against the overlap rate, never attractive.
-  const double vn = Dot(c.relative_velocity, n);  // < 0 while approaching
-  const double sn = 2.0 * p.effective_youngs * sqrt_rd;
-  const double kn_delta = (2.0 / 3.0) * sn * c.overlap;  // (4/3) E* sqrt(R*) delta^(3/2)
-  const double gamma_n = kHertzDampingPrefactor * p.damping_factor * std::sqrt(sn * c.effective_mass);
-  double fn = kn_delta - gamma_n * vn;
-  if (fn < 0.0) fn = 0.0;
-
-  ContactForce out;
-  out.normal_magnitude = fn;
-  out.force = n * fn;
-  if (p.friction <= 0.0) {
-    history = Vec3{};
-    return out;
-  }
-
-  // Tangential: keep the history in the current tangent plane at its length.
-  const Vec3 vt = c.relative_velocity - n * vn;
-  const double h2 = SquaredNorm(history);
-  if (h2 > 0.0) {
-    Vec3 projected = history - n * Dot(history, n);
-    const double p2 = SquaredNorm(projected);
-    history = p2 > 0.0 ? projected * std::sqrt(h2 / p2) : Vec3{};
-  }
-  history += c.slip - n * Dot(c.slip, n);
-
-  const double st = 8.0 * p.effective_shear * sqrt_rd;  // k_t delta^(1/2)
-  const double gamma_t = kHertzDampingPrefactor * p.damping_factor * std::sqrt(st * c.effective_mass);
-  Vec3 ft = history * (-st) - vt * gamma_t;
-
-  const double limit = p.friction * fn;
-  const double ft2 = SquaredNorm(ft);
-  if (ft2 > limit * limit) {
-    // Gross sliding: the force is mu |F_n| along the trial force, and the
-    // spring is shortened so that it alone would give that force.
-    if (ft2 > 0.0) {
-      ft *= limit / std::sqrt(ft2);
-      history = ft * (-1.0 / st);
-    } else {
-      history = Vec3{};
-    }
-    out.sliding = true;
-  }
-  out.tangential = ft;
-  out.force += ft;
-  return out;
+  using A = DoubleArithmetic;
+  hertz_mindlin_law::Input<A> in;
+  in.n = ToTriple(c.normal);
+  in.overlap = c.overlap;
+  in.r_star = c.effective_radius;
+  in.mass = c.effective_mass;
+  in.slip = ToTriple(c.slip);
+  in.rel = ToTriple(c.relative_velocity);
+  in.p = {p.effective_youngs, p.effective_shear, p.damping_factor, p.friction};
+  in.contact = true;
+  const hertz_mindlin_law::Output<A> out = hertz_mindlin_law::Force<A>(in, ToTriple(history));
+  history = ToVec3(out.history);
+  ContactForce f;
+  f.force = ToVec3(out.force);
+  f.tangential = ToVec3(out.tangential);
+  f.normal_magnitude = out.fn;
+  f.sliding = out.sliding;
+  return f;
 }
 
 // Clears a contact's tangential history once it has opened. Most open pairs

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "gyrocomp/core/log_positive.h"
+#include "gyrocomp/core/scalar_arithmetic.h"
 #include "gyrocomp/core/triple.h"
 #include "gyrocomp/core/vec3.h"
 
@@ -35,34 +36,7 @@ struct LubricationForce {
   Vec3 tangential;  // its tangential part (for torques)
 };
 
-// The scalar loops' arithmetic for lubrication_law.inc, in T (double, or
-// float for the single-precision knob) with its LogRatio. Each operation
-// rounds once (std::fma for the fused ones).
-template <class T, T (*kLogRatio)(T, T)>
-struct ScalarArithmetic {
-  using N = T;
-  using Mask = bool;
-  static T Constant(double a) { return static_cast<T>(a); }
-  static T Plus(T a, T b) { return a + b; }
-  static T Minus(T a, T b) { return a - b; }
-  static T Times(T a, T b) { return a * b; }
-  static T Over(T a, T b) { return a / b; }
-  static T FusedMultiplyAdd(T a, T b, T c) { return std::fma(a, b, c); }
-  static T FusedMultiplySubtract(T a, T b, T c) { return std::fma(a, b, -c); }
-  static T FusedNegatedMultiplyAdd(T a, T b, T c) { return std::fma(-a, b, c); }
-  static T Larger(T a, T b) { return a > b ? a : b; }
-  static bool NotAtLeast(T a, T b) { return !(a >= b); }
-  static bool Both(bool a, bool b) { return a && b; }
-  static T TimesWhere(T a, T b, bool m) { return m ? a * b : T(0); }
-  static T FusedMultiplyAddWhere(T a, T b, T c, bool m) { return m ? std::fma(a, b, c) : T(0); }
-  static T LogRatio(T a, T b) { return kLogRatio(a, b); }
-};
-using DoubleArithmetic = ScalarArithmetic<double, &LogRatio>;
-
 #include "gyrocomp/core/lubrication_law.inc"
-
-inline Triple<double> ToTriple(const Vec3& v) { return {v.x, v.y, v.z}; }
-inline Vec3 ToVec3(const Triple<double>& v) { return {v.x, v.y, v.z}; }
 
 // Fused a * b + c per component, a . b and a x b (std::fma: one rounding
 // where the plain expressions round twice), as lubrication_law.inc does
