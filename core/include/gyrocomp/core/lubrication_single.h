@@ -1,5 +1,5 @@
 // The pair lubrication law in single precision: a knob that trades a
-// measured error for speed (docs/physics.md section 3.3, docs/accuracy.md),
+// measured error for speed (docs/physics.md section 3, docs/accuracy.md),
 // off by default. The pair's relative position and its dampers' relative
 // velocity are formed in double, as the exact law forms them, and rounded
 // to float; the law (lubrication.h's operations in their order, its log
