@@ -517,26 +517,7 @@ void Simulation::FinishForcePass() {
 }
 
 void Simulation::ServoHalfKick() {
-  const double half = 0.5 * config_.time_step;
-  for (Wall& w : walls_) {
-    if (!w.servo) continue;
-    const ServoControl& s = *w.servo;
-    const double speed = Dot(w.velocity, w.normal);
-    const double damping = 2.0 * s.damping_ratio * std::sqrt(s.mass * w.contact_stiffness);
-    const double target = ServoTarget(s, time_) * s.area;
-    const double error = target - w.normal_load;
-    const double force = error - damping * speed + w.servo_integral;
-    w.velocity = w.normal * (speed + half * force / s.mass);
-    // Without a damper there is no bias to take back; during the ramp the
-    // target moves anyway. Clamped to the target so that nothing winds it
-    // up, and at most a tenth of the error a half step where a very large
-    // damping ratio would make tau_i shorter than the step.
-    if (damping > 0.0 && time_ >= s.ramp_start + s.ramp_time) {
-      const double gain = std::min(0.1, half * damping / (kServoIntegralTime * s.mass));
-      w.servo_integral =
-          std::clamp(w.servo_integral + gain * error, -std::abs(target), std::abs(target));
-    }
-  }
+  for (Wall& w : walls_) core::ServoHalfKick(w, time_, 0.5 * config_.time_step);
 }
 
 void Simulation::MoveWalls() {

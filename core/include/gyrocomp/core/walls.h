@@ -170,4 +170,10 @@ inline WallContact SphereWallContact(const Wall& wall, const Vec3& centre, doubl
 // Pressure the particles exert on a servo plate: normal load / area.
 double ServoPressure(const Wall& wall);
 
+// The servo law's half kick of a stress-controlled wall at `time` (the
+// plate's velocity by half a step of M s'' above, then the integral term),
+// from its normal load and contact stiffness summed over the last force
+// pass. Nothing for a wall without a servo.
+void ServoHalfKick(Wall& wall, double time, double half_step);
+
 }  // namespace gyrocomp::core
