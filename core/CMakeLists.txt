@@ -26,6 +26,7 @@ add_library(gyrocomp_core
   src/force_histogram.cc
   src/core_region.cc
   src/gyratory_scene.cc
+  src/snapshot.cc
 )
 target_include_directories(gyrocomp_core PUBLIC include)
 # The vector pair loop must do each lane's arithmetic exactly as the scalar

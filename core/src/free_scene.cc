@@ -100,7 +100,8 @@ void RecordStates(const Simulation& sim, const std::vector<std::int64_t>& ids,
 
 }  // namespace
 
-FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool()>& cancelled) {
+FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool()>& cancelled,
+                             const std::function<void(const Snapshot&)>& on_snapshot) {
   FreeSceneResult result;
   std::vector<Material> materials = spec.materials;
   if (materials.empty()) materials.emplace_back();
@@ -158,6 +159,24 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
   const double interval = spec.output.trajectory_interval;
   double next_sample = interval > 0.0 ? interval : spec.duration;
   const double chunk = 1000.0 * sim.time_step();  // between polls of `cancelled`
+  // Snapshots: the run stops at each one's step (stopping reads only).
+  const std::vector<double> snapshot_times =
+      on_snapshot ? SnapshotSchedule(spec.output.snapshot_times, spec.output.snapshot_interval,
+                                     spec.duration)
+                  : std::vector<double>{};
+  std::size_t next_snapshot = 0;
+  const auto take_due_snapshots = [&] {
+    while (next_snapshot < snapshot_times.size() &&
+           sim.time() >= snapshot_times[next_snapshot] - 0.5 * sim.time_step()) {
+      Snapshot snapshot = CaptureSnapshot(sim);
+      snapshot.index = static_cast<int>(next_snapshot);
+      snapshot.stage = "free_scene";
+      snapshot.scheduled_time = snapshot_times[next_snapshot];
+      on_snapshot(snapshot);
+      ++next_snapshot;
+    }
+  };
+  take_due_snapshots();
   while (sim.time() < spec.duration - 0.5 * sim.time_step() && !result.failure) {
     // A sample time that this step already reached (an interval shorter than
     // the step) would repeat its row: take the next step's instead.
@@ -166,10 +185,13 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
     }
     const double target = std::min(next_sample, spec.duration);
     while (sim.time() < target - 0.5 * sim.time_step()) {
-      if (auto trip = sim.RunUntil(std::min(target, sim.time() + chunk))) {
+      double stop = std::min(target, sim.time() + chunk);
+      if (next_snapshot < snapshot_times.size()) stop = std::min(stop, snapshot_times[next_snapshot]);
+      if (auto trip = sim.RunUntil(stop)) {
         result.failure = trip;
         break;
       }
+      take_due_snapshots();
       if (cancelled && cancelled()) {
         result.cancelled = true;
         break;

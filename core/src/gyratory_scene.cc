@@ -74,6 +74,10 @@ class Compactor {
   double CoreSolidFraction() const;
   void AddGyrationRow(int k, double t);
   void Histogram(double t);
+  // Hands a snapshot to the hook, if there is one.
+  void TakeSnapshot(const char* stage, double time, double scheduled, int index);
+  // The stage IV snapshots due at t (within half a step).
+  void TakeDueSnapshots(double t);
   std::string SaveCheckpoint() const;
   void RestoreCheckpoint(const std::string& bytes);
 
@@ -98,6 +102,9 @@ class Compactor {
   void Report(const char* name, double end_time, double phi, const std::string& note,
               Clock::time_point started) {
     if (muted_) return;
+    if (spec_.snapshot_stages && std::string(name) != "load_and_gyrate") {
+      TakeSnapshot(name, sim_->time(), sim_->time(), next_stage_snapshot_++);
+    }
     StageReport r{name, end_time, phi, KineticEnergy(), Since(started), note};
     result_.stages.push_back(r);
     if (hooks_.on_stage) hooks_.on_stage(r);
@@ -120,6 +127,11 @@ class Compactor {
   bool muted_ = false;  // while re-creating the scene to resume: no stage reports
   Clock::time_point run_started_;
   const char* stage_ = "fill";  // for progress reports in stages I-III
+  // Snapshots: the stage IV schedule, the next one due, and how many stage
+  // snapshots come before them (their indices follow).
+  std::vector<double> snapshot_times_;
+  std::size_t next_snapshot_ = 0;
+  int next_stage_snapshot_ = 0;
   TimeStepInputs step_inputs_;  // of the preparation, with the fluid
 
   // Stage IV bookkeeping, all of it in the checkpoint.
@@ -332,6 +344,7 @@ bool Compactor::StartLoading() {
 
   AddGyrationRow(0, 0.0);
   Sample(0.0);
+  TakeDueSnapshots(0.0);
   loop_.next_sample = FirstSampleTime();
   return true;
 }
@@ -448,6 +461,27 @@ double Compactor::CoreSolidFraction() const {
   return SolidsVolumeInRegion(p.position, p.radius, core) / core.Volume();
 }
 
+void Compactor::TakeSnapshot(const char* stage, double time, double scheduled, int index) {
+  if (!hooks_.on_snapshot) return;
+  static const std::vector<std::string> kWallNames = {"bottom_plate", "top_plate", "mold"};
+  Snapshot snapshot = CaptureSnapshot(*sim_, kWallNames);
+  snapshot.index = index;
+  snapshot.stage = stage;
+  snapshot.time = time;
+  snapshot.scheduled_time = scheduled;
+  hooks_.on_snapshot(snapshot);
+}
+
+void Compactor::TakeDueSnapshots(double t) {
+  const int first = spec_.snapshot_stages ? 3 : 0;  // fill, settle, tilt
+  while (next_snapshot_ < snapshot_times_.size() &&
+         t >= snapshot_times_[next_snapshot_] - 0.5 * sim_->time_step()) {
+    TakeSnapshot("load_and_gyrate", t, snapshot_times_[next_snapshot_],
+                 first + static_cast<int>(next_snapshot_));
+    ++next_snapshot_;
+  }
+}
+
 void Compactor::AddGyrationRow(int k, double t) {
   const double phi = SolidFraction(Height(), spec_.tilt);
   result_.gyrations.push_back({k, t, Height(), phi, 100.0 * (1.0 - phi)});
@@ -472,6 +506,9 @@ void Compactor::Gyrate() {
     loop_.pressure_sum += p;
     loop_.pressure_sq += p * p;
     loop_.pressure_n += 1.0;
+    // Before a checkpoint of this step, so that a resumed run (which takes
+    // those due after it) neither repeats nor skips one.
+    TakeDueSnapshots(t);
 
     if (sim_->step_count() % check == 0 ||
         sim_->last_max_overlap_ratio() > sim_->config().guards.max_overlap_ratio) {
@@ -637,6 +674,7 @@ void Compactor::RestoreCheckpoint(const std::string& bytes) {
 void Compactor::Run(const std::string* resume_from) {
   const auto started = run_started_ = Clock::now();
   result_.time_scales = ComputeTimeScales(spec_);
+  snapshot_times_ = GyratorySnapshotTimes(spec_);
   if (resume_from) {
     // Re-create the scene (the fill is deterministic), then overwrite its
     // state with the checkpoint and carry on with stage IV.
@@ -646,6 +684,12 @@ void Compactor::Run(const std::string* resume_from) {
     if (!ok) return;
     RestoreCheckpoint(*resume_from);
     result_.statistics.time_step = LoadingTimeStep();
+    // The snapshots due by the checkpoint's step were taken before it.
+    const double t = sim_->time() - loop_.t0;
+    while (next_snapshot_ < snapshot_times_.size() &&
+           t >= snapshot_times_[next_snapshot_] - 0.5 * sim_->time_step()) {
+      ++next_snapshot_;
+    }
     Gyrate();
   } else if (Fill() && Settle() && Tilt() && StartLoading()) {
     Gyrate();
@@ -665,6 +709,14 @@ void Compactor::Run(const std::string* resume_from) {
 }
 
 }  // namespace
+
+std::vector<double> GyratorySnapshotTimes(const GyratorySpec& s) {
+  const double horizon =
+      s.duration > 0.0 ? s.duration
+                       : (s.gyrations > 0.0 && s.gyration_speed > 0.0 ? s.gyrations / s.gyration_speed
+                                                                       : 0.0);
+  return SnapshotSchedule(s.snapshot_times, s.snapshot_interval, horizon);
+}
 
 int GyratoryParticleCount(const GyratorySpec& s) {
   if (s.fill_height <= 0.0) return s.particle_count;

@@ -196,6 +196,22 @@ std::vector<Violation> ValidateFreeScene(const FreeSceneSpec& s, const std::stri
                 " s): at most 10 million trajectory samples");
     }
   }
+  if (o.snapshot_times.size() > static_cast<std::size_t>(kMaxSnapshots)) {
+    c.Add(p + ".output.snapshot_times", std::to_string(o.snapshot_times.size()) + " times",
+          "at most " + std::to_string(kMaxSnapshots));
+  }
+  for (std::size_t k = 0; k < o.snapshot_times.size(); ++k) {
+    c.Range(p + ".output.snapshot_times[" + std::to_string(k) + "]", o.snapshot_times[k], 0.0,
+            1e5, false, ">= 0 and <= 1e5 s");
+  }
+  c.Range(p + ".output.snapshot_interval", o.snapshot_interval, 0.0, 1e4, false,
+          ">= 0 and <= 1e4 s (0: none)");
+  if (o.snapshot_interval > 0.0 && s.duration / o.snapshot_interval > kMaxSnapshots) {
+    c.Add(p + ".output.snapshot_interval", Num(o.snapshot_interval),
+          ">= duration / " + std::to_string(kMaxSnapshots) + " (" +
+              Num(s.duration / kMaxSnapshots) + " s): at most " + std::to_string(kMaxSnapshots) +
+              " snapshots");
+  }
   return out;
 }
 
@@ -331,6 +347,20 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string
             "s");
   }
   c.Range("histogram_bins", s.histogram_bins, 1.0, 1000.0, false, "");
+  if (s.snapshot_times.size() > static_cast<std::size_t>(kMaxSnapshots)) {
+    c.Add("snapshot_times", static_cast<double>(s.snapshot_times.size()),
+          "at most " + std::to_string(kMaxSnapshots) + " times", "");
+  }
+  for (std::size_t k = 0; k < s.snapshot_times.size(); ++k) {
+    c.Range("snapshot_times[" + std::to_string(k) + "]", s.snapshot_times[k], 0.0, 1e5, false,
+            "s");
+  }
+  c.Range("snapshot_interval", s.snapshot_interval, 0.0, 1e4, false, "s", "0: none");
+  if (s.snapshot_interval > 0.0 && horizon / s.snapshot_interval > kMaxSnapshots) {
+    c.Add("snapshot_interval", s.snapshot_interval,
+          ">= " + c.Show("snapshot_interval", horizon / kMaxSnapshots), "s",
+          "at most " + std::to_string(kMaxSnapshots) + " snapshots");
+  }
 
   const GuardConfig& g = s.guards;
   c.Range("guards.check_interval", g.check_interval, 1.0, 1e6, false, "");

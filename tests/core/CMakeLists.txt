@@ -18,6 +18,7 @@ set(CORE_TESTS
   vector_kernel_test
   integrator_test
   core_region_test
+  snapshot_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)

@@ -14,6 +14,7 @@
 #include "gyrocomp/core/lubrication.h"
 #include "gyrocomp/core/material.h"
 #include "gyrocomp/core/observables.h"
+#include "gyrocomp/core/snapshot.h"
 #include "gyrocomp/core/timestep.h"
 #include "gyrocomp/core/vec3.h"
 
@@ -64,6 +65,10 @@ struct OutputSpec {
   std::vector<std::int64_t> trajectory_particles;  // ids (spec order)
   double trajectory_interval = 0.0;                // s; 0: first and last only
   bool final_state = false;                        // every particle at the end
+  // Snapshots (snapshot.h) at these times and every snapshot_interval from
+  // t = 0 (0: none), handed to RunFreeScene's on_snapshot.
+  std::vector<double> snapshot_times;  // s
+  double snapshot_interval = 0.0;      // s
 };
 
 struct FreeSceneSpec {
@@ -123,8 +128,10 @@ struct FreeSceneResult {
 };
 
 // Runs a validated spec (see ValidateFreeScene) to its duration; `cancelled`
-// (optional) is polled every thousand steps and stops the run when it says so.
+// (optional) is polled every thousand steps and stops the run when it says
+// so; `on_snapshot` (optional) gets the snapshots spec.output asks for.
 FreeSceneResult RunFreeScene(const FreeSceneSpec& spec,
-                             const std::function<bool()>& cancelled = {});
+                             const std::function<bool()>& cancelled = {},
+                             const std::function<void(const Snapshot&)>& on_snapshot = {});
 
 }  // namespace gyrocomp::core

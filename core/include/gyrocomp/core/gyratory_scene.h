@@ -18,6 +18,7 @@
 #include "gyrocomp/core/guards.h"
 #include "gyrocomp/core/lubrication.h"
 #include "gyrocomp/core/material.h"
+#include "gyrocomp/core/snapshot.h"
 
 namespace gyrocomp::core {
 
@@ -75,6 +76,13 @@ struct GyratorySpec {
   int samples_per_decade = 0;
   std::vector<double> histogram_times;   // s of stage IV (the end is always added)
   int histogram_bins = 24;
+
+  // Snapshots (snapshot.h), handed to GyratoryHooks::on_snapshot: at these
+  // times of stage IV, every snapshot_interval from t = 0 (0: none), and,
+  // with snapshot_stages, at the end of the fill, the settling and the tilt.
+  std::vector<double> snapshot_times;  // s of stage IV
+  double snapshot_interval = 0.0;      // s
+  bool snapshot_stages = false;
 
   GuardConfig guards;
 };
@@ -153,12 +161,18 @@ struct GyratoryHooks {
   // again and ends bit-identical to one never interrupted.
   std::function<bool()> checkpoint_due;
   std::function<void(std::string state, std::size_t samples)> on_checkpoint;
+  // The snapshots the spec asks for, as they are taken (none without it).
+  // A resumed run takes the later ones again, with the same indices.
+  std::function<void(const Snapshot&)> on_snapshot;
 };
 
 // Runs a validated spec (see ValidateGyratory); with `resume_from`, continues
 // from a checkpoint of the same spec (throws std::runtime_error if it is not one).
 GyratoryResult RunGyratory(const GyratorySpec& spec, const GyratoryHooks& hooks = {},
                            const std::string* resume_from = nullptr);
+
+// The stage IV times a spec takes snapshots at (SnapshotSchedule).
+std::vector<double> GyratorySnapshotTimes(const GyratorySpec& spec);
 
 // The particle count a spec runs with (from fill_height when set).
 int GyratoryParticleCount(const GyratorySpec& spec);
