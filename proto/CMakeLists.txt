@@ -13,6 +13,7 @@ find_package(Protobuf REQUIRED)
 set(GYROCOMP_PROTOS
   gyrocomp/v1/spec.proto
   gyrocomp/v1/result.proto
+  gyrocomp/v1/snapshot.proto
   gyrocomp/v1/service.proto
 )
 
@@ -33,3 +34,10 @@ protobuf_generate(TARGET gyrocomp_proto LANGUAGE grpc
   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>")
 target_link_libraries(gyrocomp_proto PUBLIC gRPC::grpc++)
+
+# Snapshot files (VTK XML for ParaView, LAMMPS dump for OVITO) from the API's
+# Snapshot message: used by gyrocomp-sim and by the CLI, which sees only the API.
+add_library(gyrocomp_snapshot_files io/snapshot_files.cc)
+target_include_directories(gyrocomp_snapshot_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gyrocomp_snapshot_files PUBLIC gyrocomp_proto)
+gyrocomp_warnings(gyrocomp_snapshot_files)

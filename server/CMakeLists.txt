@@ -6,6 +6,7 @@ add_library(gyrocomp_spec
   spec_json.cc
   default_job.cc
   gyratory_output.cc
+  snapshot_proto.cc
 )
 target_include_directories(gyrocomp_spec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gyrocomp_spec PUBLIC gyrocomp_core gyrocomp_analysis gyrocomp_proto)
@@ -14,7 +15,7 @@ gyrocomp_warnings(gyrocomp_spec)
 # gyrocomp-sim: one job, locally, without a daemon.
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(gyrocomp-sim gyrocomp_sim_main.cc)
-target_link_libraries(gyrocomp-sim PRIVATE gyrocomp_spec CLI11::CLI11)
+target_link_libraries(gyrocomp-sim PRIVATE gyrocomp_spec gyrocomp_snapshot_files CLI11::CLI11)
 gyrocomp_warnings(gyrocomp-sim)
 add_subdirectory(store)
 add_subdirectory(daemon)

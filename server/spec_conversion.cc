@@ -93,6 +93,8 @@ core::OutputSpec FromProto(const v1::Output& o) {
   core::OutputSpec out;
   out.trajectory_particles.assign(o.trajectory_particles().begin(), o.trajectory_particles().end());
   out.trajectory_interval = o.trajectory_interval();
+  out.snapshot_times.assign(o.snapshot_times().begin(), o.snapshot_times().end());
+  out.snapshot_interval = o.snapshot_interval();
   out.final_state = o.final_state();
   return out;
 }
@@ -378,6 +380,9 @@ core::GyratorySpec FromProto(const v1::GyratoryScene& scene) {
   spec.samples_per_decade = scene.samples_per_decade();
   spec.histogram_times.assign(scene.histogram_times().begin(), scene.histogram_times().end());
   if (scene.has_histogram_bins()) spec.histogram_bins = scene.histogram_bins();
+  spec.snapshot_times.assign(scene.snapshot_times().begin(), scene.snapshot_times().end());
+  spec.snapshot_interval = scene.snapshot_interval();
+  spec.snapshot_stages = scene.snapshot_stages();
 
   spec.guards = FromProto(scene.guards());
   return spec;

@@ -4,7 +4,9 @@
 #include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -232,6 +234,112 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::GetResult(grpc::CallbackServerC
       CompletePartial(store_, job, response->mutable_gyratory());
     } else {
       response->mutable_free_scene();
+    }
+  });
+}
+
+namespace {
+
+v1::SnapshotInfo ToInfo(const store::SnapshotRecord& r) {
+  v1::SnapshotInfo info;
+  info.set_index(static_cast<std::int32_t>(r.index));
+  info.set_stage(r.stage);
+  info.set_time(r.time);
+  info.set_scheduled_time(r.scheduled_time);
+  info.set_particles(static_cast<std::int32_t>(r.particles));
+  info.set_contacts(static_cast<std::int32_t>(r.contacts));
+  info.set_stored_bytes(r.data_bytes);
+  return info;
+}
+
+// What a job has, for a NOT_FOUND that says what to ask for instead.
+std::string Available(const std::vector<store::SnapshotRecord>& snapshots) {
+  if (snapshots.empty()) {
+    return "it has none (its spec asks for them: snapshot_times, snapshot_interval, "
+           "snapshot_stages; docs/snapshots.md)";
+  }
+  std::ostringstream text;
+  text.precision(6);
+  text << "it has index 0 to " << snapshots.size() - 1 << ":";
+  for (const store::SnapshotRecord& r : snapshots) {
+    text << " " << r.index << " (" << r.stage;
+    if (r.stage == "load_and_gyrate" || r.stage == "free_scene") text << ", t = " << r.scheduled_time << " s";
+    text << ")";
+    if (&r - snapshots.data() >= 20 && &r != &snapshots.back()) {
+      text << " ... " << snapshots.back().index << " (" << snapshots.back().stage << ", t = "
+           << snapshots.back().scheduled_time << " s)";
+      break;
+    }
+  }
+  return text.str();
+}
+
+}  // namespace
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::ListSnapshots(
+    grpc::CallbackServerContext* context, const v1::ListSnapshotsRequest* request,
+    v1::ListSnapshotsResponse* response) {
+  return Unary(context, [&] {
+    for (const store::SnapshotRecord& r : store_.ListSnapshots(request->job_id())) {
+      *response->add_snapshots() = ToInfo(r);
+    }
+  });
+}
+
+grpc::ServerUnaryReactor* CompactionServiceImpl::GetSnapshot(
+    grpc::CallbackServerContext* context, const v1::GetSnapshotRequest* request,
+    v1::Snapshot* response) {
+  return Unary(context, [&] {
+    const std::string& job_id = request->job_id();
+    const std::vector<store::SnapshotRecord> snapshots = store_.ListSnapshots(job_id);
+    std::optional<std::int64_t> index;
+    std::string asked;
+    switch (request->which_case()) {
+      case v1::GetSnapshotRequest::kIndex:
+        asked = "index " + std::to_string(request->index());
+        for (const store::SnapshotRecord& r : snapshots) {
+          if (r.index == request->index()) index = r.index;
+        }
+        break;
+      case v1::GetSnapshotRequest::kTime: {
+        const double t = request->time();
+        std::ostringstream text;
+        text.precision(6);
+        text << "t = " << t << " s";
+        asked = text.str();
+        for (const store::SnapshotRecord& r : snapshots) {
+          const bool timed = r.stage == "load_and_gyrate" || r.stage == "free_scene";
+          if (timed && std::abs(r.scheduled_time - t) <= 1e-9 + 1e-6 * std::abs(t)) index = r.index;
+        }
+        break;
+      }
+      case v1::GetSnapshotRequest::kStage:
+        asked = "stage " + request->stage();
+        if (request->stage() != "fill" && request->stage() != "settle" &&
+            request->stage() != "tilt") {
+          throw store::StoreError(store::StoreErrorCode::kInvalidArgument,
+                                  "stage = \"" + request->stage() +
+                                      "\": allowed fill, settle or tilt (stage IV snapshots are "
+                                      "asked for by time or index)");
+        }
+        for (const store::SnapshotRecord& r : snapshots) {
+          if (r.stage == request->stage()) index = r.index;
+        }
+        break;
+      case v1::GetSnapshotRequest::WHICH_NOT_SET:
+        throw store::StoreError(store::StoreErrorCode::kInvalidArgument,
+                                "which: allowed one of index, time or stage");
+    }
+    std::optional<store::SnapshotRecord> record;
+    if (index) record = store_.GetSnapshot(job_id, *index);
+    if (!record) {
+      throw store::StoreError(store::StoreErrorCode::kNotFound,
+                              "job \"" + job_id + "\" has no snapshot at " + asked + "; " +
+                                  Available(snapshots));
+    }
+    if (!response->ParseFromString(record->data)) {
+      throw std::runtime_error("the stored snapshot " + std::to_string(record->index) + " of job " +
+                               job_id + " is unreadable");
     }
   });
 }

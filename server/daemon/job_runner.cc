@@ -14,6 +14,7 @@
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/v1/result.pb.h"
 #include "gyrocomp/v1/spec.pb.h"
+#include "snapshot_proto.h"
 #include "spec_conversion.h"
 
 namespace gyrocomp::server::daemon {
@@ -55,7 +56,23 @@ class JobRunner::Run {
     hooks.on_checkpoint = [this](std::string state, std::size_t samples) {
       OnCheckpoint(std::move(state), samples);
     };
+    hooks.on_snapshot = [this](const core::Snapshot& snapshot) { OnSnapshot(snapshot); };
     return hooks;
+  }
+
+  // Stores a snapshot as the run takes it (a serialized gyrocomp.v1.Snapshot).
+  void OnSnapshot(const core::Snapshot& snapshot) {
+    store::SnapshotRecord record;
+    record.index = snapshot.index;
+    record.stage = snapshot.stage;
+    record.time = snapshot.time;
+    record.scheduled_time = snapshot.scheduled_time;
+    record.particles = static_cast<std::int64_t>(snapshot.id.size());
+    record.contacts = static_cast<std::int64_t>(snapshot.contacts.size());
+    ToProto(snapshot).SerializeToString(&record.data);
+    runner_.store_.PutSnapshot(job_.id, record);
+    spdlog::debug("job {}: snapshot {} ({}, t = {} s, {} bytes)", job_.id, record.index,
+                  record.stage, record.time, record.data.size());
   }
 
   // Stores the samples not yet stored.
@@ -233,8 +250,9 @@ void JobRunner::RunJob(const store::Job& job) {
       // Free scenes are verification runs: no samples or checkpoints, but
       // they cancel (and stop for a shutdown, to rerun from the start).
       Run run(*this, job, 0);
-      const core::FreeSceneResult free =
-          core::RunFreeScene(FromProto(spec.free_scene()), [&run] { return run.PollCancelled(); });
+      const core::FreeSceneResult free = core::RunFreeScene(
+          FromProto(spec.free_scene()), [&run] { return run.PollCancelled(); },
+          [&run](const core::Snapshot& snapshot) { run.OnSnapshot(snapshot); });
       *result.mutable_free_scene() = ToProto(free);
       if (free.failure) failure = free.failure->message;
       requeue = run.stopped_for_shutdown();

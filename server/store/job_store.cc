@@ -631,6 +631,80 @@ std::optional<Checkpoint> JobStore::GetCheckpoint(std::string_view job_id) {
   return checkpoint;
 }
 
+// Snapshots --------------------------------------------------------------------
+
+void JobStore::PutSnapshot(std::string_view job_id, const SnapshotRecord& s) {
+  std::lock_guard lock(mutex_);
+  Transaction transaction(*db_);
+  const Job job = LoadJobOrThrow(job_id);
+  RequireRunning(job, "a snapshot is stored");
+  if (s.index < 0) {
+    throw StoreError(StoreErrorCode::kInvalidArgument,
+                     "snapshot index " + std::to_string(s.index) + " of job " + Quoted(job_id) +
+                         ": allowed >= 0");
+  }
+  auto upsert = db_->Prepare(
+      "INSERT INTO snapshots (job_id, snapshot_index, stage, time, scheduled_time, particles, "
+      "contacts, data) VALUES (:job_id, :index, :stage, :time, :scheduled, :particles, "
+      ":contacts, :data) ON CONFLICT (job_id, snapshot_index) DO UPDATE SET "
+      "stage = excluded.stage, time = excluded.time, scheduled_time = excluded.scheduled_time, "
+      "particles = excluded.particles, contacts = excluded.contacts, data = excluded.data");
+  upsert->BindText(":job_id", job_id);
+  upsert->BindInt64(":index", s.index);
+  upsert->BindText(":stage", s.stage);
+  upsert->BindDouble(":time", s.time);
+  upsert->BindDouble(":scheduled", s.scheduled_time);
+  upsert->BindInt64(":particles", s.particles);
+  upsert->BindInt64(":contacts", s.contacts);
+  upsert->BindBlob(":data", s.data);
+  upsert->Run();
+  transaction.Commit();
+}
+
+std::vector<SnapshotRecord> JobStore::ListSnapshots(std::string_view job_id) {
+  std::lock_guard lock(mutex_);
+  Transaction transaction(*db_, Transaction::Mode::kDeferred);
+  if (!LoadJob(job_id)) JobNotFound(job_id);
+  std::vector<SnapshotRecord> out;
+  {
+    auto select = db_->Prepare(
+        "SELECT snapshot_index, stage, time, scheduled_time, particles, contacts, length(data) "
+        "FROM snapshots WHERE job_id = :job_id ORDER BY snapshot_index");
+    select->BindText(":job_id", job_id);
+    while (select->Step()) {
+      SnapshotRecord r{select->ColumnInt64(0), select->ColumnText(1), select->ColumnDouble(2),
+                       select->ColumnDouble(3), select->ColumnInt64(4), select->ColumnInt64(5),
+                       {}};
+      r.data_bytes = select->ColumnInt64(6);
+      out.push_back(std::move(r));
+    }
+  }
+  transaction.Commit();
+  return out;
+}
+
+std::optional<SnapshotRecord> JobStore::GetSnapshot(std::string_view job_id, std::int64_t index) {
+  std::lock_guard lock(mutex_);
+  Transaction transaction(*db_, Transaction::Mode::kDeferred);
+  if (!LoadJob(job_id)) JobNotFound(job_id);
+  std::optional<SnapshotRecord> out;
+  {
+    auto select = db_->Prepare(
+        "SELECT snapshot_index, stage, time, scheduled_time, particles, contacts, data "
+        "FROM snapshots WHERE job_id = :job_id AND snapshot_index = :index");
+    select->BindText(":job_id", job_id);
+    select->BindInt64(":index", index);
+    if (select->Step()) {
+      out = SnapshotRecord{select->ColumnInt64(0), select->ColumnText(1), select->ColumnDouble(2),
+                           select->ColumnDouble(3), select->ColumnInt64(4), select->ColumnInt64(5),
+                           select->ColumnBlob(6)};
+      out->data_bytes = static_cast<std::int64_t>(out->data.size());
+    }
+  }
+  transaction.Commit();
+  return out;
+}
+
 // Sweeps -----------------------------------------------------------------------
 
 CreateSweepResult JobStore::CreateSweep(std::string_view request_id, std::string_view spec,

@@ -168,6 +168,16 @@ class JobStore {
   void PutCheckpoint(std::string_view job_id, std::string_view state, std::int64_t samples_count);
   std::optional<Checkpoint> GetCheckpoint(std::string_view job_id);
 
+  // Snapshots ----------------------------------------------------------------
+
+  // Stores one snapshot of a RUNNING job, replacing one of the same index (a
+  // resumed run takes the snapshots after its checkpoint again).
+  void PutSnapshot(std::string_view job_id, const SnapshotRecord& snapshot);
+  // The job's snapshots in index order, without their data (NOT_FOUND for no such job).
+  std::vector<SnapshotRecord> ListSnapshots(std::string_view job_id);
+  // One snapshot with its data; nullopt if the job has none of that index.
+  std::optional<SnapshotRecord> GetSnapshot(std::string_view job_id, std::int64_t index);
+
   // Sweeps -------------------------------------------------------------------
 
   // The sweep and one QUEUED job per spec, all in one transaction; or the

@@ -44,6 +44,21 @@ struct Checkpoint {
   bool operator==(const Checkpoint&) const = default;
 };
 
+// A snapshot of a run (gyrocomp.v1.Snapshot, opaque here) and the columns
+// that find it.
+struct SnapshotRecord {
+  std::int64_t index = 0;   // the run's numbering, 0, 1, ...
+  std::string stage;        // "fill", "settle", "tilt", "load_and_gyrate", "free_scene"
+  double time = 0.0;        // s, as taken
+  double scheduled_time = 0.0;  // s, as asked for
+  std::int64_t particles = 0;
+  std::int64_t contacts = 0;
+  Bytes data;               // empty in listings
+  std::int64_t data_bytes = 0;  // its size as stored
+
+  bool operator==(const SnapshotRecord&) const = default;
+};
+
 // How many of a sweep's jobs are in each state.
 struct JobCounts {
   std::int64_t queued = 0;

@@ -103,7 +103,25 @@ INSERT INTO sequences (name, value) VALUES
   ('sweeps', (SELECT coalesce(max(sequence), 0) FROM sweeps));
 )sql";
 
-constexpr std::array<std::string_view, 3> kMigrations = {kVersion1, kVersion2, kVersion3};
+// Version 4: snapshots (docs/snapshots.md). One row per snapshot a run
+// took, its data a serialized gyrocomp.v1.Snapshot; a resumed run takes the
+// ones after its checkpoint again under the same index (they replace).
+constexpr std::string_view kVersion4 = R"sql(
+CREATE TABLE snapshots (
+  job_id         TEXT NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+  snapshot_index INTEGER NOT NULL CHECK (snapshot_index >= 0),
+  stage          TEXT NOT NULL,
+  time           REAL NOT NULL,
+  scheduled_time REAL NOT NULL,
+  particles      INTEGER NOT NULL CHECK (particles >= 0),
+  contacts       INTEGER NOT NULL CHECK (contacts >= 0),
+  data           BLOB NOT NULL,
+  PRIMARY KEY (job_id, snapshot_index)
+) WITHOUT ROWID;
+)sql";
+
+constexpr std::array<std::string_view, 4> kMigrations = {kVersion1, kVersion2, kVersion3,
+                                                         kVersion4};
 
 constexpr std::int64_t kApplicationId = 0x67797263;  // "gyrc"
 

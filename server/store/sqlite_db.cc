@@ -94,6 +94,14 @@ bool Statement::ColumnIsNull(int column) const {
   return sqlite3_column_type(statement_, column) == SQLITE_NULL;
 }
 
+void Statement::BindDouble(int index, double value) {
+  CheckBind(sqlite3_bind_double(statement_, index, value));
+}
+
+double Statement::ColumnDouble(int column) const {
+  return sqlite3_column_double(statement_, column);
+}
+
 std::int64_t Statement::ColumnInt64(int column) const {
   return sqlite3_column_int64(statement_, column);
 }

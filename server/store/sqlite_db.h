@@ -69,10 +69,12 @@ class Statement {
   Statement& operator=(const Statement&) = delete;
 
   void BindInt64(int index, std::int64_t value);
+  void BindDouble(int index, double value);
   void BindText(int index, std::string_view value);
   void BindBlob(int index, std::string_view bytes);
   void BindNull(int index);
   void BindInt64(const char* name, std::int64_t value) { BindInt64(ParameterIndex(name), value); }
+  void BindDouble(const char* name, double value) { BindDouble(ParameterIndex(name), value); }
   void BindText(const char* name, std::string_view value) { BindText(ParameterIndex(name), value); }
   void BindBlob(const char* name, std::string_view bytes) { BindBlob(ParameterIndex(name), bytes); }
   void BindNull(const char* name) { BindNull(ParameterIndex(name)); }
@@ -86,6 +88,7 @@ class Statement {
 
   bool ColumnIsNull(int column) const;
   std::int64_t ColumnInt64(int column) const;
+  double ColumnDouble(int column) const;
   std::string ColumnText(int column) const;
   std::string ColumnBlob(int column) const;
 

@@ -94,7 +94,7 @@ TEST_F(SchemaTest, ReleasedMigrationOneIsFrozen) {
 }
 
 TEST_F(SchemaTest, LatestVersionIsTheNumberOfMigrations) {
-  EXPECT_EQ(LatestSchemaVersion(), 3);
+  EXPECT_EQ(LatestSchemaVersion(), 4);
   EXPECT_EQ(Migrations().size(), 3u);
 }
 
@@ -223,18 +223,18 @@ TEST_F(SchemaTest, RefusesAFileFromANewerGyrocompd) {
   {
     Database db(path_);
     Migrate(db);
-    db.Execute("PRAGMA user_version = 4");
+    db.Execute("PRAGMA user_version = 5");
   }
   try {
     Open();
     FAIL() << "opened a newer file";
   } catch (const SchemaError& error) {
     EXPECT_THAT(error.what(),
-                HasSubstr("database schema version 4 is newer than this gyrocompd supports (3); "
+                HasSubstr("database schema version 5 is newer than this gyrocompd supports (4); "
                           "upgrade gyrocompd"));
     EXPECT_THAT(error.what(), HasSubstr(path_));
   }
-  EXPECT_EQ(Query("PRAGMA user_version"), 4);  // left as it was
+  EXPECT_EQ(Query("PRAGMA user_version"), 5);  // left as it was
 }
 
 TEST_F(SchemaTest, RefusesAnotherProgramsDatabase) {
