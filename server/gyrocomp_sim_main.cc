@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -18,6 +19,8 @@
 #include "gyrocomp/core/free_scene.h"
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/validation.h"
+#include "io/snapshot_files.h"
+#include "snapshot_proto.h"
 #include "spec_conversion.h"
 #include "spec_json.h"
 
@@ -51,7 +54,61 @@ struct Outputs {
   std::string result = "-";  // the result JSON; "-": stdout
   std::string curve_csv;     // gyratory only; empty: none
   std::string gyrations_csv;
+  std::string vtk;     // snapshots: a .pvd series, or one .vtp; empty: none
+  std::string lammps;  // snapshots: a LAMMPS dump; empty: none
+  bool snapshots() const { return !vtk.empty() || !lammps.empty(); }
 };
+
+// Checks the snapshot outputs against how many snapshots the spec asks for,
+// before the run: an error here costs nothing.
+bool CheckSnapshotOutputs(const Outputs& outputs, std::size_t scheduled, const std::string& fields,
+                          std::string* error) {
+  if (!outputs.snapshots()) return true;
+  if (scheduled == 0) {
+    *error = "--vtk and --lammps write the snapshots the spec asks for, and it asks for none: set " +
+             fields + " (docs/snapshots.md)";
+    return false;
+  }
+  const std::filesystem::path vtk(outputs.vtk);
+  if (!outputs.vtk.empty() && vtk.extension() != ".pvd" && vtk.extension() != ".vtp") {
+    *error = "--vtk " + outputs.vtk + ": allowed a .pvd file (a series) or a .vtp file (one snapshot)";
+    return false;
+  }
+  if (vtk.extension() == ".vtp" && scheduled > 1) {
+    *error = "--vtk " + outputs.vtk + ": the spec asks for " + std::to_string(scheduled) +
+             " snapshots and a .vtp file holds one; give a .pvd path for the series";
+    return false;
+  }
+  return true;
+}
+
+// Writes the snapshots a run took; false (with the error) if a file failed.
+bool WriteSnapshots(const std::vector<v1::Snapshot>& snapshots, const Outputs& outputs,
+                    std::string* error) {
+  if (!outputs.snapshots()) return true;
+  try {
+    std::vector<std::string> written;
+    if (!outputs.vtk.empty()) {
+      const std::vector<std::string> files =
+          std::filesystem::path(outputs.vtk).extension() == ".pvd"
+              ? snapshot_files::WriteVtkSeries(snapshots, outputs.vtk)
+              : (snapshots.empty() ? std::vector<std::string>{}
+                                   : snapshot_files::WriteVtk(snapshots.back(), outputs.vtk));
+      written.insert(written.end(), files.begin(), files.end());
+    }
+    if (!outputs.lammps.empty()) {
+      const std::vector<std::string> files = snapshot_files::WriteLammps(snapshots, outputs.lammps);
+      written.insert(written.end(), files.begin(), files.end());
+    }
+    std::cerr << snapshots.size() << " snapshots written to " << written.size() << " files ("
+              << (written.empty() ? "" : written.front()) << (written.size() > 1 ? ", ..." : "")
+              << ")\n";
+  } catch (const std::exception& e) {
+    *error = std::string("snapshots: ") + e.what();
+    return false;
+  }
+  return true;
+}
 
 void PrintError(const std::string& message) { std::cerr << "gyrocomp-sim: " << message << "\n"; }
 
@@ -122,17 +179,32 @@ void PrintViolations(const std::vector<core::Violation>& violations) {
   for (const core::Violation& v : violations) std::cerr << v.ToString() << "\n";
 }
 
-int RunFreeScene(const v1::FreeScene& scene, const std::string& out_path) {
+int RunFreeScene(const v1::FreeScene& scene, const Outputs& outputs) {
   const core::FreeSceneSpec spec = FromProto(scene);
   const std::vector<core::Violation> violations = core::ValidateFreeScene(spec);
   if (!violations.empty()) {
     PrintViolations(violations);
     return kInvalidSpec;
   }
-
-  const v1::FreeSceneResult result = ToProto(core::RunFreeScene(spec));
   std::string error;
-  if (!WriteResult(out_path, PrintJson(result), &error)) {
+  const std::size_t scheduled =
+      core::SnapshotSchedule(spec.output.snapshot_times, spec.output.snapshot_interval,
+                             spec.duration)
+          .size();
+  if (!CheckSnapshotOutputs(outputs, scheduled,
+                            "free_scene.output.snapshot_interval or snapshot_times", &error)) {
+    PrintError(error);
+    return kUsage;
+  }
+
+  std::vector<v1::Snapshot> snapshots;
+  std::function<void(const core::Snapshot&)> on_snapshot;
+  if (outputs.snapshots()) {
+    on_snapshot = [&snapshots](const core::Snapshot& s) { snapshots.push_back(ToProto(s)); };
+  }
+  const v1::FreeSceneResult result = ToProto(core::RunFreeScene(spec, {}, on_snapshot));
+  if (!WriteResult(outputs.result, PrintJson(result), &error) ||
+      !WriteSnapshots(snapshots, outputs, &error)) {
     PrintError(error);
     return kError;
   }
@@ -167,8 +239,22 @@ int RunGyratoryScene(const v1::GyratoryScene& scene, const Outputs& outputs) {
             << " mm, D = " << core::GyratoryMoldDiameter(spec) * 1e3
             << " mm, E = " << spec.material.youngs_modulus * spec.stiffness_scale / 1e6
             << " MPa as simulated (stiffness_scale " << spec.stiffness_scale << ")" << std::endl;
+  std::string error;
+  const std::size_t scheduled =
+      core::GyratorySnapshotTimes(spec).size() + (spec.snapshot_stages ? 3 : 0);
+  if (!CheckSnapshotOutputs(outputs, scheduled,
+                            "gyratory.snapshot_interval, snapshot_times or snapshot_stages",
+                            &error)) {
+    PrintError(error);
+    return kUsage;
+  }
   ProgressPrinter progress(spec, std::cerr, WallSeconds);
-  const core::GyratoryResult run = core::RunGyratory(spec, progress.Hooks());
+  core::GyratoryHooks hooks = progress.Hooks();
+  std::vector<v1::Snapshot> snapshots;
+  if (outputs.snapshots()) {
+    hooks.on_snapshot = [&snapshots](const core::Snapshot& s) { snapshots.push_back(ToProto(s)); };
+  }
+  const core::GyratoryResult run = core::RunGyratory(spec, hooks);
   // A partial curve is not analysed: its fits would describe the failure.
   std::optional<core::analysis::CompactionAnalysis> analysis;
   if (!run.failure) analysis = core::analysis::AnalyzeCompaction(spec, run);
@@ -179,8 +265,8 @@ int RunGyratoryScene(const v1::GyratoryScene& scene, const Outputs& outputs) {
     RemoveStaleCsv(outputs.curve_csv);
     RemoveStaleCsv(outputs.gyrations_csv);
   }
-  std::string error;
-  if (!WriteResult(outputs.result, PrintJson(result), &error)) {
+  if (!WriteResult(outputs.result, PrintJson(result), &error) ||
+      !WriteSnapshots(snapshots, outputs, &error)) {
     PrintError(error);
     return kError;
   }
@@ -212,7 +298,7 @@ int Run(const v1::JobSpec& spec, const std::string& source, const Outputs& outpu
                    " is a free scene");
         return kUsage;
       }
-      return RunFreeScene(spec.free_scene(), outputs.result);
+      return RunFreeScene(spec.free_scene(), outputs);
     case v1::JobSpec::kGyratory:
       return RunGyratoryScene(spec.gyratory(), outputs);
     case v1::JobSpec::SCENE_NOT_SET:
@@ -259,6 +345,13 @@ int main(int argc, char** argv) {
                  "Gyratory: write the curve, one row per sample, to this CSV file");
   app.add_option("--gyrations-csv", outputs.gyrations_csv,
                  "Gyratory: write one row per gyration to this CSV file");
+  app.add_option("--vtk", outputs.vtk,
+                 "Write the snapshots the spec asks for (docs/snapshots.md) for ParaView: a .pvd "
+                 "series (with a .vtp per snapshot for the particles, _contacts and _walls), or "
+                 "one .vtp when the spec asks for one snapshot");
+  app.add_option("--lammps", outputs.lammps,
+                 "Write the snapshots as a LAMMPS text dump for OVITO, one frame each (the "
+                 "contacts beside it, in <name>_contacts as a dump local)");
   app.footer(server::kExitCodesHelp);
   try {
     app.parse(argc, argv);

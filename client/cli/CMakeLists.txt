@@ -23,10 +23,11 @@ add_library(gyrocomp_cli_lib STATIC
   result_commands.cc
   sweep_commands.cc
   server_info_command.cc
+  snapshot_commands.cc
 )
 target_include_directories(gyrocomp_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gyrocomp_cli_lib PUBLIC gyrocomp_proto gRPC::grpc++ protobuf::libprotobuf
-  CLI11::CLI11)
+target_link_libraries(gyrocomp_cli_lib PUBLIC gyrocomp_proto gyrocomp_snapshot_files gRPC::grpc++
+  protobuf::libprotobuf CLI11::CLI11)
 gyrocomp_warnings(gyrocomp_cli_lib)
 
 add_executable(gyrocomp main.cc)

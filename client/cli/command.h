@@ -63,5 +63,6 @@ void AddJobCommands(CLI::App& app, GlobalOptions& global,
 void AddResultCommands(CLI::App& app, GlobalOptions& global, CommandSet& commands);  // result fit
 void AddSweepCommands(CLI::App& app, GlobalOptions& global, CommandSet& commands);
 void AddServerInfoCommand(CLI::App& app, GlobalOptions& global, CommandSet& commands);
+void AddSnapshotCommands(CLI::App& app, GlobalOptions& global, CommandSet& commands);
 
 }  // namespace gyrocomp::cli

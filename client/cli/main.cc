@@ -20,6 +20,7 @@ constexpr const char* kExamples =
     "  gyrocomp list --state running\n"
     "  gyrocomp result ID --csv > curve.csv\n"
     "  gyrocomp fit ID\n"
+    "  gyrocomp snapshot ID --at 0.1s --vtk out.vtp\n"
     "  gyrocomp sweep --spec base.json --pressure 10kPa,100kPa,600kPa --viscosity 0cP,100cP\n"
     "  gyrocomp --address lab:50051 --tls-ca ca.pem --token \"$TOKEN\" server-info\n"
     "Run `gyrocomp COMMAND --help` for a command's flags.\n\n";
@@ -40,6 +41,7 @@ int Main(int argc, char** argv) {
   AddResultCommands(app, global, commands);
   AddSweepCommands(app, global, commands);
   AddServerInfoCommand(app, global, commands);
+  AddSnapshotCommands(app, global, commands);
   for (CLI::App* command : app.get_subcommands({})) {
     if (command->get_footer().find("Exit codes") == std::string::npos) {
       command->footer(command->get_footer() + "\nExit codes: see `gyrocomp --help`.");
@@ -58,7 +60,7 @@ int Main(int argc, char** argv) {
         app.get_subcommands().empty()) {
       PrintError("unknown command '" + extra.front() +
                  "'; commands: submit, watch, list, show, cancel, delete, result, fit, sweep, "
-                 "server-info");
+                 "snapshot, server-info");
     } else {
       PrintError(e.what());
     }
