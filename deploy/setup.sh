@@ -11,6 +11,8 @@ PACKAGES=(
   libeigen3-dev libsqlite3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   python3-grpcio python3-protobuf python3-numpy python3-matplotlib python3-pytest
+  python3-venv python3-setuptools python3-wheel  # pip install ./client/python, offline
+  python3-vtk9 python3-ase  # the tests read snapshots back with VTK's and ASE's readers
   openssl  # the daemon's TLS tests make a self-signed certificate
 )
 

@@ -27,7 +27,8 @@ foreach(source IN LISTS python_sources)
 endforeach()
 
 # The messages of every proto, the gRPC stubs of the service.
-set(protos gyrocomp/v1/spec.proto gyrocomp/v1/result.proto gyrocomp/v1/service.proto)
+set(protos gyrocomp/v1/spec.proto gyrocomp/v1/result.proto gyrocomp/v1/snapshot.proto
+  gyrocomp/v1/service.proto)
 set(proto_files)
 set(generated)
 foreach(proto IN LISTS protos)
@@ -50,3 +51,21 @@ add_custom_command(
   VERBATIM)
 
 add_custom_target(gyrocomp_python ALL DEPENDS ${copied} ${generated})
+
+# `cmake --install build` installs the package (sources and generated
+# modules) where Debian's /usr/bin/python3 finds it: under the prefix's
+# lib/python3.X/dist-packages (/usr/local/lib/python3.11/dist-packages for
+# the default prefix). pip users: `pip install ./client/python` (pyproject.toml).
+set(GYROCOMP_PYTHON "/usr/bin/python3" CACHE FILEPATH "The Python the package is installed for")
+if(NOT DEFINED GYROCOMP_PYTHON_INSTALL_DIR)
+  execute_process(
+    COMMAND ${GYROCOMP_PYTHON} -c "import sys; print(f'lib/python{sys.version_info[0]}.{sys.version_info[1]}/dist-packages')"
+    OUTPUT_VARIABLE python_site OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE python_found)
+  if(NOT python_found EQUAL 0)
+    set(python_site lib/python3/dist-packages)
+  endif()
+  set(GYROCOMP_PYTHON_INSTALL_DIR ${python_site} CACHE PATH
+      "Where cmake --install puts the gyrocomp package, relative to the prefix")
+endif()
+install(DIRECTORY ${package_dir} DESTINATION ${GYROCOMP_PYTHON_INSTALL_DIR}
+        COMPONENT python PATTERN "__pycache__" EXCLUDE)

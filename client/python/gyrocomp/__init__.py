@@ -19,6 +19,7 @@ from gyrocomp.errors import (
 )
 from gyrocomp.job import Job, JobProgress, Progress, StateChanged
 from gyrocomp.result import Fit, GyrationTable, Histogram, Result, RunStats, TimeScales
+from gyrocomp.snapshot import Snapshot, SnapshotInfo, write_lammps, write_vtk, write_vtk_series
 from gyrocomp.spec import build_spec, load_spec
 from gyrocomp.sweep import Counts, Sweep
 
@@ -31,4 +32,5 @@ __all__ = [
     "Job", "JobProgress", "Progress", "StateChanged",
     "Fit", "GyrationTable", "Histogram", "Result", "RunStats", "TimeScales",
     "build_spec", "load_spec", "Counts", "Sweep",
+    "Snapshot", "SnapshotInfo", "write_lammps", "write_vtk", "write_vtk_series",
 ]

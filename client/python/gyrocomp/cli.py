@@ -1,7 +1,7 @@
 """``python3 -m gyrocomp``: the command-line client, as the C++ ``gyrocomp``.
 
 Commands: submit, watch, wait, list, show, result, fit, cancel, delete,
-sweep, server-info, plot, study (gyrocomp.study_cli). Exit codes are those of :mod:`gyrocomp.exit_codes`.
+sweep, server-info, plot, snapshot, picture, study (gyrocomp.study_cli). Exit codes are those of :mod:`gyrocomp.exit_codes`.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from google.protobuf import json_format
 
 from gyrocomp import exit_codes, study_cli
 from gyrocomp.client import Client, raise_for_state
-from gyrocomp.errors import GyrocompError
+from gyrocomp.errors import GyrocompError, NotFound
 from gyrocomp.job import Job, Progress, StateChanged
 from gyrocomp.result import Result, write_csv
 
@@ -26,6 +26,8 @@ examples:
   python3 -m gyrocomp result JOB_ID --csv curve.csv
   python3 -m gyrocomp sweep --spec base.json --pressures 10kPa,100kPa --speeds 30rpm --wait
   python3 -m gyrocomp plot ID1 ID2 --x T_tilde --out curves.png
+  python3 -m gyrocomp snapshot ID --at 0.1s --vtk t0.1.vtp --lammps t0.1.dump
+  python3 -m gyrocomp picture ID --section section.png --stages stages.png
   python3 -m gyrocomp study letter --quick --wait --out /tmp/study
 
 exit codes (as the C++ gyrocomp): 0 ok, 1 other error, 2 job failed, 3 job
@@ -154,6 +156,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--linear", action="store_true", help="linear rather than logarithmic time axis")
     p.add_argument("--out", required=True, metavar="FILE.png")
 
+    p = commands.add_parser("snapshot", help="list a job's snapshots, or write them for ParaView / OVITO")
+    p.add_argument("id")
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--at", metavar="TIME", help="the stage IV snapshot asked for at this time, e.g. 0.1s")
+    which.add_argument("--index", type=int, help="the snapshot of this index")
+    which.add_argument("--stage", choices=["fill", "settle", "tilt"], help="the one at the end of this stage")
+    which.add_argument("--all", action="store_true", help="every snapshot (the default for .pvd and dumps)")
+    p.add_argument("--vtk", metavar="PATH", help="PATH.vtp (one snapshot, with _contacts and _walls) or PATH.pvd (series)")
+    p.add_argument("--lammps", metavar="PATH", help="a LAMMPS text dump, one frame per snapshot (contacts in PATH_contacts)")
+
+    p = commands.add_parser("picture", help="PNG pictures of the specimen from a job's snapshots")
+    p.add_argument("id")
+    p.add_argument("--section", metavar="FILE.png", help="a vertical section through the axis")
+    p.add_argument("--at", metavar="TIME", help="the section's stage IV snapshot (default: the last one)")
+    p.add_argument("--color", choices=["normal_force", "displacement"], default="normal_force",
+                   help="colour the cut spheres by their summed contact normal force, or by their vertical "
+                        "displacement since loading (t = 0)")
+    p.add_argument("--stages", metavar="FILE.png", help="the four stages side by side")
+
     study_cli.add_parser(commands)
     return parser
 
@@ -219,6 +240,84 @@ def _write_table(result: Result, path: str, table: str) -> None:
         write_csv(result, sys.stdout, table)
     else:
         result.to_csv(path, table)
+
+
+def _snapshot_command(client: Client, args: argparse.Namespace) -> int:
+    from gyrocomp import snapshot as snapshots_io
+
+    single = args.at is not None or args.index is not None or args.stage is not None
+    if args.vtk and not args.vtk.endswith((".vtp", ".pvd")):
+        raise UsageError(f"--vtk {args.vtk}: allowed a .vtp file (one snapshot) or a .pvd file (a series)")
+    if args.vtk and args.vtk.endswith(".vtp") and not single:
+        raise UsageError(f"--vtk {args.vtk}: a .vtp file holds one snapshot: choose it with --at, --index or "
+                         "--stage, or give a .pvd path for the series")
+    if args.vtk and args.vtk.endswith(".pvd") and single:
+        raise UsageError(f"--vtk {args.vtk}: a .pvd series takes every snapshot; give a .vtp path for one")
+    if not args.vtk and not args.lammps:
+        if single:
+            raise UsageError("say what to write: --vtk PATH.vtp and/or --lammps PATH.dump")
+        print(f"{'INDEX':>5}  {'STAGE':<16} {'T_S':>10} {'PARTICLES':>9} {'CONTACTS':>8} {'STORED_KB':>9}")
+        for info in client.snapshots(args.id):
+            print(f"{info.index:>5}  {info.stage:<16} {info.scheduled_time:>10.4g} {info.particles:>9} "
+                  f"{info.contacts:>8} {info.stored_bytes / 1024:>9.1f}")
+        return exit_codes.OK
+    if single:
+        chosen = [client.snapshot(args.id, at=args.at, index=args.index, stage=args.stage)]
+    else:
+        chosen = client.all_snapshots(args.id)
+        if not chosen:
+            raise NotFound(f"job {args.id} has no snapshots (its spec asks for them: snapshot_times, "
+                                "snapshot_interval, snapshot_stages; docs/snapshots.md)")
+    written: list[str] = []
+    if args.vtk:
+        written += (snapshots_io.write_vtk_series(chosen, args.vtk) if args.vtk.endswith(".pvd")
+                    else snapshots_io.write_vtk(chosen[0], args.vtk))
+    if args.lammps:
+        written += snapshots_io.write_lammps(chosen, args.lammps)
+    print("\n".join(written))
+    return exit_codes.OK
+
+
+def _stage_labels(client: Client, job_id: str) -> dict[str, str]:
+    """What each stage's panel says of the spec."""
+    spec = client.get(job_id).proto.spec
+    if not spec.HasField("gyratory"):
+        return {}
+    g = spec.gyratory
+    tilt = g.tilt_deg if g.HasField("tilt_deg") else 0.25
+    pressure = g.pressure_kpa if g.HasField("pressure_kpa") else 100.0
+    speed = g.speed_rpm if g.HasField("speed_rpm") else 30.0
+    return {"tilt": f"theta = {tilt:g} deg (too small to see)",
+            "load_and_gyrate": f"{pressure:g} kPa, {speed:g} rpm"}
+
+
+def _picture_command(client: Client, args: argparse.Namespace) -> int:
+    from gyrocomp import pictures
+
+    if not args.section and not args.stages:
+        raise UsageError("picture wants --section FILE.png and/or --stages FILE.png")
+    infos = client.snapshots(args.id)
+    timed = [i for i in infos if i.stage in ("load_and_gyrate", "free_scene")]
+    if args.section:
+        if args.at is not None:
+            snap = client.snapshot(args.id, at=args.at)
+        elif timed:
+            snap = client.snapshot(args.id, index=timed[-1].index)
+        else:
+            raise NotFound(f"job {args.id} has no stage IV snapshots to draw (its spec's snapshot_times or "
+                                "snapshot_interval asks for them; docs/snapshots.md)")
+        reference = None
+        if args.color == "displacement":
+            start = [i for i in timed if i.scheduled_time == 0.0]
+            if not start:
+                raise NotFound(f"job {args.id} has no snapshot at t = 0 to measure displacements from "
+                                    "(add 0 to its snapshot_times)")
+            reference = client.snapshot(args.id, index=start[0].index)
+        print(pictures.plot_section(snap, args.section, color=args.color, reference=reference))
+    if args.stages:
+        print(pictures.plot_stages(client.all_snapshots(args.id), args.stages,
+                                   labels=_stage_labels(client, args.id)))
+    return exit_codes.OK
 
 
 def run(args: argparse.Namespace) -> int:
@@ -319,6 +418,10 @@ def run(args: argparse.Namespace) -> int:
                 options.pop("logx")
             print(plot.plot(results, args.kind, args.out, **options))
             return exit_codes.OK
+        if command == "snapshot":
+            return _snapshot_command(client, args)
+        if command == "picture":
+            return _picture_command(client, args)
         if command == "study":
             return study_cli.run(client, args)
     raise UsageError(f"unknown command {command!r}")  # pragma: no cover

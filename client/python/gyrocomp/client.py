@@ -21,6 +21,8 @@ from gyrocomp import errors
 from gyrocomp.errors import GyrocompError, JobCancelled, JobFailed, Unavailable, WaitTimeout, translate
 from gyrocomp.job import FINAL_STATES, Job, Progress, StateChanged, job_id, state_name, timestamp
 from gyrocomp.result import Result
+from gyrocomp.snapshot import Snapshot, SnapshotInfo
+from gyrocomp.units import convert
 from gyrocomp.spec import SpecLike, apply_params, build_spec, load_spec
 from gyrocomp.sweep import Counts, Sweep, sweep_id, sweep_values
 from gyrocomp.v1 import service_pb2, service_pb2_grpc
@@ -296,6 +298,31 @@ class Client:
         return Result(proto, current)
 
     # Sweeps ------------------------------------------------------------------
+
+    def snapshots(self, job: Union[Job, str]) -> list[SnapshotInfo]:
+        """The snapshots a job has taken so far (its spec asks for them), without their data."""
+        response = self._call("ListSnapshots", service_pb2.ListSnapshotsRequest(job_id=job_id(job)))
+        return [SnapshotInfo.from_proto(p) for p in response.snapshots]
+
+    def snapshot(self, job: Union[Job, str], at: Any = None, *, index: Optional[int] = None,
+                 stage: Optional[str] = None) -> Snapshot:
+        """One snapshot: ``at`` a scheduled stage IV time (seconds, or "0.1s"),
+        or by ``index``, or at the end of ``stage`` (fill, settle, tilt)."""
+        chosen = [name for name, value in (("at", at), ("index", index), ("stage", stage)) if value is not None]
+        if len(chosen) != 1:
+            raise ValueError("snapshot wants exactly one of at, index and stage")
+        request = service_pb2.GetSnapshotRequest(job_id=job_id(job))
+        if at is not None:
+            request.time = convert("at", at, "time", "s")
+        elif index is not None:
+            request.index = int(index)
+        else:
+            request.stage = str(stage)
+        return Snapshot.from_proto(self._call("GetSnapshot", request))
+
+    def all_snapshots(self, job: Union[Job, str]) -> list[Snapshot]:
+        """Every snapshot of a job, in index order."""
+        return [self.snapshot(job, index=info.index) for info in self.snapshots(job)]
 
     def sweep(self, base: SpecLike = None, pressures: Any = None, speeds: Any = None,
               viscosities: Any = None, *, seeds: Optional[Sequence[int]] = None, priority: int = 0,

@@ -10,6 +10,7 @@ set(python_suites
   test_study        # the letter's study: findings on synthetic curves, the quick study end to end
   test_study_findings  # the rules that score the findings after the transient, on synthetic data
   test_study_points    # a study that accumulates: point files, resumed runs, reports without a daemon
+  test_snapshots       # snapshots through the daemon, read back by VTK and ASE; the pictures
 )
 foreach(suite IN LISTS python_suites)
   add_test(NAME python_${suite}
@@ -17,7 +18,8 @@ foreach(suite IN LISTS python_suites)
             ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.py
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(python_${suite} PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GYROCOMPD=$<TARGET_FILE:gyrocompd>;PYTHONDONTWRITEBYTECODE=1"
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GYROCOMPD=$<TARGET_FILE:gyrocompd>;GYROCOMP_CLI=$<TARGET_FILE:gyrocomp>;PYTHONDONTWRITEBYTECODE=1"
     LABELS client
     TIMEOUT 150)
 endforeach()
+
