@@ -24,3 +24,7 @@ add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(bench)
 add_subdirectory(tests)
+
+# `cmake --install build [--prefix DIR]`: the programs, and the Python
+# package (client/python/CMakeLists.txt). deploy/install.sh adds the service.
+install(TARGETS gyrocompd gyrocomp-sim gyrocomp RUNTIME DESTINATION bin)

@@ -23,3 +23,12 @@ foreach(suite IN LISTS python_suites)
     TIMEOUT 150)
 endforeach()
 
+# The package as a user installs it: pip into a fresh venv that sees
+# Debian's packages (no PYTHONPATH), and cmake --install into a prefix.
+add_test(NAME python_package_installs
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider --noconftest ${CMAKE_CURRENT_SOURCE_DIR}/test_install.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(python_package_installs PROPERTIES
+  ENVIRONMENT "GYROCOMP_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1"
+  LABELS client
+  TIMEOUT 150)
