@@ -119,7 +119,9 @@ def _report_points(preset: str | None, size: str, out: str, points_dir: str, tol
         return exit_codes.OK
     manifest = study_points.manifest(preset, size, points, address)
     runs = study_points.runs_of(points, found)
-    for path in study_report.write_report(manifest, runs, out, MERGE_TOLERANCE if tolerance is None else tolerance):
+    snapshots = study_points.load_snapshots(points_dir, preset, size)
+    for path in study_report.write_report(manifest, runs, out, MERGE_TOLERANCE if tolerance is None else tolerance,
+                                          snapshots=snapshots):
         print(path)
     return exit_codes.OK
 

@@ -9,6 +9,12 @@ point of a preset's size that has no file yet, as one job each (request id
 ``study-<name>-<size>-point-<hash>``, so a retry returns the same job),
 writes each point's file as soon as the point finishes, and returns the
 runs of every point; :func:`load` reads them back without a daemon.
+
+``DIR/snapshots/<spec hash>.pb`` holds the snapshots of the pictures' run:
+the baseline point (the first of the ``seeds`` group) run again for at most
+``PICTURE_DURATION_S`` with the stage snapshots and two of stage IV (its
+curve is the point's own: snapshots change no bit), so that the report can
+draw the four stages and a section from files alone.
 """
 
 from __future__ import annotations
@@ -28,13 +34,15 @@ from gyrocomp.errors import WaitTimeout
 from gyrocomp.result import Result
 from gyrocomp.spec import load_spec
 from gyrocomp.study import GroupEntry, Manifest, StudyRun, groups_at, load_preset, point_base
-from gyrocomp.v1 import result_pb2, spec_pb2
+from gyrocomp.v1 import result_pb2, snapshot_pb2, spec_pb2
 
 if TYPE_CHECKING:  # pragma: no cover
     from gyrocomp.client import Client
 
 POINTS_DIR = "points"
 POINT_VERSION = 1
+SNAPSHOTS_DIR = "snapshots"
+PICTURE_DURATION_S = 0.1
 
 
 @dataclasses.dataclass
@@ -141,6 +149,68 @@ def manifest(preset: Union[str, os.PathLike, Mapping[str, Any], None], size: str
     return Manifest(data["name"], size, groups, data, address, created)
 
 
+def picture_point(points: list[Point]) -> Optional[Point]:
+    """The point the pictures show: the first of the seeds group (the
+    letter's baseline), else the first point; None for a free scene."""
+    chosen = next((p for p in points if "seeds" in p.groups), points[0] if points else None)
+    return chosen if chosen is not None and chosen.spec.HasField("gyratory") else None
+
+
+def picture_spec(point: Point) -> spec_pb2.JobSpec:
+    """The point's spec with snapshots at the stage ends, t = 0 and the
+    end, stopped at PICTURE_DURATION_S at the latest."""
+    spec = copy.deepcopy(point.spec)
+    g = spec.gyratory
+    g.duration = min(g.duration, PICTURE_DURATION_S) if g.duration > 0 else PICTURE_DURATION_S
+    g.gyrations = 0.0
+    g.target_solid_fraction = 0.0
+    g.snapshot_stages = True
+    del g.snapshot_times[:]
+    g.snapshot_times.extend([0.0, g.duration])
+    return spec
+
+
+def snapshots_path(out: Union[str, os.PathLike], point: Point) -> str:
+    return os.path.join(os.fspath(out), SNAPSHOTS_DIR, f"{point.key}.pb")
+
+
+def save_snapshots(path: str, snapshots: list[snapshot_pb2.Snapshot]) -> str:
+    """Length-prefixed (8 bytes, little-endian) serialized gyrocomp.v1.Snapshot messages."""
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    temporary = path + ".tmp"
+    with open(temporary, "wb") as file:
+        for s in snapshots:
+            data = s.SerializeToString()
+            file.write(len(data).to_bytes(8, "little"))
+            file.write(data)
+    os.replace(temporary, path)
+    return path
+
+
+def load_snapshots(out: Union[str, os.PathLike], preset: Union[str, os.PathLike, Mapping[str, Any], None] = None,
+                   size: str = "reduced") -> list["Snapshot"]:
+    """The pictures' snapshots under ``out`` (empty when there are none)."""
+    from gyrocomp.snapshot import Snapshot
+
+    point = picture_point(expand(load_preset(preset), size))
+    path = snapshots_path(out, point) if point is not None else ""
+    if not path or not os.path.exists(path):
+        return []
+    snapshots = []
+    with open(path, "rb") as file:
+        data = file.read()
+    offset = 0
+    while offset < len(data):
+        length = int.from_bytes(data[offset:offset + 8], "little")
+        message = snapshot_pb2.Snapshot()
+        message.ParseFromString(data[offset + 8:offset + 8 + length])
+        if offset + 8 + length > len(data):
+            raise ValueError(f"{path}: truncated")
+        snapshots.append(Snapshot.from_proto(message))
+        offset += 8 + length
+    return snapshots
+
+
 def run(client: "Client", out: Union[str, os.PathLike], preset: Union[str, os.PathLike, Mapping[str, Any], None] = None,
         size: str = "reduced", *, priority: int = 0, timeout: Optional[float] = None, poll_interval: float = 1.0,
         on_point: Optional[Callable[[str, Point, str], None]] = None) -> tuple[list[Point], dict[str, tuple[str, Result]], list[str]]:
@@ -158,9 +228,18 @@ def run(client: "Client", out: Union[str, os.PathLike], preset: Union[str, os.Pa
         pending[p.key] = (p, job.id)
         if on_point is not None:
             on_point("submitted", p, job.id)
+    pictured = picture_point(points)
+    picture_job = None
+    if pictured is not None and not os.path.exists(snapshots_path(out, pictured)):
+        picture_job = client.submit(picture_spec(pictured), priority=priority,
+                                    request_id=f"study-{data['name']}-{size}-pictures-{pictured.key}").id
     deadline = None if timeout is None else time.monotonic() + timeout
     failed = []
-    while pending:
+    while pending or picture_job is not None:
+        if picture_job is not None and client.get(picture_job).done:
+            if client.get(picture_job).state == "SUCCEEDED":
+                save_snapshots(snapshots_path(out, pictured), [s.proto for s in client.all_snapshots(picture_job)])
+            picture_job = None
         for key, (p, job_id) in list(pending.items()):
             job = client.get(job_id)
             if not job.done:
@@ -174,7 +253,7 @@ def run(client: "Client", out: Union[str, os.PathLike], preset: Union[str, os.Pa
                 failed.append(key)
             if on_point is not None:
                 on_point(job.state, p, job_id)
-        if pending:
+        if pending or picture_job is not None:
             if deadline is not None and time.monotonic() >= deadline:
                 raise WaitTimeout(f"{len(pending)} points of the study did not finish within {timeout:g} s "
                                   "(the finished ones are saved; run again to go on)")
@@ -182,4 +261,5 @@ def run(client: "Client", out: Union[str, os.PathLike], preset: Union[str, os.Pa
     return points, found, failed
 
 
-__all__ = ["Point", "spec_hash", "expand", "point_path", "save", "load", "runs_of", "manifest", "run", "POINTS_DIR"]
+__all__ = ["Point", "spec_hash", "expand", "point_path", "save", "load", "runs_of", "manifest", "run", "POINTS_DIR",
+           "picture_point", "picture_spec", "save_snapshots", "load_snapshots", "snapshots_path"]

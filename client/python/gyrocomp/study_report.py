@@ -787,6 +787,11 @@ def summary(manifest: Manifest, runs: Sequence[StudyRun], found: Sequence[Findin
                   "per particle-step)."]
     lines += ["", "## Figures", ""]
     captions = {
+        "fig1_": "Fig. 1: the four stages of the baseline point (fill, settled, tilted, loaded and gyrating), "
+                 "vertical sections through the mold's axis coloured by contact force over the stage's mean, "
+                 "the strong force chains drawn over.",
+        "fig1b": "Fig. 1(b): a vertical section of the baseline point at the end of its pictures' run, spheres "
+                 "coloured by their summed contact normal force, the contacts above the mean force drawn over.",
         "fig2a": "Fig. 2(a): phi against T_hat = t sqrt(g/r) for the gyration speeds (100 kPa, 100 cP).",
         "fig2b": "Fig. 2(b): phi against T_hat for the viscosities at 100 kPa, 30 rpm.",
         "fig2c": "Fig. 2(c): phi against T_hat for the viscosities at 600 kPa, 30 rpm.",
@@ -867,17 +872,32 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
+def figure1(out: str, snapshots: Sequence[Any]) -> list[str]:
+    """Fig. 1 from the pictures' snapshots: the four stages, and a section
+    at the last stage IV snapshot coloured by contact force."""
+    from gyrocomp import pictures
+
+    stages = [s for s in snapshots if s.stage == "load_and_gyrate"]
+    if not stages or not any(s.stage == "fill" for s in snapshots):
+        return []
+    last = stages[-1]
+    return [pictures.plot_stages(snapshots, os.path.join(out, "fig1_stages.png")),
+            pictures.plot_section(last, os.path.join(out, "fig1b_section.png"))]
+
+
 def write_report(manifest: Manifest, runs: Sequence[StudyRun], out_dir: str | os.PathLike,
-                 tolerance: float = sf.MERGE_TOLERANCE) -> list[str]:
+                 tolerance: float = sf.MERGE_TOLERANCE, snapshots: Sequence[Any] = ()) -> list[str]:
     """Writes the figures, summary.md and findings.json into ``out_dir``;
-    returns the paths written."""
+    returns the paths written. ``snapshots`` (study_points.load_snapshots)
+    adds Fig. 1: the four stages and a section of the baseline point."""
     out = os.fspath(out_dir)
     os.makedirs(out, exist_ok=True)
+    pictured = figure1(out, snapshots) if snapshots else []
     marked = control_groups(manifest.preset)
     controls = [r for r in runs if r.group in marked]
     runs = [r for r in runs if r.group not in marked]
     family = panels(runs)
-    files = [figure2(os.path.join(out, p.file), manifest, p, runs) for p in family]
+    files = pictured + [figure2(os.path.join(out, p.file), manifest, p, runs) for p in family]
     files.append(figure3(os.path.join(out, "fig3_force_histograms.png"), manifest, family))
     every = _replicates(runs)
     files.append(figure4(os.path.join(out, "fig4a_phi_T_tilde.png"), manifest, every, visco_plastic=False))

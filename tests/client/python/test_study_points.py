@@ -81,12 +81,20 @@ def test_every_finished_point_has_its_file(accumulated):
     out, first, _, jobs, _ = accumulated
     assert first == 0
     files = sorted(os.listdir(out / "points"))
-    assert len(files) == 21 and jobs == 21
+    assert len(files) == 21 and jobs == 22  # and the pictures' run
     data = json.loads((out / "points" / files[0]).read_text())
     assert data["spec_hash"] == files[0][:-5] and data["point_version"] == 1
     assert data["result"]["gyratory"]["samples"] and "checkpoint" not in json.dumps(data)
     for name in FIGURES:
         assert (out / name).exists(), name
+    # The pictures' run: the baseline point with its snapshots, and Fig. 1 drawn from them.
+    [snapshots] = os.listdir(out / "snapshots")
+    assert (out / "points" / snapshots.replace(".pb", ".json")).exists()
+    shown = study_points.load_snapshots(out, None, "quick")
+    assert [s.stage for s in shown] == ["fill", "settle", "tilt", "load_and_gyrate", "load_and_gyrate"]
+    for name in ("fig1_stages.png", "fig1b_section.png"):
+        assert (out / name).stat().st_size > 20000, name
+        assert name in (out / "summary.md").read_text()
 
 
 def test_a_second_run_submits_nothing_already_done(accumulated):
@@ -101,6 +109,7 @@ def test_the_report_regenerates_from_the_files_without_a_daemon(accumulated, tmp
     assert cli.main(["--address", "127.0.0.1:1", "study", "report", "--points", str(out), "--size", "quick",
                      "--out", str(again)]) == 0
     assert "21 of 21 points" in capsys.readouterr().out
+    assert (again / "fig1_stages.png").exists() and (again / "fig1b_section.png").exists()
     text = (again / "summary.md").read_text()
     assert "## Findings" in text
     assert json.loads((again / "findings.json").read_text())["size"] == "quick"
