@@ -175,6 +175,14 @@ def build_parser() -> argparse.ArgumentParser:
                         "displacement since loading (t = 0)")
     p.add_argument("--stages", metavar="FILE.png", help="the four stages side by side")
 
+    p = commands.add_parser("compactor", help="a gyratory job's per-gyration export as a compactor writes one")
+    p.add_argument("id")
+    p.add_argument("--binder-content", type=float, metavar="PERCENT",
+                   help="binder content P_b, %% of the mix's mass: adds %%Gmm (docs/lab.md)")
+    p.add_argument("--binder-gravity", type=float, default=1.03, help="G_b (default 1.03)")
+    p.add_argument("--aggregate-gravity", type=float, help="G_sb (default: the spec's density / 1000)")
+    p.add_argument("--csv", metavar="PATH", help="the table as CSV ('-': stdout); the summary goes to stderr")
+
     study_cli.add_parser(commands)
     return parser
 
@@ -422,6 +430,22 @@ def run(args: argparse.Namespace) -> int:
             return _snapshot_command(client, args)
         if command == "picture":
             return _picture_command(client, args)
+        if command == "compactor":
+            from gyrocomp import lab
+
+            export = lab.compactor_export(client.result(args.id), args.binder_content, args.binder_gravity,
+                                          args.aggregate_gravity)
+            if args.csv:
+                if args.csv == "-":
+                    export.write_csv(sys.stdout)
+                else:
+                    with open(args.csv, "w", encoding="utf-8") as file:
+                        export.write_csv(file)
+                print(export.summary(), file=sys.stderr)
+            else:
+                export.write_csv(sys.stdout)
+                print(export.summary())
+            return exit_codes.OK
         if command == "study":
             return study_cli.run(client, args)
     raise UsageError(f"unknown command {command!r}")  # pragma: no cover

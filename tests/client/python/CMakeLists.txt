@@ -11,6 +11,7 @@ set(python_suites
   test_study_findings  # the rules that score the findings after the transient, on synthetic data
   test_study_points    # a study that accumulates: point files, resumed runs, reports without a daemon
   test_snapshots       # snapshots through the daemon, read back by VTK and ASE; the pictures
+  test_lab             # the compactor-style per-gyration export of a job
 )
 foreach(suite IN LISTS python_suites)
   add_test(NAME python_${suite}
