@@ -225,7 +225,8 @@ def plot_stages(snapshots: Sequence[Snapshot], path: PathLike = None, *,
     loaded packing read alike), strong chains drawn over. ``labels`` adds a
     line under a stage's title (e.g. {"load_and_gyrate": "100 kPa, 100 rpm"})."""
     panels = _stage_panels(snapshots)
-    fig = Figure(figsize=(13.5, 6.4), layout="constrained")
+    width, height = _extent(panels[0])  # the fill is the tallest
+    fig = Figure(figsize=(13.5, min(8.0, max(4.2, 3.0 * height / width + 1.8))), layout="constrained")
     axes = fig.subplots(1, 4, sharey=True)
     cmap = matplotlib.colormaps["viridis"]
     norm = colors.Normalize(vmin=0.0, vmax=3.0)
@@ -255,15 +256,18 @@ def plot_stages(snapshots: Sequence[Snapshot], path: PathLike = None, *,
         if s.stage == "load_and_gyrate":
             extra = (extra + ", " if extra else "") + f"t = {s.time:.3g} s"
         ax.set_title(title + (f"\n{extra}" if extra else "\n "), fontsize=11)
-        plate = s.plane("bottom_plate")
-        if s.stage == "load_and_gyrate" and plate is not None:
-            # The load: the bottom plate pushes up under stress control.
-            below = (plate.point[2] - 0.1 * _extent(s)[0]) * MM
-            ax.annotate("", xy=(0, below + 1.6), xytext=(0, below - 2.2),
-                        arrowprops={"arrowstyle": "-|>", "color": "firebrick", "lw": 2.5}, annotation_clip=False)
-            ax.text(0.6, below - 1.6, r"$\sigma_n$", color="firebrick", fontsize=13, va="center")
     low, high = axes[0].get_ylim()
-    axes[0].set_ylim(min(low, -4.0), high)
+    span = high - low
+    plate = panels[-1].plane("bottom_plate")
+    if plate is not None:
+        # The load: the bottom plate pushes up under stress control.
+        z = plate.point[2] * MM - 0.02 * span
+        axes[-1].annotate("", xy=(0, z), xytext=(0, z - 0.1 * span),
+                          arrowprops={"arrowstyle": "-|>", "color": "firebrick", "lw": 2.5}, annotation_clip=False)
+        axes[-1].text(0.06 * width * MM, z - 0.06 * span, r"$\sigma_n$", color="firebrick", fontsize=13,
+                      va="center")
+        low = min(low, z - 0.13 * span)
+    axes[0].set_ylim(low, high)
     axes[0].set_ylabel("height z (mm)")
     fig.colorbar(colored, ax=list(axes), label="summed contact force on the sphere / the stage's mean",
                  shrink=0.8, extend="max")
