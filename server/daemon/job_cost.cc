@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 
+#include "gyrocomp/core/snapshot.h"
 #include "gyrocomp/core/timestep.h"
 
 namespace gyrocomp::server::daemon {
@@ -93,7 +94,10 @@ JobCost EstimateGyratoryCost(const core::GyratorySpec& s, double stage_four_cap)
   const double interval = s.sample_interval > 0.0 ? s.sample_interval : 0.01 / s.gyration_speed;
   const double samples = Steps(cost.main_stage_time, interval) + 1.0;
   const double gyration_rows = std::floor(cost.main_stage_time * s.gyration_speed) + 1.0;
-  cost.result_rows = samples + gyration_rows;
+  // Each snapshot stores a row's worth for every particle (about 60 bytes).
+  const double snapshots =
+      static_cast<double>(core::GyratorySnapshotTimes(s).size() + (s.snapshot_stages ? 3 : 0));
+  cost.result_rows = samples + gyration_rows + snapshots * cost.particles;
   return cost;
 }
 
@@ -158,8 +162,10 @@ JobCost EstimateFreeSceneCost(const core::FreeSceneSpec& s) {
   const double per_particle =
       (s.output.trajectory_interval > 0.0 ? Steps(s.duration, s.output.trajectory_interval) : 0.0) +
       2.0;
+  const double snapshots = static_cast<double>(
+      core::SnapshotSchedule(s.output.snapshot_times, s.output.snapshot_interval, s.duration).size());
   cost.result_rows = static_cast<double>(s.output.trajectory_particles.size()) * per_particle +
-                     (s.output.final_state ? count : 0.0);
+                     (s.output.final_state ? count : 0.0) + snapshots * count;
   return cost;
 }
 

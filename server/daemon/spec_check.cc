@@ -50,9 +50,11 @@ void CheckLimits(const std::string& what, const JobCost& cost, const SpecLimits&
     throw LimitError(
         what + ": an estimated " + Text(cost.result_rows) +
         " result rows exceed this server's limit of " + std::to_string(limits.max_result_rows) +
-        (what == "gyratory" ? " (max-result-rows); a longer sample_interval gives fewer samples"
-                            : " (max-result-rows); fewer trajectory_particles or a longer "
-                              "trajectory_interval give fewer states"));
+        (what == "gyratory" ? " (max-result-rows; a snapshot counts a row per particle); a longer "
+                              "sample_interval gives fewer samples, fewer snapshots fewer rows"
+                            : " (max-result-rows; a snapshot counts a row per particle); fewer "
+                              "trajectory_particles or snapshots, or a longer trajectory_interval, "
+                              "give fewer states"));
   }
 }
 

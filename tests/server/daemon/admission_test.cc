@@ -173,6 +173,20 @@ TEST_F(AdmissionTest, AFreeSceneWithTooManyTrajectoryStatesIsRefusedByItsResultS
   EXPECT_TRUE(SubmitStatus(spec).ok()) << SubmitStatus(spec).error_message();
 }
 
+TEST_F(AdmissionTest, SnapshotsCountTowardsTheResultSize) {
+  // 150 spheres x 1000 snapshots is 150,000 rows: within the default
+  // limit, beyond a server allowing 100,000.
+  options_.limits.spec.max_result_rows = 100000;
+  StartDaemon();
+  v1::JobSpec spec = TinySpec(0.02);
+  spec.mutable_gyratory()->set_snapshot_interval(0.02 / 999);
+  const grpc::Status status = SubmitStatus(spec);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+  EXPECT_THAT(status.error_message(), HasSubstr("a snapshot counts a row per particle"));
+  spec.mutable_gyratory()->set_snapshot_interval(0.002);  // 11 of them
+  EXPECT_TRUE(SubmitStatus(spec).ok()) << SubmitStatus(spec).error_message();
+}
+
 TEST_F(AdmissionTest, ServerInfoReportsEveryLimit) {
   options_.limits.spec.max_particle_steps = 5e11;
   options_.limits.spec.max_result_rows = 12345;
