@@ -93,9 +93,18 @@ echo "== fitted compaction laws"
 $PY -m gyrocomp plot "$job" --kind curve --x t --out "$data_dir/curve.png"
 $PY -m gyrocomp plot "$job" --kind fits --out "$data_dir/fits.png"
 $PY -m gyrocomp plot "$job" --kind histogram --out "$data_dir/histograms.png"
+# The specimen itself: its snapshots for ParaView and OVITO, and two pictures.
+"$gyrocomp" snapshot "$job"
+mkdir -p "$data_dir/snapshots"
+"$gyrocomp" snapshot "$job" --vtk "$data_dir/snapshots/series.pvd" \
+  --lammps "$data_dir/snapshots/series.dump" >/dev/null
+$PY -m gyrocomp picture "$job" --section "$data_dir/section.png" --stages "$data_dir/stages.png" >/dev/null
 
-echo "== wrote $data_dir/curve.csv, gyrations.csv, result.json, curve.png, fits.png, histograms.png"
+echo "== wrote $data_dir/curve.csv, gyrations.csv, result.json, curve.png, fits.png, histograms.png,"
+echo "   section.png, stages.png and snapshots/ (series.pvd for ParaView, series.dump for OVITO)"
 echo "   curve.png: phi of the whole specimen and of its core (2 d from the walls) against t"
+echo "   section.png: a vertical section of the specimen at the end, spheres coloured by contact force,"
+echo "   the strong force chains drawn over; stages.png: the four stages (fill, settled, tilted, loaded)"
 echo "== the full picture: docs/study/README.md, the letter's curves in its 20 d mold over decades of"
 echo "   T_hat. A longer run costs about 100 s of one core per gyration of this job"
 echo "   ($gyrocomp submit --spec $spec --duration 1.2s --watch: two gyrations);"

@@ -43,6 +43,11 @@ v1::JobSpec DefaultJobSpec() {
   g->set_samples_per_decade(10);
   g->set_sample_interval(0.005);
   g->set_seed(1);
+  // Snapshots for the pictures and the viewers (docs/snapshots.md): the end
+  // of the fill, the settling and the tilt, the start of loading, 0.1 s and
+  // the end (about 80 kB each in the store).
+  g->set_snapshot_stages(true);
+  for (double t : {0.0, 0.1, 0.6}) g->add_snapshot_times(t);
   return job;
 }
 

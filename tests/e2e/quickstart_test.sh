@@ -27,7 +27,19 @@ rows=$(($(wc -l <"$out/data/curve.csv") - 1))
 [ "$samples" -gt 10 ] || fail "only $samples samples"
 [ "$rows" = "$samples" ] || fail "curve.csv has $rows rows, the result $samples samples"
 head -1 "$out/data/curve.csv" | grep -q "^t_s,.*solid_fraction" || fail "curve.csv header"
-for png in curve fits histograms; do
+# The specimen: its snapshots for ParaView and OVITO (read back by VTK and ASE), and two pictures.
+/usr/bin/python3 - "$out/data/snapshots" <<'PY' || fail "the snapshots do not read back"
+import sys
+sys.path.insert(0, "tests/client/python")
+from snapshot_readers import read_lammps, read_pvd
+folder = sys.argv[1]
+datasets = read_pvd(f"{folder}/series.pvd")
+assert len(datasets) == 5 * 3, len(datasets)  # fill, settle, t = 0 (the tilt's end), 0.05 s, 0.1 s
+assert all(d.GetNumberOfPoints() == 200 for _, part, d in datasets if part == 0)
+assert len(read_lammps(f"{folder}/series.dump")) == 6
+print("quickstart_test: snapshots read back (VTK, ASE)")
+PY
+for png in curve fits histograms section stages; do
   f="$out/data/$png.png"
   [ "$(head -c 8 "$f" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] || fail "$f is not a PNG"
   [ "$(stat -c %s "$f")" -gt 10000 ] || fail "$f is too small to hold a plot"
