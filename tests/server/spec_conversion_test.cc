@@ -108,6 +108,8 @@ v1::FreeScene EveryFieldSet() {
   o->add_trajectory_particles(7);
   o->set_trajectory_interval(1e-3);
   o->set_final_state(true);
+  o->add_snapshot_times(2e-3);
+  o->set_snapshot_interval(5e-3);
   return s;
 }
 
@@ -221,6 +223,8 @@ TEST(FromProtoTest, EveryFieldReachesCore) {
   EXPECT_EQ(s.output.trajectory_particles, (std::vector<std::int64_t>{0, 7}));
   EXPECT_DOUBLE_EQ(s.output.trajectory_interval, 1e-3);
   EXPECT_TRUE(s.output.final_state);
+  EXPECT_EQ(s.output.snapshot_times, (std::vector<double>{2e-3}));
+  EXPECT_DOUBLE_EQ(s.output.snapshot_interval, 5e-3);
 }
 
 TEST(FromProtoTest, UnsetFieldsTakeCoreDefaults) {
@@ -471,6 +475,9 @@ v1::GyratoryScene EveryGyratoryFieldSet() {
   g.add_histogram_times(0.5);
   g.add_histogram_times(1.5);
   g.set_histogram_bins(30);
+  g.add_snapshot_times(0.25);
+  g.set_snapshot_interval(0.1);
+  g.set_snapshot_stages(true);
 
   v1::Guards* guards = g.mutable_guards();
   guards->set_check_interval(50);
@@ -536,6 +543,9 @@ TEST(GyratoryFromProtoTest, EveryFieldReachesCoreInSIUnits) {
   EXPECT_DOUBLE_EQ(s.core_margin, 1.5 * s.mean_diameter);
   EXPECT_EQ(s.histogram_times, (std::vector<double>{0.5, 1.5}));
   EXPECT_EQ(s.histogram_bins, 30);
+  EXPECT_EQ(s.snapshot_times, (std::vector<double>{0.25}));
+  EXPECT_DOUBLE_EQ(s.snapshot_interval, 0.1);
+  EXPECT_TRUE(s.snapshot_stages);
 
   EXPECT_EQ(s.guards.check_interval, 50);
   EXPECT_DOUBLE_EQ(s.guards.max_overlap_ratio, 0.02);

@@ -95,7 +95,7 @@ TEST_F(SchemaTest, ReleasedMigrationOneIsFrozen) {
 
 TEST_F(SchemaTest, LatestVersionIsTheNumberOfMigrations) {
   EXPECT_EQ(LatestSchemaVersion(), 4);
-  EXPECT_EQ(Migrations().size(), 3u);
+  EXPECT_EQ(Migrations().size(), 4u);
 }
 
 TEST_F(SchemaTest, FreshFileIsAtTheLatestVersion) {
