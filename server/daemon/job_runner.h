@@ -1,4 +1,5 @@
-// JobRunner: the worker pool. Each worker claims the next QUEUED job from the
+// JobRunner: the local worker pool, one kind of worker (remote ones lease
+// jobs through the WorkerService, remote_jobs.h). Each worker claims the next QUEUED job from the
 // store (highest priority, then oldest; the QUEUED -> RUNNING transition is a
 // compare-and-set, so two workers never run one job), runs it on core, and
 // records the outcome: samples in batches as they come (and live through
@@ -20,7 +21,7 @@
 namespace gyrocomp::server::daemon {
 
 struct JobRunnerOptions {
-  int workers = 1;                      // jobs run at once
+  int workers = 1;                      // jobs run at once (0: remote workers only)
   double checkpoint_interval_s = 120;   // wall seconds between checkpoints of a running job
   double cancel_poll_interval_s = 0.2;  // wall seconds between reads of a job's cancel flag
   int sample_batch = 50;                // samples per store write ...
@@ -48,7 +49,7 @@ class JobRunner {
   void Stop();
 
  private:
-  class Run;  // one job's run: its hooks and bookkeeping (job_runner.cc)
+  class StoreReporter;  // where a local run's output goes (job_runner.cc)
 
   void WorkerLoop(int worker);
   bool ClaimNext(store::Job* job);

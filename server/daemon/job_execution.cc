@@ -1,0 +1,141 @@
+#include "daemon/job_execution.h"
+
+#include <chrono>
+#include <optional>
+#include <stdexcept>
+#include <utility>
+
+#include "daemon/sample_proto.h"
+#include "gyrocomp/core/analysis/compaction_analysis.h"
+#include "gyrocomp/core/free_scene.h"
+#include "spec_conversion.h"
+
+namespace gyrocomp::server::daemon {
+
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+double SecondsSince(SteadyClock::time_point since) {
+  return std::chrono::duration<double>(SteadyClock::now() - since).count();
+}
+
+// One run's hooks and the samples not yet reported. Everything here runs on
+// the run's thread, inside core's step loop.
+class Run {
+ public:
+  Run(RunReporter& reporter, const ExecutionOptions& options, const std::atomic<bool>& stopping,
+      std::int64_t first_index)
+      : reporter_(reporter), options_(options), stopping_(stopping), reported_(first_index) {}
+
+  core::GyratoryHooks Hooks() {
+    core::GyratoryHooks hooks;
+    hooks.on_sample = [this](const core::CompactionSample& sample) { OnSample(sample); };
+    hooks.on_stage = [this](const core::StageReport& stage) { reporter_.Stage(stage); };
+    hooks.cancelled = [this] { return Cancelled(); };
+    hooks.checkpoint_due = [this] { return CheckpointDue(); };
+    hooks.on_checkpoint = [this](std::string state, std::size_t samples) {
+      // A checkpoint must not run ahead of the samples reported.
+      Flush();
+      reporter_.Checkpoint(state, static_cast<std::int64_t>(samples));
+      last_checkpoint_ = SteadyClock::now();
+      if (stopping_) checkpointed_for_stop_ = true;
+    };
+    return hooks;
+  }
+
+  void Flush() {
+    if (pending_.empty()) return;
+    reporter_.Samples(reported_, pending_);
+    reported_ += static_cast<std::int64_t>(pending_.size());
+    pending_.clear();
+  }
+
+  bool Cancelled() {
+    if (stopping_) {
+      // Stop once the checkpoint has been taken, or at once if the run
+      // cannot take one (stages I-III run again from the start).
+      if (checkpointed_for_stop_ || !in_stage_four_) {
+        stopped_ = true;
+        return true;
+      }
+      return false;
+    }
+    if (SecondsSince(last_cancel_poll_) < options_.cancel_poll_interval_s) return false;
+    last_cancel_poll_ = SteadyClock::now();
+    cancel_requested_ = reporter_.CancelRequested();
+    return cancel_requested_;
+  }
+
+  bool stopped() const { return stopped_; }
+
+ private:
+  void OnSample(const core::CompactionSample& sample) {
+    std::string bytes;
+    SampleToProto(sample).SerializeToString(&bytes);
+    reporter_.Live(bytes);
+    if (pending_.empty()) first_pending_ = SteadyClock::now();
+    pending_.push_back(std::move(bytes));
+    if (static_cast<int>(pending_.size()) >= options_.sample_batch ||
+        SecondsSince(first_pending_) >= options_.sample_flush_interval_s) {
+      Flush();
+    }
+  }
+
+  // checkpoint_due is polled in stage IV only, which is how the run knows it is there.
+  bool CheckpointDue() {
+    in_stage_four_ = true;
+    if (stopping_) return !checkpointed_for_stop_;
+    return SecondsSince(last_checkpoint_) >= options_.checkpoint_interval_s;
+  }
+
+  RunReporter& reporter_;
+  const ExecutionOptions& options_;
+  const std::atomic<bool>& stopping_;
+  std::int64_t reported_;
+  std::vector<std::string> pending_;
+  SteadyClock::time_point first_pending_;
+  SteadyClock::time_point last_cancel_poll_ = SteadyClock::now();
+  SteadyClock::time_point last_checkpoint_ = SteadyClock::now();
+  bool cancel_requested_ = false;
+  bool in_stage_four_ = false;
+  bool checkpointed_for_stop_ = false;
+  bool stopped_ = false;
+};
+
+}  // namespace
+
+ExecutionOutcome ExecuteJob(const v1::JobSpec& spec, const std::string* checkpoint,
+                            std::int64_t first_index, RunReporter& reporter,
+                            const ExecutionOptions& options, const std::atomic<bool>& stopping) {
+  ExecutionOutcome outcome;
+  if (spec.has_gyratory()) {
+    const core::GyratorySpec core_spec = FromProto(spec.gyratory());
+    Run run(reporter, options, stopping, first_index);
+    const core::GyratoryResult gyratory = core::RunGyratory(core_spec, run.Hooks(), checkpoint);
+    run.Flush();
+    std::optional<core::analysis::CompactionAnalysis> analysis;
+    if (!gyratory.failure && gyratory.stop_reason != "cancelled") {
+      analysis = core::analysis::AnalyzeCompaction(core_spec, gyratory);
+    }
+    *outcome.result.mutable_gyratory() = ToProto(gyratory, analysis ? &*analysis : nullptr);
+    if (gyratory.failure) outcome.failure = gyratory.failure->message;
+    outcome.stopped = run.stopped();
+    outcome.cancelled = !outcome.stopped && gyratory.stop_reason == "cancelled";
+  } else if (spec.has_free_scene()) {
+    // Free scenes are verification runs: no samples or checkpoints, but
+    // they cancel (and stop, to rerun from the start).
+    Run run(reporter, options, stopping, 0);
+    const core::FreeSceneResult free =
+        core::RunFreeScene(FromProto(spec.free_scene()), [&run] { return run.Cancelled(); });
+    *outcome.result.mutable_free_scene() = ToProto(free);
+    if (free.failure) outcome.failure = free.failure->message;
+    outcome.stopped = run.stopped();
+    outcome.cancelled = !outcome.stopped && free.cancelled;
+  } else {
+    throw std::runtime_error("the spec sets no scene");
+  }
+  return outcome;
+}
+
+}  // namespace gyrocomp::server::daemon

@@ -1,0 +1,57 @@
+// ExecuteJob: one job's run on core, the same wherever it runs — a thread of
+// gyrocompd's local pool or a remote gyrocomp-worker. What the run produces
+// goes to a RunReporter: the store for the local pool, gRPC calls to the
+// daemon for a remote worker. So a job's curve is the same bits either way.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gyrocomp/core/gyratory_scene.h"
+#include "gyrocomp/v1/result.pb.h"
+#include "gyrocomp/v1/spec.pb.h"
+
+namespace gyrocomp::server::daemon {
+
+// Where a run's output goes. Called on the run's thread, inside core's step loop.
+class RunReporter {
+ public:
+  virtual ~RunReporter() = default;
+  // Every sample as it is taken, before batching (the daemon's live watchers).
+  virtual void Live(const std::string& /*sample*/) {}
+  // A batch of serialized CompactionSamples, first_index counting from 0.
+  virtual void Samples(std::int64_t first_index, const std::vector<std::string>& samples) = 0;
+  virtual void Stage(const core::StageReport& stage) = 0;
+  // The run's full state after `samples_count` samples (all of them already reported).
+  virtual void Checkpoint(const std::string& state, std::int64_t samples_count) = 0;
+  // Whether the job's cancel was requested; polled every cancel_poll_interval_s.
+  virtual bool CancelRequested() = 0;
+};
+
+struct ExecutionOptions {
+  double checkpoint_interval_s = 120;   // wall seconds between checkpoints
+  double cancel_poll_interval_s = 0.2;  // wall seconds between CancelRequested calls
+  int sample_batch = 50;                // samples per Samples call ...
+  double sample_flush_interval_s = 1;   // ... or fewer, at most this long after the first
+};
+
+struct ExecutionOutcome {
+  v1::JobResult result;
+  std::string failure;     // non-empty: the run FAILED (a guard's reason)
+  bool cancelled = false;  // stopped by CancelRequested
+  // Stopped because `stopping` was set: after a checkpoint if the run was in
+  // stage IV (stages I-III run again from the start). The job goes back to
+  // the queue; `result` means nothing.
+  bool stopped = false;
+};
+
+// Runs `spec` from `checkpoint` (core's state after `first_index` samples;
+// null: from the start). `stopping` asks for a graceful stop. Throws
+// std::runtime_error for a spec with no scene.
+ExecutionOutcome ExecuteJob(const v1::JobSpec& spec, const std::string* checkpoint,
+                            std::int64_t first_index, RunReporter& reporter,
+                            const ExecutionOptions& options, const std::atomic<bool>& stopping);
+
+}  // namespace gyrocomp::server::daemon
