@@ -14,6 +14,7 @@ set(GYROCOMP_PROTOS
   gyrocomp/v1/spec.proto
   gyrocomp/v1/result.proto
   gyrocomp/v1/service.proto
+  gyrocomp/v1/worker.proto
 )
 
 add_library(gyrocomp_proto ${GYROCOMP_PROTOS})

@@ -78,8 +78,19 @@ class RefusedWatch : public grpc::ServerWriteReactor<v1::JobEvent> {
 
 CompactionServiceImpl::CompactionServiceImpl(store::JobStore& store, EventHub& hub,
                                              JobRunner& runner, ServiceLimits limits,
-                                             ServerFacts facts)
-    : store_(store), hub_(hub), runner_(runner), limits_(limits), facts_(std::move(facts)) {}
+                                             ServerFacts facts, RemoteJobs* remote)
+    : store_(store),
+      hub_(hub),
+      runner_(runner),
+      limits_(limits),
+      facts_(std::move(facts)),
+      remote_(remote) {}
+
+v1::Job CompactionServiceImpl::Describe(const store::Job& job, v1::JobView view) {
+  v1::Job out = JobToProto(job, store_, view);
+  if (remote_) out.set_placement(remote_->Placement(job));
+  return out;
+}
 
 store::Job CompactionServiceImpl::LoadJob(const std::string& job_id) {
   RequireId(job_id, "job_id");
@@ -117,7 +128,7 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitJob(grpc::CallbackServerC
     // whose first answer got lost that its job does not exist.
     if (std::optional<store::Job> existing = store_.FindJobByRequestId(request->request_id())) {
       check_same(*existing);
-      *response = JobToProto(*existing, store_);
+      *response = Describe(*existing);
       return;
     }
     // Check-then-create is not atomic, so concurrent submits may overshoot
@@ -131,14 +142,14 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitJob(grpc::CallbackServerC
                    request->request_id(), request->priority());
       runner_.Wake();
     }
-    *response = JobToProto(created.job, store_);
+    *response = Describe(created.job);
   });
 }
 
 grpc::ServerUnaryReactor* CompactionServiceImpl::GetJob(grpc::CallbackServerContext* context,
                                                         const v1::GetJobRequest* request,
                                                         v1::Job* response) {
-  return Unary(context, [&] { *response = JobToProto(LoadJob(request->job_id()), store_); });
+  return Unary(context, [&] { *response = Describe(LoadJob(request->job_id())); });
 }
 
 grpc::ServerUnaryReactor* CompactionServiceImpl::ListJobs(grpc::CallbackServerContext* context,
@@ -167,7 +178,7 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::ListJobs(grpc::CallbackServerCo
     const store::JobPage page = store_.ListJobs(query);
     const v1::JobView view =
         request->view() == v1::JOB_VIEW_FULL ? v1::JOB_VIEW_FULL : v1::JOB_VIEW_BASIC;
-    for (const store::Job& job : page.jobs) *response->add_jobs() = JobToProto(job, store_, view);
+    for (const store::Job& job : page.jobs) *response->add_jobs() = Describe(job, view);
     response->set_next_page_token(page.next_page_token);
   });
 }
@@ -181,7 +192,7 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::CancelJob(grpc::CallbackServerC
     spdlog::info("job {}: cancel requested (now {})", job.id, store::JobStateName(job.state));
     // A queued job is final now: its watchers must hear it from us.
     hub_.Notify(job.id);
-    *response = JobToProto(job, store_);
+    *response = Describe(job);
   });
 }
 

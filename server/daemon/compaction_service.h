@@ -12,6 +12,7 @@
 
 #include "daemon/event_hub.h"
 #include "daemon/job_runner.h"
+#include "daemon/remote_jobs.h"
 #include "daemon/spec_check.h"
 #include "gyrocomp/v1/service.grpc.pb.h"
 #include "store/job_store.h"
@@ -34,7 +35,8 @@ struct ServerFacts {
 class CompactionServiceImpl final : public v1::CompactionService::CallbackService {
  public:
   CompactionServiceImpl(store::JobStore& store, EventHub& hub, JobRunner& runner,
-                        ServiceLimits limits, ServerFacts facts = {});
+                        ServiceLimits limits, ServerFacts facts = {},
+                        RemoteJobs* remote = nullptr);
 
   grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* context,
                                       const v1::SubmitJobRequest* request,
@@ -72,6 +74,8 @@ class CompactionServiceImpl final : public v1::CompactionService::CallbackServic
                                           v1::ServerInfo* response) override;
 
  private:
+  // JobToProto with the placement (where it runs, what it waits for).
+  v1::Job Describe(const store::Job& job, v1::JobView view = v1::JOB_VIEW_FULL);
   // NOT_FOUND unless the job exists.
   store::Job LoadJob(const std::string& job_id);
   // RESOURCE_EXHAUSTED if `adding` more QUEUED jobs would exceed max_queue.
@@ -82,6 +86,7 @@ class CompactionServiceImpl final : public v1::CompactionService::CallbackServic
   JobRunner& runner_;
   ServiceLimits limits_;
   ServerFacts facts_;
+  RemoteJobs* remote_;  // null: no placements to report
 };
 
 }  // namespace gyrocomp::server::daemon

@@ -21,6 +21,14 @@ foreach(name ${DAEMON_TESTS})
     PROPERTIES LABELS server TIMEOUT 60)
 endforeach()
 
+# The lease protocol with the worker's own client code (no Slurm).
+add_executable(test_server_daemon_lease lease_test.cc)
+target_link_libraries(test_server_daemon_lease PRIVATE
+  gyrocomp_worker_lib GTest::gmock GTest::gtest_main)
+gyrocomp_warnings(test_server_daemon_lease)
+gtest_discover_tests(test_server_daemon_lease DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS server TIMEOUT 120)
+
 # The process tests run the binary itself, so it must be built first.
 target_compile_definitions(test_server_daemon_gyrocompd PRIVATE
   GYROCOMPD_PATH="$<TARGET_FILE:gyrocompd>")

@@ -1,0 +1,309 @@
+#include "daemon/remote_jobs.h"
+
+#include <spdlog/spdlog.h>
+
+#include <utility>
+
+#include "daemon/job_end.h"
+#include "daemon/partial_result.h"
+
+namespace gyrocomp::server::daemon {
+
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+std::string Describe(const v1::WorkerIdentity& worker) {
+  std::string text = "worker " + worker.worker_id();
+  if (!worker.slurm_job_id().empty()) text += " (Slurm job " + worker.slurm_job_id() + ")";
+  return text;
+}
+
+core::StageReport StageFromProto(const v1::StageReport& stage) {
+  core::StageReport out;
+  out.name = stage.name();
+  out.end_time = stage.end_time();
+  out.solid_fraction = stage.solid_fraction();
+  out.kinetic_energy = stage.kinetic_energy();
+  out.wall_seconds = stage.wall_seconds();
+  out.note = stage.note();
+  return out;
+}
+
+}  // namespace
+
+RemoteJobs::RemoteJobs(store::JobStore& store, EventHub& hub, RemoteJobsOptions options)
+    : store_(store), hub_(hub), options_(options) {}
+
+RemoteJobs::~RemoteJobs() { Stop(); }
+
+void RemoteJobs::Start() {
+  reaper_ = std::thread([this] { ReapLoop(); });
+}
+
+void RemoteJobs::Stop() {
+  stopping_ = true;
+  wake_.notify_all();
+  if (reaper_.joinable()) reaper_.join();
+  // The workers' next calls will be refused: their jobs wait in the queue
+  // for the next start, with their checkpoints.
+  std::lock_guard lock(mutex_);
+  std::vector<LeaseInfo> held;
+  for (const auto& [id, lease] : leases_) held.push_back(lease);
+  for (const LeaseInfo& lease : held) Requeue(lease, "gyrocompd stopped");
+}
+
+v1::LeaseJobResponse RemoteJobs::Lease(const v1::WorkerIdentity& worker) {
+  v1::LeaseJobResponse response;
+  std::lock_guard lock(mutex_);
+  if (stopping_) return response;
+  store::Job job;
+  for (;;) {
+    std::optional<store::Job> next = store_.NextQueued();
+    if (!next) return response;
+    try {
+      job = store_.TransitionJob(next->id, store::JobState::kQueued, store::JobState::kRunning);
+      break;
+    } catch (const store::StoreError&) {
+      // Claimed by the local pool, or cancelled, since NextQueued: look again.
+    }
+  }
+  v1::JobSpec& spec = *response.mutable_spec();
+  spec.ParseFromString(job.spec);
+  std::int64_t first_index = 0;
+  if (spec.has_gyratory()) {
+    // As the local pool: the run re-emits what follows its checkpoint.
+    if (std::optional<store::Checkpoint> checkpoint = store_.GetCheckpoint(job.id)) {
+      first_index = checkpoint->samples_count;
+      response.set_checkpoint(std::move(checkpoint->state));
+    }
+    store_.TruncateSamples(job.id, first_index);
+    hub_.Begin(job.id, first_index);
+  }
+  LeaseInfo lease{store::RandomIdGenerator()(), job.id, worker,
+                  SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                           std::chrono::duration<double>(options_.lease_ttl_s))};
+  response.set_lease_id(lease.lease_id);
+  response.set_job_id(job.id);
+  response.set_first_sample_index(first_index);
+  response.set_lease_ttl_s(options_.lease_ttl_s);
+  response.set_checkpoint_interval_s(options_.checkpoint_interval_s);
+  spdlog::info("job {}: leased to {} (lease {}){}", job.id, Describe(worker), lease.lease_id,
+               first_index > 0 ? ", resuming from its checkpoint at " +
+                                     std::to_string(first_index) + " samples"
+                               : "");
+  notes_.erase(job.id);
+  leases_.emplace(lease.lease_id, std::move(lease));
+  return response;
+}
+
+LeaseInfo& RemoteJobs::Held(const v1::LeaseRef& ref) {
+  const auto found = leases_.find(ref.lease_id());
+  if (found == leases_.end() || found->second.job_id != ref.job_id()) {
+    throw store::StoreError(store::StoreErrorCode::kFailedPrecondition,
+                            "lease '" + ref.lease_id().substr(0, 64) + "' on job '" +
+                                ref.job_id().substr(0, 64) +
+                                "' is not held (it expired, the job was cancelled, or the "
+                                "daemon restarted since it was granted): drop the job");
+  }
+  found->second.deadline = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                                    std::chrono::duration<double>(
+                                                        options_.lease_ttl_s));
+  return found->second;
+}
+
+v1::LeaseStatus RemoteJobs::Status(const std::string& job_id) {
+  v1::LeaseStatus status;
+  const std::optional<store::Job> job = store_.GetJob(job_id);
+  status.set_cancel_requested(!job || job->cancel_requested);
+  status.set_lease_ttl_s(options_.lease_ttl_s);
+  return status;
+}
+
+v1::LeaseStatus RemoteJobs::Heartbeat(const v1::LeaseRef& lease) {
+  std::lock_guard lock(mutex_);
+  return Status(Held(lease).job_id);
+}
+
+v1::LeaseStatus RemoteJobs::Samples(const v1::LeaseRef& lease, std::int64_t first_index,
+                                    const std::vector<std::string>& samples) {
+  std::lock_guard lock(mutex_);
+  const std::string job_id = Held(lease).job_id;
+  store_.AppendSamples(job_id, first_index, samples);
+  for (const std::string& sample : samples) hub_.Publish(job_id, sample);
+  return Status(job_id);
+}
+
+v1::LeaseStatus RemoteJobs::Stage(const v1::LeaseRef& lease, const v1::StageReport& stage) {
+  std::lock_guard lock(mutex_);
+  const LeaseInfo& held = Held(lease);
+  spdlog::info("job {}: stage {} done in {:.2f} s on {} (phi {:.4f}) {}", held.job_id,
+               stage.name(), stage.wall_seconds(), Describe(held.worker), stage.solid_fraction(),
+               stage.note());
+  RecordStage(store_, held.job_id, StageFromProto(stage));
+  return Status(held.job_id);
+}
+
+v1::LeaseStatus RemoteJobs::Checkpoint(const v1::LeaseRef& lease, const std::string& state,
+                                       std::int64_t samples_count) {
+  std::lock_guard lock(mutex_);
+  const std::string job_id = Held(lease).job_id;
+  store_.PutCheckpoint(job_id, state, samples_count);
+  spdlog::info("job {}: checkpoint at {} samples ({} bytes) from {}", job_id, samples_count,
+               state.size(), lease.lease_id());
+  return Status(job_id);
+}
+
+void RemoteJobs::Finish(const v1::FinishJobRequest& request) {
+  std::lock_guard lock(mutex_);
+  const LeaseInfo held = Held(request.lease());
+  switch (request.outcome()) {
+    case v1::FinishJobRequest::RELEASED:
+      Requeue(held, "released by " + Describe(held.worker) + ", which was stopping");
+      break;
+    case v1::FinishJobRequest::SUCCEEDED:
+    case v1::FinishJobRequest::FAILED:
+    case v1::FinishJobRequest::CANCELLED: {
+      const bool failed = request.outcome() == v1::FinishJobRequest::FAILED;
+      if (failed && request.failure_reason().empty()) {
+        throw store::StoreError(store::StoreErrorCode::kInvalidArgument,
+                                "failure_reason: \"\" (a FAILED outcome needs a reason)");
+      }
+      RecordJobEnd(store_, held.job_id, request.result(), failed ? request.failure_reason() : "",
+                   request.outcome() == v1::FinishJobRequest::CANCELLED);
+      leases_.erase(held.lease_id);
+      hub_.End(held.job_id);
+      break;
+    }
+    default:
+      throw store::StoreError(store::StoreErrorCode::kInvalidArgument,
+                              "outcome: " + std::to_string(request.outcome()) +
+                                  " (allowed: SUCCEEDED, FAILED, CANCELLED, RELEASED)");
+  }
+}
+
+void RemoteJobs::Requeue(const LeaseInfo& lease, const std::string& why) {
+  leases_.erase(lease.lease_id);
+  try {
+    const std::optional<store::Job> job = store_.GetJob(lease.job_id);
+    if (job && job->state == store::JobState::kRunning) {
+      if (job->cancel_requested) {
+        store_.TransitionJob(job->id, store::JobState::kRunning, store::JobState::kCancelled,
+                             "cancelled by request");
+        spdlog::info("job {}: cancelled ({})", job->id, why);
+      } else {
+        store_.TransitionJob(job->id, store::JobState::kRunning, store::JobState::kQueued);
+        const std::optional<store::Checkpoint> checkpoint = store_.GetCheckpoint(job->id);
+        const std::string from =
+            checkpoint ? "its checkpoint at " + std::to_string(checkpoint->samples_count) +
+                             " samples"
+                       : "the start (no checkpoint yet)";
+        notes_[job->id] = "queued again: " + why + "; resumes from " + from;
+        spdlog::warn("job {}: {}; queued to resume from {}", job->id, why, from);
+      }
+    }
+  } catch (const std::exception& e) {
+    // The store refused (a full disk): the job stays RUNNING, and the next
+    // daemon start requeues it (RecoverAfterCrash).
+    spdlog::error("job {}: cannot requeue it after its lease ended ({}): {}", lease.job_id, why,
+                  e.what());
+  }
+  hub_.End(lease.job_id);
+}
+
+void RemoteJobs::EndLeasesOfSlurmJob(const std::string& slurm_job_id, const std::string& state) {
+  std::lock_guard lock(mutex_);
+  std::vector<LeaseInfo> ended;
+  for (const auto& [id, lease] : leases_) {
+    if (lease.worker.slurm_job_id() == slurm_job_id) ended.push_back(lease);
+  }
+  for (const LeaseInfo& lease : ended) {
+    Requeue(lease, "its worker's Slurm job " + slurm_job_id + " ended " + state);
+  }
+}
+
+void RemoteJobs::OnCancelled(std::function<void(const LeaseInfo&)> callback) {
+  std::lock_guard lock(mutex_);
+  on_cancelled_ = std::move(callback);
+}
+
+std::vector<LeaseInfo> RemoteJobs::Leases() {
+  std::lock_guard lock(mutex_);
+  std::vector<LeaseInfo> out;
+  for (const auto& [id, lease] : leases_) out.push_back(lease);
+  return out;
+}
+
+std::string RemoteJobs::Placement(const store::Job& job) {
+  std::lock_guard lock(mutex_);
+  if (job.state == store::JobState::kRunning) {
+    for (const auto& [id, lease] : leases_) {
+      if (lease.job_id != job.id) continue;
+      std::string text = "worker " + lease.worker.worker_id();
+      const std::string& slurm = lease.worker.slurm_job_id();
+      if (!slurm.empty()) {
+        const auto state = slurm_states_.find(slurm);
+        text += " (Slurm job " + slurm +
+                (state != slurm_states_.end() ? ", " + state->second : std::string()) + ")";
+      }
+      return text;
+    }
+    return "gyrocompd's local pool";
+  }
+  if (job.state == store::JobState::kQueued) {
+    const auto note = notes_.find(job.id);
+    if (note != notes_.end()) {
+      return queue_note_.empty() ? note->second : note->second + "; " + queue_note_;
+    }
+    return queue_note_;
+  }
+  return "";
+}
+
+void RemoteJobs::SetQueueNote(std::string note) {
+  std::lock_guard lock(mutex_);
+  queue_note_ = std::move(note);
+}
+
+void RemoteJobs::SetSlurmStates(std::map<std::string, std::string> states) {
+  std::lock_guard lock(mutex_);
+  slurm_states_ = std::move(states);
+}
+
+void RemoteJobs::ReapLoop() {
+  std::unique_lock lock(mutex_);
+  while (!stopping_) {
+    wake_.wait_for(lock, std::chrono::duration<double>(options_.reap_interval_s));
+    if (stopping_) break;
+    const SteadyClock::time_point now = SteadyClock::now();
+    std::vector<LeaseInfo> expired;
+    std::vector<LeaseInfo> cancelled;
+    for (const auto& [id, lease] : leases_) {
+      if (lease.deadline < now) {
+        expired.push_back(lease);
+        continue;
+      }
+      try {
+        const std::optional<store::Job> job = store_.GetJob(lease.job_id);
+        if (!job || job->cancel_requested) cancelled.push_back(lease);
+      } catch (const std::exception& e) {
+        spdlog::error("job {}: cannot read its cancel flag: {}", lease.job_id, e.what());
+      }
+    }
+    for (const LeaseInfo& lease : expired) {
+      Requeue(lease, "the lease of " + Describe(lease.worker) + " expired (no word for " +
+                         std::to_string(static_cast<int>(options_.lease_ttl_s + 0.5)) + " s)");
+    }
+    // The cancel takes effect now, whatever the worker does: its next call
+    // is refused, and a Slurm worker's job is cancelled (on_cancelled_).
+    for (const LeaseInfo& lease : cancelled) Requeue(lease, "cancelled on " + Describe(lease.worker));
+    if (!cancelled.empty() && on_cancelled_) {
+      const std::function<void(const LeaseInfo&)> callback = on_cancelled_;
+      lock.unlock();
+      for (const LeaseInfo& lease : cancelled) callback(lease);
+      lock.lock();
+    }
+  }
+}
+
+}  // namespace gyrocomp::server::daemon

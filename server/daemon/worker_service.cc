@@ -1,0 +1,68 @@
+#include "daemon/worker_service.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "daemon/service_error.h"
+
+namespace gyrocomp::server::daemon {
+
+namespace {
+
+template <typename Handler>
+grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* context, Handler&& handler) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(RunAndTranslate(std::forward<Handler>(handler)));
+  return reactor;
+}
+
+}  // namespace
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::LeaseJob(grpc::CallbackServerContext* context,
+                                                      const v1::LeaseJobRequest* request,
+                                                      v1::LeaseJobResponse* response) {
+  return Unary(context, [&] {
+    if (request->worker().worker_id().empty()) {
+      throw InvalidArgumentError({{"worker.worker_id", "\"\"", "a non-empty id"}});
+    }
+    *response = jobs_.Lease(request->worker());
+  });
+}
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::Heartbeat(grpc::CallbackServerContext* context,
+                                                       const v1::HeartbeatRequest* request,
+                                                       v1::LeaseStatus* response) {
+  return Unary(context, [&] { *response = jobs_.Heartbeat(request->lease()); });
+}
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::ReportSamples(
+    grpc::CallbackServerContext* context, const v1::ReportSamplesRequest* request,
+    v1::LeaseStatus* response) {
+  return Unary(context, [&] {
+    const std::vector<std::string> samples(request->samples().begin(), request->samples().end());
+    *response = jobs_.Samples(request->lease(), request->first_index(), samples);
+  });
+}
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::ReportStage(grpc::CallbackServerContext* context,
+                                                         const v1::ReportStageRequest* request,
+                                                         v1::LeaseStatus* response) {
+  return Unary(context, [&] { *response = jobs_.Stage(request->lease(), request->stage()); });
+}
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::ReportCheckpoint(
+    grpc::CallbackServerContext* context, const v1::ReportCheckpointRequest* request,
+    v1::LeaseStatus* response) {
+  return Unary(context, [&] {
+    *response = jobs_.Checkpoint(request->lease(), request->state(), request->samples_count());
+  });
+}
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::FinishJob(grpc::CallbackServerContext* context,
+                                                       const v1::FinishJobRequest* request,
+                                                       google::protobuf::Empty* /*response*/) {
+  return Unary(context, [&] { jobs_.Finish(*request); });
+}
+
+}  // namespace gyrocomp::server::daemon

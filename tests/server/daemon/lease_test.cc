@@ -1,0 +1,239 @@
+// The lease protocol (worker.proto) against the real daemon in-process, a
+// real worker port on loopback and the real gyrocomp-worker client code:
+// a remote worker's run gives the local pool's bits; a lease that runs out
+// puts the job back in the queue, from its checkpoint; a late report on an
+// expired lease is refused; a cancel ends the lease at once. No Slurm here
+// (tests/slurm/ has the cluster tests).
+#include <gmock/gmock.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "daemon/job_execution.h"
+#include "daemon/slurm_commands.h"
+#include "daemon_fixture.h"
+#include "gyrocomp/v1/worker.grpc.pb.h"
+#include "lease_client.h"
+
+namespace gyrocomp::server::daemon::testing {
+namespace {
+
+class LeaseTest : public DaemonTest {
+ protected:
+  void SetUp() override {
+    DaemonTest::SetUp();
+    options_.runner.workers = 0;  // remote workers only
+    options_.worker_listen = "127.0.0.1:0";
+    options_.remote.lease_ttl_s = 1;
+    options_.remote.reap_interval_s = 0.05;
+    options_.runner.checkpoint_interval_s = 0.2;
+    options_.remote.checkpoint_interval_s = 0.2;
+  }
+
+  std::shared_ptr<grpc::Channel> WorkerChannel() {
+    return grpc::CreateChannel("127.0.0.1:" + std::to_string(daemon_->worker_port()),
+                               grpc::InsecureChannelCredentials());
+  }
+
+  static v1::WorkerIdentity Identity(const std::string& id) {
+    v1::WorkerIdentity identity;
+    identity.set_worker_id(id);
+    identity.set_host("test");
+    return identity;
+  }
+
+  // Leases with the worker's client until a job comes (the submit is async).
+  static v1::LeaseJobResponse LeaseOne(worker::LeaseClient& client) {
+    for (int i = 0; i < 500; ++i) {
+      if (std::optional<v1::LeaseJobResponse> lease = client.Lease()) return *lease;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ADD_FAILURE() << "no lease";
+    return {};
+  }
+
+  std::vector<std::string> Curve(const std::string& job_id) {
+    v1::GetResultRequest request;
+    request.set_job_id(job_id);
+    v1::JobResult result;
+    grpc::ClientContext context;
+    EXPECT_TRUE(stub_->GetResult(&context, request, &result).ok());
+    std::vector<std::string> curve;
+    for (const auto& sample : result.gyratory().samples()) curve.push_back(sample.SerializeAsString());
+    for (const auto& row : result.gyratory().gyrations()) curve.push_back(row.SerializeAsString());
+    return curve;
+  }
+};
+
+// Runs a leased job as gyrocomp-worker does; `stop_after_samples` > 0 makes
+// it vanish (no more calls, no FinishJob) once that many samples are reported.
+void RunLeased(worker::LeaseClient& client, const v1::LeaseJobResponse& lease,
+               std::atomic<bool>& stopping, bool finish = true) {
+  ExecutionOptions options;
+  options.checkpoint_interval_s = lease.checkpoint_interval_s();
+  const ExecutionOutcome outcome = ExecuteJob(
+      lease.spec(), lease.checkpoint().empty() ? nullptr : &lease.checkpoint(),
+      lease.first_sample_index(), client, options, stopping);
+  if (!finish) return;
+  client.Finish(outcome.failure.empty() ? (outcome.cancelled ? v1::FinishJobRequest::CANCELLED
+                                                              : v1::FinishJobRequest::SUCCEEDED)
+                                        : v1::FinishJobRequest::FAILED,
+                outcome.result, outcome.failure);
+}
+
+TEST_F(LeaseTest, RemoteRunMatchesTheLocalPoolBitForBit) {
+  const v1::JobSpec spec = TinySpec(0.03, 0.002);
+  // The local pool's curve first.
+  options_.runner.workers = 1;
+  StartDaemon();
+  const std::string local_id = Submit(spec).id();
+  ASSERT_EQ(WaitFor(local_id, Finished, 60).state(), v1::Job::SUCCEEDED);
+  const std::vector<std::string> local = Curve(local_id);
+  StopDaemon();
+  std::filesystem::remove_all(dir_);
+  std::filesystem::create_directories(dir_);
+  options_.runner.workers = 0;
+  StartDaemon();
+  const std::string id = Submit(spec).id();
+  worker::LeaseClient client(WorkerChannel(), "", Identity("w1"));
+  const v1::LeaseJobResponse lease = LeaseOne(client);
+  EXPECT_EQ(lease.job_id(), id);
+  v1::Job running;
+  ASSERT_TRUE(GetJob(id, &running).ok());
+  EXPECT_EQ(running.state(), v1::Job::RUNNING);
+  EXPECT_EQ(running.placement(), "worker w1");
+  std::atomic<bool> stopping{false};
+  RunLeased(client, lease, stopping);
+  const v1::Job done = WaitFor(id, Finished, 10);
+  ASSERT_EQ(done.state(), v1::Job::SUCCEEDED) << done.failure_reason();
+  EXPECT_EQ(done.placement(), "");
+  EXPECT_EQ(Curve(id), local);
+}
+
+TEST_F(LeaseTest, AnExpiredLeaseRequeuesFromTheCheckpointAndItsLateReportIsRefused) {
+  StartDaemon();
+  const v1::JobSpec spec = TinySpec(0.06, 0.002);
+  const std::string id = Submit(spec).id();
+  // Worker 1 runs until a checkpoint is stored, then goes silent (as kill -9).
+  auto first = std::make_unique<worker::LeaseClient>(WorkerChannel(), "", Identity("w1"));
+  const v1::LeaseJobResponse lease = LeaseOne(*first);
+  struct Vanishing final : RunReporter {
+    worker::LeaseClient& inner;
+    bool checkpointed = false;
+    explicit Vanishing(worker::LeaseClient& c) : inner(c) {}
+    void Samples(std::int64_t first_index, const std::vector<std::string>& s) override {
+      inner.Samples(first_index, s);
+    }
+    void Stage(const core::StageReport& stage) override { inner.Stage(stage); }
+    void Checkpoint(const std::string& state, std::int64_t count) override {
+      inner.Checkpoint(state, count);
+      checkpointed = true;
+    }
+    bool CancelRequested() override { return checkpointed; }  // vanish after the checkpoint
+  } vanishing(*first);
+  std::atomic<bool> stopping{false};
+  ExecutionOptions options;
+  options.checkpoint_interval_s = 0.05;
+  options.cancel_poll_interval_s = 0;
+  ExecuteJob(lease.spec(), nullptr, 0, vanishing, options, stopping);
+  ASSERT_TRUE(vanishing.checkpointed);
+  first.reset();  // no more heartbeats
+
+  // The lease runs out: the job is queued again, saying why.
+  const v1::Job requeued = WaitFor(id, [](const v1::Job& j) { return j.state() == v1::Job::QUEUED; }, 10);
+  EXPECT_THAT(requeued.placement(), ::testing::HasSubstr("lease of worker w1 expired"));
+  EXPECT_THAT(requeued.placement(), ::testing::HasSubstr("resumes from its checkpoint at"));
+
+  // The late report is refused, naming the lease.
+  auto raw = v1::WorkerService::NewStub(WorkerChannel());
+  v1::ReportSamplesRequest late;
+  late.mutable_lease()->set_lease_id(lease.lease_id());
+  late.mutable_lease()->set_job_id(id);
+  late.set_first_index(0);
+  late.add_samples("x");
+  v1::LeaseStatus status;
+  grpc::ClientContext context;
+  const grpc::Status refused = raw->ReportSamples(&context, late, &status);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(refused.error_message(), ::testing::HasSubstr("is not held"));
+  {
+    v1::FinishJobRequest finish;
+    *finish.mutable_lease() = late.lease();
+    finish.set_outcome(v1::FinishJobRequest::SUCCEEDED);
+    google::protobuf::Empty empty;
+    grpc::ClientContext c2;
+    EXPECT_EQ(raw->FinishJob(&c2, finish, &empty).error_code(),
+              grpc::StatusCode::FAILED_PRECONDITION);
+  }
+
+  // Worker 2 resumes from the checkpoint, and the curve is the uninterrupted one.
+  worker::LeaseClient second(WorkerChannel(), "", Identity("w2"));
+  const v1::LeaseJobResponse resumed = LeaseOne(second);
+  EXPECT_EQ(resumed.job_id(), id);
+  EXPECT_GT(resumed.first_sample_index(), 0);
+  EXPECT_FALSE(resumed.checkpoint().empty());
+  RunLeased(second, resumed, stopping);
+  ASSERT_EQ(WaitFor(id, Finished, 10).state(), v1::Job::SUCCEEDED);
+  const std::vector<std::string> remote = Curve(id);
+
+  StopDaemon();
+  std::filesystem::remove_all(dir_);
+  std::filesystem::create_directories(dir_);
+  options_.runner.workers = 1;
+  StartDaemon();
+  const std::string local_id = Submit(spec).id();
+  ASSERT_EQ(WaitFor(local_id, Finished, 60).state(), v1::Job::SUCCEEDED);
+  EXPECT_EQ(remote, Curve(local_id));
+}
+
+TEST_F(LeaseTest, ACancelEndsTheLeaseAtOnce) {
+  StartDaemon();
+  const std::string id = Submit(TinySpec(5, 0.002)).id();
+  worker::LeaseClient client(WorkerChannel(), "", Identity("w1"));
+  const v1::LeaseJobResponse lease = LeaseOne(client);
+  std::atomic<bool> stopping{false};
+  std::thread run([&] { RunLeased(client, lease, stopping, /*finish=*/false); });
+  WaitFor(id, [](const v1::Job& j) { return j.progress().samples() > 0; }, 30);
+  v1::CancelJobRequest cancel;
+  cancel.set_job_id(id);
+  v1::Job job;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub_->CancelJob(&context, cancel, &job).ok());
+  EXPECT_EQ(WaitFor(id, Finished, 5).state(), v1::Job::CANCELLED);
+  run.join();  // the worker saw the lease end and stopped its run
+  EXPECT_TRUE(client.lease_lost() || client.CancelRequested());
+}
+
+TEST_F(LeaseTest, AWorkerPortBeyondLoopbackNeedsAWorkerToken) {
+  options_.worker_listen = "0.0.0.0:0";
+  daemon_ = std::make_unique<Daemon>(options_);
+  try {
+    daemon_->Start();
+    FAIL() << "started";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("needs a worker token"));
+  }
+}
+
+TEST(SqueueTest, ParsesStatesReasonsAndNodes) {
+  const std::vector<SlurmJob> jobs =
+      ParseSqueue("12|RUNNING|None|vm\n13|PENDING|Resources|\n14|TIMEOUT|TimeLimit|vm\n\n");
+  ASSERT_EQ(jobs.size(), 3u);
+  EXPECT_EQ(jobs[0].id, "12");
+  EXPECT_EQ(jobs[0].nodes, "vm");
+  EXPECT_EQ(jobs[1].reason, "Resources");
+  EXPECT_EQ(jobs[1].nodes, "");
+  EXPECT_EQ(jobs[2].state, "TIMEOUT");
+  EXPECT_TRUE(SlurmJobActive("PENDING"));
+  EXPECT_TRUE(SlurmJobActive("RUNNING"));
+  for (const char* ended : {"TIMEOUT", "NODE_FAIL", "PREEMPTED", "COMPLETED", "CANCELLED", "FAILED"}) {
+    EXPECT_FALSE(SlurmJobActive(ended)) << ended;
+  }
+}
+
+}  // namespace
+}  // namespace gyrocomp::server::daemon::testing
