@@ -5,6 +5,7 @@ add_subdirectory(core)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(e2e)
+add_subdirectory(slurm)
 add_subdirectory(bench)
 
 # A clone stands on its own: no file outside tests/ points into the working

@@ -99,6 +99,8 @@ int RunShow(const GlobalOptions& global, const std::string& id, bool json) {
   out << "state       " << StateName(job.state())
       << (job.cancel_requested() && !IsFinal(job.state()) ? " (cancel requested)" : "") << "\n";
   if (!job.failure_reason().empty()) out << "reason      " << job.failure_reason() << "\n";
+  // Where it runs (the local pool, a worker and its Slurm job) or what it waits for.
+  if (!job.placement().empty()) out << "placement   " << job.placement() << "\n";
   if (!job.sweep_id().empty()) out << "sweep       " << job.sweep_id() << "\n";
   if (!job.request_id().empty()) out << "request id  " << job.request_id() << "\n";
   out << "priority    " << job.priority() << "\n";

@@ -14,7 +14,13 @@ add_library(gyrocomp_daemon
   store_files.cc
   event_hub.cc
   partial_result.cc
+  job_execution.cc
+  job_end.cc
   job_runner.cc
+  remote_jobs.cc
+  worker_service.cc
+  slurm_commands.cc
+  slurm_launcher.cc
   watch_reactor.cc
   compaction_service.cc
   decode_error_interceptor.cc

@@ -4,6 +4,8 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
 #include <chrono>
 #include <stdexcept>
 #include <utility>
@@ -46,8 +48,9 @@ void Daemon::Start() {
   runner_ = std::make_unique<JobRunner>(*store_, *hub_, options_.runner);
   ServerFacts facts{GYROCOMP_VERSION, options_.runner.workers, options_.max_request_bytes,
                     std::chrono::system_clock::now()};
+  remote_ = std::make_unique<RemoteJobs>(*store_, *hub_, options_.remote);
   service_ = std::make_unique<CompactionServiceImpl>(*store_, *hub_, *runner_, options_.limits,
-                                                     std::move(facts));
+                                                     std::move(facts), remote_.get());
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -73,7 +76,29 @@ void Daemon::Start() {
         "Security)",
         options_.listen);
   }
+  if (!options_.worker_listen.empty()) StartWorkerPort();
   runner_->Start();
+  remote_->Start();
+  if (options_.slurm.enabled) {
+    if (options_.worker_listen.empty()) {
+      throw std::runtime_error("--slurm needs --worker-listen: the port its workers call back");
+    }
+    if (options_.slurm.daemon_address.empty()) {
+      // As the compute nodes reach this host: its name for a wildcard address.
+      std::string host = options_.worker_listen.substr(0, options_.worker_listen.rfind(':'));
+      if (host.empty() || host == "0.0.0.0" || host == "[::]") {
+        char name[256] = {};
+        gethostname(name, sizeof name - 1);
+        host = name;
+      }
+      options_.slurm.daemon_address = host + ":" + std::to_string(worker_port_);
+    }
+    slurm_ = std::make_unique<SlurmLauncher>(*store_, *remote_, options_.slurm);
+    slurm_->Start();
+    spdlog::info("slurm: up to {} worker jobs of {} CPUs named {}, calling back {}",
+                 options_.slurm.max_workers, options_.slurm.cpus_per_worker,
+                 options_.slurm.job_name, options_.slurm.daemon_address);
+  }
   // Says whether a token is required, never the token.
   spdlog::info("gyrocompd listening on {} (port {}) over {}{}, {} workers, store {}",
                options_.listen, port_,
@@ -82,13 +107,46 @@ void Daemon::Start() {
                options_.runner.workers, options_.database_path);
 }
 
+void Daemon::StartWorkerPort() {
+  if (options_.worker_token.empty() && !IsLoopback(options_.worker_listen)) {
+    throw std::runtime_error("the worker port " + options_.worker_listen +
+                             " is not on loopback: it needs a worker token "
+                             "(--worker-token-file) and TLS (--tls-cert, --tls-key), since a "
+                             "worker can write results");
+  }
+  TransportSecurity security = options_.security;
+  security.token = options_.worker_token;
+  const std::shared_ptr<grpc::ServerCredentials> credentials = MakeServerCredentials(security);
+  worker_service_ = std::make_unique<WorkerServiceImpl>(*remote_);
+  grpc::ServerBuilder builder;
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  builder.AddListeningPort(options_.worker_listen, credentials, &worker_port_);
+  // A checkpoint of a large job is a few MB.
+  builder.SetMaxReceiveMessageSize(256 << 20);
+  builder.RegisterService(worker_service_.get());
+  worker_server_ = builder.BuildAndStart();
+  if (!worker_server_ || worker_port_ == 0) {
+    throw std::runtime_error("cannot listen on " + options_.worker_listen +
+                             " (the worker port): the address is in use or not available");
+  }
+  spdlog::info("worker port on {} (worker port {}) over {}{}, leases of {} s",
+               options_.worker_listen, worker_port_,
+               security.tls_cert_path.empty() ? "plaintext" : "TLS",
+               security.token.empty() ? "" : ", worker token required", options_.remote.lease_ttl_s);
+}
+
 void Daemon::Shutdown(double grace_s) {
   if (shut_down_ || !server_) return;
   shut_down_ = true;
   spdlog::info("gyrocompd shutting down");
-  server_->Shutdown(std::chrono::system_clock::now() +
-                    std::chrono::milliseconds(static_cast<int>(grace_s * 1000)));
+  const auto deadline =
+      std::chrono::system_clock::now() + std::chrono::milliseconds(static_cast<int>(grace_s * 1000));
+  if (slurm_) slurm_->Stop();
+  if (worker_server_) worker_server_->Shutdown(deadline);
+  server_->Shutdown(deadline);
   runner_->Stop();
+  remote_->Stop();  // jobs leased to remote workers go back to the queue
+  if (worker_server_) worker_server_->Wait();
   server_->Wait();
   spdlog::info("gyrocompd stopped");
 }

@@ -12,6 +12,9 @@
 #include "daemon/compaction_service.h"
 #include "daemon/event_hub.h"
 #include "daemon/job_runner.h"
+#include "daemon/remote_jobs.h"
+#include "daemon/slurm_launcher.h"
+#include "daemon/worker_service.h"
 #include "daemon/store_files.h"
 #include "daemon/transport_security.h"
 #include "store/job_store.h"
@@ -28,6 +31,13 @@ struct DaemonOptions {
   ServiceLimits limits;
   int max_request_bytes = 4 << 20;  // larger requests are RESOURCE_EXHAUSTED (gRPC's own check)
   TransportSecurity security;       // TLS and the bearer token; none by default
+  // The worker port (worker.proto): empty, none. Its own token (the TLS
+  // certificate is the client port's), so a client token cannot report
+  // results; a non-loopback worker port needs TLS and a worker token.
+  std::string worker_listen;
+  std::string worker_token;
+  RemoteJobsOptions remote;
+  SlurmOptions slurm;  // --slurm: workers as Slurm jobs (needs worker_listen)
 };
 
 class Daemon {
@@ -44,6 +54,7 @@ class Daemon {
   // settings are unusable (transport_security.h).
   void Start();
   int port() const { return port_; }
+  int worker_port() const { return worker_port_; }
 
   // Stops accepting calls (in-flight ones get `grace_s` to finish, then are
   // cancelled), then stops the workers: running jobs checkpoint and are
@@ -51,6 +62,8 @@ class Daemon {
   void Shutdown(double grace_s = 1.0);
 
  private:
+  void StartWorkerPort();
+
   DaemonOptions options_;
   std::unique_ptr<StoreLock> lock_;  // one daemon per store, for this one's life
   std::unique_ptr<store::JobStore> store_;
@@ -58,7 +71,12 @@ class Daemon {
   std::unique_ptr<JobRunner> runner_;
   std::unique_ptr<CompactionServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<RemoteJobs> remote_;
+  std::unique_ptr<WorkerServiceImpl> worker_service_;
+  std::unique_ptr<grpc::Server> worker_server_;
+  std::unique_ptr<SlurmLauncher> slurm_;
   int port_ = 0;
+  int worker_port_ = 0;
   bool shut_down_ = false;
 };
 

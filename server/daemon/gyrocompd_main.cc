@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <thread>
 
@@ -38,10 +39,26 @@ constexpr const char* kExamples =
     "port) or the TLS/token settings used (a token needs TLS);\n"
     "64 for a bad command line or config file, or an unreadable token file.";
 
+// gyrocomp-worker beside this gyrocompd (installed), or in the build tree's
+// server/worker/; else whatever PATH finds on the node.
+std::string DefaultWorkerPath() {
+  std::error_code error;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    for (const std::filesystem::path& candidate :
+         {self.parent_path() / "gyrocomp-worker",
+          self.parent_path().parent_path() / "worker" / "gyrocomp-worker"}) {
+      if (std::filesystem::exists(candidate)) return candidate.string();
+    }
+  }
+  return "gyrocomp-worker";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   namespace daemon = gyrocomp::server::daemon;
+  using daemon::SlurmOptions;
   CLI::App app{"gyrocompd: the gyrocomp job service (gRPC)."};
   daemon::DaemonOptions options;
   std::string data_dir = ".";
@@ -53,9 +70,12 @@ int main(int argc, char** argv) {
   app.add_option("--data-dir", data_dir,
                  "Folder of the job store (jobs.sqlite); created if missing")
       ->capture_default_str();
-  app.add_option("--workers", options.runner.workers, "Jobs run at once (default: the cores)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  CLI::Option* workers_option =
+      app.add_option("--workers", options.runner.workers,
+                     "Jobs run at once by the local pool (default: the cores; with --slurm, 0: "
+                     "every job runs on a Slurm worker)")
+          ->check(CLI::NonNegativeNumber)
+          ->capture_default_str();
   app.add_option("--checkpoint-interval-s", options.runner.checkpoint_interval_s,
                  "Wall seconds between checkpoints of a running job")
       ->check(CLI::PositiveNumber)
@@ -97,6 +117,57 @@ int main(int argc, char** argv) {
                  "Bearer <token>\" (needs TLS). Without it, the token is taken from the "
                  "environment variable GYROCOMPD_TOKEN, if set. The token is never logged")
       ->check(CLI::ExistingFile);
+  // Remote workers (docs/cluster.md).
+  app.add_option("--worker-listen", options.worker_listen,
+                 "host:port of the worker port, where gyrocomp-worker processes lease jobs "
+                 "(port 0: any free port); unset: no remote workers");
+  std::string worker_token_file;
+  app.add_option("--worker-token-file", worker_token_file,
+                 "File holding the token workers must send (needs TLS); also "
+                 "GYROCOMPD_WORKER_TOKEN. Required for a worker port beyond loopback")
+      ->check(CLI::ExistingFile);
+  app.add_option("--lease-ttl-s", options.remote.lease_ttl_s,
+                 "A worker's lease ends this long after its last call; its job is then queued "
+                 "again from its last checkpoint")
+      ->check(CLI::Range(0.5, 3600.0))
+      ->capture_default_str();
+  SlurmOptions& slurm = options.slurm;
+  app.add_flag("--slurm", slurm.enabled,
+               "Run jobs on Slurm: submit gyrocomp-worker jobs with sbatch while jobs are "
+               "queued, scancel them when the queue drains (needs --worker-listen)");
+  app.add_option("--slurm-partition", slurm.partition, "sbatch --partition (default: the cluster's)");
+  app.add_option("--slurm-account", slurm.account, "sbatch --account");
+  app.add_option("--slurm-time", slurm.time_limit,
+                 "sbatch --time of each worker job, e.g. 04:00:00 (at its end the worker hands "
+                 "its job back, checkpointed)");
+  app.add_option("--slurm-cpus-per-worker", slurm.cpus_per_worker,
+                 "sbatch --cpus-per-task of each worker job")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  app.add_option("--slurm-max-workers", slurm.max_workers, "Most worker jobs at once")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  app.add_option("--slurm-job-name", slurm.job_name,
+                 "Name of this daemon's worker jobs, by which it finds them after a restart "
+                 "(default: gyrocomp-worker-<hash of the store's path>)");
+  app.add_option("--slurm-worker", slurm.worker_path,
+                 "Path of gyrocomp-worker on the compute nodes (default: beside gyrocompd)");
+  app.add_option("--slurm-script", slurm.script,
+                 "Batch script to submit (deploy/slurm/gyrocomp-worker.sbatch); default: "
+                 "sbatch --wrap");
+  app.add_option("--slurm-daemon-address", slurm.daemon_address,
+                 "host:port by which the compute nodes reach the worker port (default: this "
+                 "host's name and the worker port)");
+  app.add_option("--slurm-worker-args", slurm.worker_args,
+                 "More flags for every worker, e.g. \"--tls-ca /etc/gyrocomp/ca.pem "
+                 "--token-file /etc/gyrocomp/worker-token\"");
+  app.add_option("--slurm-poll-s", slurm.poll_interval_s, "Wall seconds between squeue calls")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
+  app.add_option("--slurm-idle-s", slurm.idle_grace_s,
+                 "An idle worker job is cancelled this long after the queue drained")
+      ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
   // Last, so the formatter knows every other flag (the file's keys).
   app.config_formatter(std::make_shared<daemon::JsonConfig>(app));
   app.set_config("--config", "", "JSON file of settings: {\"long-flag-name\": value, ...}");
@@ -108,7 +179,13 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 64;
   }
 
+  if (slurm.enabled && workers_option->count() == 0) options.runner.workers = 0;
   try {
+    if (!worker_token_file.empty()) {
+      options.worker_token = daemon::ReadTokenFile(worker_token_file);
+    } else if (const char* token = std::getenv("GYROCOMPD_WORKER_TOKEN"); token && *token) {
+      options.worker_token = token;
+    }
     if (!token_file.empty()) {
       options.security.token = daemon::ReadTokenFile(token_file);
     } else if (const char* token = std::getenv("GYROCOMPD_TOKEN"); token && *token) {
@@ -130,6 +207,20 @@ int main(int argc, char** argv) {
   try {
     std::filesystem::create_directories(data_dir);
     options.database_path = (std::filesystem::path(data_dir) / "jobs.sqlite").string();
+    if (slurm.enabled) {
+      const std::filesystem::path store = std::filesystem::absolute(options.database_path);
+      if (slurm.job_name.empty()) {
+        slurm.job_name = fmt::format("gyrocomp-worker-{:08x}",
+                                     std::hash<std::string>{}(store.string()) & 0xffffffffu);
+      }
+      if (slurm.worker_path.empty()) slurm.worker_path = DefaultWorkerPath();
+      if (slurm.worker_path.find('/') != std::string::npos) {
+        slurm.worker_path = std::filesystem::absolute(slurm.worker_path).string();
+      }
+      if (slurm.output_dir.empty()) slurm.output_dir = (store.parent_path() / "slurm").string();
+      std::filesystem::create_directories(slurm.output_dir);
+      if (!slurm.script.empty()) slurm.script = std::filesystem::absolute(slurm.script).string();
+    }
     daemon::Daemon server(options);
     server.Start();
     int signal = 0;
