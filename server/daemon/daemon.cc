@@ -48,6 +48,8 @@ void Daemon::Start() {
   runner_ = std::make_unique<JobRunner>(*store_, *hub_, options_.runner);
   ServerFacts facts{GYROCOMP_VERSION, options_.runner.workers, options_.max_request_bytes,
                     std::chrono::system_clock::now()};
+  // One checkpoint interval for every kind of worker.
+  options_.remote.checkpoint_interval_s = options_.runner.checkpoint_interval_s;
   remote_ = std::make_unique<RemoteJobs>(*store_, *hub_, options_.remote);
   service_ = std::make_unique<CompactionServiceImpl>(*store_, *hub_, *runner_, options_.limits,
                                                      std::move(facts), remote_.get());
@@ -115,6 +117,10 @@ void Daemon::StartWorkerPort() {
                              "worker can write results");
   }
   TransportSecurity security = options_.security;
+  if (!options_.worker_tls_cert_path.empty() || !options_.worker_tls_key_path.empty()) {
+    security.tls_cert_path = options_.worker_tls_cert_path;
+    security.tls_key_path = options_.worker_tls_key_path;
+  }
   security.token = options_.worker_token;
   const std::shared_ptr<grpc::ServerCredentials> credentials = MakeServerCredentials(security);
   worker_service_ = std::make_unique<WorkerServiceImpl>(*remote_);

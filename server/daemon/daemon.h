@@ -36,6 +36,11 @@ struct DaemonOptions {
   // results; a non-loopback worker port needs TLS and a worker token.
   std::string worker_listen;
   std::string worker_token;
+  // The worker port's certificate and key; empty: the client port's
+  // (security.tls_*). So the client port may stay on loopback in plaintext
+  // while the worker port, open to the compute nodes, has TLS.
+  std::string worker_tls_cert_path;
+  std::string worker_tls_key_path;
   RemoteJobsOptions remote;
   SlurmOptions slurm;  // --slurm: workers as Slurm jobs (needs worker_listen)
 };

@@ -126,6 +126,12 @@ int main(int argc, char** argv) {
                  "File holding the token workers must send (needs TLS); also "
                  "GYROCOMPD_WORKER_TOKEN. Required for a worker port beyond loopback")
       ->check(CLI::ExistingFile);
+  app.add_option("--worker-tls-cert", options.worker_tls_cert_path,
+                 "PEM certificate of the worker port (default: --tls-cert)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--worker-tls-key", options.worker_tls_key_path,
+                 "PEM private key of --worker-tls-cert (default: --tls-key)")
+      ->check(CLI::ExistingFile);
   app.add_option("--lease-ttl-s", options.remote.lease_ttl_s,
                  "A worker's lease ends this long after its last call; its job is then queued "
                  "again from its last checkpoint")

@@ -29,7 +29,7 @@ namespace gyrocomp::server::daemon {
 
 struct RemoteJobsOptions {
   double lease_ttl_s = 30;            // a lease ends this long after the last call naming it
-  double checkpoint_interval_s = 120;  // told to workers with each lease
+  double checkpoint_interval_s = 120;  // told to workers with each lease (the daemon's own)
   double reap_interval_s = 0.25;       // how often leases are checked for expiry and cancels
 };
 

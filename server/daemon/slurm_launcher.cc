@@ -101,6 +101,9 @@ void SlurmLauncher::Poll() {
       }
       continue;
     }
+    // Its processes are being stopped: a worker stopped by SIGTERM may still
+    // be handing its job back. The final state comes next.
+    if (job.state == "COMPLETING") continue;
     if (!ended_.insert(job.id).second) continue;
     // A worker's end: what it ran goes back to the queue now, not at its
     // lease's deadline (a cancel of ours is already handled).

@@ -420,11 +420,10 @@ TEST_F(SlurmTest, CancelJobStopsTheSlurmJob) {
       [&] {
         const auto jobs = SlurmJobs();
         const auto found = jobs.find(slurm_job);
-        return found != jobs.end() && !SlurmJobActive(found->second.state);
+        return found != jobs.end() && found->second.state == "CANCELLED";
       },
       20))
       << Logs();
-  EXPECT_EQ(SlurmJobs().at(slurm_job).state, "CANCELLED");
   EXPECT_THAT(Logs(), ::testing::HasSubstr("cancelled worker job " + slurm_job));
 }
 

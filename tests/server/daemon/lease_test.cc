@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -217,6 +219,51 @@ TEST_F(LeaseTest, AWorkerPortBeyondLoopbackNeedsAWorkerToken) {
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("needs a worker token"));
   }
+}
+
+// The worker port with TLS and its own token, the client port plaintext on
+// loopback: the worker token leases; a wrong one is refused; the client's
+// service is not on the worker port at all.
+TEST_F(LeaseTest, TheWorkerPortHasItsOwnTokenOverTls) {
+  if (std::system("openssl version > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "openssl is not installed; cannot make a test certificate";
+  }
+  const std::string command =
+      "openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -days 1 "
+      "-subj /CN=localhost -addext subjectAltName=DNS:localhost,IP:127.0.0.1 -keyout '" +
+      (dir_ / "key.pem").string() + "' -out '" + (dir_ / "cert.pem").string() + "' > '" +
+      (dir_ / "openssl.log").string() + "' 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  options_.worker_tls_cert_path = (dir_ / "cert.pem").string();
+  options_.worker_tls_key_path = (dir_ / "key.pem").string();
+  options_.worker_token = "worker-secret";
+  StartDaemon();
+  const std::string id = Submit(TinySpec()).id();
+  std::ifstream in(dir_ / "cert.pem");
+  std::stringstream pem;
+  pem << in.rdbuf();
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = pem.str();
+  auto channel = grpc::CreateChannel("localhost:" + std::to_string(daemon_->worker_port()),
+                                     grpc::SslCredentials(ssl));
+  worker::LeaseClient wrong(channel, "client-token", Identity("w0"));
+  try {
+    wrong.Lease();
+    FAIL() << "a wrong token leased a job";
+  } catch (const worker::FatalError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("refused"));
+  }
+  worker::LeaseClient right(channel, "worker-secret", Identity("w1"));
+  const v1::LeaseJobResponse lease = LeaseOne(right);
+  EXPECT_EQ(lease.job_id(), id);
+  auto client_stub = v1::CompactionService::NewStub(channel);
+  v1::GetJobRequest get;
+  get.set_job_id(id);
+  v1::Job job;
+  grpc::ClientContext context;
+  context.AddMetadata("authorization", "Bearer worker-secret");
+  EXPECT_EQ(client_stub->GetJob(&context, get, &job).error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  right.Finish(v1::FinishJobRequest::RELEASED, {}, "");
 }
 
 TEST(SqueueTest, ParsesStatesReasonsAndNodes) {

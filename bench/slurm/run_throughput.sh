@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Throughput of one sweep through gyrocompd's local pool (2 workers) and
+# through 2 Slurm workers (1 CPU each) on the same machine, a one-node
+# Slurm cluster started here (tests/slurm/slurm_cluster.sh; as root). The
+# order is local, Slurm, local, so that a change of the machine's load
+# shows as a difference between the two local runs. bench/RESULTS.md.
+#
+# Usage: bench/slurm/run_throughput.sh [BUILD_DIR] [POINTS]
+#   POINTS pressures of bench/slurm/sweep_base.json (default 4: two rounds
+#   of two jobs of about 25 s on one core each).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+build=${1:-build}
+points=${2:-4}
+work=$(mktemp -d /tmp/gyrocomp-slurm-bench.XXXXXX)
+pressures=$(seq -s, 10 1 $((10 + points - 1)) | sed 's/,/kPa,/g')kPa
+
+cleanup() {
+  [ -n "${daemon_pid:-}" ] && kill "$daemon_pid" 2>/dev/null && wait "$daemon_pid" 2>/dev/null || true
+  [ -f "$work/cluster/slurm.conf" ] && SLURM_CONF="$work/cluster/slurm.conf" scancel --user="$(id -un)" 2>/dev/null || true
+  sleep 1
+  bash tests/slurm/slurm_cluster.sh stop "$work/cluster" || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+eval "$(bash tests/slurm/slurm_cluster.sh start "$work/cluster" 2)"
+
+# Starts gyrocompd with "$@", runs the sweep with --watch, prints its wall seconds.
+run_sweep() {
+  local name=$1
+  shift
+  rm -rf "$work/$name"
+  mkdir -p "$work/$name"
+  "$build/server/daemon/gyrocompd" --listen 127.0.0.1:0 --data-dir "$work/$name" "$@" \
+    >"$work/$name/gyrocompd.log" 2>&1 &
+  daemon_pid=$!
+  local port=""
+  for _ in $(seq 100); do
+    port=$(grep -oP '\(port \K[0-9]+' "$work/$name/gyrocompd.log" || true)
+    [ -n "$port" ] && break
+    sleep 0.1
+  done
+  local start end
+  start=$(date +%s.%N)
+  "$build/client/cli/gyrocomp" --address "127.0.0.1:$port" sweep --spec bench/slurm/sweep_base.json \
+    --pressure "$pressures" --watch --poll 0.2 >"$work/$name/watch.txt"
+  end=$(date +%s.%N)
+  kill "$daemon_pid"
+  wait "$daemon_pid" || true
+  daemon_pid=""
+  awk -v a="$start" -v b="$end" 'BEGIN { printf "%.2f\n", b - a }'
+}
+
+local1=$(run_sweep local1 --workers 2)
+slurm=$(run_sweep slurm --workers 0 --worker-listen 127.0.0.1:0 --slurm --slurm-max-workers 2 \
+  --slurm-cpus-per-worker 1 --slurm-worker "$build/server/worker/gyrocomp-worker" \
+  --slurm-script deploy/slurm/gyrocomp-worker.sbatch --slurm-poll-s 0.5)
+local2=$(run_sweep local2 --workers 2)
+
+LC_ALL=C awk -v a="$local1" -v s="$slurm" -v b="$local2" -v n="$points" -v load="$(cut -d' ' -f1-3 /proc/loadavg)" 'BEGIN {
+  l = (a + b) / 2
+  printf "sweep of %d points: local pool (2 workers) %.1f s and %.1f s, 2 Slurm workers %.1f s\n", n, a, b, s
+  printf "throughput: local %.1f jobs/h, Slurm %.1f jobs/h; Slurm takes %+.1f%% of the local mean (load average after: %s)\n", 3600 * n / l, 3600 * n / s, 100 * (s - l) / l, load
+}'
