@@ -12,6 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   python3-grpcio python3-protobuf python3-numpy python3-matplotlib python3-pytest
   openssl  # the daemon's TLS tests make a self-signed certificate
+  slurm-wlm munge  # gyrocompd --slurm; the tests run a one-node cluster (tests/slurm/)
 )
 
 missing=()

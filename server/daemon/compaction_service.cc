@@ -260,7 +260,8 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::SubmitSweep(grpc::CallbackServe
                        std::to_string(request->spec().pressures_kpa_size()) + " pressures x " +
                        std::to_string(request->spec().speeds_rpm_size()) + " speeds x " +
                        std::to_string(request->spec().viscosities_cp_size()) + " viscosities x " +
-                       std::to_string(request->spec().seeds_size()) + " seeds) exceeds this server's limit of " +
+                       std::to_string(request->spec().seeds_size()) +
+                       " seeds) exceeds this server's limit of " +
                        std::to_string(limits_.max_queue) + " queued jobs (max-queue)");
     }
     std::vector<v1::JobSpec> points = SweepPoints(request->spec());

@@ -35,8 +35,7 @@ struct ServerFacts {
 class CompactionServiceImpl final : public v1::CompactionService::CallbackService {
  public:
   CompactionServiceImpl(store::JobStore& store, EventHub& hub, JobRunner& runner,
-                        ServiceLimits limits, ServerFacts facts = {},
-                        RemoteJobs* remote = nullptr);
+                        ServiceLimits limits, ServerFacts facts = {}, RemoteJobs* remote = nullptr);
 
   grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* context,
                                       const v1::SubmitJobRequest* request,

@@ -3,7 +3,6 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
-
 #include <unistd.h>
 
 #include <chrono>
@@ -135,18 +134,18 @@ void Daemon::StartWorkerPort() {
     throw std::runtime_error("cannot listen on " + options_.worker_listen +
                              " (the worker port): the address is in use or not available");
   }
-  spdlog::info("worker port on {} (worker port {}) over {}{}, leases of {} s",
-               options_.worker_listen, worker_port_,
-               security.tls_cert_path.empty() ? "plaintext" : "TLS",
-               security.token.empty() ? "" : ", worker token required", options_.remote.lease_ttl_s);
+  spdlog::info(
+      "worker port on {} (worker port {}) over {}{}, leases of {} s", options_.worker_listen,
+      worker_port_, security.tls_cert_path.empty() ? "plaintext" : "TLS",
+      security.token.empty() ? "" : ", worker token required", options_.remote.lease_ttl_s);
 }
 
 void Daemon::Shutdown(double grace_s) {
   if (shut_down_ || !server_) return;
   shut_down_ = true;
   spdlog::info("gyrocompd shutting down");
-  const auto deadline =
-      std::chrono::system_clock::now() + std::chrono::milliseconds(static_cast<int>(grace_s * 1000));
+  const auto deadline = std::chrono::system_clock::now() +
+                        std::chrono::milliseconds(static_cast<int>(grace_s * 1000));
   if (slurm_) slurm_->Stop();
   if (worker_server_) worker_server_->Shutdown(deadline);
   server_->Shutdown(deadline);

@@ -14,9 +14,9 @@
 #include "daemon/job_runner.h"
 #include "daemon/remote_jobs.h"
 #include "daemon/slurm_launcher.h"
-#include "daemon/worker_service.h"
 #include "daemon/store_files.h"
 #include "daemon/transport_security.h"
+#include "daemon/worker_service.h"
 #include "store/job_store.h"
 
 namespace gyrocomp::server::daemon {

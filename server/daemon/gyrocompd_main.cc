@@ -32,6 +32,9 @@ constexpr const char* kExamples =
     "            --token-file /etc/gyrocomp/token\n"
     "      remote use: TLS, and every call needs metadata \"authorization: Bearer <token>\"\n"
     "      (or set the token in the environment: GYROCOMPD_TOKEN=... gyrocompd ...)\n"
+    "  gyrocompd --config deploy/slurm/gyrocompd.slurm.example.json\n"
+    "      jobs run on Slurm: gyrocomp-worker jobs submitted with sbatch lease them over the\n"
+    "      worker port (--worker-listen, --worker-token-file; docs/cluster.md)\n"
     "  grpc_health_probe -addr 127.0.0.1:50051     (the standard health service)\n"
     "  grpcurl -plaintext 127.0.0.1:50051 list       (server reflection)\n"
     "Exit codes: 0 after a graceful shutdown (SIGTERM, SIGINT); 1 if the store cannot be\n"
@@ -141,7 +144,8 @@ int main(int argc, char** argv) {
   app.add_flag("--slurm", slurm.enabled,
                "Run jobs on Slurm: submit gyrocomp-worker jobs with sbatch while jobs are "
                "queued, scancel them when the queue drains (needs --worker-listen)");
-  app.add_option("--slurm-partition", slurm.partition, "sbatch --partition (default: the cluster's)");
+  app.add_option("--slurm-partition", slurm.partition,
+                 "sbatch --partition (default: the cluster's)");
   app.add_option("--slurm-account", slurm.account, "sbatch --account");
   app.add_option("--slurm-time", slurm.time_limit,
                  "sbatch --time of each worker job, e.g. 04:00:00 (at its end the worker hands "

@@ -89,9 +89,9 @@ v1::LeaseJobResponse RemoteJobs::Lease(const v1::WorkerIdentity& worker) {
   response.set_lease_ttl_s(options_.lease_ttl_s);
   response.set_checkpoint_interval_s(options_.checkpoint_interval_s);
   spdlog::info("job {}: leased to {} (lease {}){}", job.id, Describe(worker), lease.lease_id,
-               first_index > 0 ? ", resuming from its checkpoint at " +
-                                     std::to_string(first_index) + " samples"
-                               : "");
+               first_index > 0
+                   ? ", resuming from its checkpoint at " + std::to_string(first_index) + " samples"
+                   : "");
   notes_.erase(job.id);
   leases_.emplace(lease.lease_id, std::move(lease));
   return response;
@@ -106,9 +106,9 @@ LeaseInfo& RemoteJobs::Held(const v1::LeaseRef& ref) {
                                 "' is not held (it expired, the job was cancelled, or the "
                                 "daemon restarted since it was granted): drop the job");
   }
-  found->second.deadline = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
-                                                    std::chrono::duration<double>(
-                                                        options_.lease_ttl_s));
+  found->second.deadline =
+      SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                               std::chrono::duration<double>(options_.lease_ttl_s));
   return found->second;
 }
 
@@ -137,9 +137,8 @@ v1::LeaseStatus RemoteJobs::Samples(const v1::LeaseRef& lease, std::int64_t firs
 v1::LeaseStatus RemoteJobs::Stage(const v1::LeaseRef& lease, const v1::StageReport& stage) {
   std::lock_guard lock(mutex_);
   const LeaseInfo& held = Held(lease);
-  spdlog::info("job {}: stage {} done in {:.2f} s on {} (phi {:.4f}) {}", held.job_id,
-               stage.name(), stage.wall_seconds(), Describe(held.worker), stage.solid_fraction(),
-               stage.note());
+  spdlog::info("job {}: stage {} done in {:.2f} s on {} (phi {:.4f}) {}", held.job_id, stage.name(),
+               stage.wall_seconds(), Describe(held.worker), stage.solid_fraction(), stage.note());
   RecordStage(store_, held.job_id, StageFromProto(stage));
   return Status(held.job_id);
 }
@@ -195,9 +194,9 @@ void RemoteJobs::Requeue(const LeaseInfo& lease, const std::string& why) {
         store_.TransitionJob(job->id, store::JobState::kRunning, store::JobState::kQueued);
         const std::optional<store::Checkpoint> checkpoint = store_.GetCheckpoint(job->id);
         const std::string from =
-            checkpoint ? "its checkpoint at " + std::to_string(checkpoint->samples_count) +
-                             " samples"
-                       : "the start (no checkpoint yet)";
+            checkpoint
+                ? "its checkpoint at " + std::to_string(checkpoint->samples_count) + " samples"
+                : "the start (no checkpoint yet)";
         notes_[job->id] = "queued again: " + why + "; resumes from " + from;
         spdlog::warn("job {}: {}; queued to resume from {}", job->id, why, from);
       }
@@ -296,7 +295,8 @@ void RemoteJobs::ReapLoop() {
     }
     // The cancel takes effect now, whatever the worker does: its next call
     // is refused, and a Slurm worker's job is cancelled (on_cancelled_).
-    for (const LeaseInfo& lease : cancelled) Requeue(lease, "cancelled on " + Describe(lease.worker));
+    for (const LeaseInfo& lease : cancelled)
+      Requeue(lease, "cancelled on " + Describe(lease.worker));
     if (!cancelled.empty() && on_cancelled_) {
       const std::function<void(const LeaseInfo&)> callback = on_cancelled_;
       lock.unlock();

@@ -28,7 +28,7 @@
 namespace gyrocomp::server::daemon {
 
 struct RemoteJobsOptions {
-  double lease_ttl_s = 30;            // a lease ends this long after the last call naming it
+  double lease_ttl_s = 30;             // a lease ends this long after the last call naming it
   double checkpoint_interval_s = 120;  // told to workers with each lease (the daemon's own)
   double reap_interval_s = 0.25;       // how often leases are checked for expiry and cancels
 };
@@ -92,7 +92,7 @@ class RemoteJobs {
   EventHub& hub_;
   RemoteJobsOptions options_;
   std::mutex mutex_;  // guards everything below; held across a report's store write
-  std::map<std::string, LeaseInfo> leases_;  // by lease id
+  std::map<std::string, LeaseInfo> leases_;   // by lease id
   std::map<std::string, std::string> notes_;  // job id -> why it is queued again
   std::string queue_note_;
   std::map<std::string, std::string> slurm_states_;

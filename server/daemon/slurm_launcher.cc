@@ -39,8 +39,8 @@ SlurmLauncher::~SlurmLauncher() { Stop(); }
 void SlurmLauncher::Start() {
   remote_.OnCancelled([this](const LeaseInfo& lease) {
     if (!lease.worker.slurm_job_id().empty()) {
-      Cancel(lease.worker.slurm_job_id(), "it was running job " + lease.job_id +
-                                              ", whose cancel was requested");
+      Cancel(lease.worker.slurm_job_id(),
+             "it was running job " + lease.job_id + ", whose cancel was requested");
     }
   });
   thread_ = std::thread([this] { Loop(); });
@@ -132,9 +132,8 @@ void SlurmLauncher::Poll() {
   }
 
   const int active = static_cast<int>(pending.size() + running.size());
-  const int wanted = static_cast<int>(
-      std::min<std::int64_t>(options_.max_workers,
-                             queued + static_cast<std::int64_t>(leased_by.size())));
+  const int wanted = static_cast<int>(std::min<std::int64_t>(
+      options_.max_workers, queued + static_cast<std::int64_t>(leased_by.size())));
   if (queued > 0) {
     idle_since_.clear();
     if (active < wanted) Submit(wanted - active);
@@ -176,10 +175,10 @@ void SlurmLauncher::Submit(int count) {
     if (!options_.partition.empty()) argv.push_back("--partition=" + options_.partition);
     if (!options_.account.empty()) argv.push_back("--account=" + options_.account);
     if (!options_.time_limit.empty()) argv.push_back("--time=" + options_.time_limit);
-    const std::string worker_command = ShellQuoted(options_.worker_path) + " --daemon " +
-                                       ShellQuoted(options_.daemon_address) + " --cpus " +
-                                       std::to_string(options_.cpus_per_worker) +
-                                       (options_.worker_args.empty() ? "" : " " + options_.worker_args);
+    const std::string worker_command =
+        ShellQuoted(options_.worker_path) + " --daemon " + ShellQuoted(options_.daemon_address) +
+        " --cpus " + std::to_string(options_.cpus_per_worker) +
+        (options_.worker_args.empty() ? "" : " " + options_.worker_args);
     if (options_.script.empty()) {
       argv.push_back(exports);
       argv.push_back("--wrap=exec " + worker_command);
@@ -187,9 +186,9 @@ void SlurmLauncher::Submit(int count) {
       // The script execs "$GYROCOMP_WORKER" "$@" (deploy/slurm/gyrocomp-worker.sbatch).
       argv.push_back(exports + ",GYROCOMP_WORKER=" + options_.worker_path);
       argv.push_back(options_.script);
-      for (const std::string& arg : {std::string("--daemon"), options_.daemon_address,
-                                     std::string("--cpus"),
-                                     std::to_string(options_.cpus_per_worker)}) {
+      for (const std::string& arg :
+           {std::string("--daemon"), options_.daemon_address, std::string("--cpus"),
+            std::to_string(options_.cpus_per_worker)}) {
         argv.push_back(arg);
       }
       std::size_t start = 0;
@@ -205,7 +204,8 @@ void SlurmLauncher::Submit(int count) {
     const CommandResult submitted = RunCommand(argv);
     if (submitted.exit_code != 0) {
       std::string command;
-      for (const std::string& arg : argv) command += (command.empty() ? "" : " ") + ShellQuoted(arg);
+      for (const std::string& arg : argv)
+        command += (command.empty() ? "" : " ") + ShellQuoted(arg);
       spdlog::error("slurm: sbatch failed (exit {}): {} (the command: {})", submitted.exit_code,
                     FirstLine(submitted.err), command);
       return;

@@ -36,9 +36,9 @@ grpc::ServerUnaryReactor* WorkerServiceImpl::Heartbeat(grpc::CallbackServerConte
   return Unary(context, [&] { *response = jobs_.Heartbeat(request->lease()); });
 }
 
-grpc::ServerUnaryReactor* WorkerServiceImpl::ReportSamples(
-    grpc::CallbackServerContext* context, const v1::ReportSamplesRequest* request,
-    v1::LeaseStatus* response) {
+grpc::ServerUnaryReactor* WorkerServiceImpl::ReportSamples(grpc::CallbackServerContext* context,
+                                                           const v1::ReportSamplesRequest* request,
+                                                           v1::LeaseStatus* response) {
   return Unary(context, [&] {
     const std::vector<std::string> samples(request->samples().begin(), request->samples().end());
     *response = jobs_.Samples(request->lease(), request->first_index(), samples);

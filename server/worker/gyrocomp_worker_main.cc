@@ -82,8 +82,7 @@ int main(int argc, char** argv) {
   app.add_option("--tls-ca", tls_ca, "PEM root certificate to trust (implies --tls)")
       ->check(CLI::ExistingFile);
   app.add_option("--tls-server-name", tls_server_name, "Name to expect in the certificate");
-  app.add_option("--idle-exit-s", idle_exit_s,
-                 "Exit after this long with no job to run (0: never)")
+  app.add_option("--idle-exit-s", idle_exit_s, "Exit after this long with no job to run (0: never)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--poll-interval-s", poll_interval_s, "Wall seconds between asks for a job")
@@ -120,13 +119,14 @@ int main(int argc, char** argv) {
     identity.set_host(HostName());
     identity.set_worker_id(id.empty() ? identity.host() + ":" + std::to_string(getpid()) : id);
     identity.set_slurm_job_id(Env("SLURM_JOB_ID"));
-    if (cpus == 0 && !Env("SLURM_CPUS_PER_TASK").empty()) cpus = std::stoi(Env("SLURM_CPUS_PER_TASK"));
+    if (cpus == 0 && !Env("SLURM_CPUS_PER_TASK").empty())
+      cpus = std::stoi(Env("SLURM_CPUS_PER_TASK"));
     identity.set_cpus(cpus);
     worker::LeaseClient client(grpc::CreateCustomChannel(address, credentials, arguments), token,
                                identity);
-    spdlog::info("gyrocomp-worker {} asking {} for jobs{}", identity.worker_id(), address,
-                 identity.slurm_job_id().empty() ? ""
-                                                 : " (Slurm job " + identity.slurm_job_id() + ")");
+    spdlog::info(
+        "gyrocomp-worker {} asking {} for jobs{}", identity.worker_id(), address,
+        identity.slurm_job_id().empty() ? "" : " (Slurm job " + identity.slurm_job_id() + ")");
 
     auto idle_since = std::chrono::steady_clock::now();
     while (!g_stopping) {

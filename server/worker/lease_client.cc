@@ -13,8 +13,7 @@ namespace {
 using SteadyClock = std::chrono::steady_clock;
 
 std::int64_t NowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             SteadyClock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(SteadyClock::now().time_since_epoch())
       .count();
 }
 
@@ -86,9 +85,10 @@ bool LeaseClient::Retry(const std::function<grpc::Status(grpc::ClientContext*)>&
     }
     // Out of reach longer than the lease lasts: the daemon has ended it.
     if (1e-9 * static_cast<double>(NowNs() - last_ok_ns_) > ttl_s_) {
-      spdlog::warn("job {}: the daemon has been out of reach for over {} s (the lease's life): "
-                   "dropping the job ({})",
-                   lease_.job_id(), ttl_s_, status.error_message());
+      spdlog::warn(
+          "job {}: the daemon has been out of reach for over {} s (the lease's life): "
+          "dropping the job ({})",
+          lease_.job_id(), ttl_s_, status.error_message());
       lost_ = true;
       break;
     }

@@ -9,9 +9,9 @@
 // Each ends with every job SUCCEEDED and its curve (samples and gyration
 // rows) identical to the local pool's run of the same spec.
 #include <gmock/gmock.h>
+#include <google/protobuf/util/json_util.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
-#include <google/protobuf/util/json_util.h>
 #include <signal.h>
 #include <stdlib.h>
 
@@ -49,8 +49,8 @@ class SlurmEnvironment : public ::testing::Environment {
       return;
     }
     ASSERT_EQ(check.exit_code, 0) << check.err;
-    g_cluster = std::filesystem::temp_directory_path() /
-                ("gyrocomp-slurm-" + std::to_string(::getpid()));
+    g_cluster =
+        std::filesystem::temp_directory_path() / ("gyrocomp-slurm-" + std::to_string(::getpid()));
     const CommandResult started = RunCommand({"bash", Script(), "start", g_cluster.string()}, 60);
     ASSERT_EQ(started.exit_code, 0) << started.out << started.err;
     // gyrocompd's sbatch, squeue and scancel find the cluster by it.
@@ -72,7 +72,8 @@ v1::JobSpec Base(double duration) { return TinySpec(duration, 0.002); }
 
 std::vector<std::string> CurveOf(const v1::JobResult& result) {
   std::vector<std::string> curve;
-  for (const auto& sample : result.gyratory().samples()) curve.push_back(sample.SerializeAsString());
+  for (const auto& sample : result.gyratory().samples())
+    curve.push_back(sample.SerializeAsString());
   for (const auto& row : result.gyratory().gyrations()) curve.push_back(row.SerializeAsString());
   return curve;
 }
@@ -145,7 +146,8 @@ class SlurmTest : public DaemonTest {
 
   std::string Logs() const {
     std::string all;
-    for (int i = 0; i < starts_; ++i) all += ReadLog(dir_ / ("gyrocompd" + std::to_string(i) + ".log"));
+    for (int i = 0; i < starts_; ++i)
+      all += ReadLog(dir_ / ("gyrocompd" + std::to_string(i) + ".log"));
     return all;
   }
 
@@ -202,7 +204,8 @@ class SlurmTest : public DaemonTest {
 
   // The local pool's curves for these specs: the real daemon in-process
   // with two local workers and no Slurm, in a folder of its own.
-  static std::vector<std::vector<std::string>> LocalPoolCurves(const std::vector<v1::JobSpec>& specs) {
+  static std::vector<std::vector<std::string>> LocalPoolCurves(
+      const std::vector<v1::JobSpec>& specs) {
     const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                       ("gyrocomp-slurm-local-" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir);
@@ -266,7 +269,8 @@ class SlurmTest : public DaemonTest {
       ASSERT_FALSE(curve.empty());
       ASSERT_EQ(curve.size(), local[i].size()) << ids[i];
       for (std::size_t k = 0; k < curve.size(); ++k) {
-        ASSERT_EQ(curve[k], local[i][k]) << ids[i] << " row " << k << " (samples, then gyration rows)";
+        ASSERT_EQ(curve[k], local[i][k])
+            << ids[i] << " row " << k << " (samples, then gyration rows)";
       }
     }
   }
@@ -306,8 +310,9 @@ TEST_F(SlurmTest, SweepThroughSlurmWorkersGivesTheLocalPoolsBits) {
     ASSERT_TRUE(google::protobuf::util::MessageToJsonString(Base(0.03), &json, options).ok());
     out << json;
   }
-  const std::string command = std::string(GYROCOMP_PATH) + " --address 127.0.0.1:" +
-                              std::to_string(port_) + " sweep --spec " + spec_file.string() +
+  const std::string command = std::string(GYROCOMP_PATH) +
+                              " --address 127.0.0.1:" + std::to_string(port_) + " sweep --spec " +
+                              spec_file.string() +
                               " --pressure 10kPa,12kPa,15kPa,20kPa --watch --poll 0.2 > " +
                               (dir_ / "watch.txt").string() + " 2>&1";
   const auto start = Clock::now();
@@ -334,7 +339,8 @@ TEST_F(SlurmTest, SweepThroughSlurmWorkersGivesTheLocalPoolsBits) {
   }
   const std::string logs = Logs();
   for (const std::string& id : ids) {
-    EXPECT_THAT(logs, ::testing::ContainsRegex("job " + id + ": leased to worker .* \\(Slurm job [0-9]+\\)"));
+    EXPECT_THAT(logs, ::testing::ContainsRegex("job " + id +
+                                               ": leased to worker .* \\(Slurm job [0-9]+\\)"));
   }
   EXPECT_THAT(logs, ::testing::HasSubstr("slurm: submitted worker job"));
   ExpectLocalPoolBits(ids, specs);
@@ -362,7 +368,8 @@ TEST_F(SlurmTest, ScancelOfAWorkerMidJobResumesElsewhere) {
   ASSERT_EQ(RunCommand({"scancel", slurm_job}).exit_code, 0);
   ExpectLocalPoolBits(ids, specs);
   EXPECT_THAT(Logs(), ::testing::HasSubstr("which was stopping"));
-  EXPECT_THAT(Logs(), ::testing::ContainsRegex("job " + ids[0] + ": leased to .*resuming from its checkpoint"));
+  EXPECT_THAT(Logs(), ::testing::ContainsRegex("job " + ids[0] +
+                                               ": leased to .*resuming from its checkpoint"));
 }
 
 // kill -9 of a worker: its Slurm job ends, the lease is ended, the job
@@ -377,7 +384,8 @@ TEST_F(SlurmTest, KillNineOfAWorkerResumesFromTheCheckpoint) {
   ASSERT_EQ(kill(pid, SIGKILL), 0);
   // Queued again, saying why, before it runs again.
   ExpectLocalPoolBits(ids, specs);
-  EXPECT_THAT(Logs(), ::testing::ContainsRegex("job " + ids[0] + ": leased to .*resuming from its checkpoint"));
+  EXPECT_THAT(Logs(), ::testing::ContainsRegex("job " + ids[0] +
+                                               ": leased to .*resuming from its checkpoint"));
 }
 
 // kill -9 of gyrocompd while Slurm workers run: the restarted daemon takes

@@ -65,7 +65,8 @@ class LeaseTest : public DaemonTest {
     grpc::ClientContext context;
     EXPECT_TRUE(stub_->GetResult(&context, request, &result).ok());
     std::vector<std::string> curve;
-    for (const auto& sample : result.gyratory().samples()) curve.push_back(sample.SerializeAsString());
+    for (const auto& sample : result.gyratory().samples())
+      curve.push_back(sample.SerializeAsString());
     for (const auto& row : result.gyratory().gyrations()) curve.push_back(row.SerializeAsString());
     return curve;
   }
@@ -77,12 +78,12 @@ void RunLeased(worker::LeaseClient& client, const v1::LeaseJobResponse& lease,
                std::atomic<bool>& stopping, bool finish = true) {
   ExecutionOptions options;
   options.checkpoint_interval_s = lease.checkpoint_interval_s();
-  const ExecutionOutcome outcome = ExecuteJob(
-      lease.spec(), lease.checkpoint().empty() ? nullptr : &lease.checkpoint(),
-      lease.first_sample_index(), client, options, stopping);
+  const ExecutionOutcome outcome =
+      ExecuteJob(lease.spec(), lease.checkpoint().empty() ? nullptr : &lease.checkpoint(),
+                 lease.first_sample_index(), client, options, stopping);
   if (!finish) return;
   client.Finish(outcome.failure.empty() ? (outcome.cancelled ? v1::FinishJobRequest::CANCELLED
-                                                              : v1::FinishJobRequest::SUCCEEDED)
+                                                             : v1::FinishJobRequest::SUCCEEDED)
                                         : v1::FinishJobRequest::FAILED,
                 outcome.result, outcome.failure);
 }
@@ -146,7 +147,8 @@ TEST_F(LeaseTest, AnExpiredLeaseRequeuesFromTheCheckpointAndItsLateReportIsRefus
   first.reset();  // no more heartbeats
 
   // The lease runs out: the job is queued again, saying why.
-  const v1::Job requeued = WaitFor(id, [](const v1::Job& j) { return j.state() == v1::Job::QUEUED; }, 10);
+  const v1::Job requeued = WaitFor(
+      id, [](const v1::Job& j) { return j.state() == v1::Job::QUEUED; }, 10);
   EXPECT_THAT(requeued.placement(), ::testing::HasSubstr("lease of worker w1 expired"));
   EXPECT_THAT(requeued.placement(), ::testing::HasSubstr("resumes from its checkpoint at"));
 
@@ -199,7 +201,8 @@ TEST_F(LeaseTest, ACancelEndsTheLeaseAtOnce) {
   const v1::LeaseJobResponse lease = LeaseOne(client);
   std::atomic<bool> stopping{false};
   std::thread run([&] { RunLeased(client, lease, stopping, /*finish=*/false); });
-  WaitFor(id, [](const v1::Job& j) { return j.progress().samples() > 0; }, 30);
+  WaitFor(
+      id, [](const v1::Job& j) { return j.progress().samples() > 0; }, 30);
   v1::CancelJobRequest cancel;
   cancel.set_job_id(id);
   v1::Job job;
@@ -277,7 +280,8 @@ TEST(SqueueTest, ParsesStatesReasonsAndNodes) {
   EXPECT_EQ(jobs[2].state, "TIMEOUT");
   EXPECT_TRUE(SlurmJobActive("PENDING"));
   EXPECT_TRUE(SlurmJobActive("RUNNING"));
-  for (const char* ended : {"TIMEOUT", "NODE_FAIL", "PREEMPTED", "COMPLETED", "CANCELLED", "FAILED"}) {
+  for (const char* ended :
+       {"TIMEOUT", "NODE_FAIL", "PREEMPTED", "COMPLETED", "CANCELLED", "FAILED"}) {
     EXPECT_FALSE(SlurmJobActive(ended)) << ended;
   }
 }
