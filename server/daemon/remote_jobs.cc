@@ -198,6 +198,9 @@ void RemoteJobs::Requeue(const LeaseInfo& lease, const std::string& why) {
                 ? "its checkpoint at " + std::to_string(checkpoint->samples_count) + " samples"
                 : "the start (no checkpoint yet)";
         notes_[job->id] = "queued again: " + why + "; resumes from " + from;
+        if (!lease.worker.slurm_job_id().empty()) {
+          handed_back_[lease.worker.slurm_job_id()] = {job->id, from};
+        }
         spdlog::warn("job {}: {}; queued to resume from {}", job->id, why, from);
       }
     }
@@ -219,6 +222,18 @@ void RemoteJobs::EndLeasesOfSlurmJob(const std::string& slurm_job_id, const std:
   for (const LeaseInfo& lease : ended) {
     Requeue(lease, "its worker's Slurm job " + slurm_job_id + " ended " + state);
   }
+  // A worker stopped by Slurm (the time limit, preemption) usually hands
+  // its job back before its Slurm job ends: say how that Slurm job ended.
+  const auto handed = handed_back_.find(slurm_job_id);
+  if (ended.empty() && handed != handed_back_.end()) {
+    const auto note = notes_.find(handed->second.first);
+    if (note != notes_.end()) {
+      note->second = "queued again: its worker's Slurm job " + slurm_job_id + " ended " + state +
+                     " (the worker handed the job back first); resumes from " +
+                     handed->second.second;
+    }
+  }
+  if (handed != handed_back_.end()) handed_back_.erase(handed);
 }
 
 void RemoteJobs::OnCancelled(std::function<void(const LeaseInfo&)> callback) {

@@ -19,6 +19,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "daemon/event_hub.h"
@@ -94,6 +95,8 @@ class RemoteJobs {
   std::mutex mutex_;  // guards everything below; held across a report's store write
   std::map<std::string, LeaseInfo> leases_;   // by lease id
   std::map<std::string, std::string> notes_;  // job id -> why it is queued again
+  // Slurm job id -> (the job its worker last handed back, from where it resumes).
+  std::map<std::string, std::pair<std::string, std::string>> handed_back_;
   std::string queue_note_;
   std::map<std::string, std::string> slurm_states_;
   std::function<void(const LeaseInfo&)> on_cancelled_;

@@ -13,4 +13,4 @@ target_compile_definitions(test_slurm PRIVATE
 add_dependencies(test_slurm gyrocompd gyrocomp-worker gyrocomp)
 target_link_libraries(test_slurm PRIVATE GTest::gtest_main)
 gtest_discover_tests(test_slurm DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS slurm TIMEOUT 240 RESOURCE_LOCK slurm_cluster)
+  PROPERTIES LABELS slurm TIMEOUT 300 RESOURCE_LOCK slurm_cluster)

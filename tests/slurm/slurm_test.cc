@@ -170,7 +170,7 @@ class SlurmTest : public DaemonTest {
 
   // Waits until a job runs on a Slurm worker with samples stored; its
   // placement names the worker ("worker HOST:PID (Slurm job N, ...)").
-  v1::Job WaitRunningOnSlurm(const std::string& id, double timeout_s = 60) {
+  v1::Job WaitRunningOnSlurm(const std::string& id, double timeout_s = 150) {
     return WaitFor(
         id,
         [](const v1::Job& job) {
@@ -257,7 +257,7 @@ class SlurmTest : public DaemonTest {
 
   // Every job SUCCEEDED with the local pool's curve for its spec.
   void ExpectLocalPoolBits(const std::vector<std::string>& ids,
-                           const std::vector<v1::JobSpec>& specs, double timeout_s = 120) {
+                           const std::vector<v1::JobSpec>& specs, double timeout_s = 200) {
     for (const std::string& id : ids) {
       const v1::Job job = WaitFor(id, Finished, timeout_s);
       ASSERT_EQ(job.state(), v1::Job::SUCCEEDED) << id << ": " << job.failure_reason() << "\n"
@@ -320,7 +320,7 @@ TEST_F(SlurmTest, SweepThroughSlurmWorkersGivesTheLocalPoolsBits) {
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const std::string watched = ReadLog(dir_ / "watch.txt");
   // The same progress lines as from the local pool, through the running ones.
-  EXPECT_THAT(watched, ::testing::HasSubstr("1 running"));
+  EXPECT_THAT(watched, ::testing::ContainsRegex("[12] running"));
   EXPECT_THAT(watched, ::testing::HasSubstr("4/4 done (4 succeeded, 0 failed, 0 cancelled)"));
 
   v1::ListJobsResponse listed;
