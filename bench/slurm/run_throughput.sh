@@ -54,9 +54,11 @@ run_sweep() {
 import json, subprocess, sys
 build, address = sys.argv[1], sys.argv[2]
 total = 0.0
-for job in json.load(sys.stdin)["jobIds"]:
+sweep = json.load(sys.stdin)
+for job in sweep.get("jobIds", sweep.get("job_ids", [])):
     result = json.loads(subprocess.check_output([build + "/client/cli/gyrocomp", "--address", address, "result", job, "--json"]))
-    total += float(result["gyratory"]["statistics"]["wallSeconds"])
+    statistics = result["gyratory"]["statistics"]
+    total += float(statistics.get("wallSeconds", statistics.get("wall_seconds", 0)))
 print(f"{total:.2f}")' "$build" "127.0.0.1:$port")
   kill "$daemon_pid"
   wait "$daemon_pid" || true
