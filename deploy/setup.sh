@@ -14,6 +14,7 @@ PACKAGES=(
   python3-venv python3-setuptools python3-wheel  # pip install ./client/python, offline
   python3-vtk9 python3-ase  # the tests read snapshots back with VTK's and ASE's readers
   openssl  # the daemon's TLS tests make a self-signed certificate
+  slurm-wlm munge  # gyrocompd --slurm; the tests run a one-node cluster (tests/slurm/)
 )
 
 missing=()

@@ -15,6 +15,7 @@ set(GYROCOMP_PROTOS
   gyrocomp/v1/result.proto
   gyrocomp/v1/snapshot.proto
   gyrocomp/v1/service.proto
+  gyrocomp/v1/worker.proto
 )
 
 add_library(gyrocomp_proto ${GYROCOMP_PROTOS})

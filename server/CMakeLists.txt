@@ -19,3 +19,4 @@ target_link_libraries(gyrocomp-sim PRIVATE gyrocomp_spec gyrocomp_snapshot_files
 gyrocomp_warnings(gyrocomp-sim)
 add_subdirectory(store)
 add_subdirectory(daemon)
+add_subdirectory(worker)
