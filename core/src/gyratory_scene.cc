@@ -354,7 +354,7 @@ std::optional<GuardTrip> Compactor::UnresolvedTimeStep(const TimeStepLimits& aut
   // A step set by hand may exceed the automatic one a little (it resolves
   // contacts in 40 steps), not so far that contacts pass in a few steps: at
   // 5x the run stays finite but heats up and gives a wrong curve with no
-  // other guard noticing (bench/RESULTS.md, stability). Checked for stage
+  // other guard noticing (bench/RESULTS-history.md, stability). Checked for stage
   // IV only: the fall's automatic bound assumes the free-fall impact speed,
   // well above the real one, and a too-large step there trips the overlap
   // guard.

@@ -4,7 +4,7 @@
 // overlap under the guard, the plate pressure near sigma_n, the kinetic
 // energy small -- or be stopped by a guard that names its reason. Never a
 // NaN, never a silently wrong curve. The slow cases (real stiffness, the
-// full-size default job) are in bench/stability/; results in bench/RESULTS.md.
+// full-size default job) are in bench/stability/; results in bench/RESULTS-history.md.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -51,7 +51,7 @@ bool AllFinite(const CompactionSample& c) {
   return true;
 }
 
-// What a case did, for the log (and bench/RESULTS.md).
+// What a case did, for the log (and bench/RESULTS-history.md).
 void Report(const std::string& label, const GyratorySpec& s, const GyratoryResult& r) {
   const CompactionSample last = r.samples.empty() ? CompactionSample{} : r.samples.back();
   std::printf("[stability] %-28s %-8s dt %.3g s (%s), %lld steps, phi %.4f, p/sigma %.4f, "
