@@ -10,12 +10,14 @@
 // PartnerLoads, PartnerShares and AddShare for the lubrication partners;
 // and for the pre-pass's indices Ids, kIdsStored, LoadPartners, EntryIds,
 // Splat, StoreIds and StoreSelected; and, from twin_lanes.inc, the
-// namespace `twin`: the lubrication block at twice the width. Each lane
-// does the operations of hertz_mindlin.h and lubrication.h in their order,
-// fused multiply-adds only where those write std::fma (the file is built
-// with -ffp-contract=off, so the compiler fuses nothing else), and the
-// results are added serially in the order pair_kernel.h gives, so every
-// width gives the scalar loops' bits. No include guard: included twice.
+// namespace `twin`: the lubrication block at twice the width. The laws
+// come from hertz_mindlin_law.inc and lubrication_law.inc, written once
+// over their arithmetic (lane_arithmetic.inc gives the lanes'), so each
+// lane does the scalar loops' operations in their order, fused
+// multiply-adds only where the laws fuse (the file is built with
+// -ffp-contract=off, so the compiler fuses nothing else); the results are
+// added serially in the order pair_kernel.h gives, so every width gives
+// the scalar loops' bits. No include guard: included twice.
 
 #include "lane_vectors.inc"
 #include "lane_arithmetic.inc"
@@ -39,8 +41,6 @@ GYROCOMP_LANES V3 Gather(const Vec3* a, const std::uint32_t* idx) {
   GatherColumns(a, idx, v.x, v.y, v.z);
   return v;
 }
-
-
 
 // Up to kLanes touching pairs, computed together, then added in order.
 struct ContactBlock {
@@ -129,7 +129,6 @@ GYROCOMP_LANES void ContactLanes(const PairKernelInput& in, ContactBlock& b, con
   Store(b.torque_j, Mul(torque, aj));
   Store(b.history, out.history);
 }
-
 
 // Pairs the pre-pass found touching: geometry, then Hertz-Mindlin.
 GYROCOMP_LANES void ComputeContactBlock(const PairKernelInput& in, ContactBlock& b) {
@@ -272,7 +271,6 @@ template <bool kSpill>
   open.resize(static_cast<std::size_t>(next - open.data()));
   hits.count = 0;
 }
-
 
 // The lubrication blocks of a chunk, all of them (two at a time, twin's
 // interleaved lanes, where the chunk has two left), then each one's forces
