@@ -42,3 +42,10 @@ add_library(gyrocomp_snapshot_files io/snapshot_files.cc)
 target_include_directories(gyrocomp_snapshot_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gyrocomp_snapshot_files PUBLIC gyrocomp_proto)
 gyrocomp_warnings(gyrocomp_snapshot_files)
+
+# A result's tables as CSV, from the API's message: one writer for the CLI
+# and gyrocomp-sim.
+add_library(gyrocomp_result_csv io/result_csv.cc)
+target_include_directories(gyrocomp_result_csv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gyrocomp_result_csv PUBLIC gyrocomp_proto)
+gyrocomp_warnings(gyrocomp_result_csv)

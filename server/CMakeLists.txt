@@ -15,7 +15,8 @@ gyrocomp_warnings(gyrocomp_spec)
 # gyrocomp-sim: one job, locally, without a daemon.
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(gyrocomp-sim gyrocomp_sim_main.cc)
-target_link_libraries(gyrocomp-sim PRIVATE gyrocomp_spec gyrocomp_snapshot_files CLI11::CLI11)
+target_link_libraries(gyrocomp-sim PRIVATE gyrocomp_spec gyrocomp_snapshot_files gyrocomp_result_csv
+                                           CLI11::CLI11)
 gyrocomp_warnings(gyrocomp-sim)
 add_subdirectory(store)
 add_subdirectory(daemon)

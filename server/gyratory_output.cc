@@ -1,30 +1,18 @@
 #include "gyratory_output.h"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <initializer_list>
 #include <ostream>
 #include <sstream>
 #include <string>
-#include <system_error>
 #include <utility>
 
 namespace gyrocomp::server {
 namespace {
 
-constexpr double kMillimetresPerMetre = 1e3;
 constexpr double kKilopascalsPerPascal = 1e-3;
-
-// The shortest text that reads back as the same double.
-std::string Exact(double v) {
-  char buffer[64];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
-  if (ec != std::errc()) return "nan";  // cannot happen with 64 characters
-  return std::string(buffer, end);
-}
 
 std::string Fixed(double v, int digits) {
   char buffer[64];
@@ -38,44 +26,7 @@ std::string General(double v, int digits = 4) {
   return buffer;
 }
 
-void Row(std::string* out, std::initializer_list<std::string> cells) {
-  bool first = true;
-  for (const std::string& cell : cells) {
-    if (!first) *out += ',';
-    *out += cell;
-    first = false;
-  }
-  *out += '\n';
-}
-
 }  // namespace
-
-std::string CurveCsv(const v1::GyratoryResult& result) {
-  std::string out;
-  Row(&out, {"t_s", "t_hat", "t_tilde", "gyrations", "height_mm", "solid_fraction",
-             "visco_plastic_solid_fraction", "pressure_kpa", "pressure_rms_kpa", "coordination",
-             "kinetic_energy_j", "max_overlap_ratio", "core_solid_fraction"});
-  for (const v1::CompactionSample& s : result.samples()) {
-    Row(&out, {Exact(s.t()), Exact(s.t_hat()), Exact(s.t_tilde()), Exact(s.gyrations()),
-               Exact(s.height() * kMillimetresPerMetre), Exact(s.solid_fraction()),
-               s.has_visco_plastic_solid_fraction() ? Exact(s.visco_plastic_solid_fraction()) : "",
-               Exact(s.pressure() * kKilopascalsPerPascal),
-               Exact(s.pressure_rms() * kKilopascalsPerPascal), Exact(s.coordination()),
-               Exact(s.kinetic_energy()), Exact(s.max_overlap_ratio()),
-               s.has_core_solid_fraction() ? Exact(s.core_solid_fraction()) : ""});
-  }
-  return out;
-}
-
-std::string GyrationsCsv(const v1::GyratoryResult& result) {
-  std::string out;
-  Row(&out, {"gyration", "height_mm", "solid_fraction", "air_voids_percent"});
-  for (const v1::GyrationRow& g : result.gyrations()) {
-    Row(&out, {std::to_string(g.gyration()), Exact(g.height() * kMillimetresPerMetre),
-               Exact(g.solid_fraction()), Exact(g.air_voids_percent())});
-  }
-  return out;
-}
 
 double FractionDone(const core::GyratorySpec& spec, const core::CompactionSample& sample,
                     double initial_solid_fraction) {

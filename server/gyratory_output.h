@@ -1,6 +1,6 @@
-// What gyrocomp-sim makes of a gyratory run besides the result JSON: the
-// two CSV tables, the live progress lines and the closing summary. Kept out
-// of main so that tests (and later the CLI client) can use them.
+// What gyrocomp-sim makes of a gyratory run besides the result JSON and
+// its CSV tables (proto/io/result_csv.h): the live progress lines and the
+// closing summary. Kept out of main so that tests can use them.
 #pragma once
 
 #include <functional>
@@ -12,18 +12,7 @@
 
 namespace gyrocomp::server {
 
-// The curve, one row per sample, with a header line:
-//   t_s, t_hat, t_tilde, gyrations, height_mm, solid_fraction,
-//   visco_plastic_solid_fraction, pressure_kpa, pressure_rms_kpa,
-//   coordination, kinetic_energy_j, max_overlap_ratio, core_solid_fraction (empty:
-//   no core)
-// Numbers in the shortest form that reads back to the same double (after
-// the unit conversion of the _mm and _kpa columns); an unset
-// visco_plastic_solid_fraction is an empty cell.
-std::string CurveCsv(const v1::GyratoryResult& result);
-
-// One row per gyration row: gyration, height_mm, solid_fraction, air_voids_percent.
-std::string GyrationsCsv(const v1::GyratoryResult& result);
+// The CSV tables are proto/io/result_csv.h's (shared with the CLI).
 
 // How far stage IV is towards its stop criterion, in [0, 1]: the largest
 // fraction over the criteria that are set (the run stops at the first one

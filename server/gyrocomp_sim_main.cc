@@ -15,6 +15,7 @@
 
 #include "default_job.h"
 #include "gyratory_output.h"
+#include "io/result_csv.h"
 #include "gyrocomp/core/analysis/compaction_analysis.h"
 #include "gyrocomp/core/free_scene.h"
 #include "gyrocomp/core/gyratory_scene.h"
@@ -275,12 +276,12 @@ int RunGyratoryScene(const v1::GyratoryScene& scene, const Outputs& outputs) {
     return kRunFailed;
   }
   if (!outputs.curve_csv.empty() &&
-      !WriteFile(outputs.curve_csv, CurveCsv(result), "curve CSV", &error)) {
+      !WriteFile(outputs.curve_csv, result_csv::CurveCsv(result), "curve CSV", &error)) {
     PrintError(error);
     return kError;
   }
   if (!outputs.gyrations_csv.empty() &&
-      !WriteFile(outputs.gyrations_csv, GyrationsCsv(result), "gyrations CSV", &error)) {
+      !WriteFile(outputs.gyrations_csv, result_csv::GyrationsCsv(result), "gyrations CSV", &error)) {
     PrintError(error);
     return kError;
   }

@@ -14,7 +14,6 @@ add_library(gyrocomp_cli_lib STATIC
   format.cc
   table.cc
   progress_bar.cc
-  result_csv.cc
   fits_table.cc
   job_list.cc
   watch.cc
@@ -26,7 +25,7 @@ add_library(gyrocomp_cli_lib STATIC
   snapshot_commands.cc
 )
 target_include_directories(gyrocomp_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gyrocomp_cli_lib PUBLIC gyrocomp_proto gyrocomp_snapshot_files gRPC::grpc++
+target_link_libraries(gyrocomp_cli_lib PUBLIC gyrocomp_proto gyrocomp_snapshot_files gyrocomp_result_csv gRPC::grpc++
   protobuf::libprotobuf CLI11::CLI11)
 gyrocomp_warnings(gyrocomp_cli_lib)
 

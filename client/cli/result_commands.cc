@@ -7,7 +7,7 @@
 #include "fits_table.h"
 #include "format.h"
 #include "json_io.h"
-#include "result_csv.h"
+#include "io/result_csv.h"
 #include "table.h"
 
 namespace gyrocomp::cli {
@@ -154,9 +154,9 @@ int RunResult(const GlobalOptions& global, const ResultOptions& options) {
                                      DescribeTrip(result.gyratory().failure()));
     }
     const v1::GyratoryResult& g = result.gyratory();
-    std::cout << (options.csv         ? CurveCsv(g)
-                  : options.gyrations ? GyrationsCsv(g)
-                                      : HistogramsCsv(g));
+    std::cout << (options.csv         ? result_csv::CurveCsv(g)
+                  : options.gyrations ? result_csv::GyrationsCsv(g)
+                                      : result_csv::HistogramsCsv(g));
     return kOk;
   }
   if (result.has_gyratory()) {

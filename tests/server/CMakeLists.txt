@@ -13,7 +13,8 @@ set(SERVER_TESTS
 )
 foreach(name ${SERVER_TESTS})
   add_executable(test_server_${name} ${name}_test.cc)
-  target_link_libraries(test_server_${name} PRIVATE gyrocomp_spec GTest::gmock GTest::gtest_main)
+  target_link_libraries(test_server_${name} PRIVATE gyrocomp_spec gyrocomp_result_csv GTest::gmock
+                                                      GTest::gtest_main)
   target_compile_definitions(test_server_${name} PRIVATE
     GYROCOMP_EXAMPLES_DIR="${GYROCOMP_EXAMPLES_DIR}")
   gyrocomp_warnings(test_server_${name})

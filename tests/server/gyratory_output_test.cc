@@ -3,6 +3,7 @@
 // says what a person looks for.
 #include "csv_reader.h"
 #include "gyratory_output.h"
+#include "io/result_csv.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -58,7 +59,7 @@ v1::GyratoryResult SomeResult() {
 
 TEST(CurveCsvTest, HasTheDocumentedColumnsAndReadsBackExactly) {
   const v1::GyratoryResult result = SomeResult();
-  const auto rows = ParseCsv(CurveCsv(result));
+  const auto rows = ParseCsv(result_csv::CurveCsv(result));
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_THAT(rows[0],
               ElementsAre("t_s", "t_hat", "t_tilde", "gyrations", "height_mm", "solid_fraction",
@@ -88,7 +89,7 @@ TEST(CurveCsvTest, HasTheDocumentedColumnsAndReadsBackExactly) {
 TEST(CurveCsvTest, AnUnanalysedSampleHasAnEmptyViscoPlasticCell) {
   v1::GyratoryResult result = SomeResult();
   result.mutable_samples(1)->clear_visco_plastic_solid_fraction();
-  const auto rows = ParseCsv(CurveCsv(result));
+  const auto rows = ParseCsv(result_csv::CurveCsv(result));
   EXPECT_EQ(rows[2][6], "");
   EXPECT_EQ(rows[2].size(), 13u);
 }
@@ -96,20 +97,22 @@ TEST(CurveCsvTest, AnUnanalysedSampleHasAnEmptyViscoPlasticCell) {
 TEST(CurveCsvTest, ASampleWithoutACoreHasAnEmptyCoreCell) {
   v1::GyratoryResult result = SomeResult();
   result.mutable_samples(1)->clear_core_solid_fraction();
-  const auto rows = ParseCsv(CurveCsv(result));
+  const auto rows = ParseCsv(result_csv::CurveCsv(result));
   EXPECT_EQ(rows[2][12], "");
   EXPECT_NE(rows[1][12], "");
 }
 
 TEST(GyrationsCsvTest, HasTheDocumentedColumns) {
   const v1::GyratoryResult result = SomeResult();
-  const auto rows = ParseCsv(GyrationsCsv(result));
+  const auto rows = ParseCsv(result_csv::GyrationsCsv(result));
   ASSERT_EQ(rows.size(), 3u);
-  EXPECT_THAT(rows[0], ElementsAre("gyration", "height_mm", "solid_fraction", "air_voids_percent"));
+  EXPECT_THAT(rows[0],
+              ElementsAre("gyration", "t_s", "height_mm", "solid_fraction", "air_voids_percent"));
   EXPECT_EQ(rows[2][0], "1");
-  EXPECT_EQ(Number(rows[2][1]), result.gyrations(1).height() * 1e3);
-  EXPECT_EQ(Number(rows[2][2]), result.gyrations(1).solid_fraction());
-  EXPECT_EQ(Number(rows[2][3]), result.gyrations(1).air_voids_percent());
+  EXPECT_EQ(Number(rows[2][1]), result.gyrations(1).t());
+  EXPECT_EQ(Number(rows[2][2]), result.gyrations(1).height() * 1e3);
+  EXPECT_EQ(Number(rows[2][3]), result.gyrations(1).solid_fraction());
+  EXPECT_EQ(Number(rows[2][4]), result.gyrations(1).air_voids_percent());
 }
 
 TEST(FractionDoneTest, FollowsTheCriterionThatIsSet) {

@@ -294,8 +294,9 @@ def write_csv(result: Result, file, table: str = "curve") -> None:
             writer.writerow([_number(v) for v in row])
     elif table == "gyrations":
         g = result.per_gyration
-        writer.writerow(["gyration", "height_mm", "solid_fraction", "air_voids_percent"])
-        for n, h, phi, voids in zip(g.gyration, g.height, g.solid_fraction, g.air_voids_percent):
-            writer.writerow([int(n), _number(h * 1e3), _number(phi), _number(voids)])
+        writer.writerow(["gyration", "t_s", "height_mm", "solid_fraction", "air_voids_percent"])
+        for n, t, h, phi, voids in zip(g.gyration, g.t, g.height, g.solid_fraction,
+                                       g.air_voids_percent):
+            writer.writerow([int(n), _number(t), _number(h * 1e3), _number(phi), _number(voids)])
     else:
         raise ValueError(f"table must be 'curve' or 'gyrations', not {table!r}")

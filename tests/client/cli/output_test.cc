@@ -12,7 +12,7 @@
 #include "fits_table.h"
 #include "format.h"
 #include "progress_bar.h"
-#include "result_csv.h"
+#include "io/result_csv.h"
 #include "table.h"
 
 namespace gyrocomp::cli {
@@ -110,16 +110,17 @@ TEST(ResultCsv, TheCurveHasAHeaderWithUnitsAndExactNumbers) {
   s->set_height(0.0075);
   s->set_solid_fraction(0.6123456789012345);
   s->set_pressure(10000);
-  const std::string csv = CurveCsv(result);
+  const std::string csv = result_csv::CurveCsv(result);
   EXPECT_THAT(csv, HasSubstr("t_s,t_hat,t_tilde,gyrations,height_mm,solid_fraction,"
                              "visco_plastic_solid_fraction,pressure_kpa,"));
-  // %.17g: strtod gives back the same double.
-  EXPECT_THAT(csv, HasSubstr("\n0.10000000000000001,0,0,0,"));
-  EXPECT_THAT(csv, HasSubstr("," + Exact(0.6123456789012345) + ",,10,"));
-  EXPECT_EQ(std::strtod(Exact(0.6123456789012345).c_str(), nullptr), 0.6123456789012345);
+  // The shortest text that strtod reads back as the same double.
+  EXPECT_THAT(csv, HasSubstr("\n0.1,0,0,0,"));
+  EXPECT_THAT(csv, HasSubstr(",0.6123456789012345,,10,"));
+  EXPECT_EQ(std::strtod(result_csv::Exact(0.6123456789012345).c_str(), nullptr),
+            0.6123456789012345);
   v1::GyrationRow* g = result.add_gyrations();
   g->set_gyration(1);
-  EXPECT_THAT(GyrationsCsv(result),
+  EXPECT_THAT(result_csv::GyrationsCsv(result),
               HasSubstr("gyration,t_s,height_mm,solid_fraction,air_voids_percent\n1,0,"));
 }
 

@@ -82,7 +82,7 @@ def test_submit_watch_show_result_fit(address, finished_id, tmp_path):
         rows = list(csv.DictReader(file))
     assert code == 0 and len(rows) == 11 and float(rows[-1]["t_s"]) == pytest.approx(0.02, rel=0.01)
     code, out, _ = run(address, "result", finished_id, "--gyrations-csv", "-")
-    assert code == 0 and out.startswith("gyration,height_mm")
+    assert code == 0 and out.startswith("gyration,t_s,height_mm,solid_fraction,air_voids_percent\n")
     code, out, _ = run(address, "result", finished_id, "--json")
     assert code == 0 and len(json.loads(out)["gyratory"]["samples"]) == 11
     code, out, _ = run(address, "fit", finished_id)

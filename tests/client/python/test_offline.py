@@ -208,7 +208,9 @@ def test_result_arrays_match_the_proto(tmp_path):
     assert len(lines) == len(result) + 1
     assert float(lines[2].split(",")[4]) == pytest.approx(8.0)  # mm
     result.to_csv(tmp_path / "gyr.csv", table="gyrations")
-    assert (tmp_path / "gyr.csv").read_text().splitlines()[1] == "0,8.1,0.53,47.0"
+    lines = (tmp_path / "gyr.csv").read_text().splitlines()
+    assert lines[0] == "gyration,t_s,height_mm,solid_fraction,air_voids_percent"  # as the C++ writer
+    assert lines[1] == "0,0.0,8.1,0.53,47.0"
 
 
 def test_a_fit_without_a_solution_shows_no_scores():

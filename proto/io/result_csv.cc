@@ -1,10 +1,10 @@
-#include "result_csv.h"
+#include "io/result_csv.h"
 
+#include <charconv>
 #include <initializer_list>
+#include <system_error>
 
-#include "format.h"
-
-namespace gyrocomp::cli {
+namespace gyrocomp::result_csv {
 namespace {
 
 constexpr double kMillimetresPerMetre = 1e3;
@@ -21,6 +21,13 @@ void Row(std::string* out, std::initializer_list<std::string> cells) {
 }
 
 }  // namespace
+
+std::string Exact(double value) {
+  char buffer[64];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  if (ec != std::errc()) return "nan";  // cannot happen with 64 characters
+  return std::string(buffer, end);
+}
 
 std::string CurveCsv(const v1::GyratoryResult& result) {
   std::string out;
@@ -62,4 +69,4 @@ std::string HistogramsCsv(const v1::GyratoryResult& result) {
   return out;
 }
 
-}  // namespace gyrocomp::cli
+}  // namespace gyrocomp::result_csv
