@@ -1,8 +1,8 @@
 // The lubrication law in single precision (lubrication_single.h,
 // LubricationPairForceSingle) for two of the base width's blocks at a time,
 // the namespace `single`'s float lanes: the differences formed in twin's
-// double lanes, rounded, the law in float, the results widened and stored
-// as the double blocks store theirs. The includer defines the float lane
+// double lanes, rounded, the law (lubrication_law.inc) in float, the
+// results widened and stored as the double blocks store theirs. The includer defines the float lane
 // type F, its mask FM and their primitives (Add Sub Mul Div Fma Fms Fnma
 // MulKeep FmaKeep Sqrt Max Negate Set Zero CmpGT CmpNGE And Pick
 // SplitExponent), Narrow (twin's doubles to floats), Widen (back) and
