@@ -194,15 +194,6 @@ void ToProto(const core::GyrationRow& g, v1::GyrationRow* out) {
   out->set_air_voids_percent(g.air_voids_percent);
 }
 
-void ToProto(const core::StageReport& r, v1::StageReport* out) {
-  out->set_name(r.name);
-  out->set_end_time(r.end_time);
-  out->set_solid_fraction(r.solid_fraction);
-  out->set_kinetic_energy(r.kinetic_energy);
-  out->set_wall_seconds(r.wall_seconds);
-  out->set_note(r.note);
-}
-
 void ToProto(const core::ForceHistogram& h, v1::ForceHistogram* out) {
   out->set_t(h.time);
   out->set_mean_force(h.mean_force);
@@ -263,6 +254,26 @@ void ToProto(const core::analysis::CreepSlope& c, v1::CreepSlope* out) {
 }
 
 }  // namespace
+
+void ToProto(const core::StageReport& r, v1::StageReport* out) {
+  out->set_name(r.name);
+  out->set_end_time(r.end_time);
+  out->set_solid_fraction(r.solid_fraction);
+  out->set_kinetic_energy(r.kinetic_energy);
+  out->set_wall_seconds(r.wall_seconds);
+  out->set_note(r.note);
+}
+
+core::StageReport FromProto(const v1::StageReport& r) {
+  core::StageReport out;
+  out.name = r.name();
+  out.end_time = r.end_time();
+  out.solid_fraction = r.solid_fraction();
+  out.kinetic_energy = r.kinetic_energy();
+  out.wall_seconds = r.wall_seconds();
+  out.note = r.note();
+  return out;
+}
 
 double MeanParticleDiameter(const v1::FreeScene& scene) {
   double diameter_sum = 0.0;

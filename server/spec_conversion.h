@@ -52,6 +52,10 @@ std::vector<core::Violation> ValidateGyratoryScene(const v1::GyratoryScene& scen
 // CANCELLED when the caller did, SUCCEEDED otherwise. `analysis` may be null
 // (a failed run is not analysed): then the elastic correction, the fits and
 // each sample's visco_plastic_solid_fraction are left unset.
+// A finished stage, both ways (a remote worker reports its stages).
+void ToProto(const core::StageReport& stage, v1::StageReport* out);
+core::StageReport FromProto(const v1::StageReport& stage);
+
 // One stage IV sample (also what the daemon stores and streams).
 v1::CompactionSample ToProto(const core::CompactionSample& sample);
 

@@ -14,21 +14,13 @@
 #include "daemon/job_proto.h"
 #include "daemon/partial_result.h"
 #include "daemon/service_error.h"
+#include "daemon/unary_call.h"
 #include "daemon/watch_reactor.h"
 #include "store/bounded_text.h"
 
 namespace gyrocomp::server::daemon {
 
 namespace {
-
-// Finishes a unary call with the status of `handler` (OK or the translation
-// of what it threw): the one place a unary handler's errors become a Status.
-template <typename Handler>
-grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* context, Handler&& handler) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  reactor->Finish(RunAndTranslate(std::forward<Handler>(handler)));
-  return reactor;
-}
 
 // A list page's byte budget for its specs (ListJobsResponse): under the 4
 // MiB that gRPC clients accept by default.

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "spec_conversion.h"
+
 namespace gyrocomp::server::daemon {
 
 namespace {
@@ -35,13 +37,7 @@ void RecordStage(store::JobStore& store, const std::string& job_id,
       break;
     }
   }
-  v1::StageReport* report = stages->Add();
-  report->set_name(stage.name);
-  report->set_end_time(stage.end_time);
-  report->set_solid_fraction(stage.solid_fraction);
-  report->set_kinetic_energy(stage.kinetic_energy);
-  report->set_wall_seconds(stage.wall_seconds);
-  report->set_note(stage.note);
+  ToProto(stage, stages->Add());
   std::string bytes;
   partial.SerializeToString(&bytes);
   store.PutResult(job_id, bytes);

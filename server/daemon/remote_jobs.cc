@@ -7,6 +7,7 @@
 #include "daemon/job_end.h"
 #include "daemon/partial_result.h"
 #include "daemon/snapshot_record.h"
+#include "spec_conversion.h"
 
 namespace gyrocomp::server::daemon {
 
@@ -18,17 +19,6 @@ std::string Describe(const v1::WorkerIdentity& worker) {
   std::string text = "worker " + worker.worker_id();
   if (!worker.slurm_job_id().empty()) text += " (Slurm job " + worker.slurm_job_id() + ")";
   return text;
-}
-
-core::StageReport StageFromProto(const v1::StageReport& stage) {
-  core::StageReport out;
-  out.name = stage.name();
-  out.end_time = stage.end_time();
-  out.solid_fraction = stage.solid_fraction();
-  out.kinetic_energy = stage.kinetic_energy();
-  out.wall_seconds = stage.wall_seconds();
-  out.note = stage.note();
-  return out;
 }
 
 }  // namespace
@@ -140,7 +130,7 @@ v1::LeaseStatus RemoteJobs::Stage(const v1::LeaseRef& lease, const v1::StageRepo
   const LeaseInfo& held = Held(lease);
   spdlog::info("job {}: stage {} done in {:.2f} s on {} (phi {:.4f}) {}", held.job_id, stage.name(),
                stage.wall_seconds(), Describe(held.worker), stage.solid_fraction(), stage.note());
-  RecordStage(store_, held.job_id, StageFromProto(stage));
+  RecordStage(store_, held.job_id, FromProto(stage));
   return Status(held.job_id);
 }
 

@@ -5,19 +5,9 @@
 #include <vector>
 
 #include "daemon/service_error.h"
+#include "daemon/unary_call.h"
 
 namespace gyrocomp::server::daemon {
-
-namespace {
-
-template <typename Handler>
-grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* context, Handler&& handler) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  reactor->Finish(RunAndTranslate(std::forward<Handler>(handler)));
-  return reactor;
-}
-
-}  // namespace
 
 grpc::ServerUnaryReactor* WorkerServiceImpl::LeaseJob(grpc::CallbackServerContext* context,
                                                       const v1::LeaseJobRequest* request,

@@ -1,6 +1,7 @@
 #include "lease_client.h"
 
 #include "snapshot_proto.h"
+#include "spec_conversion.h"
 
 #include <spdlog/spdlog.h>
 
@@ -120,13 +121,7 @@ void LeaseClient::Stage(const core::StageReport& stage) {
                stage.wall_seconds, stage.solid_fraction, stage.note);
   v1::ReportStageRequest request;
   *request.mutable_lease() = lease_;
-  v1::StageReport* out = request.mutable_stage();
-  out->set_name(stage.name);
-  out->set_end_time(stage.end_time);
-  out->set_solid_fraction(stage.solid_fraction);
-  out->set_kinetic_energy(stage.kinetic_energy);
-  out->set_wall_seconds(stage.wall_seconds);
-  out->set_note(stage.note);
+  ToProto(stage, request.mutable_stage());
   v1::LeaseStatus status;
   if (Retry([&](grpc::ClientContext* c) { return stub_->ReportStage(c, request, &status); })) {
     Update(status);

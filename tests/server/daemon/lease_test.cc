@@ -58,6 +58,23 @@ class LeaseTest : public DaemonTest {
     return {};
   }
 
+  // A fresh daemon (an empty data folder) with `workers` local workers.
+  void RestartEmpty(int workers) {
+    StopDaemon();
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    options_.runner.workers = workers;
+    StartDaemon();
+  }
+
+  // Runs `spec` on the local pool of a fresh daemon; its job id once it succeeded.
+  std::string RunOnTheLocalPool(const v1::JobSpec& spec) {
+    RestartEmpty(1);
+    const std::string id = Submit(spec).id();
+    EXPECT_EQ(WaitFor(id, Finished, 60).state(), v1::Job::SUCCEEDED);
+    return id;
+  }
+
   // Every stored snapshot of a job, serialized, in index order.
   std::vector<std::string> Snapshots(const std::string& job_id) {
     v1::ListSnapshotsRequest list;
@@ -111,16 +128,8 @@ void RunLeased(worker::LeaseClient& client, const v1::LeaseJobResponse& lease,
 TEST_F(LeaseTest, RemoteRunMatchesTheLocalPoolBitForBit) {
   const v1::JobSpec spec = TinySpec(0.03, 0.002);
   // The local pool's curve first.
-  options_.runner.workers = 1;
-  StartDaemon();
-  const std::string local_id = Submit(spec).id();
-  ASSERT_EQ(WaitFor(local_id, Finished, 60).state(), v1::Job::SUCCEEDED);
-  const std::vector<std::string> local = Curve(local_id);
-  StopDaemon();
-  std::filesystem::remove_all(dir_);
-  std::filesystem::create_directories(dir_);
-  options_.runner.workers = 0;
-  StartDaemon();
+  const std::vector<std::string> local = Curve(RunOnTheLocalPool(spec));
+  RestartEmpty(0);
   const std::string id = Submit(spec).id();
   worker::LeaseClient client(WorkerChannel(), "", Identity("w1"));
   const v1::LeaseJobResponse lease = LeaseOne(client);
@@ -143,17 +152,9 @@ TEST_F(LeaseTest, ARemoteRunsSnapshotsAreTheLocalPoolsBytes) {
   v1::JobSpec spec = TinySpec(0.03, 0.002);
   spec.mutable_gyratory()->add_snapshot_times(0.01);
   spec.mutable_gyratory()->set_snapshot_stages(true);
-  options_.runner.workers = 1;
-  StartDaemon();
-  const std::string local_id = Submit(spec).id();
-  ASSERT_EQ(WaitFor(local_id, Finished, 60).state(), v1::Job::SUCCEEDED);
-  const std::vector<std::string> local = Snapshots(local_id);
+  const std::vector<std::string> local = Snapshots(RunOnTheLocalPool(spec));
   ASSERT_EQ(local.size(), 4u);  // the ends of fill, settle and tilt, and t = 0.01 s
-  StopDaemon();
-  std::filesystem::remove_all(dir_);
-  std::filesystem::create_directories(dir_);
-  options_.runner.workers = 0;
-  StartDaemon();
+  RestartEmpty(0);
   const std::string id = Submit(spec).id();
   worker::LeaseClient client(WorkerChannel(), "", Identity("w1"));
   const v1::LeaseJobResponse lease = LeaseOne(client);
@@ -255,14 +256,7 @@ TEST_F(LeaseTest, AnExpiredLeaseRequeuesFromTheCheckpointAndItsLateReportIsRefus
   ASSERT_EQ(WaitFor(id, Finished, 10).state(), v1::Job::SUCCEEDED);
   const std::vector<std::string> remote = Curve(id);
 
-  StopDaemon();
-  std::filesystem::remove_all(dir_);
-  std::filesystem::create_directories(dir_);
-  options_.runner.workers = 1;
-  StartDaemon();
-  const std::string local_id = Submit(spec).id();
-  ASSERT_EQ(WaitFor(local_id, Finished, 60).state(), v1::Job::SUCCEEDED);
-  EXPECT_EQ(remote, Curve(local_id));
+  EXPECT_EQ(remote, Curve(RunOnTheLocalPool(spec)));
 }
 
 TEST_F(LeaseTest, ACancelEndsTheLeaseAtOnce) {
