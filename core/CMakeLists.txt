@@ -27,8 +27,12 @@ add_library(gyrocomp_core
   src/core_region.cc
   src/gyratory_scene.cc
   src/snapshot.cc
+  src/contact_model_pass.cc
+  contact/contact_models.cc
+  contact/rolling_resistance.cc
 )
-target_include_directories(gyrocomp_core PUBLIC include)
+# include/: the engine's interface; the folders (contact/) as "contact/...".
+target_include_directories(gyrocomp_core PUBLIC include ${CMAKE_CURRENT_SOURCE_DIR})
 # The vector pair loop must do each lane's arithmetic exactly as the scalar
 # loop does: no multiply-adds fused where AVX-512 would allow them.
 set_source_files_properties(src/pair_forces_vector.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

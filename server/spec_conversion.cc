@@ -26,6 +26,7 @@ core::Material FromProto(const v1::Material& m) {
   if (m.has_density()) out.density = m.density();
   if (m.has_friction()) out.friction = m.friction();
   if (m.has_restitution()) out.restitution = m.restitution();
+  if (m.has_rolling_friction()) out.rolling_friction = m.rolling_friction();
   return out;
 }
 

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <vector>
 
+#include "gyrocomp/core/hertz_mindlin.h"
 #include "gyrocomp/core/random.h"
 
 namespace gyrocomp::core::analysis {
@@ -59,7 +60,7 @@ double HertzOverlapUnderPressure(double pressure, double diameter, const Materia
   }
   const double contact_force = 0.25 * pressure * std::numbers::pi * diameter * diameter;
   const double effective_radius = 0.25 * diameter;  // R* = r / 2 for equal spheres
-  const double k_n = (4.0 / 3.0) * EffectiveYoungsModulus(m, m) * std::sqrt(effective_radius);
+  const double k_n = HertzNormalStiffness(EffectiveYoungsModulus(m, m), effective_radius);
   return std::pow(contact_force / k_n, 2.0 / 3.0);
 }
 

@@ -35,4 +35,9 @@ double PairFriction(const Material& a, const Material& b) {
   return a.friction == b.friction ? a.friction : std::sqrt(a.friction * b.friction);
 }
 
+double PairRollingFriction(const Material& a, const Material& b) {
+  return a.rolling_friction == b.rolling_friction ? a.rolling_friction
+                                                  : std::sqrt(a.rolling_friction * b.rolling_friction);
+}
+
 }  // namespace gyrocomp::core

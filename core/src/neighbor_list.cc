@@ -86,18 +86,18 @@ std::vector<std::size_t> NeighborList::Build(Particles& p) {
   std::vector<std::uint32_t> old_offsets;
   std::vector<std::uint32_t> old_partners;
   std::vector<Vec3> old_history;
+  std::vector<std::vector<Vec3>> old_extra(extra_history_.size());
   old_offsets.swap(offsets_);
   old_partners.swap(partners_);
   old_history.swap(history_);
+  for (std::size_t c = 0; c < extra_history_.size(); ++c) old_extra[c].swap(extra_history_[c]);
   const bool has_old = old_offsets.size() == n + 1;
-  auto find_old = [&](std::size_t oi, std::size_t oj, Vec3& out) {
+  constexpr std::uint32_t kNone = ~std::uint32_t{0};
+  auto find_old = [&](std::size_t oi, std::size_t oj) {
     for (std::uint32_t k = old_offsets[oi]; k < old_offsets[oi + 1]; ++k) {
-      if (old_partners[k] == oj) {
-        out = old_history[k];
-        return true;
-      }
+      if (old_partners[k] == oj) return k;
     }
-    return false;
+    return kNone;
   };
 
   offsets_.assign(n + 1, 0);
@@ -135,17 +135,24 @@ std::vector<std::size_t> NeighborList::Build(Particles& p) {
 
   // Carry the tangential history: a pair may have been stored in either
   // particle's row before; seen from the other particle it changes sign.
+  // The contact models' histories (set_extra_history) go the same way.
   history_.assign(partners_.size(), Vec3{});
+  for (auto& extra : extra_history_) extra.assign(partners_.size(), Vec3{});
   if (has_old) {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
         const std::size_t oi = order[i];
         const std::size_t oj = order[partners_[k]];
-        Vec3 h;
-        if (find_old(oi, oj, h)) {
-          history_[k] = h;
-        } else if (find_old(oj, oi, h)) {
-          history_[k] = -h;
+        bool flipped = false;
+        std::uint32_t old = find_old(oi, oj);
+        if (old == kNone) {
+          old = find_old(oj, oi);
+          flipped = true;
+        }
+        if (old == kNone) continue;
+        history_[k] = flipped ? -old_history[old] : old_history[old];
+        for (std::size_t c = 0; c < extra_history_.size(); ++c) {
+          extra_history_[c][k] = flipped ? -old_extra[c][old] : old_extra[c][old];
         }
       }
     }
@@ -162,14 +169,19 @@ void NeighborList::PartitionRows(const std::vector<Vec3>& x, const std::vector<d
   // A hundredth of a skin more, so that rounding cannot matter.
   const double margin = 1.01 * skin_;
   const double low = margin, high = extra_range_ - margin;
-  const bool with_history = history_.size() == partners_.size();
+  // Each history array moves with the partners (where the list has them).
+  std::vector<std::vector<Vec3>*> histories;
+  if (history_.size() == partners_.size()) histories.push_back(&history_);
+  for (auto& extra : extra_history_) {
+    if (extra.size() == partners_.size()) histories.push_back(&extra);
+  }
   const std::size_t n = offsets_.size() - 1;
   sure_begin_.resize(n);
   std::vector<std::uint32_t> sure;
-  std::vector<Vec3> sure_history;
+  std::vector<std::vector<Vec3>> sure_history(histories.size());
   for (std::size_t i = 0; i < n; ++i) {
     sure.clear();
-    sure_history.clear();
+    for (auto& h : sure_history) h.clear();
     std::uint32_t kept = offsets_[i];
     for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
       const std::uint32_t j = partners_[k];
@@ -177,16 +189,20 @@ void NeighborList::PartitionRows(const std::vector<Vec3>& x, const std::vector<d
       const bool is_sure = gap > low && gap < high;
       if (is_sure) {
         sure.push_back(j);
-        if (with_history) sure_history.push_back(history_[k]);
+        for (std::size_t h = 0; h < histories.size(); ++h) {
+          sure_history[h].push_back((*histories[h])[k]);
+        }
         continue;
       }
       partners_[kept] = j;
-      if (with_history) history_[kept] = history_[k];
+      for (auto* h : histories) (*h)[kept] = (*h)[k];
       ++kept;
     }
     sure_begin_[i] = kept;
     std::copy(sure.begin(), sure.end(), partners_.begin() + kept);
-    if (with_history) std::copy(sure_history.begin(), sure_history.end(), history_.begin() + kept);
+    for (std::size_t h = 0; h < histories.size(); ++h) {
+      std::copy(sure_history[h].begin(), sure_history[h].end(), histories[h]->begin() + kept);
+    }
   }
 }
 
@@ -194,6 +210,7 @@ void NeighborList::AdoptHistory(const NeighborList& other) {
   offsets_ = other.offsets_;
   partners_ = other.partners_;
   history_ = other.history_;
+  extra_history_ = other.extra_history_;
   sure_begin_.clear();
 }
 
@@ -215,13 +232,27 @@ bool NeighborList::MovedBeyondHalfSkin(const Particles& p, std::size_t begin,
 }
 
 Vec3 NeighborList::HistoryOf(std::size_t i, std::size_t j) const {
+  return HistoryOf(history_, i, j);
+}
+
+Vec3 NeighborList::ExtraHistoryOf(std::size_t channel, std::size_t i, std::size_t j) const {
+  return HistoryOf(extra_history_.at(channel), i, j);
+}
+
+Vec3 NeighborList::HistoryOf(const std::vector<Vec3>& history, std::size_t i,
+                             std::size_t j) const {
+  if (history.size() != partners_.size()) return {};
   for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-    if (partners_[k] == j) return history_[k];
+    if (partners_[k] == j) return history[k];
   }
   for (std::uint32_t k = offsets_[j]; k < offsets_[j + 1]; ++k) {
-    if (partners_[k] == i) return -history_[k];
+    if (partners_[k] == i) return -history[k];
   }
   return {};
+}
+
+void NeighborList::set_extra_history(std::size_t channels) {
+  extra_history_.assign(channels, std::vector<Vec3>(partners_.size()));
 }
 
 }  // namespace gyrocomp::core

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "contact/contact_model.h"
 #include "gyrocomp/core/integrator.h"
 #include "gyrocomp/core/observables.h"
 #include "gyrocomp/core/restitution.h"
@@ -21,6 +22,10 @@ Simulation::Simulation(std::vector<Material> materials, EngineConfig config)
                                 std::to_string(config_.vector_lanes));
   }
 }
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 std::size_t Simulation::AddParticle(std::int64_t id, double radius, int material,
                                     const Vec3& position, const Vec3& velocity,
@@ -74,8 +79,11 @@ void Simulation::Initialize() {
     }
     any_friction |= walls_[w].friction > 0.0;
   }
-  // Without friction or fluid nothing produces a torque: skip rotation.
-  rotation_ = any_friction || config_.lubrication.enabled();
+  contact_models_ = MakeContactModels(materials_, walls_);
+  model_history_size_ = 0;
+  for (const auto& model : contact_models_) model_history_size_ += model->history_size();
+  // Without friction, fluid or a contact model nothing produces a torque: skip rotation.
+  rotation_ = any_friction || config_.lubrication.enabled() || !contact_models_.empty();
   bool any_damping = config_.lubrication.enabled();
   for (const auto& q : pair_params_) any_damping |= q.damping_factor > 0.0;
   for (const auto& wall : wall_params_) {
@@ -91,8 +99,11 @@ void Simulation::Initialize() {
   if (config_.skin <= 0.0) config_.skin = 0.2 * max_radius;
   const double extra = config_.lubrication.enabled() ? config_.lubrication.cutoff_max : 0.0;
   neighbors_ = NeighborList(config_.skin, extra);
+  neighbors_.set_extra_history(model_history_size_);
   if (config_.threads > 1) team_ = std::make_unique<ThreadTeam>(config_.threads);
   wall_history_.assign(walls_.size(), std::vector<Vec3>(particles_.size()));
+  wall_model_history_.assign(walls_.size(),
+                             std::vector<Vec3>(particles_.size() * model_history_size_));
 
   for (Wall& w : walls_) UpdateCylinderMotion(w, time_);
   initialized_ = true;
@@ -355,8 +366,15 @@ void Simulation::ComputeForces(bool then_kick) {
     lane_sites_.Resize(n);
     lane_dampers_.Resize(n);
   }
+  // The contact models come after every base force: the team then kicks
+  // no particle early.
+  const bool models = !contact_models_.empty();
   if (team_active_ && n > 0) {
-    ComputeForcesThreaded(then_kick);
+    ComputeForcesThreaded(then_kick && !models);
+    if (models) {
+      ApplyContactModels();
+      if (then_kick) HalfKick(particles_, config_.time_step, rotation_);
+    }
     return;
   }
   StartForcePass(0, n);
@@ -369,6 +387,7 @@ void Simulation::ComputeForces(bool then_kick) {
   if (config_.lubrication.enabled()) AddAndClear(fluid_.data(), 0, n);
   ComputeWallForces(0, n, sinks_[0], loads_[0]);
   FinishForcePass();
+  ApplyContactModels();
   if (then_kick) HalfKick(particles_, config_.time_step, rotation_);
 }
 

@@ -79,6 +79,8 @@ void NeighborList::SaveState(ByteWriter& out) const {
   out.PutVector(partners_);
   out.PutVector(history_);
   out.PutVector(reference_positions_);
+  // Only where a contact model keeps history: a state without is as before.
+  for (const auto& extra : extra_history_) out.PutVector(extra);
 }
 
 void NeighborList::RestoreState(ByteReader& in, const std::vector<double>& radius) {
@@ -89,6 +91,7 @@ void NeighborList::RestoreState(ByteReader& in, const std::vector<double>& radiu
   partners_ = in.GetVector<std::uint32_t>();
   history_ = in.GetVector<Vec3>();
   reference_positions_ = in.GetVector<Vec3>();
+  for (auto& extra : extra_history_) extra = in.GetVector<Vec3>();
   // A list never built is empty (the next step builds it).
   const bool never_built = offsets_.empty() && partners_.empty() && history_.empty() &&
                            reference_positions_.empty();
@@ -96,6 +99,8 @@ void NeighborList::RestoreState(ByteReader& in, const std::vector<double>& radiu
       never_built ||
       (offsets_.size() == radius.size() + 1 && reference_positions_.size() == radius.size() &&
        history_.size() == partners_.size() && offsets_.back() == partners_.size() &&
+       std::all_of(extra_history_.begin(), extra_history_.end(),
+                   [&](const std::vector<Vec3>& h) { return h.size() == partners_.size(); }) &&
        std::all_of(partners_.begin(), partners_.end(),
                    [&](std::uint32_t j) { return j < radius.size(); }));
   if (!consistent) throw std::runtime_error("engine state has an inconsistent neighbour list");
@@ -127,6 +132,10 @@ void Simulation::SaveState(ByteWriter& out) const {
   out.Put<std::uint64_t>(walls_.size());
   for (const Wall& w : walls_) PutWall(out, w);
   for (const auto& h : wall_history_) out.PutVector(h);
+  // Only where a contact model keeps history: a state without is as before.
+  if (model_history_size_ > 0) {
+    for (const auto& h : wall_model_history_) out.PutVector(h);
+  }
   neighbors_.SaveState(out);
   out.Put(max_overlap_ratio_);
   out.Put(max_overlap_particle_);
@@ -176,6 +185,14 @@ void Simulation::RestoreState(ByteReader& in) {
   for (auto& h : wall_history_) {
     h = in.GetVector<Vec3>();
     if (h.size() != n) throw std::runtime_error("engine state has another particle count");
+  }
+  if (model_history_size_ > 0) {
+    for (auto& h : wall_model_history_) {
+      h = in.GetVector<Vec3>();
+      if (h.size() != n * model_history_size_) {
+        throw std::runtime_error("engine state has another contact model history");
+      }
+    }
   }
   neighbors_.RestoreState(in, particles_.radius);
   SplitRows();

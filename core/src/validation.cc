@@ -77,6 +77,7 @@ std::vector<Violation> ValidateFreeScene(const FreeSceneSpec& s, const std::stri
     c.Range(f + ".density", m.density, 0.0, 1e5, true, "> 0 and <= 1e5 kg/m^3");
     c.Range(f + ".friction", m.friction, 0.0, 10.0, false, ">= 0 and <= 10");
     c.Range(f + ".restitution", m.restitution, 0.01, 1.0, false, ">= 0.01 and <= 1");
+    c.Range(f + ".rolling_friction", m.rolling_friction, 0.0, 1.0, false, ">= 0 and <= 1");
   }
 
   std::size_t total = s.particles.size();
@@ -278,6 +279,7 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string
   c.Range("material.density", m.density, 1.0, 1e5, false, "kg/m^3");
   c.Range("material.friction", m.friction, 0.0, 10.0, false, "");
   c.Range("material.restitution", m.restitution, 0.01, 1.0, false, "");
+  c.Range("material.rolling_friction", m.rolling_friction, 0.0, 1.0, false, "");
   if (s.wall_friction >= 0.0 || !std::isfinite(s.wall_friction)) {
     c.Range("wall_friction", s.wall_friction, 0.0, 10.0, false, "", "unset: the material's");
   }

@@ -70,8 +70,7 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
         force = f.force;
         if (rotation_) torque_out[i] += Cross(f.tangential, wc.normal) * ai;
         sink.sliding += f.sliding ? 1 : 0;
-        // dF/d(delta) of the Hertz spring: 2 E* sqrt(R delta).
-        stiffness += 2.0 * params.effective_youngs * std::sqrt(ri * wc.overlap);
+        stiffness += HertzTangentStiffness(params.effective_youngs, ri, wc.overlap);
         ++contacts;
         const double ratio = wc.overlap / ri;
         if (ratio > sink.max_overlap_ratio) {

@@ -20,6 +20,7 @@ set(CORE_TESTS
   integrator_test
   core_region_test
   snapshot_test
+  rolling_resistance_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)

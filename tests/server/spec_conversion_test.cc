@@ -42,6 +42,7 @@ v1::FreeScene EveryFieldSet() {
   m->set_density(2500.0);
   m->set_friction(0.31);
   m->set_restitution(0.9);
+  m->set_rolling_friction(0.05);
 
   v1::Particle* p = s.add_particles();
   p->set_radius(1e-3);
@@ -157,6 +158,7 @@ TEST(FromProtoTest, EveryFieldReachesCore) {
   EXPECT_DOUBLE_EQ(m.density, 2500.0);
   EXPECT_DOUBLE_EQ(m.friction, 0.31);
   EXPECT_DOUBLE_EQ(m.restitution, 0.9);
+  EXPECT_DOUBLE_EQ(m.rolling_friction, 0.05);
 
   ASSERT_EQ(s.particles.size(), 1u);
   const core::ParticleSpec& p = s.particles[0];
@@ -436,6 +438,7 @@ v1::GyratoryScene EveryGyratoryFieldSet() {
   m->set_density(2500.0);
   m->set_friction(0.31);
   m->set_restitution(0.9);
+  m->set_rolling_friction(0.05);
   g.set_wall_friction(0.4);
   g.set_particle_count(777);
   g.set_fill_height_mm(45.0);
@@ -506,6 +509,7 @@ TEST(GyratoryFromProtoTest, EveryFieldReachesCoreInSIUnits) {
   EXPECT_DOUBLE_EQ(s.material.density, 2500.0);
   EXPECT_DOUBLE_EQ(s.material.friction, 0.31);
   EXPECT_DOUBLE_EQ(s.material.restitution, 0.9);
+  EXPECT_DOUBLE_EQ(s.material.rolling_friction, 0.05);
   EXPECT_DOUBLE_EQ(s.wall_friction, 0.4);
   EXPECT_EQ(s.particle_count, 777);
   EXPECT_DOUBLE_EQ(s.fill_height, 0.045);  // mm -> m
@@ -698,6 +702,7 @@ TEST(ValidateGyratorySceneTest, NamesEveryFieldAsTheJsonDoesInItsUnits) {
   g.set_lubrication_cutoff_min_d(0.2);
   g.set_stiffness_scale(0.0);
   g.mutable_material()->set_restitution(2.0);
+  g.mutable_material()->set_rolling_friction(-0.1);
   g.add_histogram_times(-1.0);
   g.mutable_guards()->set_check_interval(0);
   const std::vector<core::Violation> violations = ValidateGyratoryScene(g);
@@ -724,6 +729,8 @@ TEST(ValidateGyratorySceneTest, NamesEveryFieldAsTheJsonDoesInItsUnits) {
   EXPECT_THAT(FindViolation(violations, "gyratory.lubrication_cutoff_max_d"), HasSubstr("0.2"));
   EXPECT_THAT(FindViolation(violations, "gyratory.stiffness_scale"), HasSubstr("= 0: "));
   EXPECT_THAT(FindViolation(violations, "gyratory.material.restitution"), HasSubstr("= 2: "));
+  EXPECT_THAT(FindViolation(violations, "gyratory.material.rolling_friction"),
+              HasSubstr("= -0.1: allowed >= 0 and <= 1"));
   EXPECT_THAT(FindViolation(violations, "gyratory.histogram_times[0]"), HasSubstr("= -1: "));
   EXPECT_THAT(FindViolation(violations, "gyratory.guards.check_interval"), HasSubstr("= 0: "));
   // No stop criterion set either.

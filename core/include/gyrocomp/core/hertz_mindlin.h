@@ -49,6 +49,14 @@ inline constexpr double kHertzDampingPrefactor = 1.8257418583505538;
 
 #include "gyrocomp/core/hertz_mindlin_law.inc"
 
+// The spring's tangent stiffness dF/d(delta) = 2 E* sqrt(R* delta), as the
+// law has it (the servo and the contact models read it).
+inline double HertzTangentStiffness(double effective_youngs, double effective_radius,
+                                    double overlap) {
+  return hertz_mindlin_law::TangentStiffness<DoubleArithmetic>(
+      effective_youngs, std::sqrt(effective_radius * overlap));
+}
+
 // Computes the contact force on i and advances the tangential displacement
 // history by one step (hertz_mindlin_law.inc's Force in double): the
 // history is rotated into the current tangent plane (keeping its length),

@@ -68,6 +68,14 @@ struct Output {
   typename A::Mask sliding;  // at the Coulomb limit, with friction
 };
 
+// dF/d(delta) of the Hertz spring, 2 E* sqrt(R* delta), from E* and
+// sqrt(R* delta) (hertz_mindlin.h's HertzTangentStiffness in double).
+template <class A>
+[[gnu::always_inline]] inline Number<A> TangentStiffness(const Number<A>& youngs,
+                                                         const Number<A>& sqrt_rd) {
+  return A::Times(A::Times(A::Constant(2.0), youngs), sqrt_rd);
+}
+
 // The force on i, and the tangential history `h` advanced by the step:
 // rotated into the current tangent plane at its length, incremented by the
 // slip's tangential part, and shortened at the Coulomb limit so that the
@@ -83,7 +91,7 @@ template <class A>
 
   // Normal: Hertz spring plus damping against the overlap rate, never attractive.
   const N vn = Dot<A>(c.rel, n);  // < 0 while approaching
-  const N sn = A::Times(A::Times(A::Constant(2.0), p.youngs), sqrt_rd);
+  const N sn = TangentStiffness<A>(p.youngs, sqrt_rd);
   const N kn_delta = A::Times(A::Times(A::Constant(2.0 / 3.0), sn), c.overlap);
   const N damping = A::Times(A::Constant(kHertzDampingPrefactor), p.damping);
   const N gamma_n = A::Times(damping, A::SquareRoot(A::Times(sn, c.mass)));

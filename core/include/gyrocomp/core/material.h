@@ -14,6 +14,9 @@ struct Material {
   double density = 2650.0;     // kg/m^3
   double friction = 0.2;       // Coulomb coefficient
   double restitution = 0.5;    // normal coefficient of restitution, in (0, 1]
+  // Rolling resistance coefficient mu_r (core/contact/rolling_resistance.h);
+  // 0: none, the default.
+  double rolling_friction = 0.0;
 };
 
 // Effective Young's modulus E* of a pair: 1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j.
@@ -31,5 +34,6 @@ double ShearModulus(const Material& m);
 // two restitution and friction coefficients (equal materials: the value itself).
 double PairRestitution(const Material& a, const Material& b);
 double PairFriction(const Material& a, const Material& b);
+double PairRollingFriction(const Material& a, const Material& b);
 
 }  // namespace gyrocomp::core

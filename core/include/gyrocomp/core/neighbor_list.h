@@ -50,6 +50,16 @@ class NeighborList {
   // Tangential displacement of each pair, as seen by the row particle i.
   std::vector<Vec3>& history() { return history_; }
   const std::vector<Vec3>& history() const { return history_; }
+  // The contact models' histories (core/contact/contact_model.h): `channels`
+  // more arrays of one Vec3 per entry, zero at first, carried across builds
+  // like the tangential one (and negated, seen from the other particle).
+  // Set before the first build; the state saves them.
+  void set_extra_history(std::size_t channels);
+  std::size_t extra_history_channels() const { return extra_history_.size(); }
+  std::vector<Vec3>& extra_history(std::size_t channel) { return extra_history_[channel]; }
+  const std::vector<Vec3>& extra_history(std::size_t channel) const {
+    return extra_history_[channel];
+  }
   // The particles' positions at the build (the rebuild test's reference).
   const std::vector<Vec3>& reference_positions() const { return reference_positions_; }
 
@@ -63,11 +73,14 @@ class NeighborList {
 
   // The history of pair (i, j) as seen by i, or zero if not listed or not touching.
   Vec3 HistoryOf(std::size_t i, std::size_t j) const;
+  // The same of a contact model's history.
+  Vec3 ExtraHistoryOf(std::size_t channel, std::size_t i, std::size_t j) const;
 
  private:
   // Moves each row's sure pairs (judged at positions x) to its end, in
   // their order, with their histories where the list has them.
   void PartitionRows(const std::vector<Vec3>& x, const std::vector<double>& radius);
+  Vec3 HistoryOf(const std::vector<Vec3>& history, std::size_t i, std::size_t j) const;
 
   double skin_;
   double extra_range_;
@@ -76,6 +89,7 @@ class NeighborList {
   std::vector<std::uint32_t> partners_;
   std::vector<std::uint32_t> sure_begin_;
   std::vector<Vec3> history_;
+  std::vector<std::vector<Vec3>> extra_history_;
   std::vector<Vec3> reference_positions_;
 };
 

@@ -28,6 +28,7 @@
 namespace gyrocomp::core {
 
 struct KernelParticles;  // the vector kernels' view of the particles (core/src)
+class ContactModel;      // contact models beyond the base law (core/contact)
 
 // Every tunable of the engine, with its default.
 struct EngineConfig {
@@ -60,6 +61,9 @@ struct EngineConfig {
 class Simulation {
  public:
   Simulation(std::vector<Material> materials, EngineConfig config);
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
 
   // Set-up: add particles and walls, then call Initialize() once.
   std::size_t AddParticle(std::int64_t id, double radius, int material, const Vec3& position,
@@ -122,6 +126,14 @@ class Simulation {
   const HertzMindlinParams& WallParams(int material, std::size_t wall) const;
   // Tangential history of particle i against wall w.
   const Vec3& WallHistory(std::size_t wall, std::size_t i) const { return wall_history_[wall][i]; }
+  // The contact models that run (contact/contact_model.h; those the
+  // materials switch on), their history per contact in Vec3s, and the
+  // history of particle i against wall w (model_history_size() Vec3s).
+  std::size_t contact_model_count() const { return contact_models_.size(); }
+  std::size_t model_history_size() const { return model_history_size_; }
+  const Vec3* WallModelHistory(std::size_t wall, std::size_t i) const {
+    return &wall_model_history_[wall][i * model_history_size_];
+  }
 
   // The full dynamic state (particles, walls, neighbour list and contact
   // histories, clock, guards): a Simulation built the same way and restored
@@ -225,6 +237,8 @@ class Simulation {
   void FinishForcePass();
   void ServoHalfKick();
   void MoveWalls();
+  // The contact models' forces, after the base law's (contact_model_pass.cc).
+  void ApplyContactModels();
 
   std::vector<Material> materials_;
   EngineConfig config_;
@@ -234,6 +248,9 @@ class Simulation {
   std::vector<HertzMindlinParams> pair_params_;               // [mi * nmat + mj]
   std::vector<std::vector<HertzMindlinParams>> wall_params_;  // [wall][material]
   std::vector<std::vector<Vec3>> wall_history_;               // [wall][particle]
+  std::vector<std::unique_ptr<ContactModel>> contact_models_;
+  std::size_t model_history_size_ = 0;  // Vec3s per contact, all models
+  std::vector<std::vector<Vec3>> wall_model_history_;  // [wall][particle * size + h]
   // Per wall, the particles near it (wall_candidates.h): rebuilt with the
   // neighbour list and whenever the wall has moved half a skin since.
   std::vector<WallCandidates> wall_candidates_;
