@@ -31,7 +31,7 @@ void Simulation::ApplyContactModels() {
   const std::vector<std::uint32_t>& partners = neighbors_.partners();
   std::vector<Vec3> scratch(model_history_size_);
 
-  // The model's history of entry k gathered into `scratch`, and back.
+  // The models' histories of entry k gathered into `scratch`, and back.
   auto run_pair = [&](std::size_t k, const ModelContact& c, int mi, int mj) {
     ModelLoad total;
     std::size_t channel = 0;
@@ -88,12 +88,12 @@ void Simulation::ApplyContactModels() {
 
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
+    std::vector<Vec3>* history = &wall_model_history_[w * model_history_size_];
     for (const std::uint32_t i : wall_candidates_[w].particles) {
-      Vec3* history = &wall_model_history_[w][i * model_history_size_];
       const double ri = p.radius[i];
       const WallContact wc = SphereWallContact(wall, p.position[i], ri);
       if (wc.overlap <= 0.0) {
-        for (std::size_t h = 0; h < model_history_size_; ++h) history[h] = {};
+        for (std::size_t h = 0; h < model_history_size_; ++h) history[h][i] = {};
         continue;
       }
       const double ai = ri - wc.overlap;
@@ -115,10 +115,13 @@ void Simulation::ApplyContactModels() {
       ModelLoad total;
       std::size_t channel = 0;
       for (const auto& model : contact_models_) {
-        const ModelLoad load = model->WallLoad(c, p.material[i], w, history + channel);
+        const std::size_t size = model->history_size();
+        for (std::size_t h = 0; h < size; ++h) scratch[h] = history[channel + h][i];
+        const ModelLoad load = model->WallLoad(c, p.material[i], w, scratch.data());
+        for (std::size_t h = 0; h < size; ++h) history[channel + h][i] = scratch[h];
         total.force += load.force;
         total.torque_i += load.torque_i;
-        channel += model->history_size();
+        channel += size;
       }
       p.force[i] += total.force;
       p.torque[i] += total.torque_i;

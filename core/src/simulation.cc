@@ -102,8 +102,8 @@ void Simulation::Initialize() {
   neighbors_.set_extra_history(model_history_size_);
   if (config_.threads > 1) team_ = std::make_unique<ThreadTeam>(config_.threads);
   wall_history_.assign(walls_.size(), std::vector<Vec3>(particles_.size()));
-  wall_model_history_.assign(walls_.size(),
-                             std::vector<Vec3>(particles_.size() * model_history_size_));
+  wall_model_history_.assign(walls_.size() * model_history_size_,
+                             std::vector<Vec3>(particles_.size()));
 
   for (Wall& w : walls_) UpdateCylinderMotion(w, time_);
   initialized_ = true;
@@ -197,6 +197,7 @@ void Simulation::RebuildNeighbors() {
   const std::vector<std::size_t> order = neighbors_.Build(particles_);
   ++list_epoch_;
   for (auto& history : wall_history_) ApplyOrder(history, order);
+  for (auto& history : wall_model_history_) ApplyOrder(history, order);
   SplitRows();
   RebuildWallCandidates();
 }

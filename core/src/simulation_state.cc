@@ -189,7 +189,7 @@ void Simulation::RestoreState(ByteReader& in) {
   if (model_history_size_ > 0) {
     for (auto& h : wall_model_history_) {
       h = in.GetVector<Vec3>();
-      if (h.size() != n * model_history_size_) {
+      if (h.size() != n) {
         throw std::runtime_error("engine state has another contact model history");
       }
     }

@@ -279,6 +279,45 @@ TEST(RollingResistance, TheHistorySurvivesRebuildsAndReordering) {
   EXPECT_NEAR(tn.y / tw.y, 1.0, 1e-9);
 }
 
+// A wall contact's history follows its particle when a rebuild reorders the
+// particles: a sphere held against a wall by gravity, turning, while another
+// passes it in the cells' order; rebuilt every step or hardly ever, the
+// turning sphere's torque agrees to rounding.
+TEST(RollingResistance, AWallContactsHistoryFollowsItsParticle) {
+  auto run = [](double skin) {
+    Material m{"m", 1e7, 0.25, 2650.0, 0.0, 0.6};
+    m.rolling_friction = 0.3;
+    EngineConfig config;
+    config.time_step = 1e-6;
+    config.skin = skin;
+    config.gravity = {-9.81, 0, 0};
+    auto sim = std::make_unique<Simulation>(std::vector<Material>{m}, config);
+    sim->AddWall(MakePlane({0, 0, 0}, {1, 0, 0}, 0, 0.0));
+    // At its static overlap (m g / k_n)^(2/3), so that it stays in contact.
+    const double mass = 2650.0 * 4.0 / 3.0 * std::acos(-1.0) * 1e-9;
+    const double k_n = 4.0 / 3.0 * 1e7 / (2.0 * (1.0 - 0.25 * 0.25)) * std::sqrt(1e-3);
+    const double delta = std::pow(mass * 9.81 / k_n, 2.0 / 3.0);
+    sim->AddParticle(0, 1e-3, 0, {1e-3 - delta, 0, 0}, {}, {0, 20.0, 0});
+    // It passes below the first, and ahead of it in the cells' order.
+    sim->AddParticle(1, 1e-3, 0, {6e-3, 3e-3, 2e-3}, {0, 0, -1.0});
+    sim->Initialize();
+    const std::size_t first = *sim->IndexOf(0);
+    for (int step = 0; step < 6000; ++step) sim->Step();
+    return std::make_pair(std::move(sim), first);
+  };
+  auto [wide, wide_first] = run(20e-3);
+  auto [narrow, narrow_first] = run(1e-9);
+  EXPECT_NE(*narrow->IndexOf(0), narrow_first) << "the particles were not reordered";
+  EXPECT_LE(wide->neighbor_list().build_count(), 2u);
+  EXPECT_GT(narrow->neighbor_list().build_count(), 5000u);
+  const Vec3 tw = wide->particles().torque[*wide->IndexOf(0)];
+  const Vec3 tn = narrow->particles().torque[*narrow->IndexOf(0)];
+  ASSERT_GT(std::abs(tw.y), 0.0);
+  EXPECT_NEAR(tn.y / tw.y, 1.0, 1e-9);
+  EXPECT_NEAR(Norm(wide->WallModelHistory(0, 0, *wide->IndexOf(0))),
+              Norm(narrow->WallModelHistory(0, 0, *narrow->IndexOf(0))), 1e-12);
+}
+
 TEST(RollingResistance, OffByDefault) {
   Material m;
   EXPECT_EQ(m.rolling_friction, 0.0);

@@ -128,11 +128,11 @@ class Simulation {
   const Vec3& WallHistory(std::size_t wall, std::size_t i) const { return wall_history_[wall][i]; }
   // The contact models that run (contact/contact_model.h; those the
   // materials switch on), their history per contact in Vec3s, and the
-  // history of particle i against wall w (model_history_size() Vec3s).
+  // history h (< model_history_size()) of particle i against wall w.
   std::size_t contact_model_count() const { return contact_models_.size(); }
   std::size_t model_history_size() const { return model_history_size_; }
-  const Vec3* WallModelHistory(std::size_t wall, std::size_t i) const {
-    return &wall_model_history_[wall][i * model_history_size_];
+  const Vec3& WallModelHistory(std::size_t wall, std::size_t h, std::size_t i) const {
+    return wall_model_history_[wall * model_history_size_ + h][i];
   }
 
   // The full dynamic state (particles, walls, neighbour list and contact
@@ -250,7 +250,7 @@ class Simulation {
   std::vector<std::vector<Vec3>> wall_history_;               // [wall][particle]
   std::vector<std::unique_ptr<ContactModel>> contact_models_;
   std::size_t model_history_size_ = 0;  // Vec3s per contact, all models
-  std::vector<std::vector<Vec3>> wall_model_history_;  // [wall][particle * size + h]
+  std::vector<std::vector<Vec3>> wall_model_history_;  // [wall * size + h][particle]
   // Per wall, the particles near it (wall_candidates.h): rebuilt with the
   // neighbour list and whenever the wall has moved half a skin since.
   std::vector<WallCandidates> wall_candidates_;
