@@ -1,41 +1,48 @@
 # The DEM engine. Depends on nothing outside the standard library (Eigen
 # arrives with the analysis module); no gRPC, protobuf or SQLite here.
 add_library(gyrocomp_core
-  src/material.cc
-  src/random.cc
-  src/particles.cc
-  src/restitution.cc
-  src/hertz_mindlin.cc
-  src/lubrication.cc
-  src/walls.cc
-  src/neighbor_list.cc
-  src/integrator.cc
-  src/timestep.cc
-  src/insertion.cc
-  src/simulation.cc
-  src/simulation_state.cc
-  src/thread_team.cc
-  src/pair_forces.cc
-  src/pair_forces_vector.cc
-  src/wall_candidates.cc
-  src/wall_forces.cc
-  src/guards.cc
-  src/observables.cc
-  src/free_scene.cc
-  src/validation.cc
-  src/force_histogram.cc
-  src/core_region.cc
-  src/gyratory_scene.cc
-  src/snapshot.cc
-  src/contact_model_pass.cc
+  # The engine: the step, its state and the force pass that drives the rest.
+  engine/simulation.cc
+  engine/simulation_state.cc
+  engine/pair_forces.cc
+  engine/contact_model_pass.cc
+  engine/particles.cc
+  engine/guards.cc
+  engine/random.cc
+  # Contact laws and models (Hertz-Mindlin, lubrication, rolling resistance).
+  contact/material.cc
+  contact/restitution.cc
+  contact/hertz_mindlin.cc
+  contact/lubrication.cc
   contact/contact_models.cc
   contact/rolling_resistance.cc
+  # The pair and wall laws in SIMD lanes.
+  kernels/pair_forces_vector.cc
+  walls/walls.cc
+  walls/wall_candidates.cc
+  walls/wall_forces.cc
+  neighbor/neighbor_list.cc
+  integrate/integrator.cc
+  integrate/timestep.cc
+  parallel/thread_team.cc
+  # Scenes built on the engine, and the checks of their specs.
+  scenes/insertion.cc
+  scenes/free_scene.cc
+  scenes/gyratory_scene.cc
+  scenes/validation.cc
+  # What is measured of a running engine.
+  measure/observables.cc
+  measure/force_histogram.cc
+  measure/core_region.cc
+  measure/snapshot.cc
 )
-# include/: the engine's interface; the folders (contact/) as "contact/...".
+# include/: the engine's interface. The folders' own headers, internal to
+# the engine, are included by their folder ("parallel/block_claims.h"); the
+# tests reach them the same way.
 target_include_directories(gyrocomp_core PUBLIC include ${CMAKE_CURRENT_SOURCE_DIR})
 # The vector pair loop must do each lane's arithmetic exactly as the scalar
 # loop does: no multiply-adds fused where AVX-512 would allow them.
-set_source_files_properties(src/pair_forces_vector.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(kernels/pair_forces_vector.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_compile_features(gyrocomp_core PUBLIC cxx_std_20)
 find_package(Threads REQUIRED)
 target_link_libraries(gyrocomp_core PUBLIC Threads::Threads)

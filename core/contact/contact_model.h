@@ -3,7 +3,7 @@
 // contact once a step, after the base law, with the base law's normal load,
 // keeps its own history per contact and adds force and torque. Adding a
 // model means a file in this folder, a line in MakeContactModels and its
-// spec field; the engine's pass (core/src/contact_model_pass.cc) is generic
+// spec field; the engine's pass (core/engine/contact_model_pass.cc) is generic
 // over them. Models run only where a material switches them on, so a run
 // without any keeps the base law's speed and bits.
 #pragma once

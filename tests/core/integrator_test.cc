@@ -1,7 +1,7 @@
 // The integrator's per-sphere passes (four spheres at a time with AVX2) give
 // the bits of the plain Vec3 formulas, for counts and ranges that leave a
 // tail of fewer than four, and touch nothing outside their range.
-#include "gyrocomp/core/integrator.h"
+#include "integrate/integrator.h"
 
 #include <gtest/gtest.h>
 

@@ -9,12 +9,12 @@
 #include <cstring>
 #include <thread>
 
-#include "gyrocomp/core/block_claims.h"
-#include "gyrocomp/core/fluid_load.h"
+#include "parallel/block_claims.h"
+#include "kernels/fluid_load.h"
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
 #include "gyrocomp/core/thread_team.h"
-#include "gyrocomp/core/zeroed_buffer.h"
+#include "parallel/zeroed_buffer.h"
 #include "scene_fixtures.h"
 
 namespace gyrocomp::core::testing {

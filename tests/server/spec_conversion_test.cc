@@ -735,7 +735,7 @@ TEST(ValidateGyratorySceneTest, NamesEveryFieldAsTheJsonDoesInItsUnits) {
   EXPECT_THAT(FindViolation(violations, "gyratory.guards.check_interval"), HasSubstr("= 0: "));
   // No stop criterion set either.
   EXPECT_THAT(FindViolation(violations, "gyratory.duration"), HasSubstr("= 0: "));
-  EXPECT_EQ(violations.size(), 12u) << core::FormatViolations(violations);
+  EXPECT_EQ(violations.size(), 13u) << core::FormatViolations(violations);
 }
 
 TEST(ValidateGyratorySceneTest, AMinimalSceneIsValid) {

@@ -1,7 +1,7 @@
 // The pair lubrication law (docs/physics.md section 3), written once over
 // its arithmetic `A`: the scalar loops' double (lubrication.h) and float
 // (lubrication_single.h), and the vector loops' lanes of either
-// (core/src/fluid_lanes*.inc). A names the number type A::N, its mask
+// (core/kernels/fluid_lanes*.inc). A names the number type A::N, its mask
 // A::Mask (a bool, or a lane mask) and the operations, each a single
 // rounding:
 //   Constant(double), Plus, Minus, Times, Over,

@@ -9,26 +9,26 @@
 #include <utility>
 #include <vector>
 
-#include "gyrocomp/core/block_claims.h"
 #include "gyrocomp/core/byte_stream.h"
-#include "gyrocomp/core/fluid_load.h"
 #include "gyrocomp/core/guards.h"
 #include "gyrocomp/core/hertz_mindlin.h"
-#include "gyrocomp/core/lane_records.h"
 #include "gyrocomp/core/lubrication.h"
 #include "gyrocomp/core/material.h"
 #include "gyrocomp/core/neighbor_list.h"
 #include "gyrocomp/core/particles.h"
-#include "gyrocomp/core/spill_targets.h"
 #include "gyrocomp/core/thread_team.h"
-#include "gyrocomp/core/wall_candidates.h"
 #include "gyrocomp/core/walls.h"
-#include "gyrocomp/core/zeroed_buffer.h"
 
 namespace gyrocomp::core {
 
-struct KernelParticles;  // the vector kernels' view of the particles (core/src)
+struct KernelParticles;  // the vector kernels' view of the particles (core/kernels)
 class ContactModel;      // contact models beyond the base law (core/contact)
+// The force pass's working state and its parts (core/engine/force_pass.h).
+struct ForcePass;
+struct ForceSink;
+struct WallLoad;
+struct FluidLoad;
+class BlockClaims;
 
 // Every tunable of the engine, with its default.
 struct EngineConfig {
@@ -110,12 +110,10 @@ class Simulation {
   // The pair work each team member has done in threaded passes, in whole
   // passes' worth (each block counts its share of the estimated work): the
   // members claim blocks as they go, so one on a slower core does less.
-  const std::vector<double>& pair_work_by_member() const { return member_work_; }
+  const std::vector<double>& pair_work_by_member() const;
   // How long each team member has waited so far (thread_team.h); empty
   // without a team.
-  std::vector<TeamWaits> team_waits() const {
-    return team_ ? team_->waits() : std::vector<TeamWaits>{};
-  }
+  std::vector<TeamWaits> team_waits() const;
   const std::vector<Material>& materials() const { return materials_; }
 
   // Index of the particle with stable id `id` (linear search; for tests and output).
@@ -153,44 +151,6 @@ class Simulation {
   std::int64_t sliding_contacts() const { return sliding_contacts_; }
 
  private:
-  // Where a force pass writes: the particles' own arrays and, threaded, one
-  // block of rows' buffers for the forces on later blocks' particles (added
-  // in block order after the pass, so the sum is deterministic).
-  struct ForceSink {
-    Vec3* force = nullptr;
-    Vec3* torque = nullptr;
-    // With lubrication, its forces apart (pair_kernel.h), zero at the start.
-    FluidLoad* fluid = nullptr;
-    SpillTargets spill;  // threaded: the block's buffers (zero at the start)
-    double max_overlap_ratio = 0.0;
-    std::int64_t max_overlap_particle = -1;
-    std::int64_t sliding = 0;
-    int block = 0;  // which block of rows (and open histories)
-  };
-  // One block of rows of a threaded pass: its rows [begin, end), and one
-  // past the last particle its pairs touch (the half list's partners come
-  // later in the cell order, so its buffers are written in [begin, reach)).
-  struct RowBlock {
-    std::size_t begin = 0, end = 0, reach = 0;
-    double work = 0.0;  // its share of the pass's estimated work
-  };
-  // The list entries of one block's rows whose tangential history may be
-  // non-zero (those in contact at the last pass), so that the vector loop
-  // clears the histories of opened pairs without reading every entry's.
-  // Valid while `epoch` is the list's: a rebuild or a restore renumbers the
-  // entries (and is the only time the blocks change). A cache line each:
-  // the members append to different blocks' at the same time.
-  struct alignas(64) OpenHistories {
-    std::uint64_t epoch = 0;
-    std::vector<std::uint32_t> entries, next;
-  };
-  struct WallLoad {
-    Vec3 load;
-    double normal_load = 0.0;
-    double contact_stiffness = 0.0;
-    int contacts = 0;
-  };
-
   void RebuildNeighbors();
   void RebuildWallCandidates();
   // Rebuilds the candidates of each wall that moved half a skin (or all of
@@ -251,42 +211,15 @@ class Simulation {
   std::vector<std::unique_ptr<ContactModel>> contact_models_;
   std::size_t model_history_size_ = 0;  // Vec3s per contact, all models
   std::vector<std::vector<Vec3>> wall_model_history_;  // [wall * size + h][particle]
-  // Per wall, the particles near it (wall_candidates.h): rebuilt with the
-  // neighbour list and whenever the wall has moved half a skin since.
-  std::vector<WallCandidates> wall_candidates_;
-  std::size_t wall_candidates_count_ = 0;  // particles when they were built
   // Velocities predicted to the end of the step (v + dt/2 F_old / m) for the
-  // dampers: the mid-step velocity would lag them by half a step, which
-  // shifts the restitution of strongly damped impacts by a few percent.
+  // dampers (the pass keeps them): the mid-step velocity would lag them by
+  // half a step, which shifts the restitution of strongly damped impacts by
+  // a few percent.
   bool predict_velocities_ = false;
-  std::vector<Vec3> predicted_velocity_;
-  std::vector<Vec3> predicted_angular_velocity_;
-  // The wet vector pass's packed copies of position and radius and of the
-  // damper velocities (lane_records.h), written at each pass's start.
-  bool lane_records_ = false;
-  ZeroedArray<LaneSite> lane_sites_;
-  ZeroedArray<LaneDamper> lane_dampers_;
-  // Threaded force pass: the team, the blocks of rows (cut by estimated
-  // work at each rebuild, a number that depends on the particle count only,
-  // so that any team size gives the same bits) and each block's buffers.
-  // The members claim blocks as they go (BlockClaims).
-  std::unique_ptr<ThreadTeam> team_;
-  std::vector<RowBlock> blocks_;
-  // Per block, its forces on later blocks' particles (contact, lubrication).
-  std::vector<ZeroedBuffer> block_force_, block_torque_;
-  std::vector<ZeroedArray<FluidLoad>> block_fluid_;
-  // Claims of each team run over the blocks: the integrator's first half
-  // (kick, drift), the start of the force pass, its pairs, its finish.
-  BlockClaims drift_claims_, start_claims_, pair_claims_, finish_claims_;
-  // Lubrication forces of a pass, added to the forces after it.
-  ZeroedArray<FluidLoad> fluid_;
-  std::vector<char> moved_;  // per member: a particle moved beyond half the skin
-  std::vector<double> member_work_;  // pair work done, per member
-  // The pass's results per sink (one, or one per block) and, threaded, the
-  // blocks' wall passes, kept to avoid allocating each step.
-  std::vector<ForceSink> sinks_, wall_sinks_;
-  std::vector<std::vector<WallLoad>> loads_;
-  std::vector<OpenHistories> open_histories_;  // per sink
+  // The force pass's working state (engine/force_pass.h): the predicted
+  // velocities and packed records the kernels read, the threaded pass's
+  // blocks, buffers and claims, each wall's candidates.
+  std::unique_ptr<ForcePass> pass_;
   std::uint64_t list_epoch_ = 1;  // changes whenever list entries are renumbered
   bool rotation_ = true;
   bool team_active_ = false;  // the list is long enough for the team (SplitRows)

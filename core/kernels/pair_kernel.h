@@ -19,11 +19,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "gyrocomp/core/fluid_load.h"
+#include "kernels/fluid_load.h"
 #include "gyrocomp/core/hertz_mindlin.h"
-#include "gyrocomp/core/lane_records.h"
+#include "kernels/lane_records.h"
 #include "gyrocomp/core/lubrication.h"
-#include "gyrocomp/core/spill_targets.h"
+#include "parallel/spill_targets.h"
 #include "gyrocomp/core/vec3.h"
 
 namespace gyrocomp::core {

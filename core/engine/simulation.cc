@@ -8,14 +8,18 @@
 #include <string>
 
 #include "contact/contact_model.h"
-#include "gyrocomp/core/integrator.h"
+#include "engine/force_pass.h"
+#include "integrate/integrator.h"
 #include "gyrocomp/core/observables.h"
 #include "gyrocomp/core/restitution.h"
 
 namespace gyrocomp::core {
 
 Simulation::Simulation(std::vector<Material> materials, EngineConfig config)
-    : materials_(std::move(materials)), config_(config), neighbors_(0.0, 0.0) {
+    : materials_(std::move(materials)),
+      config_(config),
+      neighbors_(0.0, 0.0),
+      pass_(std::make_unique<ForcePass>()) {
   if (materials_.empty()) throw std::invalid_argument("Simulation needs at least one material");
   if (config_.vector_lanes != 0 && config_.vector_lanes != 4 && config_.vector_lanes != 8) {
     throw std::invalid_argument("vector_lanes must be 0 (widest), 4 or 8, got " +
@@ -26,6 +30,12 @@ Simulation::Simulation(std::vector<Material> materials, EngineConfig config)
 Simulation::~Simulation() = default;
 Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+const std::vector<double>& Simulation::pair_work_by_member() const { return pass_->member_work; }
+
+std::vector<TeamWaits> Simulation::team_waits() const {
+  return pass_->team ? pass_->team->waits() : std::vector<TeamWaits>{};
+}
 
 std::size_t Simulation::AddParticle(std::int64_t id, double radius, int material,
                                     const Vec3& position, const Vec3& velocity,
@@ -100,7 +110,7 @@ void Simulation::Initialize() {
   const double extra = config_.lubrication.enabled() ? config_.lubrication.cutoff_max : 0.0;
   neighbors_ = NeighborList(config_.skin, extra);
   neighbors_.set_extra_history(model_history_size_);
-  if (config_.threads > 1) team_ = std::make_unique<ThreadTeam>(config_.threads);
+  if (config_.threads > 1) pass_->team = std::make_unique<ThreadTeam>(config_.threads);
   wall_history_.assign(walls_.size(), std::vector<Vec3>(particles_.size()));
   wall_model_history_.assign(walls_.size() * model_history_size_,
                              std::vector<Vec3>(particles_.size()));
@@ -144,11 +154,11 @@ void Simulation::SetLubrication(const LubricationParams& lubrication) {
 template <class Rows>
 void Simulation::ForMemberRows(BlockClaims& claims, int member, Rows&& rows) {
   const std::size_t n = particles_.size();
-  if (!blocks_.empty() && blocks_.back().end == n) {
-    claims.ForEach(member, [&](std::size_t b) { rows(blocks_[b].begin, blocks_[b].end); });
+  if (!pass_->blocks.empty() && pass_->blocks.back().end == n) {
+    claims.ForEach(member, [&](std::size_t b) { rows(pass_->blocks[b].begin, pass_->blocks[b].end); });
     return;
   }
-  const auto members = static_cast<std::size_t>(team_->size());
+  const auto members = static_cast<std::size_t>(pass_->team->size());
   const auto m = static_cast<std::size_t>(member);
   rows(n * m / members, n * (m + 1) / members);
 }
@@ -159,15 +169,15 @@ void Simulation::Step() {
   bool rebuild = false;
   if (team_active_) {
     // The members kick, drift and check the particles block by block.
-    moved_.assign(static_cast<std::size_t>(team_->size()), 0);
-    drift_claims_.Reset(blocks_.size(), team_->size());
-    team_->Run([&](int m) {
-      ForMemberRows(drift_claims_, m, [&](std::size_t begin, std::size_t end) {
-        if (KickAndDrift(begin, end)) moved_[m] = 1;
+    pass_->moved.assign(static_cast<std::size_t>(pass_->team->size()), 0);
+    pass_->drift_claims.Reset(pass_->blocks.size(), pass_->team->size());
+    pass_->team->Run([&](int m) {
+      ForMemberRows(pass_->drift_claims, m, [&](std::size_t begin, std::size_t end) {
+        if (KickAndDrift(begin, end)) pass_->moved[m] = 1;
       });
     });
     rebuild = neighbors_.CountChanged(particles_) ||
-              std::find(moved_.begin(), moved_.end(), 1) != moved_.end();
+              std::find(pass_->moved.begin(), pass_->moved.end(), 1) != pass_->moved.end();
   } else {
     rebuild = KickAndDrift(0, particles_.size()) || neighbors_.CountChanged(particles_);
   }
@@ -208,23 +218,23 @@ double Simulation::WallCandidateRange() const {
 }
 
 void Simulation::RebuildWallCandidates() {
-  wall_candidates_.clear();
+  pass_->wall_candidates.clear();
   for (const Wall& wall : walls_) {
-    wall_candidates_.push_back(FindWallCandidates(wall, particles_, WallCandidateRange()));
+    pass_->wall_candidates.push_back(FindWallCandidates(wall, particles_, WallCandidateRange()));
   }
-  wall_candidates_count_ = particles_.size();
+  pass_->wall_candidates_count = particles_.size();
 }
 
 void Simulation::RefreshWallCandidates() {
-  if (wall_candidates_.size() != walls_.size() || wall_candidates_count_ != particles_.size()) {
+  if (pass_->wall_candidates.size() != walls_.size() || pass_->wall_candidates_count != particles_.size()) {
     RebuildWallCandidates();
     return;
   }
   const double limit = 0.5 * neighbors_.skin();
   for (std::size_t w = 0; w < walls_.size(); ++w) {
-    const WallCandidates& c = wall_candidates_[w];
+    const WallCandidates& c = pass_->wall_candidates[w];
     if (WallDisplacementBound(walls_[w], c.reference, c.extent) > limit) {
-      wall_candidates_[w] = FindWallCandidates(walls_[w], particles_, WallCandidateRange());
+      pass_->wall_candidates[w] = FindWallCandidates(walls_[w], particles_, WallCandidateRange());
     }
   }
 }
@@ -251,10 +261,10 @@ std::size_t BlockCount(std::size_t n) {
 }  // namespace
 
 void Simulation::SplitRows() {
-  team_active_ = team_ && team_->size() > 1 &&
+  team_active_ = pass_->team && pass_->team->size() > 1 &&
                  neighbors_.pair_count() >=
-                     config_.min_pairs_per_thread * static_cast<std::size_t>(team_->size());
-  blocks_.clear();
+                     config_.min_pairs_per_thread * static_cast<std::size_t>(pass_->team->size());
+  pass_->blocks.clear();
   if (!team_active_) return;
   // Work is estimated per row: a listed pair costs a range test, a touching
   // one the contact law (about 13 range tests' time, measured), one within
@@ -296,11 +306,11 @@ void Simulation::SplitRows() {
     share[b] = static_cast<double>((count + 1) / 2 - std::min(b, count - 1 - b));
     total += share[b];
   }
-  blocks_.resize(count);
+  pass_->blocks.resize(count);
   std::size_t row = 0;
   double before = 0.0;
   for (std::size_t b = 0; b < count; ++b) {
-    blocks_[b].begin = row;
+    pass_->blocks[b].begin = row;
     before += share[b];
     if (b + 1 == count) {
       row = n;
@@ -308,9 +318,9 @@ void Simulation::SplitRows() {
       const double target = cost[n] * before / total;
       while (row < n && cost[row] < target) ++row;
     }
-    blocks_[b].end = row;
-    blocks_[b].reach = std::max(row, touched[row]);
-    blocks_[b].work = cost[n] > 0.0 ? (cost[row] - cost[blocks_[b].begin]) / cost[n] : 0.0;
+    pass_->blocks[b].end = row;
+    pass_->blocks[b].reach = std::max(row, touched[row]);
+    pass_->blocks[b].work = cost[n] > 0.0 ? (cost[row] - cost[pass_->blocks[b].begin]) / cost[n] : 0.0;
   }
 }
 
@@ -331,22 +341,22 @@ void Simulation::StartForcePass(std::size_t begin, std::size_t end) {
     const std::size_t to = std::min(end, from + kPassPiece);
     if (predict_velocities_) {
       // Still holding the previous step's forces here.
-      PredictVelocities(particles_, config_.time_step, rotation_, predicted_velocity_.data(),
-                        predicted_angular_velocity_.data(), from, to);
+      PredictVelocities(particles_, config_.time_step, rotation_, pass_->predicted_velocity.data(),
+                        pass_->predicted_angular_velocity.data(), from, to);
     }
     ResetForces(particles_, config_.gravity, from, to);
-    if (lane_records_) FillLaneRecords(from, to);
+    if (pass_->lane_records) FillLaneRecords(from, to);
   }
 }
 
 void Simulation::FillLaneRecords(std::size_t begin, std::size_t end) {
   const Vec3* x = particles_.position.data();
   const double* radius = particles_.radius.data();
-  const Vec3* v = predict_velocities_ ? predicted_velocity_.data() : particles_.velocity.data();
-  const Vec3* w = predict_velocities_ ? predicted_angular_velocity_.data()
+  const Vec3* v = predict_velocities_ ? pass_->predicted_velocity.data() : particles_.velocity.data();
+  const Vec3* w = predict_velocities_ ? pass_->predicted_angular_velocity.data()
                                       : particles_.angular_velocity.data();
-  LaneSite* __restrict site = lane_sites_.data();
-  LaneDamper* __restrict damper = lane_dampers_.data();
+  LaneSite* __restrict site = pass_->lane_sites.data();
+  LaneDamper* __restrict damper = pass_->lane_dampers.data();
   for (std::size_t i = begin; i < end; ++i) {
     site[i].x = x[i];
     site[i].radius = radius[i];
@@ -359,13 +369,13 @@ void Simulation::ComputeForces(bool then_kick) {
   const std::size_t n = particles_.size();
   RefreshWallCandidates();
   if (predict_velocities_) {
-    predicted_velocity_.resize(n);
-    predicted_angular_velocity_.resize(n);
+    pass_->predicted_velocity.resize(n);
+    pass_->predicted_angular_velocity.resize(n);
   }
-  lane_records_ = vector_kernel_ && config_.lubrication.enabled();
-  if (lane_records_) {
-    lane_sites_.Resize(n);
-    lane_dampers_.Resize(n);
+  pass_->lane_records = vector_kernel_ && config_.lubrication.enabled();
+  if (pass_->lane_records) {
+    pass_->lane_sites.Resize(n);
+    pass_->lane_dampers.Resize(n);
   }
   // The contact models come after every base force: the team then kicks
   // no particle early.
@@ -379,71 +389,71 @@ void Simulation::ComputeForces(bool then_kick) {
     return;
   }
   StartForcePass(0, n);
-  open_histories_.resize(1);
-  sinks_.assign(1, ForceSink{});
-  wall_sinks_.clear();
-  loads_.resize(1);
+  pass_->open_histories.resize(1);
+  pass_->sinks.assign(1, ForceSink{});
+  pass_->wall_sinks.clear();
+  pass_->loads.resize(1);
   PrepareBuffers(/*threaded=*/false);
-  ComputePairForces(0, n, sinks_[0]);
-  if (config_.lubrication.enabled()) AddAndClear(fluid_.data(), 0, n);
-  ComputeWallForces(0, n, sinks_[0], loads_[0]);
+  ComputePairForces(0, n, pass_->sinks[0]);
+  if (config_.lubrication.enabled()) AddAndClear(pass_->fluid.data(), 0, n);
+  ComputeWallForces(0, n, pass_->sinks[0], pass_->loads[0]);
   FinishForcePass();
   ApplyContactModels();
   if (then_kick) HalfKick(particles_, config_.time_step, rotation_);
 }
 
 void Simulation::ComputeForcesThreaded(bool then_kick) {
-  const int members = team_->size();
-  const std::size_t blocks = blocks_.size();
-  sinks_.assign(blocks, ForceSink{});
-  wall_sinks_.assign(blocks, ForceSink{});
-  loads_.resize(blocks);
-  open_histories_.resize(blocks);
+  const int members = pass_->team->size();
+  const std::size_t blocks = pass_->blocks.size();
+  pass_->sinks.assign(blocks, ForceSink{});
+  pass_->wall_sinks.assign(blocks, ForceSink{});
+  pass_->loads.resize(blocks);
+  pass_->open_histories.resize(blocks);
   PrepareBuffers(/*threaded=*/true);
-  start_claims_.Reset(blocks, members);
-  pair_claims_.Reset(blocks, members);
-  member_work_.resize(static_cast<std::size_t>(members), 0.0);
-  finish_claims_.Reset(blocks, members);
-  team_->Run([&](int m) {
-    ForMemberRows(start_claims_, m,
+  pass_->start_claims.Reset(blocks, members);
+  pass_->pair_claims.Reset(blocks, members);
+  pass_->member_work.resize(static_cast<std::size_t>(members), 0.0);
+  pass_->finish_claims.Reset(blocks, members);
+  pass_->team->Run([&](int m) {
+    ForMemberRows(pass_->start_claims, m,
                   [&](std::size_t begin, std::size_t end) { StartForcePass(begin, end); });
     // The blocks write their rows' forces directly, and read the predicted
     // velocities of any member's particles.
-    team_->Sync(m);
+    pass_->team->Sync(m);
     double work = 0.0;
-    pair_claims_.ForEach(m, [&](std::size_t b) {
-      ComputePairForces(blocks_[b].begin, blocks_[b].end, sinks_[b]);
-      work += blocks_[b].work;
+    pass_->pair_claims.ForEach(m, [&](std::size_t b) {
+      ComputePairForces(pass_->blocks[b].begin, pass_->blocks[b].end, pass_->sinks[b]);
+      work += pass_->blocks[b].work;
     });
-    member_work_[static_cast<std::size_t>(m)] += work;
-    team_->Sync(m);  // every pair force is in its place
-    finish_claims_.ForEach(m, [&](std::size_t b) { FinishBlock(b, then_kick); });
+    pass_->member_work[static_cast<std::size_t>(m)] += work;
+    pass_->team->Sync(m);  // every pair force is in its place
+    pass_->finish_claims.ForEach(m, [&](std::size_t b) { FinishBlock(b, then_kick); });
   });
   FinishForcePass();
 }
 
 void Simulation::FinishBlock(std::size_t b, bool then_kick) {
-  const std::size_t begin = blocks_[b].begin, end = blocks_[b].end;
+  const std::size_t begin = pass_->blocks[b].begin, end = pass_->blocks[b].end;
   // The earlier blocks' forces on these particles, in block order (no
   // later block's pair reaches back).
   auto add_earlier = [&](auto add) {
     for (std::size_t c = 0; c < b; ++c) {
-      const std::size_t to = std::min(end, blocks_[c].reach);
+      const std::size_t to = std::min(end, pass_->blocks[c].reach);
       if (begin < to) add(c, to);
     }
   };
   add_earlier([&](std::size_t c, std::size_t to) {
-    AddAndClear(block_force_[c].data(), block_torque_[c].data(), begin, to);
+    AddAndClear(pass_->block_force[c].data(), pass_->block_torque[c].data(), begin, to);
   });
   if (config_.lubrication.enabled()) {
-    AddAndClear(fluid_.data(), begin, end);
+    AddAndClear(pass_->fluid.data(), begin, end);
     add_earlier(
-        [&](std::size_t c, std::size_t to) { AddAndClear(block_fluid_[c].data(), begin, to); });
+        [&](std::size_t c, std::size_t to) { AddAndClear(pass_->block_fluid[c].data(), begin, to); });
   }
-  ForceSink& direct = wall_sinks_[b];
+  ForceSink& direct = pass_->wall_sinks[b];
   direct.force = particles_.force.data();
   direct.torque = particles_.torque.data();
-  ComputeWallForces(begin, end, direct, loads_[b]);
+  ComputeWallForces(begin, end, direct, pass_->loads[b]);
   // These particles have all their forces: kick them now rather than in
   // another team run.
   if (then_kick) HalfKick(particles_, config_.time_step, rotation_, begin, end);
@@ -483,27 +493,27 @@ void Simulation::PrepareBuffers(bool threaded) {
   const std::size_t n = particles_.size();
   const bool fluid = config_.lubrication.enabled();
   if (fluid) {
-    fluid_.Resize(n);  // zero: the last pass cleared what it wrote
+    pass_->fluid.Resize(n);  // zero: the last pass cleared what it wrote
   }
-  const std::size_t blocks = threaded ? sinks_.size() : 0;
-  block_force_.resize(blocks);
-  block_torque_.resize(blocks);
-  block_fluid_.resize(fluid ? blocks : 0);
-  for (std::size_t s = 0; s < sinks_.size(); ++s) {
-    ForceSink& sink = sinks_[s];
+  const std::size_t blocks = threaded ? pass_->sinks.size() : 0;
+  pass_->block_force.resize(blocks);
+  pass_->block_torque.resize(blocks);
+  pass_->block_fluid.resize(fluid ? blocks : 0);
+  for (std::size_t s = 0; s < pass_->sinks.size(); ++s) {
+    ForceSink& sink = pass_->sinks[s];
     sink.force = particles_.force.data();
     sink.torque = particles_.torque.data();
     sink.block = static_cast<int>(s);
-    if (fluid) sink.fluid = fluid_.data();
+    if (fluid) sink.fluid = pass_->fluid.data();
     if (!threaded) continue;
-    sink.spill.from = blocks_[s].end;
-    block_force_[s].Resize(n);
-    block_torque_[s].Resize(n);
-    sink.spill.force = block_force_[s].data();
-    sink.spill.torque = block_torque_[s].data();
+    sink.spill.from = pass_->blocks[s].end;
+    pass_->block_force[s].Resize(n);
+    pass_->block_torque[s].Resize(n);
+    sink.spill.force = pass_->block_force[s].data();
+    sink.spill.torque = pass_->block_torque[s].data();
     if (fluid) {
-      block_fluid_[s].Resize(n);
-      sink.spill.fluid = block_fluid_[s].data();
+      pass_->block_fluid[s].Resize(n);
+      sink.spill.fluid = pass_->block_fluid[s].data();
     }
   }
 }
@@ -512,7 +522,7 @@ void Simulation::FinishForcePass() {
   max_overlap_ratio_ = 0.0;
   max_overlap_particle_ = -1;
   sliding_contacts_ = 0;
-  for (const auto* list : {&sinks_, &wall_sinks_}) {
+  for (const auto* list : {&pass_->sinks, &pass_->wall_sinks}) {
     for (const ForceSink& s : *list) {
       if (s.max_overlap_ratio > max_overlap_ratio_) {
         max_overlap_ratio_ = s.max_overlap_ratio;
@@ -527,7 +537,7 @@ void Simulation::FinishForcePass() {
     wall.normal_load = 0.0;
     wall.contact_stiffness = 0.0;
     wall.contacts = 0;
-    for (const auto& block : loads_) {
+    for (const auto& block : pass_->loads) {
       wall.load += block[w].load;
       wall.normal_load += block[w].normal_load;
       wall.contact_stiffness += block[w].contact_stiffness;

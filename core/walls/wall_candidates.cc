@@ -1,4 +1,4 @@
-#include "gyrocomp/core/wall_candidates.h"
+#include "walls/wall_candidates.h"
 
 #include <algorithm>
 #include <cmath>

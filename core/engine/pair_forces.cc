@@ -3,7 +3,8 @@
 #include <cmath>
 
 #include "gyrocomp/core/simulation.h"
-#include "pair_kernel.h"
+#include "engine/force_pass.h"
+#include "kernels/pair_kernel.h"
 
 #include "gyrocomp/core/lubrication_single.h"
 
@@ -34,8 +35,8 @@ void Simulation::ComputePairForces(std::size_t row_begin, std::size_t row_end, F
   const double* __restrict inv_mass = p.inv_mass.data();
   const int* __restrict material = p.material.data();
   // Dampers see the velocities at the end of the step, springs the mid-step slip.
-  const Vec3* __restrict vd = predict ? predicted_velocity_.data() : v;
-  const Vec3* __restrict wd = predict ? predicted_angular_velocity_.data() : w;
+  const Vec3* __restrict vd = predict ? pass_->predicted_velocity.data() : v;
+  const Vec3* __restrict wd = predict ? pass_->predicted_angular_velocity.data() : w;
   Vec3* __restrict force = sink.force;
   Vec3* __restrict torque = sink.torque;
   FluidLoad* __restrict fluid_load = fluid ? sink.fluid : nullptr;
@@ -159,15 +160,15 @@ void Simulation::FillKernelParticles(KernelParticles& out) const {
   out.velocity = particles_.velocity.data();
   out.angular_velocity = particles_.angular_velocity.data();
   // Dampers see the velocities at the end of the step, springs the mid-step slip.
-  out.damper_velocity = predict_velocities_ ? predicted_velocity_.data() : out.velocity;
+  out.damper_velocity = predict_velocities_ ? pass_->predicted_velocity.data() : out.velocity;
   out.damper_angular_velocity =
-      predict_velocities_ ? predicted_angular_velocity_.data() : out.angular_velocity;
+      predict_velocities_ ? pass_->predicted_angular_velocity.data() : out.angular_velocity;
   out.radius = particles_.radius.data();
   out.inv_mass = particles_.inv_mass.data();
   out.material = particles_.material.data();
   out.id = particles_.id.data();
-  out.site = lane_records_ ? lane_sites_.data() : nullptr;
-  out.damper = lane_records_ ? lane_dampers_.data() : nullptr;
+  out.site = pass_->lane_records ? pass_->lane_sites.data() : nullptr;
+  out.damper = pass_->lane_records ? pass_->lane_dampers.data() : nullptr;
 }
 
 void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t row_end,
@@ -190,7 +191,7 @@ void Simulation::ComputePairForcesVectorized(std::size_t row_begin, std::size_t 
   in.rotation = rotation_;
   in.predict = predict_velocities_;
   in.lanes = vector_lanes_;
-  OpenHistories& open = open_histories_[static_cast<std::size_t>(sink.block)];
+  OpenHistories& open = pass_->open_histories[static_cast<std::size_t>(sink.block)];
   in.open_histories = &open.entries;
   in.next_open_histories = &open.next;
   in.open_histories_known = open.epoch == list_epoch_;

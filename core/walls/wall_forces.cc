@@ -6,7 +6,8 @@
 #include <cmath>
 
 #include "gyrocomp/core/simulation.h"
-#include "pair_kernel.h"
+#include "engine/force_pass.h"
+#include "kernels/pair_kernel.h"
 
 namespace gyrocomp::core {
 
@@ -17,9 +18,9 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
   const LubricationParams& lub = config_.lubrication;
   const bool fluid = lub.enabled() && lub.walls;
   // Dampers see the velocities at the end of the step, springs the mid-step slip.
-  const std::vector<Vec3>& vd = predict_velocities_ ? predicted_velocity_ : p.velocity;
+  const std::vector<Vec3>& vd = predict_velocities_ ? pass_->predicted_velocity : p.velocity;
   const std::vector<Vec3>& wd =
-      predict_velocities_ ? predicted_angular_velocity_ : p.angular_velocity;
+      predict_velocities_ ? pass_->predicted_angular_velocity : p.angular_velocity;
 
   Vec3* force_out = sink.force;
   Vec3* torque_out = sink.torque;
@@ -32,7 +33,7 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
     double stiffness = 0.0;
     int contacts = 0;
     // This pass's share of the wall's candidates, in index order as before.
-    const std::vector<std::uint32_t>& near = wall_candidates_[w].particles;
+    const std::vector<std::uint32_t>& near = pass_->wall_candidates[w].particles;
     const auto first = std::lower_bound(near.begin(), near.end(), begin);
     const auto last = std::lower_bound(first, near.end(), end);
     if (vector_kernel_ && !fluid) {
@@ -98,7 +99,7 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
   }
 }
 
-Simulation::WallLoad Simulation::VectorWallContacts(std::size_t w, const std::uint32_t* first,
+WallLoad Simulation::VectorWallContacts(std::size_t w, const std::uint32_t* first,
                                                     const std::uint32_t* last, ForceSink& sink) {
   Particles& p = particles_;
   const Wall& wall = walls_[w];

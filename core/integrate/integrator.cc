@@ -1,4 +1,4 @@
-#include "gyrocomp/core/integrator.h"
+#include "integrate/integrator.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define GYROCOMP_INTEGRATOR_AVX2 1

@@ -8,6 +8,7 @@
 
 #include "contact/contact_model.h"
 #include "gyrocomp/core/simulation.h"
+#include "engine/force_pass.h"
 
 namespace gyrocomp::core {
 
@@ -25,8 +26,8 @@ void Simulation::ApplyContactModels() {
   if (contact_models_.empty()) return;
   Particles& p = particles_;
   const double dt = config_.time_step;
-  const std::vector<Vec3>& vd = predict_velocities_ ? predicted_velocity_ : p.velocity;
-  const std::vector<Vec3>& wd = predict_velocities_ ? predicted_angular_velocity_ : p.angular_velocity;
+  const std::vector<Vec3>& vd = predict_velocities_ ? pass_->predicted_velocity : p.velocity;
+  const std::vector<Vec3>& wd = predict_velocities_ ? pass_->predicted_angular_velocity : p.angular_velocity;
   const std::vector<std::uint32_t>& offsets = neighbors_.offsets();
   const std::vector<std::uint32_t>& partners = neighbors_.partners();
   std::vector<Vec3> scratch(model_history_size_);
@@ -89,7 +90,7 @@ void Simulation::ApplyContactModels() {
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
     std::vector<Vec3>* history = &wall_model_history_[w * model_history_size_];
-    for (const std::uint32_t i : wall_candidates_[w].particles) {
+    for (const std::uint32_t i : pass_->wall_candidates[w].particles) {
       const double ri = p.radius[i];
       const WallContact wc = SphereWallContact(wall, p.position[i], ri);
       if (wc.overlap <= 0.0) {
