@@ -90,24 +90,32 @@ double ServoPressure(const Wall& wall) {
   return wall.normal_load / wall.servo->area;
 }
 
-void ServoHalfKick(Wall& w, double time, double half) {
-  if (!w.servo) return;
-  const ServoControl& s = *w.servo;
-  const double speed = Dot(w.velocity, w.normal);
-  const double damping = 2.0 * s.damping_ratio * std::sqrt(s.mass * w.contact_stiffness);
+ServoState ServoLaw(const ServoControl& s, const ServoState& now, double normal_load,
+                    double contact_stiffness, double time, double half) {
+  const double damping = 2.0 * s.damping_ratio * std::sqrt(s.mass * contact_stiffness);
   const double target = ServoTarget(s, time) * s.area;
-  const double error = target - w.normal_load;
-  const double force = error - damping * speed + w.servo_integral;
-  w.velocity = w.normal * (speed + half * force / s.mass);
+  const double error = target - normal_load;
+  const double force = error - damping * now.speed + now.integral;
+  ServoState next;
+  next.speed = now.speed + half * force / s.mass;
+  next.integral = now.integral;
   // Without a damper there is no bias to take back; during the ramp the
   // target moves anyway. Clamped to the target so that nothing winds it
   // up, and at most a tenth of the error a half step where a very large
   // damping ratio would make tau_i shorter than the step.
   if (damping > 0.0 && time >= s.ramp_start + s.ramp_time) {
     const double gain = std::min(0.1, half * damping / (kServoIntegralTime * s.mass));
-    w.servo_integral =
-        std::clamp(w.servo_integral + gain * error, -std::abs(target), std::abs(target));
+    next.integral = std::clamp(now.integral + gain * error, -std::abs(target), std::abs(target));
   }
+  return next;
+}
+
+void ServoHalfKick(Wall& w, double time, double half) {
+  if (!w.servo) return;
+  const ServoState next = ServoLaw(*w.servo, {Dot(w.velocity, w.normal), w.servo_integral},
+                                   w.normal_load, w.contact_stiffness, time, half);
+  w.velocity = w.normal * next.speed;
+  w.servo_integral = next.integral;
 }
 
 }  // namespace gyrocomp::core

@@ -56,6 +56,61 @@ Bed MakeBed(double pressure, std::uint64_t seed) {
   return bed;
 }
 
+// The law alone (ServoLaw), against M s'' = sigma A - F - c s' + I worked by hand.
+ServoControl Control() {
+  ServoControl s;
+  s.target_pressure = 1e4;  // 1 N on 1e-4 m^2
+  s.area = 1e-4;
+  s.mass = 0.5;
+  s.damping_ratio = 0.5;
+  return s;
+}
+
+TEST(ServoLaw, AFreePlateAcceleratesUnderTheTargetForce) {
+  const ServoState next = ServoLaw(Control(), {0.2, 0.0}, 0.0, 0.0, 1.0, 1e-3);
+  EXPECT_DOUBLE_EQ(next.speed, 0.2 + 1e-3 * 1.0 / 0.5);
+  EXPECT_EQ(next.integral, 0.0);  // no damper, no bias to take back
+}
+
+TEST(ServoLaw, ABalancedPlateIsDampedByTheContactsStiffness) {
+  const double k = 2e5, c = 2.0 * 0.5 * std::sqrt(0.5 * k);
+  const ServoState next = ServoLaw(Control(), {0.01, 0.0}, 1.0, k, 1.0, 1e-4);
+  EXPECT_NEAR(next.speed, 0.01 - 1e-4 * c * 0.01 / 0.5, 1e-15);
+  EXPECT_EQ(next.integral, 0.0);  // the load is on target
+}
+
+TEST(ServoLaw, TheIntegralTakesUpTheErrorAfterTheRampAndStopsAtTheTarget) {
+  ServoControl s = Control();
+  s.ramp_start = 0.0;
+  s.ramp_time = 0.5;
+  const double k = 2e5, c = 2.0 * 0.5 * std::sqrt(0.5 * k);
+  // During the ramp: the target grows linearly, the integral rests.
+  const ServoState ramping = ServoLaw(s, {0.0, 0.0}, 0.0, k, 0.25, 1e-4);
+  EXPECT_DOUBLE_EQ(ramping.speed, 1e-4 * 0.5 / 0.5);
+  EXPECT_EQ(ramping.integral, 0.0);
+  // After it: a load 0.2 N short adds gain x 0.2 N, gain = dt/2 c / (3 M).
+  const ServoState after = ServoLaw(s, {0.0, 0.0}, 0.8, k, 1.0, 1e-4);
+  EXPECT_NEAR(after.integral, 1e-4 * c / (kServoIntegralTime * 0.5) * 0.2, 1e-15);
+  // Clamped at the target force however long the error lasts.
+  ServoState wound{0.0, 0.99};
+  for (int i = 0; i < 1000; ++i) wound = ServoLaw(s, {0.0, wound.integral}, 0.0, k, 1.0, 1e-4);
+  EXPECT_EQ(wound.integral, 1.0);
+}
+
+TEST(ServoLaw, TheWallsKickIsTheLawAlongItsNormal) {
+  Wall w = MakePlane({0, 0, 1}, {0, 0, -1}, 0, 0.3);
+  w.servo = Control();
+  w.velocity = {0, 0, -0.3};  // 0.3 m/s along the normal
+  w.normal_load = 0.4;
+  w.contact_stiffness = 1e5;
+  w.servo_integral = 0.05;
+  const ServoState expected = ServoLaw(*w.servo, {0.3, 0.05}, 0.4, 1e5, 2.0, 1e-4);
+  ServoHalfKick(w, 2.0, 1e-4);
+  EXPECT_EQ(w.velocity.z, -expected.speed);
+  EXPECT_EQ(w.velocity.x, 0.0);
+  EXPECT_EQ(w.servo_integral, expected.integral);
+}
+
 TEST(ServoPlate, HoldsTargetPressureOnAStaticPacking) {
   for (double pressure : {2e3, 2e4}) {
     Bed bed = MakeBed(pressure, 7);

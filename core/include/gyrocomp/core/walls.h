@@ -170,10 +170,19 @@ inline WallContact SphereWallContact(const Wall& wall, const Vec3& centre, doubl
 // Pressure the particles exert on a servo plate: normal load / area.
 double ServoPressure(const Wall& wall);
 
-// The servo law's half kick of a stress-controlled wall at `time` (the
-// plate's velocity by half a step of M s'' above, then the integral term),
-// from its normal load and contact stiffness summed over the last force
-// pass. Nothing for a wall without a servo.
+// The servo law as a pure function: the plate's speed along its normal and
+// the integral term I after half a step of M s'' above at `time`, from the
+// load the particles push the plate with and their summed contact stiffness.
+struct ServoState {
+  double speed = 0.0;     // s', m/s (along the plate's normal)
+  double integral = 0.0;  // I, N
+};
+ServoState ServoLaw(const ServoControl& s, const ServoState& now, double normal_load,
+                    double contact_stiffness, double time, double half_step);
+
+// ServoLaw on a stress-controlled wall, from its normal load and contact
+// stiffness summed over the last force pass. Nothing for a wall without a
+// servo.
 void ServoHalfKick(Wall& wall, double time, double half_step);
 
 }  // namespace gyrocomp::core
