@@ -19,6 +19,7 @@ add_library(gyrocomp_core
   # The pair and wall laws in SIMD lanes.
   kernels/pair_forces_vector.cc
   walls/walls.cc
+  walls/wall_system.cc
   walls/wall_candidates.cc
   walls/wall_forces.cc
   neighbor/neighbor_list.cc

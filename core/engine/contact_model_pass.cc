@@ -88,8 +88,8 @@ void Simulation::ApplyContactModels() {
   }
 
   for (std::size_t w = 0; w < walls_.size(); ++w) {
-    Wall& wall = walls_[w];
-    std::vector<Vec3>* history = &wall_model_history_[w * model_history_size_];
+    Wall& wall = walls_.walls()[w];
+    std::vector<Vec3>* history = &walls_.model_history(w, 0);
     for (const std::uint32_t i : pass_->wall_candidates[w].particles) {
       const double ri = p.radius[i];
       const WallContact wc = SphereWallContact(wall, p.position[i], ri);
@@ -109,7 +109,7 @@ void Simulation::ApplyContactModels() {
       c.normal = wc.normal;
       c.overlap = wc.overlap;
       c.effective_radius = ri;
-      c.normal_force = BaseNormalForce(s, params, wall_history_[w][i]);
+      c.normal_force = BaseNormalForce(s, params, walls_.history(w)[i]);
       c.normal_stiffness = HertzTangentStiffness(params.effective_youngs, ri, wc.overlap);
       c.relative_spin = p.angular_velocity[i] - wall.angular_velocity;
       c.time_step = dt;

@@ -13,6 +13,7 @@
 
 #include "gyrocomp/core/thread_team.h"
 #include "gyrocomp/core/vec3.h"
+#include "gyrocomp/core/wall_system.h"
 #include "kernels/fluid_load.h"
 #include "kernels/lane_records.h"
 #include "parallel/block_claims.h"
@@ -52,12 +53,6 @@ struct RowBlock {
 struct alignas(64) OpenHistories {
   std::uint64_t epoch = 0;
   std::vector<std::uint32_t> entries, next;
-};
-struct WallLoad {
-  Vec3 load;
-  double normal_load = 0.0;
-  double contact_stiffness = 0.0;
-  int contacts = 0;
 };
 
 struct ForcePass {

@@ -49,7 +49,7 @@ std::optional<GuardTrip> Simulation::CheckGuards() {
       return Trip(*this, "non_finite", NAN, 0.0, p.id[i], "a non-finite position, velocity or force");
     }
   }
-  for (const Wall& w : walls_) {
+  for (const Wall& w : walls_.walls()) {
     if (!IsFinite(w.point) || !IsFinite(w.velocity)) {
       return Trip(*this, "non_finite", NAN, 0.0, -1, "a non-finite wall position or velocity");
     }

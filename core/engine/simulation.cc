@@ -45,16 +45,10 @@ std::size_t Simulation::AddParticle(std::int64_t id, double radius, int material
 }
 
 std::size_t Simulation::AddWall(const Wall& wall) {
-  walls_.push_back(wall);
-  return walls_.size() - 1;
+  return walls_.Add(wall);
 }
 
-bool Simulation::driven() const {
-  for (const Wall& w : walls_) {
-    if (w.servo || w.rotation || w.gyration || SquaredNorm(w.velocity) > 0.0) return true;
-  }
-  return false;
-}
+bool Simulation::driven() const { return walls_.driven(); }
 
 void Simulation::Initialize() {
   // Contact constants, with one damping calibration per distinct restitution.
@@ -76,29 +70,15 @@ void Simulation::Initialize() {
       any_friction |= pair_params_[a * nm + b].friction > 0.0;
     }
   }
-  wall_params_.assign(walls_.size(), {});
-  for (std::size_t w = 0; w < walls_.size(); ++w) {
-    const Material& mw = materials_.at(static_cast<std::size_t>(walls_[w].material));
-    const bool rigid = walls_[w].rigid;
-    for (std::size_t a = 0; a < nm; ++a) {
-      const Material& ma = materials_[a];
-      wall_params_[w].push_back(
-          {rigid ? EffectiveYoungsModulusOnRigid(ma) : EffectiveYoungsModulus(ma, mw),
-           rigid ? EffectiveShearModulusOnRigid(ma) : EffectiveShearModulus(ma, mw),
-           damping(PairRestitution(ma, mw)), walls_[w].friction});
-    }
-    any_friction |= walls_[w].friction > 0.0;
-  }
-  contact_models_ = MakeContactModels(materials_, walls_);
+  contact_models_ = MakeContactModels(materials_, walls_.walls());
   model_history_size_ = 0;
   for (const auto& model : contact_models_) model_history_size_ += model->history_size();
+  walls_.Initialize(materials_, particles_.size(), model_history_size_, damping);
+  any_friction |= walls_.any_friction();
   // Without friction, fluid or a contact model nothing produces a torque: skip rotation.
   rotation_ = any_friction || config_.lubrication.enabled() || !contact_models_.empty();
-  bool any_damping = config_.lubrication.enabled();
+  bool any_damping = config_.lubrication.enabled() || walls_.any_damping();
   for (const auto& q : pair_params_) any_damping |= q.damping_factor > 0.0;
-  for (const auto& wall : wall_params_) {
-    for (const auto& q : wall) any_damping |= q.damping_factor > 0.0;
-  }
   predict_velocities_ = any_damping;
   vector_kernel_ = config_.vector_kernel && VectorKernelAvailable();
   const int widest = WidestVectorLanes();
@@ -111,11 +91,7 @@ void Simulation::Initialize() {
   neighbors_ = NeighborList(config_.skin, extra);
   neighbors_.set_extra_history(model_history_size_);
   if (config_.threads > 1) pass_->team = std::make_unique<ThreadTeam>(config_.threads);
-  wall_history_.assign(walls_.size(), std::vector<Vec3>(particles_.size()));
-  wall_model_history_.assign(walls_.size() * model_history_size_,
-                             std::vector<Vec3>(particles_.size()));
-
-  for (Wall& w : walls_) UpdateCylinderMotion(w, time_);
+  walls_.UpdateMotion(time_);
   initialized_ = true;
   RebuildNeighbors();
   ComputeForces();
@@ -206,8 +182,7 @@ std::optional<GuardTrip> Simulation::RunUntil(double end_time) {
 void Simulation::RebuildNeighbors() {
   const std::vector<std::size_t> order = neighbors_.Build(particles_);
   ++list_epoch_;
-  for (auto& history : wall_history_) ApplyOrder(history, order);
-  for (auto& history : wall_model_history_) ApplyOrder(history, order);
+  walls_.ApplyOrder(order);
   SplitRows();
   RebuildWallCandidates();
 }
@@ -219,7 +194,7 @@ double Simulation::WallCandidateRange() const {
 
 void Simulation::RebuildWallCandidates() {
   pass_->wall_candidates.clear();
-  for (const Wall& wall : walls_) {
+  for (const Wall& wall : walls_.walls()) {
     pass_->wall_candidates.push_back(FindWallCandidates(wall, particles_, WallCandidateRange()));
   }
   pass_->wall_candidates_count = particles_.size();
@@ -233,8 +208,9 @@ void Simulation::RefreshWallCandidates() {
   const double limit = 0.5 * neighbors_.skin();
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const WallCandidates& c = pass_->wall_candidates[w];
-    if (WallDisplacementBound(walls_[w], c.reference, c.extent) > limit) {
-      pass_->wall_candidates[w] = FindWallCandidates(walls_[w], particles_, WallCandidateRange());
+    const Wall& wall = walls_.walls()[w];
+    if (WallDisplacementBound(wall, c.reference, c.extent) > limit) {
+      pass_->wall_candidates[w] = FindWallCandidates(wall, particles_, WallCandidateRange());
     }
   }
 }
@@ -531,35 +507,12 @@ void Simulation::FinishForcePass() {
       sliding_contacts_ += s.sliding;
     }
   }
-  for (std::size_t w = 0; w < walls_.size(); ++w) {
-    Wall& wall = walls_[w];
-    wall.load = Vec3{};
-    wall.normal_load = 0.0;
-    wall.contact_stiffness = 0.0;
-    wall.contacts = 0;
-    for (const auto& block : pass_->loads) {
-      wall.load += block[w].load;
-      wall.normal_load += block[w].normal_load;
-      wall.contact_stiffness += block[w].contact_stiffness;
-      wall.contacts += block[w].contacts;
-    }
-  }
+  walls_.SumLoads(pass_->loads);
 }
 
-void Simulation::ServoHalfKick() {
-  for (Wall& w : walls_) core::ServoHalfKick(w, time_, 0.5 * config_.time_step);
-}
+void Simulation::ServoHalfKick() { walls_.ServoHalfKick(time_, 0.5 * config_.time_step); }
 
-void Simulation::MoveWalls() {
-  const double dt = config_.time_step;
-  for (Wall& w : walls_) {
-    if (w.kind == WallKind::kPlane) {
-      w.point += w.velocity * dt;
-    } else {
-      UpdateCylinderMotion(w, time_);
-    }
-  }
-}
+void Simulation::MoveWalls() { walls_.Move(time_, config_.time_step); }
 
 std::optional<std::size_t> Simulation::IndexOf(std::int64_t id) const {
   for (std::size_t i = 0; i < particles_.size(); ++i) {
@@ -574,7 +527,7 @@ const HertzMindlinParams& Simulation::PairParams(int mi, int mj) const {
 }
 
 const HertzMindlinParams& Simulation::WallParams(int material, std::size_t wall) const {
-  return wall_params_[wall][static_cast<std::size_t>(material)];
+  return walls_.Params(material, wall);
 }
 
 }  // namespace gyrocomp::core

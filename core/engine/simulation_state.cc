@@ -12,63 +12,6 @@ constexpr std::uint64_t kEngineStateTag = 0x32454e49474e4547ULL;  // "GENGINE2"
 // integral then starts from zero).
 constexpr std::uint64_t kEngineStateTagV1 = 0x31454e49474e4547ULL;  // "GENGINE1"
 
-template <typename T>
-void PutOptional(ByteWriter& out, const std::optional<T>& v) {
-  out.Put<std::uint8_t>(v ? 1 : 0);
-  if (v) out.Put(*v);
-}
-template <typename T>
-std::optional<T> GetOptional(ByteReader& in) {
-  if (in.Get<std::uint8_t>() == 0) return std::nullopt;
-  return in.Get<T>();
-}
-
-void PutWall(ByteWriter& out, const Wall& w) {
-  out.Put(w.kind);
-  out.Put(w.material);
-  out.Put(w.friction);
-  out.Put(w.point);
-  out.Put(w.normal);
-  out.Put(w.velocity);
-  PutOptional(out, w.servo);
-  out.Put(w.center);
-  out.Put(w.axis);
-  out.Put(w.initial_axis);
-  out.Put(w.radius);
-  out.Put(w.angular_velocity);
-  PutOptional(out, w.rotation);
-  PutOptional(out, w.gyration);
-  out.Put(w.load);
-  out.Put(w.normal_load);
-  out.Put(w.contact_stiffness);
-  out.Put(w.contacts);
-  out.Put(w.servo_integral);
-}
-
-Wall GetWall(ByteReader& in, bool with_integral) {
-  Wall w;
-  w.kind = in.Get<WallKind>();
-  w.material = in.Get<int>();
-  w.friction = in.Get<double>();
-  w.point = in.Get<Vec3>();
-  w.normal = in.Get<Vec3>();
-  w.velocity = in.Get<Vec3>();
-  w.servo = GetOptional<ServoControl>(in);
-  w.center = in.Get<Vec3>();
-  w.axis = in.Get<Vec3>();
-  w.initial_axis = in.Get<Vec3>();
-  w.radius = in.Get<double>();
-  w.angular_velocity = in.Get<Vec3>();
-  w.rotation = GetOptional<SteadyRotation>(in);
-  w.gyration = GetOptional<Gyration>(in);
-  w.load = in.Get<Vec3>();
-  w.normal_load = in.Get<double>();
-  w.contact_stiffness = in.Get<double>();
-  w.contacts = in.Get<int>();
-  if (with_integral) w.servo_integral = in.Get<double>();
-  return w;
-}
-
 }  // namespace
 
 void NeighborList::SaveState(ByteWriter& out) const {
@@ -129,13 +72,7 @@ void Simulation::SaveState(ByteWriter& out) const {
   out.PutVector(p.angular_velocity);
   out.PutVector(p.force);
   out.PutVector(p.torque);
-  out.Put<std::uint64_t>(walls_.size());
-  for (const Wall& w : walls_) PutWall(out, w);
-  for (const auto& h : wall_history_) out.PutVector(h);
-  // Only where a contact model keeps history: a state without is as before.
-  if (model_history_size_ > 0) {
-    for (const auto& h : wall_model_history_) out.PutVector(h);
-  }
+  walls_.SaveState(out);
   neighbors_.SaveState(out);
   out.Put(max_overlap_ratio_);
   out.Put(max_overlap_particle_);
@@ -174,26 +111,7 @@ void Simulation::RestoreState(ByteReader& in) {
   if (p.size() != n || p.position.size() != n || p.torque.size() != n) {
     throw std::runtime_error("engine state has another particle count");
   }
-  const auto walls = in.Get<std::uint64_t>();
-  if (walls != walls_.size()) throw std::runtime_error("engine state has another wall count");
-  for (Wall& w : walls_) {
-    // Rigidity is set up with the scene (its contact constants are), not state.
-    const bool rigid = w.rigid;
-    w = GetWall(in, with_integral);
-    w.rigid = rigid;
-  }
-  for (auto& h : wall_history_) {
-    h = in.GetVector<Vec3>();
-    if (h.size() != n) throw std::runtime_error("engine state has another particle count");
-  }
-  if (model_history_size_ > 0) {
-    for (auto& h : wall_model_history_) {
-      h = in.GetVector<Vec3>();
-      if (h.size() != n) {
-        throw std::runtime_error("engine state has another contact model history");
-      }
-    }
-  }
+  walls_.RestoreState(in, n, with_integral);
   neighbors_.RestoreState(in, particles_.radius);
   SplitRows();
   RebuildWallCandidates();

@@ -26,8 +26,8 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
   Vec3* torque_out = sink.torque;
   loads.assign(walls_.size(), WallLoad{});
   for (std::size_t w = 0; w < walls_.size(); ++w) {
-    const Wall& wall = walls_[w];
-    std::vector<Vec3>& history = wall_history_[w];
+    const Wall& wall = walls_.walls()[w];
+    std::vector<Vec3>& history = walls_.history(w);
     Vec3 load;
     double normal_load = 0.0;
     double stiffness = 0.0;
@@ -102,11 +102,11 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
 WallLoad Simulation::VectorWallContacts(std::size_t w, const std::uint32_t* first,
                                                     const std::uint32_t* last, ForceSink& sink) {
   Particles& p = particles_;
-  const Wall& wall = walls_[w];
-  std::vector<Vec3>& history = wall_history_[w];
+  const Wall& wall = walls_.walls()[w];
+  std::vector<Vec3>& history = walls_.history(w);
   WallKernelInput in;
   FillKernelParticles(in);
-  in.params = wall_params_[w].data();
+  in.params = walls_.params(w);
   in.material_count = materials_.size();
   in.history = history.data();
   in.force = sink.force;

@@ -21,6 +21,7 @@ set(CORE_TESTS
   core_region_test
   snapshot_test
   rolling_resistance_test
+  wall_system_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)

@@ -17,6 +17,7 @@
 #include "gyrocomp/core/neighbor_list.h"
 #include "gyrocomp/core/particles.h"
 #include "gyrocomp/core/thread_team.h"
+#include "gyrocomp/core/wall_system.h"
 #include "gyrocomp/core/walls.h"
 
 namespace gyrocomp::core {
@@ -26,7 +27,6 @@ class ContactModel;      // contact models beyond the base law (core/contact)
 // The force pass's working state and its parts (core/engine/force_pass.h).
 struct ForcePass;
 struct ForceSink;
-struct WallLoad;
 struct FluidLoad;
 class BlockClaims;
 
@@ -102,8 +102,9 @@ class Simulation {
 
   Particles& particles() { return particles_; }
   const Particles& particles() const { return particles_; }
-  std::vector<Wall>& walls() { return walls_; }
-  const std::vector<Wall>& walls() const { return walls_; }
+  std::vector<Wall>& walls() { return walls_.walls(); }
+  const std::vector<Wall>& walls() const { return walls_.walls(); }
+  const WallSystem& wall_system() const { return walls_; }
   const NeighborList& neighbor_list() const { return neighbors_; }
   // Whether steps now run on the thread team (see min_pairs_per_thread).
   bool threads_active() const { return team_active_; }
@@ -123,14 +124,14 @@ class Simulation {
   const HertzMindlinParams& PairParams(int material_i, int material_j) const;
   const HertzMindlinParams& WallParams(int material, std::size_t wall) const;
   // Tangential history of particle i against wall w.
-  const Vec3& WallHistory(std::size_t wall, std::size_t i) const { return wall_history_[wall][i]; }
+  const Vec3& WallHistory(std::size_t wall, std::size_t i) const { return walls_.history(wall)[i]; }
   // The contact models that run (contact/contact_model.h; those the
   // materials switch on), their history per contact in Vec3s, and the
   // history h (< model_history_size()) of particle i against wall w.
   std::size_t contact_model_count() const { return contact_models_.size(); }
   std::size_t model_history_size() const { return model_history_size_; }
   const Vec3& WallModelHistory(std::size_t wall, std::size_t h, std::size_t i) const {
-    return wall_model_history_[wall * model_history_size_ + h][i];
+    return walls_.model_history(wall, h)[i];
   }
 
   // The full dynamic state (particles, walls, neighbour list and contact
@@ -203,14 +204,11 @@ class Simulation {
   std::vector<Material> materials_;
   EngineConfig config_;
   Particles particles_;
-  std::vector<Wall> walls_;
+  WallSystem walls_;  // the walls, their contact constants and histories
   NeighborList neighbors_;
   std::vector<HertzMindlinParams> pair_params_;               // [mi * nmat + mj]
-  std::vector<std::vector<HertzMindlinParams>> wall_params_;  // [wall][material]
-  std::vector<std::vector<Vec3>> wall_history_;               // [wall][particle]
   std::vector<std::unique_ptr<ContactModel>> contact_models_;
   std::size_t model_history_size_ = 0;  // Vec3s per contact, all models
-  std::vector<std::vector<Vec3>> wall_model_history_;  // [wall * size + h][particle]
   // Velocities predicted to the end of the step (v + dt/2 F_old / m) for the
   // dampers (the pass keeps them): the mid-step velocity would lag them by
   // half a step, which shifts the restitution of strongly damped impacts by
