@@ -5,6 +5,7 @@ add_library(gyrocomp_core
   engine/simulation.cc
   engine/simulation_state.cc
   engine/pair_forces.cc
+  engine/wall_forces.cc
   engine/contact_model_pass.cc
   engine/particles.cc
   engine/guards.cc
@@ -21,7 +22,6 @@ add_library(gyrocomp_core
   walls/walls.cc
   walls/wall_system.cc
   walls/wall_candidates.cc
-  walls/wall_forces.cc
   neighbor/neighbor_list.cc
   integrate/integrator.cc
   integrate/timestep.cc

@@ -14,7 +14,7 @@
 #include "gyrocomp/core/thread_team.h"
 #include "gyrocomp/core/vec3.h"
 #include "gyrocomp/core/wall_system.h"
-#include "kernels/fluid_load.h"
+#include "parallel/fluid_load.h"
 #include "kernels/lane_records.h"
 #include "parallel/block_claims.h"
 #include "parallel/spill_targets.h"

@@ -19,7 +19,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "kernels/fluid_load.h"
+#include "parallel/fluid_load.h"
 #include "gyrocomp/core/hertz_mindlin.h"
 #include "kernels/lane_records.h"
 #include "gyrocomp/core/lubrication.h"

@@ -7,7 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "kernels/fluid_load.h"
+#include "parallel/fluid_load.h"
 #include "gyrocomp/core/vec3.h"
 
 namespace gyrocomp::core {

@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "parallel/block_claims.h"
-#include "kernels/fluid_load.h"
+#include "parallel/fluid_load.h"
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
 #include "gyrocomp/core/thread_team.h"
