@@ -13,37 +13,13 @@ using V3 = Triple<F>;
 GYROCOMP_LANES V3 Narrow(const twin::V3& v) { return {Narrow(v.x), Narrow(v.y), Narrow(v.z)}; }
 GYROCOMP_LANES twin::V3 Widen(const V3& v) { return {Widen(v.x), Widen(v.y), Widen(v.z)}; }
 
-// lubrication_single.h's SeriesPolynomial and LogRatioSingle in float lanes.
-GYROCOMP_LANES F LaneSeriesPolynomial(F z) {
-  using namespace log_single;
-  const F z2 = Mul(z, z);
-  const F z4 = Mul(z2, z2);
-  const F p01 = Fma(Set(kSeries[1]), z, Set(kSeries[0]));
-  const F p23 = Fma(Set(kSeries[3]), z, Set(kSeries[2]));
-  return Add(p01, Fma(p23, z2, Mul(Set(kSeries[4]), z4)));
-}
-GYROCOMP_LANES F LaneLogRatio(F a, F b) {
-  using namespace log_single;
-  F ma, ea, mb, eb;
-  SplitExponent(a, ma, ea);
-  SplitExponent(b, mb, eb);
-  F e = Sub(ea, eb);
-  const F sqrt2 = Set(kSqrt2);
-  const FM above = CmpGT(ma, Mul(sqrt2, mb));
-  const FM below = CmpGT(mb, Mul(sqrt2, ma));  // never with above
-  mb = Pick(mb, Mul(mb, Set(2.0f)), above);
-  e = Pick(e, Add(e, Set(1.0f)), above);
-  ma = Pick(ma, Mul(ma, Set(2.0f)), below);
-  e = Pick(e, Sub(e, Set(1.0f)), below);
-  const F s = Div(Sub(ma, mb), Add(ma, mb));
-  const F p = LaneSeriesPolynomial(Mul(s, s));
-  return Fma(e, Set(kLn2High), Fma(Mul(Set(2.0f), s), p, Mul(e, Set(kLn2Low))));
-}
+#include "gyrocomp/core/log_ratio_law.inc"
 
-// The float lanes' arithmetic for lubrication_law.inc.
+// The float lanes' arithmetic for lubrication_law.inc and log_ratio_law.inc.
 struct LaneArithmetic {
   using N = F;
   using Mask = FM;
+  using Scalar = float;
   GYROCOMP_LANES static F Constant(double a) { return Set(static_cast<float>(a)); }
   GYROCOMP_LANES static F Plus(F a, F b) { return Add(a, b); }
   GYROCOMP_LANES static F Minus(F a, F b) { return Sub(a, b); }
@@ -57,7 +33,10 @@ struct LaneArithmetic {
   GYROCOMP_LANES static FM Both(FM a, FM b) { return And(a, b); }
   GYROCOMP_LANES static F TimesWhere(F a, F b, FM m) { return MulKeep(a, b, m); }
   GYROCOMP_LANES static F FusedMultiplyAddWhere(F a, F b, F c, FM m) { return FmaKeep(a, b, c, m); }
-  GYROCOMP_LANES static F LogRatio(F a, F b) { return LaneLogRatio(a, b); }
+  GYROCOMP_LANES static FM Greater(F a, F b) { return CmpGT(a, b); }
+  GYROCOMP_LANES static F Select(F a, F b, FM m) { return Pick(a, b, m); }
+  GYROCOMP_LANES static void Decompose(F x, F& m, F& e) { SplitExponent(x, m, e); }
+  GYROCOMP_LANES static F LogRatio(F a, F b) { return log_ratio::Of<LaneArithmetic>(a, b); }
 };
 
 #include "gyrocomp/core/lubrication_law.inc"

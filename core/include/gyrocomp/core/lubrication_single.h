@@ -25,55 +25,6 @@
 
 namespace gyrocomp::core {
 
-namespace log_single {
-inline constexpr std::uint32_t kMantissaBits = 0x007fffffu;
-inline constexpr std::uint32_t kExponentOfOne = 0x3f800000u;
-inline constexpr std::uint32_t kTwoPow23Bits = 0x4b000000u;  // 2^23
-inline constexpr float kTwoPow23PlusBias = 8388608.0f + 127.0f;
-inline constexpr float kSqrt2 = 1.41421356f;
-// ln 2 split so that e * kLn2High is exact for |e| < 2^8 (its low 12 bits zero).
-inline constexpr float kLn2High = 6.9313812256e-01f;
-inline constexpr float kLn2Low = 9.0580006145e-06f;
-// ln m = 2 s (1 + z/3 + z^2/5 + z^3/7 + z^4/9), z = s^2 < 0.0295: the next
-// term, z^5/11, is below 2e-9 of the sum, under float's rounding.
-inline constexpr float kSeries[5] = {1.0f, 1.0f / 3.0f, 1.0f / 5.0f, 1.0f / 7.0f, 1.0f / 9.0f};
-
-// The series' polynomial by Estrin's scheme, one fused operation per a b + c.
-inline float SeriesPolynomial(float z) {
-  const float z2 = z * z;
-  const float z4 = z2 * z2;
-  const float p01 = std::fma(kSeries[1], z, kSeries[0]);
-  const float p23 = std::fma(kSeries[3], z, kSeries[2]);
-  return p01 + std::fma(p23, z2, kSeries[4] * z4);
-}
-// x = 2^e m, m in [1, 2), for positive normal x.
-inline void SplitExponent(float x, float& m, float& e) {
-  const std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
-  m = std::bit_cast<float>((bits & kMantissaBits) | kExponentOfOne);
-  e = std::bit_cast<float>((bits >> 23) | kTwoPow23Bits) - kTwoPow23PlusBias;
-}
-}  // namespace log_single
-
-// ln(a / b) in float as log_positive.h's LogRatio does it in double, for
-// positive normal a and b (R* and h_eff >= h_min always are).
-inline float LogRatioSingle(float a, float b) {
-  using namespace log_single;
-  float ma, ea, mb, eb;
-  SplitExponent(a, ma, ea);
-  SplitExponent(b, mb, eb);
-  float e = ea - eb;
-  if (ma > kSqrt2 * mb) {
-    mb = mb * 2.0f;
-    e = e + 1.0f;
-  } else if (mb > kSqrt2 * ma) {
-    ma = ma * 2.0f;
-    e = e - 1.0f;
-  }
-  const float s = (ma - mb) / (ma + mb);
-  const float p = SeriesPolynomial(s * s);
-  return std::fma(e, kLn2High, std::fma(2.0f * s, p, e * kLn2Low));
-}
-
 using FloatArithmetic = ScalarArithmetic<float, &LogRatioSingle>;
 
 inline Triple<float> ToSingle(const Vec3& v) {
