@@ -250,6 +250,7 @@ struct SceneOptions {
   double poisson_ratio = 0.2;
   double restitution = 0.5;
   double friction = 0.2;
+  double rolling_friction = 0.0;  // mu_r (0: no rolling resistance)
   double gravity = 9.81;  // m/s^2, along -z
 };
 
@@ -271,6 +272,7 @@ std::vector<core::Material> MaterialsFor(const Bed& bed, const SceneOptions& o,
     m.poisson_ratio = o.poisson_ratio;
     m.density = p.density;
     m.friction = o.friction;
+    m.rolling_friction = o.rolling_friction;
     m.restitution = o.restitution;
     material_of_density[p.density] = static_cast<int>(materials.size());
     materials.push_back(m);
@@ -634,6 +636,10 @@ int main(int argc, char** argv) {
   app.add_option("--friction", o.friction, "Friction coefficient, particles and walls (0: frictionless)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--rolling-friction", o.rolling_friction,
+                 "Rolling resistance coefficient mu_r, particles and walls (0: none; docs/physics.md 2b)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   app.add_flag("--gyrate", o.gyrate,
                "Gyrate the mold (implies --servo): tilt ramping to --tilt-deg, at --speed-rpm");
   app.add_option("--tilt-deg", o.gyrate_tilt_deg, "Gyration tilt, degrees")

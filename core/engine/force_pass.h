@@ -85,6 +85,11 @@ struct ForcePass {
   std::vector<ForceSink> sinks, wall_sinks;
   std::vector<std::vector<WallLoad>> loads;
   std::vector<OpenHistories> open_histories;  // per sink
+  // The list entries the contact models saw touching at the last pass
+  // (ascending), valid while the epoch is the list's: theirs are the
+  // histories to clear when they open.
+  std::vector<std::uint32_t> model_contacts;
+  std::uint64_t model_contacts_epoch = 0;
   // Per wall, the particles near it (wall_candidates.h): rebuilt with the
   // neighbour list and whenever the wall has moved half a skin since.
   std::vector<WallCandidates> wall_candidates;

@@ -57,6 +57,25 @@ inline double HertzTangentStiffness(double effective_youngs, double effective_ra
       effective_youngs, std::sqrt(effective_radius * overlap));
 }
 
+// The law's normal part alone, in double: the spring's tangent stiffness
+// dF/d(delta) and |F_n| (what the contact models read of the base law).
+struct HertzNormal {
+  double stiffness = 0.0;
+  double force = 0.0;
+};
+inline HertzNormal HertzMindlinNormal(const ContactState& c, const HertzMindlinParams& p) {
+  using A = DoubleArithmetic;
+  hertz_mindlin_law::Input<A> in;
+  in.n = ToTriple(c.normal);
+  in.overlap = c.overlap;
+  in.mass = c.effective_mass;
+  in.rel = ToTriple(c.relative_velocity);
+  in.p = {p.effective_youngs, p.effective_shear, p.damping_factor, p.friction};
+  const hertz_mindlin_law::Normal<A> out =
+      hertz_mindlin_law::NormalForce<A>(in, std::sqrt(c.effective_radius * c.overlap));
+  return {out.sn, out.fn};
+}
+
 // Computes the contact force on i and advances the tangential displacement
 // history by one step (hertz_mindlin_law.inc's Force in double): the
 // history is rotated into the current tangent plane (keeping its length),

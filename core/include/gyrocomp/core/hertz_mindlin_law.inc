@@ -76,6 +76,26 @@ template <class A>
   return A::Times(A::Times(A::Constant(2.0), youngs), sqrt_rd);
 }
 
+// The normal part alone: the Hertz spring's tangent stiffness sn and |F_n|,
+// the spring plus the damping against the overlap rate, never attractive
+// (Force's own, and the contact models' normal load).
+template <class A>
+struct Normal {
+  Number<A> sn, fn;
+};
+template <class A>
+[[gnu::always_inline]] inline Normal<A> NormalForce(const Input<A>& c, const Number<A>& sqrt_rd) {
+  using N = Number<A>;
+  const N vn = Dot<A>(c.rel, c.n);  // < 0 while approaching
+  const N sn = TangentStiffness<A>(c.p.youngs, sqrt_rd);
+  const N kn_delta = A::Times(A::Times(A::Constant(2.0 / 3.0), sn), c.overlap);
+  const N damping = A::Times(A::Constant(kHertzDampingPrefactor), c.p.damping);
+  const N gamma_n = A::Times(damping, A::SquareRoot(A::Times(sn, c.mass)));
+  N fn = A::Minus(kn_delta, A::Times(gamma_n, vn));
+  fn = A::Select(fn, A::Constant(0.0), A::Less(fn, A::Constant(0.0)));
+  return {sn, fn};
+}
+
 // The force on i, and the tangential history `h` advanced by the step:
 // rotated into the current tangent plane at its length, incremented by the
 // slip's tangential part, and shortened at the Coulomb limit so that the
@@ -90,13 +110,11 @@ template <class A>
   const N sqrt_rd = A::SquareRoot(A::Times(c.r_star, c.overlap));
 
   // Normal: Hertz spring plus damping against the overlap rate, never attractive.
+  const Normal<A> normal = NormalForce<A>(c, sqrt_rd);
+  const N& sn = normal.sn;
+  const N& fn = normal.fn;
   const N vn = Dot<A>(c.rel, n);  // < 0 while approaching
-  const N sn = TangentStiffness<A>(p.youngs, sqrt_rd);
-  const N kn_delta = A::Times(A::Times(A::Constant(2.0 / 3.0), sn), c.overlap);
   const N damping = A::Times(A::Constant(kHertzDampingPrefactor), p.damping);
-  const N gamma_n = A::Times(damping, A::SquareRoot(A::Times(sn, c.mass)));
-  N fn = A::Minus(kn_delta, A::Times(gamma_n, vn));
-  fn = A::Select(fn, zero, A::Less(fn, zero));
   const V normal_force = Times<A>(n, fn);
   const V none = {zero, zero, zero};
 

@@ -198,8 +198,13 @@ class Simulation {
   void FinishForcePass();
   void ServoHalfKick();
   void MoveWalls();
-  // The contact models' forces, after the base law's (contact_model_pass.cc).
+  // The contact models' forces, after the base law's (contact_model_pass.cc):
+  // on the touching pairs, then on the wall contacts.
   void ApplyContactModels();
+  void ApplyContactModelsToPairs();
+  void ApplyContactModelsToWalls();
+  // Particle i's pair of list entry k, if touching; true if it is.
+  bool ApplyContactModelsToPair(std::size_t i, std::uint32_t k, std::vector<Vec3>& scratch);
 
   std::vector<Material> materials_;
   EngineConfig config_;
