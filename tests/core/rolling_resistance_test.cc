@@ -188,7 +188,7 @@ TEST(RollingResistance, APairGetsOppositeTorques) {
   EXPECT_EQ(ta.z, 0.0);
 }
 
-std::unique_ptr<Simulation> RollingLattice(int threads) {
+std::unique_ptr<Simulation> RollingLattice(int threads, bool vector_kernel = true) {
   Material m{"m", 1e7, 0.25, 2650.0, 0.4, 0.6};
   m.rolling_friction = 0.3;
   EngineConfig config;
@@ -196,6 +196,7 @@ std::unique_ptr<Simulation> RollingLattice(int threads) {
   config.threads = threads;
   config.min_pairs_per_thread = 0;
   config.skin = 1e-5;  // rebuilds within the run
+  config.vector_kernel = vector_kernel;
   auto sim = std::make_unique<Simulation>(std::vector<Material>{m}, config);
   Random rng(5);
   const double r = 1e-3, spacing = 1.99 * r;
@@ -248,6 +249,22 @@ TEST(RollingResistance, AnyTeamSizeAndAResumedRunGiveTheSameBits) {
     }
     ExpectSameBits(*a, *b, threads == 1 ? "resumed, 1 thread" : "resumed, 2 threads");
   }
+}
+
+// The models' pass takes the vector pass's list of touching pairs; after a
+// rebuild, or with the scalar kernel, it looks at every entry: the same bits.
+TEST(RollingResistance, TheVectorPassesListGivesTheScalarPassesBits) {
+  if (!Simulation::VectorKernelAvailable()) GTEST_SKIP() << "no AVX2 here";
+  auto lanes = RollingLattice(1, true);
+  auto scalar = RollingLattice(1, false);
+  ASSERT_GT(lanes->vector_lanes(), 0);
+  ASSERT_EQ(scalar->vector_lanes(), 0);
+  for (int step = 0; step < 300; ++step) {
+    lanes->Step();
+    scalar->Step();
+  }
+  EXPECT_GT(lanes->neighbor_list().build_count(), 1u);
+  ExpectSameBits(*lanes, *scalar, "vector and scalar kernels");
 }
 
 // The history is carried across rebuilds with the pair: a run whose list is
