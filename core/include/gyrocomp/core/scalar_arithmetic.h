@@ -14,23 +14,13 @@
 namespace gyrocomp::core {
 
 template <class T, T (*kLogRatio)(T, T)>
-struct ScalarArithmetic {
-  using N = T;
-  using Mask = bool;
-  static T Constant(double a) { return static_cast<T>(a); }
-  static T Plus(T a, T b) { return a + b; }
-  static T Minus(T a, T b) { return a - b; }
-  static T Times(T a, T b) { return a * b; }
-  static T Over(T a, T b) { return a / b; }
+struct ScalarArithmetic : ScalarLogArithmetic<T> {  // the log's operations, and these
   static T SquareRoot(T a) { return std::sqrt(a); }
   static T Negated(T a) { return -a; }
-  static T FusedMultiplyAdd(T a, T b, T c) { return std::fma(a, b, c); }
   static T FusedMultiplySubtract(T a, T b, T c) { return std::fma(a, b, -c); }
   static T FusedNegatedMultiplyAdd(T a, T b, T c) { return std::fma(-a, b, c); }
   static T Larger(T a, T b) { return a > b ? a : b; }
-  static T Select(T a, T b, bool m) { return m ? b : a; }
   static bool Less(T a, T b) { return a < b; }
-  static bool Greater(T a, T b) { return a > b; }
   static bool LessEqual(T a, T b) { return a <= b; }
   static bool NotAtLeast(T a, T b) { return !(a >= b); }
   static bool Both(bool a, bool b) { return a && b; }
