@@ -21,8 +21,8 @@ namespace gyrocomp::core {
 
 // One touching contact, particle i against particle j or a wall.
 struct ModelContact {
-  Vec3 normal;                   // unit, from j (or the wall) to i
-  double overlap = 0.0;          // > 0
+  Vec3 normal;                    // unit, from j (or the wall) to i
+  double overlap = 0.0;           // > 0
   double effective_radius = 0.0;  // R* (a wall: R_i)
   double normal_force = 0.0;      // |F_n| of the base law this step, >= 0
   double normal_stiffness = 0.0;  // dF_n/d(delta) of the Hertz spring, N/m
@@ -54,7 +54,7 @@ class ContactModel {
 };
 
 // The models the materials switch on, in a fixed order (none: empty).
-std::vector<std::unique_ptr<ContactModel>> MakeContactModels(
-    const std::vector<Material>& materials, const std::vector<Wall>& walls);
+std::vector<std::unique_ptr<ContactModel>> MakeContactModels(const std::vector<Material>& materials,
+                                                             const std::vector<Wall>& walls);
 
 }  // namespace gyrocomp::core

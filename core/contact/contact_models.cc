@@ -4,8 +4,8 @@
 
 namespace gyrocomp::core {
 
-std::vector<std::unique_ptr<ContactModel>> MakeContactModels(
-    const std::vector<Material>& materials, const std::vector<Wall>& walls) {
+std::vector<std::unique_ptr<ContactModel>> MakeContactModels(const std::vector<Material>& materials,
+                                                             const std::vector<Wall>& walls) {
   std::vector<std::unique_ptr<ContactModel>> models;
   if (RollingResistanceModel::WantedBy(materials)) {
     models.push_back(std::make_unique<RollingResistanceModel>(materials, walls));

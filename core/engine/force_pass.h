@@ -14,9 +14,9 @@
 #include "gyrocomp/core/thread_team.h"
 #include "gyrocomp/core/vec3.h"
 #include "gyrocomp/core/wall_system.h"
-#include "parallel/fluid_load.h"
 #include "kernels/lane_records.h"
 #include "parallel/block_claims.h"
+#include "parallel/fluid_load.h"
 #include "parallel/spill_targets.h"
 #include "parallel/zeroed_buffer.h"
 #include "walls/wall_candidates.h"
@@ -78,8 +78,8 @@ struct ForcePass {
   BlockClaims drift_claims, start_claims, pair_claims, finish_claims;
   // Lubrication forces of a pass, added to the forces after it.
   ZeroedArray<FluidLoad> fluid;
-  std::vector<char> moved;           // per member: a particle moved beyond half the skin
-  std::vector<double> member_work;   // pair work done, per member
+  std::vector<char> moved;          // per member: a particle moved beyond half the skin
+  std::vector<double> member_work;  // pair work done, per member
   // The pass's results per sink (one, or one per block) and, threaded, the
   // blocks' wall passes, kept to avoid allocating each step.
   std::vector<ForceSink> sinks, wall_sinks;

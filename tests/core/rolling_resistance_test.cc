@@ -3,6 +3,8 @@
 // to rest on a plane against the rigid-body result, a pair's torques, and
 // the engine's promises (a resumed run and any team size give the same
 // bits; histories survive rebuilds; a material without it changes nothing).
+#include "contact/rolling_resistance.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include <cstring>
 #include <memory>
 
-#include "contact/rolling_resistance.h"
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
 
@@ -142,9 +143,11 @@ TEST(RollingResistance, ASphereRollsToRestWhereTheRigidBodyResultSays) {
   const Roll r = RollOnAPlane(mu_r, v0);
   const double a = 5.0 / 7.0 * mu_r * kGravity;
   ASSERT_GT(r.stop_time, 0.0);
-  std::printf("deceleration / (5/7 mu_r g) = %.5f, stop time %.5f, distance %.5f, drift after %.3g, speed after %.3g\n",
-              r.deceleration / a, r.stop_time / (v0 / a), r.stop_distance / (v0 * v0 / (2.0 * a)),
-              r.drift_after / r.stop_distance, r.speed_after / v0);
+  std::printf(
+      "deceleration / (5/7 mu_r g) = %.5f, stop time %.5f, distance %.5f, drift after %.3g, speed "
+      "after %.3g\n",
+      r.deceleration / a, r.stop_time / (v0 / a), r.stop_distance / (v0 * v0 / (2.0 * a)),
+      r.drift_after / r.stop_distance, r.speed_after / v0);
   // Measured: 0.9985, 1.0008 and 1.0015 (the start and the stop, where the
   // spring winds and unwinds, and the lever R - delta account for the rest).
   EXPECT_NEAR(r.deceleration / a, 1.0, 0.005);

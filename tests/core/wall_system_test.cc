@@ -1,11 +1,11 @@
 // The walls as one system (wall_system.h): contact constants per wall and
 // material, histories that follow the particles' order, loads summed in
 // order, and the state written and read back.
+#include "gyrocomp/core/wall_system.h"
+
 #include <gtest/gtest.h>
 
 #include <stdexcept>
-
-#include "gyrocomp/core/wall_system.h"
 
 namespace gyrocomp::core {
 namespace {

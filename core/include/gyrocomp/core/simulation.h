@@ -211,7 +211,7 @@ class Simulation {
   Particles particles_;
   WallSystem walls_;  // the walls, their contact constants and histories
   NeighborList neighbors_;
-  std::vector<HertzMindlinParams> pair_params_;               // [mi * nmat + mj]
+  std::vector<HertzMindlinParams> pair_params_;  // [mi * nmat + mj]
   std::vector<std::unique_ptr<ContactModel>> contact_models_;
   std::size_t model_history_size_ = 0;  // Vec3s per contact, all models
   // Velocities predicted to the end of the step (v + dt/2 F_old / m) for the

@@ -37,8 +37,7 @@ class WallSystem {
   // `particles` particles with `model_history_size` Vec3s of the contact
   // models' each.
   void Initialize(const std::vector<Material>& materials, std::size_t particles,
-                  std::size_t model_history_size,
-                  const std::function<double(double)>& damping);
+                  std::size_t model_history_size, const std::function<double(double)>& damping);
   bool any_friction() const;
   bool any_damping() const;
   // Wall w's constants by particle material: [material].
