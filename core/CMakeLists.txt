@@ -23,6 +23,7 @@ add_library(gyrocomp_core
   walls/wall_system.cc
   walls/wall_candidates.cc
   neighbor/neighbor_list.cc
+  neighbor/contact_histories.cc
   integrate/integrator.cc
   integrate/timestep.cc
   parallel/thread_team.cc

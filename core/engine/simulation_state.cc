@@ -20,10 +20,10 @@ void NeighborList::SaveState(ByteWriter& out) const {
   out.Put(builds_);
   out.PutVector(offsets_);
   out.PutVector(partners_);
-  out.PutVector(history_);
+  out.PutVector(histories_.channel(0));
   out.PutVector(reference_positions_);
   // Only where a contact model keeps history: a state without is as before.
-  for (const auto& extra : extra_history_) out.PutVector(extra);
+  for (std::size_t c = 1; c < histories_.channels(); ++c) out.PutVector(histories_.channel(c));
 }
 
 void NeighborList::RestoreState(ByteReader& in, const std::vector<double>& radius) {
@@ -32,18 +32,18 @@ void NeighborList::RestoreState(ByteReader& in, const std::vector<double>& radiu
   builds_ = in.Get<std::uint64_t>();
   offsets_ = in.GetVector<std::uint32_t>();
   partners_ = in.GetVector<std::uint32_t>();
-  history_ = in.GetVector<Vec3>();
+  histories_.channel(0) = in.GetVector<Vec3>();
   reference_positions_ = in.GetVector<Vec3>();
-  for (auto& extra : extra_history_) extra = in.GetVector<Vec3>();
+  for (std::size_t c = 1; c < histories_.channels(); ++c) {
+    histories_.channel(c) = in.GetVector<Vec3>();
+  }
   // A list never built is empty (the next step builds it).
-  const bool never_built = offsets_.empty() && partners_.empty() && history_.empty() &&
+  const bool never_built = offsets_.empty() && partners_.empty() && histories_.Fits(0) &&
                            reference_positions_.empty();
   const bool consistent =
       never_built ||
       (offsets_.size() == radius.size() + 1 && reference_positions_.size() == radius.size() &&
-       history_.size() == partners_.size() && offsets_.back() == partners_.size() &&
-       std::all_of(extra_history_.begin(), extra_history_.end(),
-                   [&](const std::vector<Vec3>& h) { return h.size() == partners_.size(); }) &&
+       histories_.Fits(partners_.size()) && offsets_.back() == partners_.size() &&
        std::all_of(partners_.begin(), partners_.end(),
                    [&](std::uint32_t j) { return j < radius.size(); }));
   if (!consistent) throw std::runtime_error("engine state has an inconsistent neighbour list");

@@ -85,12 +85,11 @@ std::vector<std::size_t> NeighborList::Build(Particles& p) {
   // The old list is in old indices; keep it to carry histories over.
   std::vector<std::uint32_t> old_offsets;
   std::vector<std::uint32_t> old_partners;
-  std::vector<Vec3> old_history;
-  std::vector<std::vector<Vec3>> old_extra(extra_history_.size());
+  ContactHistories old_histories;
   old_offsets.swap(offsets_);
   old_partners.swap(partners_);
-  old_history.swap(history_);
-  for (std::size_t c = 0; c < extra_history_.size(); ++c) old_extra[c].swap(extra_history_[c]);
+  old_histories.Swap(histories_);
+  histories_.set_channels(old_histories.channels());
   const bool has_old = old_offsets.size() == n + 1;
   constexpr std::uint32_t kNone = ~std::uint32_t{0};
   auto find_old = [&](std::size_t oi, std::size_t oj) {
@@ -136,8 +135,7 @@ std::vector<std::size_t> NeighborList::Build(Particles& p) {
   // Carry the tangential history: a pair may have been stored in either
   // particle's row before; seen from the other particle it changes sign.
   // The contact models' histories (set_extra_history) go the same way.
-  history_.assign(partners_.size(), Vec3{});
-  for (auto& extra : extra_history_) extra.assign(partners_.size(), Vec3{});
+  histories_.Assign(partners_.size());
   if (has_old) {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
@@ -149,11 +147,7 @@ std::vector<std::size_t> NeighborList::Build(Particles& p) {
           old = find_old(oj, oi);
           flipped = true;
         }
-        if (old == kNone) continue;
-        history_[k] = flipped ? -old_history[old] : old_history[old];
-        for (std::size_t c = 0; c < extra_history_.size(); ++c) {
-          extra_history_[c][k] = flipped ? -old_extra[c][old] : old_extra[c][old];
-        }
+        if (old != kNone) histories_.Carry(old_histories, old, k, flipped);
       }
     }
   }
@@ -169,48 +163,32 @@ void NeighborList::PartitionRows(const std::vector<Vec3>& x, const std::vector<d
   // A hundredth of a skin more, so that rounding cannot matter.
   const double margin = 1.01 * skin_;
   const double low = margin, high = extra_range_ - margin;
-  // Each history array moves with the partners (where the list has them).
-  std::vector<std::vector<Vec3>*> histories;
-  if (history_.size() == partners_.size()) histories.push_back(&history_);
-  for (auto& extra : extra_history_) {
-    if (extra.size() == partners_.size()) histories.push_back(&extra);
-  }
+  // The histories move with the partners (where the list has them).
+  const bool with_history = histories_.Fits(partners_.size());
   const std::size_t n = offsets_.size() - 1;
   sure_begin_.resize(n);
-  std::vector<std::uint32_t> sure;
-  std::vector<std::vector<Vec3>> sure_history(histories.size());
+  std::vector<std::uint32_t> order, sure, row;
   for (std::size_t i = 0; i < n; ++i) {
+    order.clear();
     sure.clear();
-    for (auto& h : sure_history) h.clear();
-    std::uint32_t kept = offsets_[i];
     for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
       const std::uint32_t j = partners_[k];
       const double gap = Norm(x[i] - x[j]) - radius[i] - radius[j];
-      const bool is_sure = gap > low && gap < high;
-      if (is_sure) {
-        sure.push_back(j);
-        for (std::size_t h = 0; h < histories.size(); ++h) {
-          sure_history[h].push_back((*histories[h])[k]);
-        }
-        continue;
-      }
-      partners_[kept] = j;
-      for (auto* h : histories) (*h)[kept] = (*h)[k];
-      ++kept;
+      (gap > low && gap < high ? sure : order).push_back(k);
     }
-    sure_begin_[i] = kept;
-    std::copy(sure.begin(), sure.end(), partners_.begin() + kept);
-    for (std::size_t h = 0; h < histories.size(); ++h) {
-      std::copy(sure_history[h].begin(), sure_history[h].end(), histories[h]->begin() + kept);
-    }
+    sure_begin_[i] = offsets_[i] + static_cast<std::uint32_t>(order.size());
+    order.insert(order.end(), sure.begin(), sure.end());
+    row.clear();
+    for (const std::uint32_t k : order) row.push_back(partners_[k]);
+    std::copy(row.begin(), row.end(), partners_.begin() + offsets_[i]);
+    if (with_history) histories_.Reorder(offsets_[i], order);
   }
 }
 
 void NeighborList::AdoptHistory(const NeighborList& other) {
   offsets_ = other.offsets_;
   partners_ = other.partners_;
-  history_ = other.history_;
-  extra_history_ = other.extra_history_;
+  histories_ = other.histories_;
   sure_begin_.clear();
 }
 
@@ -232,11 +210,11 @@ bool NeighborList::MovedBeyondHalfSkin(const Particles& p, std::size_t begin,
 }
 
 Vec3 NeighborList::HistoryOf(std::size_t i, std::size_t j) const {
-  return HistoryOf(history_, i, j);
+  return HistoryOf(histories_.channel(0), i, j);
 }
 
 Vec3 NeighborList::ExtraHistoryOf(std::size_t channel, std::size_t i, std::size_t j) const {
-  return HistoryOf(extra_history_.at(channel), i, j);
+  return HistoryOf(histories_.channel(1 + channel), i, j);
 }
 
 Vec3 NeighborList::HistoryOf(const std::vector<Vec3>& history, std::size_t i,
@@ -252,7 +230,8 @@ Vec3 NeighborList::HistoryOf(const std::vector<Vec3>& history, std::size_t i,
 }
 
 void NeighborList::set_extra_history(std::size_t channels) {
-  extra_history_.assign(channels, std::vector<Vec3>(partners_.size()));
+  histories_.set_channels(1 + channels);
+  histories_.Assign(partners_.size());
 }
 
 }  // namespace gyrocomp::core

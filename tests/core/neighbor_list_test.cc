@@ -275,3 +275,34 @@ TEST(NeighborList, HistorySurvivesReorderingWithTheRightSign) {
 
 }  // namespace
 }  // namespace gyrocomp::core
+
+namespace gyrocomp::core {
+namespace {
+
+// The histories' store: carried negated for a pair seen from its other
+// particle, reordered within a row, every channel alike.
+TEST(ContactHistories, CarryAndReorderEveryChannel) {
+  ContactHistories old;
+  old.set_channels(2);
+  old.Assign(3);
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    old.channel(0)[k] = {double(k), 0, 0};
+    old.channel(1)[k] = {0, 10.0 + k, 0};
+  }
+  ContactHistories now;
+  now.set_channels(2);
+  now.Assign(3);
+  EXPECT_TRUE(now.Fits(3));
+  EXPECT_FALSE(now.Fits(4));
+  now.Carry(old, 2, 0, false);
+  now.Carry(old, 1, 1, true);
+  EXPECT_EQ(now.channel(0)[0].x, 2.0);
+  EXPECT_EQ(now.channel(1)[1].y, -11.0);
+  EXPECT_EQ(now.channel(0)[2].x, 0.0);  // not carried: zero
+  now.Reorder(0, {1, 2, 0});
+  EXPECT_EQ(now.channel(0)[0].x, -1.0);
+  EXPECT_EQ(now.channel(1)[2].y, 12.0);
+}
+
+}  // namespace
+}  // namespace gyrocomp::core

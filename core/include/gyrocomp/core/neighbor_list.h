@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "gyrocomp/core/byte_stream.h"
+#include "gyrocomp/core/contact_histories.h"
 #include "gyrocomp/core/particles.h"
 #include "gyrocomp/core/vec3.h"
 
@@ -47,18 +48,20 @@ class NeighborList {
   // and a force pass need not test them. Empty without an extra range (or
   // between AdoptHistory and the next Build): no row has sure pairs.
   const std::vector<std::uint32_t>& sure_begin() const { return sure_begin_; }
-  // Tangential displacement of each pair, as seen by the row particle i.
-  std::vector<Vec3>& history() { return history_; }
-  const std::vector<Vec3>& history() const { return history_; }
+  // The contact histories of the entries (contact_histories.h), and the
+  // tangential displacement of each pair as seen by the row particle i.
+  const ContactHistories& histories() const { return histories_; }
+  std::vector<Vec3>& history() { return histories_.channel(0); }
+  const std::vector<Vec3>& history() const { return histories_.channel(0); }
   // The contact models' histories (core/contact/contact_model.h): `channels`
   // more arrays of one Vec3 per entry, zero at first, carried across builds
   // like the tangential one (and negated, seen from the other particle).
   // Set before the first build; the state saves them.
   void set_extra_history(std::size_t channels);
-  std::size_t extra_history_channels() const { return extra_history_.size(); }
-  std::vector<Vec3>& extra_history(std::size_t channel) { return extra_history_[channel]; }
+  std::size_t extra_history_channels() const { return histories_.channels() - 1; }
+  std::vector<Vec3>& extra_history(std::size_t channel) { return histories_.channel(1 + channel); }
   const std::vector<Vec3>& extra_history(std::size_t channel) const {
-    return extra_history_[channel];
+    return histories_.channel(1 + channel);
   }
   // The particles' positions at the build (the rebuild test's reference).
   const std::vector<Vec3>& reference_positions() const { return reference_positions_; }
@@ -88,8 +91,7 @@ class NeighborList {
   std::vector<std::uint32_t> offsets_;
   std::vector<std::uint32_t> partners_;
   std::vector<std::uint32_t> sure_begin_;
-  std::vector<Vec3> history_;
-  std::vector<std::vector<Vec3>> extra_history_;
+  ContactHistories histories_;
   std::vector<Vec3> reference_positions_;
 };
 
