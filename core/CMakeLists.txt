@@ -12,6 +12,8 @@ add_library(gyrocomp_core
   src/integrator.cc
   src/timestep.cc
   src/insertion.cc
+  src/gradation.cc
+  src/gradation_validation.cc
   src/simulation.cc
   src/simulation_state.cc
   src/thread_team.cc

@@ -3,6 +3,7 @@
 # by gyrocomp-sim and (later) the daemon.
 add_library(gyrocomp_spec
   spec_conversion.cc
+  gradation_conversion.cc
   spec_json.cc
   default_job.cc
   gyratory_output.cc

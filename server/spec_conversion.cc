@@ -1,5 +1,7 @@
 #include "spec_conversion.h"
 
+#include "gradation_conversion.h"
+
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -343,6 +345,7 @@ core::GyratorySpec FromProto(const v1::GyratoryScene& scene) {
   core::GyratorySpec spec;
   if (scene.has_mean_diameter_mm()) spec.mean_diameter = scene.mean_diameter_mm() * kMillimetre;
   if (scene.has_size_spread()) spec.size_spread = scene.size_spread();
+  GradationFromProto(scene, spec);  // before the fields in d: it sets d
   if (scene.has_material()) spec.material = FromProto(scene.material());
   if (scene.has_wall_friction()) spec.wall_friction = scene.wall_friction();
   if (scene.has_particle_count()) spec.particle_count = scene.particle_count();
@@ -405,7 +408,7 @@ core::FieldDisplays GyratoryFieldDisplays(const core::GyratorySpec& spec) {
   const bool have_d = spec.mean_diameter > 0.0 && std::isfinite(spec.mean_diameter);
   const double per_d = have_d ? 1.0 / spec.mean_diameter : 1.0;
   const std::string d_unit = have_d ? "d" : "m";
-  return {
+  core::FieldDisplays displays{
       {"mean_diameter", {"mean_diameter_mm", 1.0 / kMillimetre, "mm"}},
       {"fill_height", {"fill_height_mm", 1.0 / kMillimetre, "mm"}},
       {"mold_diameter", {"mold_diameter_mm", 1.0 / kMillimetre, "mm"}},
@@ -419,11 +422,17 @@ core::FieldDisplays GyratoryFieldDisplays(const core::GyratorySpec& spec) {
       {"lubrication.single_precision", {"lubrication_single_precision", 1.0, ""}},
       {"core_margin", {"core_margin_d", per_d, d_unit}},
   };
+  AddGradationFieldDisplays(displays);
+  return displays;
 }
 
 std::vector<core::Violation> ValidateGyratoryScene(const v1::GyratoryScene& scene) {
   const core::GyratorySpec spec = FromProto(scene);
-  return core::ValidateGyratory(spec, "gyratory", GyratoryFieldDisplays(spec));
+  std::vector<core::Violation> out = GradationSceneViolations(scene);
+  const std::vector<core::Violation> core_violations =
+      core::ValidateGyratory(spec, "gyratory", GyratoryFieldDisplays(spec));
+  out.insert(out.end(), core_violations.begin(), core_violations.end());
+  return out;
 }
 
 v1::CompactionSample ToProto(const core::CompactionSample& sample) {
@@ -469,6 +478,7 @@ v1::GyratoryResult ToProto(const core::GyratoryResult& result,
   out.set_mold_diameter(result.mold_diameter);
   out.set_youngs_modulus(result.youngs_modulus);
   ToProto(result.statistics, out.mutable_statistics());
+  FinesToProto(result, &out);
   return out;
 }
 

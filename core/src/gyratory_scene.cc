@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -13,6 +14,7 @@
 
 #include "gyrocomp/core/byte_stream.h"
 #include "gyrocomp/core/core_region.h"
+#include "gyrocomp/core/gradation.h"
 #include "gyrocomp/core/insertion.h"
 #include "gyrocomp/core/observables.h"
 #include "gyrocomp/core/random.h"
@@ -30,10 +32,19 @@ constexpr double kExpectedSolidFraction = 0.6;
 
 // Mean sphere volume for diameters uniform in [a, b]: (pi / 6) E[d^3].
 double MeanVolume(const GyratorySpec& s) {
+  if (s.gradation) return SimulatedSizes(*s.gradation).mean_volume;
   const double a = (1.0 - s.size_spread) * s.mean_diameter;
   const double b = (1.0 + s.size_spread) * s.mean_diameter;
   const double mean_cube = b > a ? (b * b * b * b - a * a * a * a) / (4.0 * (b - a)) : a * a * a;
   return std::numbers::pi / 6.0 * mean_cube;
+}
+
+// A graded fill's radii, drawn from the seed's stream, largest first.
+std::vector<double> GradedRadii(int n, const SizeDistribution& sizes, Random& rng) {
+  std::vector<double> radii(static_cast<std::size_t>(n));
+  for (double& r : radii) r = 0.5 * DrawDiameter(sizes, rng);
+  std::sort(radii.begin(), radii.end(), std::greater<>());
+  return radii;
 }
 
 std::string Format(double v) {
@@ -191,8 +202,14 @@ bool Compactor::Fill() {
   const int n = GyratoryParticleCount(s);
   radius_ = 0.5 * GyratoryMoldDiameter(s);
   // The centres cannot come within a radius of the plates: add a diameter.
-  const double r_min = 0.5 * (1.0 - s.size_spread) * s.mean_diameter;
-  const double r_max = 0.5 * (1.0 + s.size_spread) * s.mean_diameter;
+  double r_min = 0.5 * (1.0 - s.size_spread) * s.mean_diameter;
+  double r_max = 0.5 * (1.0 + s.size_spread) * s.mean_diameter;
+  std::optional<SizeDistribution> graded;
+  if (s.gradation) {
+    graded = SimulatedSizes(*s.gradation);
+    r_min = 0.5 * graded->min_diameter;
+    r_max = 0.5 * graded->max_diameter;
+  }
   fill_height_ = n * MeanVolume(s) / (kFillSolidFraction * std::numbers::pi * radius_ * radius_) +
                  2.0 * r_max;
 
@@ -205,7 +222,8 @@ bool Compactor::Fill() {
     region.base_center = {0, 0, 0};
     region.radius = radius_;
     region.height = fill_height_;
-    fill = InsertRandomSpheres(n, r_min, r_max, region, rng, {}, 2000);
+    fill = graded ? InsertRandomSpheres(GradedRadii(n, *graded, rng), region, rng, {}, 2000)
+                  : InsertRandomSpheres(n, r_min, r_max, region, rng, {}, 2000);
     if (fill.complete) break;
     fill_height_ *= 1.3;
   }
@@ -758,6 +776,7 @@ TimeScales ComputeTimeScales(const GyratorySpec& s) {
 GyratoryResult RunGyratory(const GyratorySpec& spec, const GyratoryHooks& hooks,
                            const std::string* resume_from) {
   GyratoryResult result;
+  if (spec.gradation) result.fines_volume_fraction = SimulatedSizes(*spec.gradation).fines_fraction;
   Compactor(spec, hooks, result).Run(resume_from);
   return result;
 }

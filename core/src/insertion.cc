@@ -59,13 +59,13 @@ Vec3 DrawCentre(const InsertionRegion& region, double r, Random& rng) {
   return {region.base_center.x + rho * std::cos(phi), region.base_center.y + rho * std::sin(phi), z};
 }
 
-}  // namespace
-
-InsertionResult InsertRandomSpheres(int count, double radius_min, double radius_max,
-                                    const InsertionRegion& region, Random& rng,
-                                    const std::vector<InsertedSphere>& existing,
-                                    int max_attempts_per_sphere) {
-  double largest = radius_max;
+// Random sequential addition; next_radius() is called once per sphere,
+// before its centre is drawn (the uniform fill's draw order).
+template <typename NextRadius>
+InsertionResult Insert(int count, double largest_radius, NextRadius next_radius,
+                       const InsertionRegion& region, Random& rng,
+                       const std::vector<InsertedSphere>& existing, int max_attempts_per_sphere) {
+  double largest = largest_radius;
   for (const auto& s : existing) largest = std::max(largest, s.radius);
   PlacementGrid grid(2.0 * largest);
   std::vector<InsertedSphere> all = existing;
@@ -73,7 +73,7 @@ InsertionResult InsertRandomSpheres(int count, double radius_min, double radius_
 
   InsertionResult result;
   for (int placed = 0; placed < count; ++placed) {
-    const double r = rng.Uniform(radius_min, radius_max);
+    const double r = next_radius(placed);
     bool ok = false;
     for (int attempt = 0; attempt < max_attempts_per_sphere && !ok; ++attempt) {
       InsertedSphere s{DrawCentre(region, r, rng), r};
@@ -92,6 +92,27 @@ InsertionResult InsertRandomSpheres(int count, double radius_min, double radius_
   }
   result.complete = true;
   return result;
+}
+
+}  // namespace
+
+InsertionResult InsertRandomSpheres(int count, double radius_min, double radius_max,
+                                    const InsertionRegion& region, Random& rng,
+                                    const std::vector<InsertedSphere>& existing,
+                                    int max_attempts_per_sphere) {
+  return Insert(
+      count, radius_max, [&](int) { return rng.Uniform(radius_min, radius_max); }, region, rng,
+      existing, max_attempts_per_sphere);
+}
+
+InsertionResult InsertRandomSpheres(const std::vector<double>& radii, const InsertionRegion& region,
+                                    Random& rng, const std::vector<InsertedSphere>& existing,
+                                    int max_attempts_per_sphere) {
+  double largest = 0.0;
+  for (double r : radii) largest = std::max(largest, r);
+  return Insert(
+      static_cast<int>(radii.size()), largest, [&](int k) { return radii[k]; }, region, rng,
+      existing, max_attempts_per_sphere);
 }
 
 }  // namespace gyrocomp::core

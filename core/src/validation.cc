@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "gyrocomp/core/gradation_validation.h"
+
 namespace gyrocomp::core {
 namespace {
 
@@ -290,6 +292,7 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string
     c.Range("mold_diameter", s.mold_diameter, 4.0 * d_max, 10.0, false, "m",
             "at least 4 of the largest diameters; 0: 20 d");
   }
+  AppendGradationViolations(s, p, display, out);
   c.Range("tilt", s.tilt, 0.0, 10.0 * kDegree, false, "rad");
   c.Range("gyration_speed", s.gyration_speed, 1e-3, 100.0, true, "rev/s");
   c.Range("pressure", s.pressure, 1.0, 1e9, false, "Pa");

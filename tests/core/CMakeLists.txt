@@ -13,6 +13,7 @@ set(CORE_TESTS
   guards_test
   validation_test
   insertion_test
+  gradation_test
   timestep_test
   gyratory_scene_test
   threads_test

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "gradation_fixture.h"
+
 namespace gyrocomp::server {
 namespace {
 
@@ -492,7 +494,9 @@ v1::GyratoryScene EveryGyratoryFieldSet() {
 }
 
 TEST(GyratoryFromProtoTest, FixtureSetsEveryField) {
-  ExpectEveryFieldSet(EveryGyratoryFieldSet(), "gyratory");
+  // The gradation excludes mean_diameter_mm and size_spread, so its fields
+  // are checked apart (gradation_conversion_test.cc).
+  ExpectEveryFieldSet(WithGradation(EveryGyratoryFieldSet()), "gyratory");
 }
 
 TEST(GyratoryFromProtoTest, EveryFieldReachesCoreInSIUnits) {
@@ -759,6 +763,7 @@ core::GyratoryResult SomeGyratoryResult() {
   r.particle_count = 300;
   r.mold_diameter = 0.04;
   r.youngs_modulus = 3e8;
+  r.fines_volume_fraction = 0.39;  // as a gradation's (gradation_conversion_test.cc)
   r.statistics.steps = 1000;
   r.statistics.particles = 300;
   r.statistics.simulated_time = 0.5;

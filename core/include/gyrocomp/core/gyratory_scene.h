@@ -15,6 +15,7 @@
 
 #include "gyrocomp/core/force_histogram.h"
 #include "gyrocomp/core/free_scene.h"
+#include "gyrocomp/core/gradation.h"
 #include "gyrocomp/core/guards.h"
 #include "gyrocomp/core/lubrication.h"
 #include "gyrocomp/core/material.h"
@@ -29,6 +30,10 @@ struct GyratorySpec {
   // Particles: diameters uniform in [(1 - size_spread) d, (1 + size_spread) d].
   double mean_diameter = 2e-3;  // d, m
   double size_spread = 0.2;
+  // Set: the diameters follow this gradation above its cut instead
+  // (gradation.h); mean_diameter is then its Sauter mean d32, the length
+  // scale d of the rest of the spec, and size_spread is not used.
+  std::optional<Gradation> gradation;
   Material material;            // 30 GPa, 0.2, 2650 kg/m^3, friction 0.2, e 0.5
   double wall_friction = -1.0;  // plates and mold; < 0: the material's
   int particle_count = 2000;    // used when fill_height == 0
@@ -140,6 +145,9 @@ struct GyratoryResult {
   TimeScales time_scales;
   std::string stop_reason;  // "duration", "gyrations", "target_solid_fraction", "cancelled"
   int particle_count = 0;
+  // With a gradation: the volume share of the aggregate below the cut,
+  // folded into the mastic (not simulated); unset without one.
+  std::optional<double> fines_volume_fraction;
   double mold_diameter = 0.0;
   double youngs_modulus = 0.0;  // as simulated (after stiffness_scale)
   RunStatistics statistics;             // time_step: that of stage IV

@@ -38,4 +38,10 @@ InsertionResult InsertRandomSpheres(int count, double radius_min, double radius_
                                     const std::vector<InsertedSphere>& existing = {},
                                     int max_attempts_per_sphere = 10000);
 
+// The same with the radii given, placed in their order (a polydisperse fill
+// places its largest spheres first, while there is room for them).
+InsertionResult InsertRandomSpheres(const std::vector<double>& radii, const InsertionRegion& region,
+                                    Random& rng, const std::vector<InsertedSphere>& existing = {},
+                                    int max_attempts_per_sphere = 10000);
+
 }  // namespace gyrocomp::core
