@@ -10,6 +10,7 @@ add_library(gyrocomp_cli_lib STATIC
   units.cc
   json_io.cc
   spec_flags.cc
+  gradation_flag.cc
   connection.cc
   format.cc
   table.cc

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "errors.h"
+#include "gradation_flag.h"
 #include "json_io.h"
 #include "units.h"
 
@@ -77,6 +78,12 @@ void AddSpecFlags(CLI::App* command, SpecFlags* f, SpecFlagSet set) {
                 Units(Quantity::kDuration));
   AddString(command, "--stiffness-scale", &f->stiffness_scale,
             "Softening factor on Young's modulus, e.g. 0.05 (faster, less stiff)");
+  AddString(command, "--gradation", &f->gradation,
+            "Sieve analysis SIZE_MM:PERCENT_PASSING, largest first, e.g. "
+            "19:100,12.5:95,9.5:89,4.75:63,2.36:39 (replaces the uniform sizes)");
+  AddString(command, "--gradation-cut", &f->gradation_cut,
+            "Smallest simulated size of the gradation, e.g. 2.36mm; finer goes into the mastic" +
+                Units(Quantity::kLength));
   AddString(command, "--seed", &f->seed, "Random seed of the packing");
   AddString(command, "--threads", &f->threads, "Threads for the job's force pass");
 }
@@ -97,7 +104,9 @@ void ApplySpecFlags(const SpecFlags& f, v1::JobSpec* spec) {
                                       {"--load-time", &f.load_time},
                                       {"--stiffness-scale", &f.stiffness_scale},
                                       {"--seed", &f.seed},
-                                      {"--threads", &f.threads}}) {
+                                      {"--threads", &f.threads},
+                                      {"--gradation", &f.gradation},
+                                      {"--gradation-cut", &f.gradation_cut}}) {
       if (value->has_value()) {
         throw UsageError(std::string(flag) + " sets a gyratory scene's field, but --spec '" +
                          f.spec_path + "' is a free scene");
@@ -139,6 +148,11 @@ void ApplySpecFlags(const SpecFlags& f, v1::JobSpec* spec) {
                                             std::numeric_limits<std::uint64_t>::max()));
   }
   if (f.threads) g->set_threads(ParseInteger<int>("--threads", *f.threads, 1, 1024));
+  if (f.gradation) ParseGradationSieves("--gradation", *f.gradation, g->mutable_gradation());
+  if (f.gradation_cut) {
+    g->mutable_gradation()->set_cut_mm(
+        ParseQuantity("--gradation-cut", *f.gradation_cut, Quantity::kLength));
+  }
   if (f.duration || f.gyrations || f.target_phi) {
     // The first criterion reached stops the run, so a file's criterion left
     // beside a flag's would cut the run short: the flags replace all three.

@@ -156,6 +156,33 @@ TEST(SpecFlags, BadPlainNumbersNameTheFlagAndTheRange) {
               AllOf(HasSubstr("--duration '5'"), HasSubstr("s, ms")));
 }
 
+TEST(SpecFlags, TheGradationFlagsSetTheSievesAndTheCut) {
+  SpecFlags f;
+  f.gradation = "19:100,12.5:95,9.5:89,4.75:63,2.36:39";
+  f.gradation_cut = "0.475cm";
+  f.gyrations = "1";
+  const v1::GyratoryScene g = BuildJobSpec(f).gyratory();
+  ASSERT_EQ(g.gradation().sieves_size(), 5);
+  EXPECT_DOUBLE_EQ(g.gradation().sieves(1).size_mm(), 12.5);
+  EXPECT_DOUBLE_EQ(g.gradation().sieves(1).percent_passing(), 95);
+  EXPECT_DOUBLE_EQ(g.gradation().sieves(4).percent_passing(), 39);
+  EXPECT_DOUBLE_EQ(g.gradation().cut_mm(), 4.75);
+  EXPECT_FALSE(g.has_mean_diameter_mm());
+
+  for (const char* bad : {"19:100,12.5", "19:100,,2.36:39", "19:100,x:95", "19:100,12.5:95%"}) {
+    SpecFlags b;
+    b.gradation = bad;
+    try {
+      BuildJobSpec(b);
+      ADD_FAILURE() << bad;
+    } catch (const CliError& e) {
+      EXPECT_THAT(e.what(), AllOf(HasSubstr("--gradation entry '"),
+                                  HasSubstr("expected SIZE_MM:PERCENT_PASSING")))
+          << bad;
+    }
+  }
+}
+
 TEST(SpecFlags, TheFlagsAreRegisteredOnACommand) {
   CLI::App app;
   SpecFlags f;

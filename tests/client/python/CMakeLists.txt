@@ -12,6 +12,7 @@ set(python_suites
   test_study_points    # a study that accumulates: point files, resumed runs, reports without a daemon
   test_snapshots       # snapshots through the daemon, read back by VTK and ASE; the pictures
   test_lab             # the compactor-style per-gyration export of a job
+  test_gradation       # a 12.5 mm Superpave blend end to end through the daemon, CLI and export
 )
 foreach(suite IN LISTS python_suites)
   add_test(NAME python_${suite}
