@@ -51,14 +51,22 @@ JobCost EstimateGyratoryCost(const core::GyratorySpec& s, double stage_four_cap)
   const int n = core::GyratoryParticleCount(s);
   cost.particles = n;
   const double d = s.mean_diameter;
-  const double r_min = 0.5 * (1.0 - s.size_spread) * d;
-  const double r_max = 0.5 * (1.0 + s.size_spread) * d;
+  double r_min = 0.5 * (1.0 - s.size_spread) * d;
+  double r_max = 0.5 * (1.0 + s.size_spread) * d;
   const double a = 2.0 * r_min;
   const double b = 2.0 * r_max;
   const double mean_cube = b > a ? (b * b * b * b - a * a * a * a) / (4.0 * (b - a)) : a * a * a;
+  double mean_volume = std::numbers::pi / 6.0 * mean_cube;
+  if (s.gradation) {
+    // A graded fill: its cut binds the step, its top size the fill's margin.
+    const core::SizeDistribution sizes = core::SimulatedSizes(*s.gradation);
+    r_min = 0.5 * sizes.min_diameter;
+    r_max = 0.5 * sizes.max_diameter;
+    mean_volume = sizes.mean_volume;
+  }
   const double radius = 0.5 * core::GyratoryMoldDiameter(s);
   const double fill_height =
-      kTallestFillFactor * (n * (std::numbers::pi / 6.0 * mean_cube) /
+      kTallestFillFactor * (n * mean_volume /
                                 (kFillSolidFraction * std::numbers::pi * radius * radius) +
                             2.0 * r_max);
 

@@ -22,6 +22,7 @@ from google.protobuf import json_format
 
 sys.path.insert(0, os.path.dirname(__file__))
 
+import gyrocomp.errors  # noqa: E402
 from gyrocomp import lab  # noqa: E402
 from gyrocomp.spec import load_spec  # noqa: E402
 
@@ -79,6 +80,12 @@ def test_a_bad_gradation_is_refused_naming_the_field(daemon):
                "--gradation", "19:100,12.5:95,9.5:120,4.75:63", "--gradation-cut", "4.75mm")
     assert run.returncode != 0
     assert "gyratory.gradation.sieves[2].percent_passing = 120: allowed >= 0 and <= 100" in run.stderr
+
+
+def test_a_default_daemon_refuses_the_full_preset_naming_its_limit(client):
+    # 33,279 spheres (docs/lab.md): beyond the default max-particles of 20,000.
+    with pytest.raises(gyrocomp.errors.Refused, match=r"3.33e\+04 particles exceed this server's limit of 20000 \(max-particles\)"):
+        client.submit(lab.superpave_spec())
 
 
 def test_the_fill_follows_the_gradation(client, job):

@@ -12,6 +12,7 @@
 
 #include "daemon/job_cost.h"
 #include "daemon/spec_check.h"
+#include "../gradation_fixture.h"
 #include "daemon_fixture.h"
 #include "default_job.h"
 #include "gyrocomp/core/gyratory_scene.h"
@@ -213,6 +214,27 @@ TEST(JobCostTest, TheEstimateBoundsARealRunFromAbove) {
   EXPECT_GE(cost.steps, static_cast<double>(result.statistics.steps));
   EXPECT_LT(cost.steps, 1.5 * static_cast<double>(result.statistics.steps));
   EXPECT_GE(cost.result_rows, static_cast<double>(result.samples.size()));
+}
+
+TEST(JobCostTest, AGradedFillIsEstimatedFromItsOwnSpheres) {
+  // The 12.5 mm blend from 9.5 mm up: the cut, not d (its Sauter mean),
+  // binds the step, so an estimate from d would admit too much work.
+  v1::JobSpec job = TinySpec(0.004);
+  v1::GyratoryScene* g = job.mutable_gyratory();
+  g->clear_mean_diameter_mm();
+  g->clear_size_spread();
+  *g->mutable_gradation() = Blend125(9.5);
+  g->set_mold_diameter_mm(80);
+  g->set_particle_count(60);
+  ASSERT_TRUE(ValidateGyratoryScene(*g).empty());
+  const core::GyratorySpec spec = FromProto(*g);
+  const JobCost cost = EstimateGyratoryCost(spec, 600);
+  const core::GyratoryResult result = core::RunGyratory(spec);
+  ASSERT_FALSE(result.failure) << result.failure->message;
+  EXPECT_DOUBLE_EQ(cost.time_step, result.statistics.time_step.time_step);
+  EXPECT_LE(cost.preparation_time_step, result.preparation_time_step.time_step);
+  EXPECT_EQ(cost.particles, result.particle_count);
+  EXPECT_GE(cost.steps, static_cast<double>(result.statistics.steps));
 }
 
 TEST(JobCostTest, TheDefaultJobFitsTheDefaultLimits) {
