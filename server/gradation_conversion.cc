@@ -44,8 +44,9 @@ void AddGradationFieldDisplays(core::FieldDisplays& displays) {
 std::vector<core::Violation> GradationSceneViolations(const v1::GyratoryScene& scene) {
   std::vector<core::Violation> out;
   if (!scene.has_gradation()) return out;
-  const std::string why = "unset with gyratory.gradation (the gradation sets the sizes; d is its "
-                          "Sauter mean)";
+  const std::string why =
+      "unset with gyratory.gradation (the gradation sets the sizes; d is its "
+      "Sauter mean)";
   if (scene.has_mean_diameter_mm()) {
     out.push_back({"gyratory.mean_diameter_mm", Num(scene.mean_diameter_mm()), why});
   }

@@ -1,10 +1,10 @@
 #include "spec_conversion.h"
 
-#include "gradation_conversion.h"
-
 #include <cmath>
 #include <cstdint>
 #include <string>
+
+#include "gradation_conversion.h"
 
 namespace gyrocomp::server {
 namespace {

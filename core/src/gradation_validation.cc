@@ -64,8 +64,9 @@ class GradationChecker {
           "> 0 and <= " + Num(kMaxSieveSize * size_.scale) + " " + size_.unit);
     } else if (k > 0 && !(s.size < g.sieves[k - 1].size)) {
       Add(size_field, Num(s.size * size_.scale),
-          "< " + SieveField(k - 1) + "." + size_.name + " (" + Num(g.sieves[k - 1].size * size_.scale) +
-              " " + size_.unit + "): openings strictly decreasing, largest first");
+          "< " + SieveField(k - 1) + "." + size_.name + " (" +
+              Num(g.sieves[k - 1].size * size_.scale) + " " + size_.unit +
+              "): openings strictly decreasing, largest first");
     }
     if (!(std::isfinite(s.percent_passing) && s.percent_passing >= 0.0 &&
           s.percent_passing <= 100.0)) {
@@ -112,7 +113,8 @@ std::vector<Violation> ValidateGradation(const Gradation& gradation, const std::
 void AppendGradationViolations(const GyratorySpec& s, const std::string& prefix,
                                const FieldDisplays& display, std::vector<Violation>& out) {
   if (!s.gradation) return;
-  const std::vector<Violation> own = ValidateGradation(*s.gradation, prefix + ".gradation", display);
+  const std::vector<Violation> own =
+      ValidateGradation(*s.gradation, prefix + ".gradation", display);
   out.insert(out.end(), own.begin(), own.end());
   if (!own.empty()) return;
   // The mold must hold the largest stones (as it must 4 of the largest uniform diameters).

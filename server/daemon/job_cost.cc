@@ -66,9 +66,8 @@ JobCost EstimateGyratoryCost(const core::GyratorySpec& s, double stage_four_cap)
   }
   const double radius = 0.5 * core::GyratoryMoldDiameter(s);
   const double fill_height =
-      kTallestFillFactor * (n * mean_volume /
-                                (kFillSolidFraction * std::numbers::pi * radius * radius) +
-                            2.0 * r_max);
+      kTallestFillFactor *
+      (n * mean_volume / (kFillSolidFraction * std::numbers::pi * radius * radius) + 2.0 * r_max);
 
   core::Material m = s.material;
   m.youngs_modulus *= s.stiffness_scale;

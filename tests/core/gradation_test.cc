@@ -1,13 +1,14 @@
 // A gradation as the fill's size distribution: the interpolation between
 // sieves, the volume fractions the drawn diameters reproduce, the fines
 // below the cut, and the validation messages.
+#include "gyrocomp/core/gradation.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "gyrocomp/core/gradation.h"
 #include "gyrocomp/core/gradation_validation.h"
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/random.h"
@@ -20,8 +21,8 @@ constexpr double kMm = 1e-3;
 // A 12.5 mm nominal maximum size blend (docs/examples/superpave_12_5.json).
 Gradation Blend(double cut_mm) {
   Gradation g;
-  g.sieves = {{19.0 * kMm, 100}, {12.5 * kMm, 95}, {9.5 * kMm, 89},
-              {4.75 * kMm, 63},  {2.36 * kMm, 39}};
+  g.sieves = {
+      {19.0 * kMm, 100}, {12.5 * kMm, 95}, {9.5 * kMm, 89}, {4.75 * kMm, 63}, {2.36 * kMm, 39}};
   g.cut = cut_mm * kMm;
   return g;
 }
@@ -127,18 +128,21 @@ TEST(GradationValidation, NamesTheFieldAndTheRange) {
   Gradation g = Blend(2.36);
   g.sieves[2].percent_passing = 120;
   std::vector<std::string> m;
-  for (const Violation& v : ValidateGradation(g, "gyratory.gradation", mm)) m.push_back(v.ToString());
+  for (const Violation& v : ValidateGradation(g, "gyratory.gradation", mm))
+    m.push_back(v.ToString());
   EXPECT_TRUE(Has(m, "gyratory.gradation.sieves[2].percent_passing = 120: allowed >= 0 and <= 100"))
       << ::testing::PrintToString(m);
 
   g = Blend(2.36);
   g.sieves[3].percent_passing = 90;  // more than the coarser sieve above it
-  EXPECT_TRUE(Has(Messages(g), "sieves[3].percent_passing = 90: allowed <= "
-                               "gyratory.gradation.sieves[2].percent_passing (89)"));
+  EXPECT_TRUE(Has(Messages(g),
+                  "sieves[3].percent_passing = 90: allowed <= "
+                  "gyratory.gradation.sieves[2].percent_passing (89)"));
 
   g = Blend(2.36);
   g.sieves[1].size = 25 * kMm;  // not decreasing
-  EXPECT_TRUE(Has(Messages(g), "sieves[1].size = 0.025: allowed < gyratory.gradation.sieves[0].size"));
+  EXPECT_TRUE(
+      Has(Messages(g), "sieves[1].size = 0.025: allowed < gyratory.gradation.sieves[0].size"));
 
   g = Blend(2.36);
   g.sieves[0].percent_passing = 98;

@@ -56,8 +56,9 @@ TEST(GradationConversion, SievesInMetresAndDIsTheSauterMean) {
 TEST(GradationConversion, MessagesNameTheJsonFieldsInMm) {
   v1::GyratoryScene scene = Graded();
   scene.mutable_gradation()->mutable_sieves(2)->set_percent_passing(120);
-  EXPECT_THAT(Messages(scene),
-              Contains("gyratory.gradation.sieves[2].percent_passing = 120: allowed >= 0 and <= 100"));
+  EXPECT_THAT(
+      Messages(scene),
+      Contains("gyratory.gradation.sieves[2].percent_passing = 120: allowed >= 0 and <= 100"));
 
   scene = Graded(30);
   EXPECT_THAT(Messages(scene),
@@ -71,12 +72,14 @@ TEST(GradationConversion, MessagesNameTheJsonFieldsInMm) {
 
   scene = Graded();
   scene.mutable_gradation()->mutable_sieves(4)->set_percent_passing(70);
-  EXPECT_THAT(Messages(scene), Contains(HasSubstr("gyratory.gradation.sieves[4].percent_passing = 70: "
-                                                  "allowed <= gyratory.gradation.sieves[3]")));
+  EXPECT_THAT(Messages(scene),
+              Contains(HasSubstr("gyratory.gradation.sieves[4].percent_passing = 70: "
+                                 "allowed <= gyratory.gradation.sieves[3]")));
 
   scene = Graded();
   scene.set_mold_diameter_mm(60);
-  EXPECT_THAT(Messages(scene), Contains(HasSubstr("gyratory.mold_diameter_mm = 60: allowed >= 76 mm")));
+  EXPECT_THAT(Messages(scene),
+              Contains(HasSubstr("gyratory.mold_diameter_mm = 60: allowed >= 76 mm")));
 }
 
 TEST(GradationConversion, ExcludesTheUniformSizes) {

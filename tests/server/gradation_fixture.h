@@ -8,8 +8,8 @@ namespace gyrocomp::server {
 
 inline v1::Gradation Blend125(double cut_mm) {
   v1::Gradation g;
-  for (const auto& [size, passing] : {std::pair{19.0, 100.0}, {12.5, 95.0}, {9.5, 89.0},
-                                      {4.75, 63.0}, {2.36, 39.0}}) {
+  for (const auto& [size, passing] :
+       {std::pair{19.0, 100.0}, {12.5, 95.0}, {9.5, 89.0}, {4.75, 63.0}, {2.36, 39.0}}) {
     v1::Sieve* s = g.add_sieves();
     s->set_size_mm(size);
     s->set_percent_passing(passing);

@@ -10,9 +10,9 @@
 #include <iostream>
 #include <string>
 
+#include "../gradation_fixture.h"
 #include "daemon/job_cost.h"
 #include "daemon/spec_check.h"
-#include "../gradation_fixture.h"
 #include "daemon_fixture.h"
 #include "default_job.h"
 #include "gyrocomp/core/gyratory_scene.h"
