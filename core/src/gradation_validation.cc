@@ -1,6 +1,7 @@
 #include "gyrocomp/core/gradation_validation.h"
 
 #include <cmath>
+#include <numbers>
 #include <sstream>
 
 namespace gyrocomp::core {
@@ -117,6 +118,22 @@ void AppendGradationViolations(const GyratorySpec& s, const std::string& prefix,
       ValidateGradation(*s.gradation, prefix + ".gradation", display);
   out.insert(out.end(), own.begin(), own.end());
   if (!own.empty()) return;
+  // A fine cut multiplies the count (as d^-3): a height that asks for more
+  // spheres than a particle_count may is refused before anything is built.
+  if (s.fill_height > 0.0) {
+    // GyratoryParticleCount's estimate, in double: the int it returns would overflow here.
+    constexpr double kExpectedSolidFraction = 0.6;
+    const double r = 0.5 * GyratoryMoldDiameter(s);
+    const double count = kExpectedSolidFraction * std::numbers::pi * r * r * s.fill_height /
+                         SimulatedSizes(*s.gradation).mean_volume;
+    if (!(count <= kMaxGradedParticles)) {
+      const Shown shown = Look(display, "fill_height", "fill_height");
+      out.push_back({prefix + "." + shown.name, Num(s.fill_height * shown.scale),
+                     "a height whose graded fill holds at most " + Num(kMaxGradedParticles) +
+                         " spheres (this one: " + Num(count) +
+                         "; a coarser cut or a lower height)"});
+    }
+  }
   // The mold must hold the largest stones (as it must 4 of the largest uniform diameters).
   const double top = SimulatedSizes(*s.gradation).max_diameter;
   const double mold = GyratoryMoldDiameter(s);

@@ -185,5 +185,22 @@ TEST(GradationValidation, TheMoldMustHoldTheTopSize) {
   EXPECT_TRUE(v.empty());
 }
 
+TEST(GradationValidation, AFineCutMayNotAskForMillionsOfSpheres) {
+  GyratorySpec s;
+  s.gradation = Blend(2.36);
+  s.gradation->sieves.push_back({0.075 * kMm, 5});
+  s.mold_diameter = 150 * kMm;
+  s.fill_height = 115 * kMm;
+  s.duration = 0.1;
+  std::vector<Violation> v;
+  AppendGradationViolations(s, "gyratory", {}, v);
+  EXPECT_TRUE(v.empty());          // the preset: ~33,000 spheres
+  s.gradation->cut = 0.075 * kMm;  // ~10^9 spheres
+  AppendGradationViolations(s, "gyratory", {}, v);
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].field, "gyratory.fill_height");
+  EXPECT_NE(v[0].allowed.find("at most 2e+06 spheres"), std::string::npos) << v[0].allowed;
+}
+
 }  // namespace
 }  // namespace gyrocomp::core::testing

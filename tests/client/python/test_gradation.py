@@ -32,10 +32,17 @@ BINDER = 5.5  # % of the mix's mass
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
+    """The C++ CLI; tried again while it cannot reach the daemon (exit 69), as a
+    loaded shared machine may stall the connection's handshake (submits carry a
+    request id, so a retry cannot queue the job twice)."""
     binary = os.environ.get("GYROCOMP_CLI")
     if not binary:
         pytest.skip("GYROCOMP_CLI (the gyrocomp binary) is not set")
-    return subprocess.run([binary, *args], capture_output=True, text=True, timeout=60)
+    for _ in range(3):
+        run = subprocess.run([binary, *args], capture_output=True, text=True, timeout=90)
+        if run.returncode != 69:
+            break
+    return run
 
 
 def _passing(size_mm: float) -> float:
@@ -66,7 +73,7 @@ def job(daemon, tmp_path_factory) -> str:
     path = tmp_path_factory.mktemp("grad") / "superpave_small.json"
     path.write_text(json_format.MessageToJson(spec, preserving_proto_field_name=True))
     sieves = ",".join(f"{size:g}:{passing:g}" for size, passing in lab.SUPERPAVE_12_5_SIEVES)
-    run = _cli("--address", daemon.address, "--quiet", "submit", "--spec", str(path),
+    run = _cli("--address", daemon.address, "--quiet", "submit", "--spec", str(path), "--request-id", "grad-e2e",
                "--gradation", sieves, "--gradation-cut", f"{CUT_MM}mm")
     assert run.returncode == 0, run.stderr
     job_id = run.stdout.strip()

@@ -27,5 +27,6 @@ inline constexpr std::size_t kMinSieves = 2;
 inline constexpr std::size_t kMaxSieves = 40;
 inline constexpr double kMaxSieveSize = 0.1;  // m (100 mm), as mean_diameter's bound
 inline constexpr double kMoldOverTopSize = 4.0;
+inline constexpr double kMaxGradedParticles = 2e6;  // as particle_count's bound
 
 }  // namespace gyrocomp::core
