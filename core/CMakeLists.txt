@@ -29,6 +29,8 @@ add_library(gyrocomp_core
   parallel/thread_team.cc
   # Scenes built on the engine, and the checks of their specs.
   scenes/insertion.cc
+  scenes/gradation.cc
+  scenes/gradation_validation.cc
   scenes/free_scene.cc
   scenes/gyratory_scene.cc
   scenes/validation.cc
