@@ -13,6 +13,7 @@ add_library(gyrocomp_daemon
   spec_check.cc
   store_files.cc
   event_hub.cc
+  progress_tracker.cc
   partial_result.cc
   job_execution.cc
   snapshot_record.cc

@@ -81,7 +81,7 @@ CompactionServiceImpl::CompactionServiceImpl(store::JobStore& store, EventHub& h
       remote_(remote) {}
 
 v1::Job CompactionServiceImpl::Describe(const store::Job& job, v1::JobView view) {
-  v1::Job out = JobToProto(job, store_, view);
+  v1::Job out = JobToProto(job, view);
   if (remote_) out.set_placement(remote_->Placement(job));
   return out;
 }

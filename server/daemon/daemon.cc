@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "daemon/decode_error_interceptor.h"
+#include "daemon/progress_tracker.h"
 
 namespace gyrocomp::server::daemon {
 
@@ -42,6 +43,10 @@ void Daemon::Start() {
   store_ = std::make_unique<store::JobStore>(options_.database_path, options_.store);
   for (const std::string& id : store_->RecoverAfterCrash()) {
     spdlog::warn("job {}: was RUNNING when the daemon stopped; queued to resume", id);
+  }
+  // A file from before schema version 5: its samples' progress, once.
+  if (const int filled = FillUnknownProgress(*store_); filled > 0) {
+    spdlog::info("filled in the progress of {} jobs stored before schema version 5", filled);
   }
   hub_ = std::make_unique<EventHub>();
   runner_ = std::make_unique<JobRunner>(*store_, *hub_, options_.runner);

@@ -14,9 +14,9 @@ void Wakeup::Disarm() {
   wake_ = nullptr;
 }
 
-std::optional<std::string> EventHub::SampleOrSubscribe(const std::string& job_id,
-                                                       std::int64_t index,
-                                                       const std::shared_ptr<Wakeup>& wakeup) {
+std::optional<store::Sample> EventHub::SampleOrSubscribe(const std::string& job_id,
+                                                         std::int64_t index,
+                                                         const std::shared_ptr<Wakeup>& wakeup) {
   std::lock_guard lock(mutex_);
   Channel& channel = channels_[job_id];
   if (channel.live && index >= channel.first_index) {
@@ -48,7 +48,7 @@ void EventHub::Begin(const std::string& job_id, std::int64_t first_index) {
   WakeAll(std::move(lock), channel);
 }
 
-void EventHub::Publish(const std::string& job_id, std::string sample) {
+void EventHub::Publish(const std::string& job_id, store::Sample sample) {
   std::unique_lock lock(mutex_);
   Channel& channel = channels_[job_id];
   channel.samples.push_back(std::move(sample));

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "store/records.h"
+
 namespace gyrocomp::server::daemon {
 
 // A wake-up that may outlive what it wakes: its owner disarms it before it
@@ -36,14 +38,15 @@ class EventHub {
   // and `wakeup` is woken (once) at the job's next event: the caller then
   // reads the store, and waits for the wake-up if that has nothing new.
   // Registering before reading the store is what makes this race-free.
-  std::optional<std::string> SampleOrSubscribe(const std::string& job_id, std::int64_t index,
+  std::optional<store::Sample> SampleOrSubscribe(const std::string& job_id, std::int64_t index,
                                                const std::shared_ptr<Wakeup>& wakeup);
 
   // The runner's side. Begin: a run starts, its next sample has index
-  // `first_index`. Publish: one serialized v1::CompactionSample. End: the
+  // `first_index`. Publish: one serialized v1::CompactionSample with the
+  // fraction done its runner computed (progress_tracker.h). End: the
   // run's samples and final state are in the store; live samples are dropped.
   void Begin(const std::string& job_id, std::int64_t first_index);
-  void Publish(const std::string& job_id, std::string sample);
+  void Publish(const std::string& job_id, store::Sample sample);
   void End(const std::string& job_id);
   // A watcher of the job is done: drops the job's entry once no run is live
   // and no one waits on it, so finished jobs leave nothing behind.
@@ -55,7 +58,7 @@ class EventHub {
   struct Channel {
     bool live = false;
     std::int64_t first_index = 0;
-    std::vector<std::string> samples;  // first_index, first_index + 1, ...
+    std::vector<store::Sample> samples;  // first_index, first_index + 1, ...
     std::vector<std::weak_ptr<Wakeup>> waiters;
   };
   // Takes the waiters out (under the lock) and wakes them after it is released.

@@ -1,7 +1,5 @@
 #include "daemon/job_proto.h"
 
-#include "daemon/sample_proto.h"
-#include "gyratory_output.h"
 #include "gyrocomp/core/gyratory_scene.h"
 #include "spec_conversion.h"
 
@@ -45,12 +43,6 @@ void SetTimestamp(std::int64_t unix_ms, google::protobuf::Timestamp* out) {
   out->set_nanos(static_cast<std::int32_t>((unix_ms % 1000) * 1000000));
 }
 
-double FractionDoneAt(const v1::JobSpec& spec, const v1::CompactionSample& sample,
-                      double initial_solid_fraction) {
-  if (!spec.has_gyratory()) return 0.0;
-  return FractionDone(FromProto(spec.gyratory()), SampleFromProto(sample), initial_solid_fraction);
-}
-
 v1::JobSpec BasicSpec(const v1::JobSpec& spec) {
   v1::JobSpec basic = spec;
   if (basic.has_free_scene()) {
@@ -77,7 +69,7 @@ int ParticleCount(const v1::JobSpec& spec) {
   return 0;
 }
 
-v1::Job JobToProto(const store::Job& job, store::JobStore& store, v1::JobView view) {
+v1::Job JobToProto(const store::Job& job, v1::JobView view) {
   v1::Job out;
   out.set_id(job.id);
   out.set_request_id(job.request_id);
@@ -93,21 +85,16 @@ v1::Job JobToProto(const store::Job& job, store::JobStore& store, v1::JobView vi
   if (job.started_ms) SetTimestamp(*job.started_ms, out.mutable_start_time());
   if (job.finished_ms) SetTimestamp(*job.finished_ms, out.mutable_finish_time());
 
+  // The store's copy of the last sample and the fraction done its runner
+  // computed (progress_tracker.h): no sample read, no spec conversion.
   v1::JobProgress* progress = out.mutable_progress();
   progress->set_samples(job.samples_count);
-  if (job.samples_count > 0) {
-    const std::vector<store::Bytes> first = store.ReadSamples(job.id, 0, 1);
-    const std::vector<store::Bytes> last = store.ReadSamples(job.id, job.samples_count - 1, 1);
-    v1::CompactionSample first_sample;
-    v1::CompactionSample last_sample;
-    if (!first.empty() && !last.empty() && first_sample.ParseFromString(first[0]) &&
-        last_sample.ParseFromString(last[0])) {
-      progress->set_last_sample_t(last_sample.t());
-      progress->set_gyrations(last_sample.gyrations());
-      progress->set_solid_fraction(last_sample.solid_fraction());
-      progress->set_fraction_done(
-          FractionDoneAt(out.spec(), last_sample, first_sample.solid_fraction()));
-    }
+  v1::CompactionSample last_sample;
+  if (job.samples_count > 0 && last_sample.ParseFromString(job.last_sample)) {
+    progress->set_last_sample_t(last_sample.t());
+    progress->set_gyrations(last_sample.gyrations());
+    progress->set_solid_fraction(last_sample.solid_fraction());
+    progress->set_fraction_done(job.fraction_done.value_or(0.0));
   }
   if (job.state == store::JobState::kSucceeded) progress->set_fraction_done(1.0);
   return out;

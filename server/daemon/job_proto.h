@@ -13,11 +13,10 @@ v1::Job::State StateToProto(store::JobState state);
 // STATE_UNSPECIFIED (and unknown values) -> nullopt: no filter.
 std::optional<store::JobState> StateFromProto(v1::Job::State state);
 
-// Progress is read from the store: the first sample (phi at t = 0, where
-// the fraction done of a solid-fraction target counts from) and the last.
+// Progress is the job row's: its copy of the last sample and the fraction
+// done computed when the sample was taken (progress_tracker.h).
 // BASIC leaves out the spec's lists and names (BasicSpec).
-v1::Job JobToProto(const store::Job& job, store::JobStore& store,
-                   v1::JobView view = v1::JOB_VIEW_FULL);
+v1::Job JobToProto(const store::Job& job, v1::JobView view = v1::JOB_VIEW_FULL);
 
 // The spec less what makes it large: a free scene's materials, particles,
 // walls and trajectory ids, a gyratory scene's histogram times, material
@@ -30,9 +29,5 @@ int ParticleCount(const v1::JobSpec& spec);
 v1::Sweep SweepToProto(const store::Sweep& sweep);
 
 void SetTimestamp(std::int64_t unix_ms, google::protobuf::Timestamp* out);
-
-// The fraction done at `sample` for a job spec (0 for a non-gyratory spec).
-double FractionDoneAt(const v1::JobSpec& spec, const v1::CompactionSample& sample,
-                      double initial_solid_fraction);
 
 }  // namespace gyrocomp::server::daemon

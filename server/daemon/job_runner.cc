@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <deque>
 #include <exception>
 #include <optional>
 #include <utility>
@@ -10,6 +11,7 @@
 #include "daemon/job_end.h"
 #include "daemon/job_execution.h"
 #include "daemon/partial_result.h"
+#include "daemon/progress_tracker.h"
 #include "daemon/snapshot_record.h"
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/v1/result.pb.h"
@@ -26,14 +28,35 @@ ExecutionOptions ExecutionOptionsOf(const JobRunnerOptions& options) {
 
 }  // namespace
 
-// The local pool's reporter: straight into the store, live to the hub.
+// The local pool's reporter: straight into the store, live to the hub, each
+// sample with the fraction done computed once, as the run takes it.
 class JobRunner::StoreReporter final : public RunReporter {
  public:
-  StoreReporter(JobRunner& runner, const store::Job& job) : runner_(runner), job_(job) {}
+  StoreReporter(JobRunner& runner, const store::Job& job, ProgressTracker tracker,
+                std::int64_t first_index)
+      : runner_(runner), job_(job), tracker_(std::move(tracker)), next_live_(first_index) {}
 
-  void Live(const std::string& sample) override { runner_.hub_.Publish(job_.id, sample); }
+  void Live(const std::string& sample) override {
+    store::Sample tracked = tracker_.Track(next_live_, sample);
+    unstored_.emplace_back(next_live_++, tracked.fraction_done);
+    runner_.hub_.Publish(job_.id, std::move(tracked));
+  }
   void Samples(std::int64_t first_index, const std::vector<std::string>& samples) override {
-    runner_.store_.AppendSamples(job_.id, first_index, samples);
+    std::vector<store::Sample> batch;
+    batch.reserve(samples.size());
+    std::int64_t index = first_index;
+    for (const std::string& sample : samples) {
+      // Live saw each sample first, in order; should one have skipped it, track it here.
+      while (!unstored_.empty() && unstored_.front().first < index) unstored_.pop_front();
+      if (!unstored_.empty() && unstored_.front().first == index) {
+        batch.push_back(store::Sample{sample, unstored_.front().second});
+        unstored_.pop_front();
+      } else {
+        batch.push_back(tracker_.Track(index, sample));
+      }
+      ++index;
+    }
+    runner_.store_.AppendSamplesWithProgress(job_.id, first_index, batch);
   }
   void Stage(const core::StageReport& stage) override {
     spdlog::info("job {}: stage {} done in {:.2f} s (phi {:.4f}) {}", job_.id, stage.name,
@@ -60,6 +83,10 @@ class JobRunner::StoreReporter final : public RunReporter {
  private:
   JobRunner& runner_;
   const store::Job& job_;
+  ProgressTracker tracker_;
+  std::int64_t next_live_;
+  // Index and fraction done of the samples published and not yet stored.
+  std::deque<std::pair<std::int64_t, std::optional<double>>> unstored_;
 };
 
 JobRunner::JobRunner(store::JobStore& store, EventHub& hub, JobRunnerOptions options)
@@ -146,7 +173,8 @@ void JobRunner::RunJob(const store::Job& job) {
       }
       hub_.Begin(job.id, first_index);
     }
-    StoreReporter reporter(*this, job);
+    StoreReporter reporter(*this, job, TrackerForRun(store_, job.id, spec, first_index),
+                           first_index);
     const ExecutionOutcome outcome =
         ExecuteJob(spec, checkpoint ? &checkpoint->state : nullptr, first_index, reporter,
                    ExecutionOptionsOf(options_), stopping_);

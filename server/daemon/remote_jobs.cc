@@ -6,6 +6,7 @@
 
 #include "daemon/job_end.h"
 #include "daemon/partial_result.h"
+#include "daemon/progress_tracker.h"
 #include "daemon/snapshot_record.h"
 #include "spec_conversion.h"
 
@@ -70,6 +71,7 @@ v1::LeaseJobResponse RemoteJobs::Lease(const v1::WorkerIdentity& worker) {
     }
     store_.TruncateSamples(job.id, first_index);
     hub_.Begin(job.id, first_index);
+    trackers_.insert_or_assign(job.id, TrackerForRun(store_, job.id, spec, first_index));
   }
   LeaseInfo lease{store::RandomIdGenerator()(), job.id, worker,
                   SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
@@ -120,8 +122,19 @@ v1::LeaseStatus RemoteJobs::Samples(const v1::LeaseRef& lease, std::int64_t firs
                                     const std::vector<std::string>& samples) {
   std::lock_guard lock(mutex_);
   const std::string job_id = Held(lease).job_id;
-  store_.AppendSamples(job_id, first_index, samples);
-  for (const std::string& sample : samples) hub_.Publish(job_id, sample);
+  // A worker's samples get their fraction done here, once, as the local
+  // pool's do when its run takes them (progress_tracker.h).
+  const auto tracker = trackers_.find(job_id);
+  std::vector<store::Sample> tracked;
+  tracked.reserve(samples.size());
+  std::int64_t index = first_index;
+  for (const std::string& sample : samples) {
+    tracked.push_back(tracker != trackers_.end() ? tracker->second.Track(index, sample)
+                                                 : store::Sample{sample, std::nullopt});
+    ++index;
+  }
+  store_.AppendSamplesWithProgress(job_id, first_index, tracked);
+  for (store::Sample& sample : tracked) hub_.Publish(job_id, std::move(sample));
   return Status(job_id);
 }
 
@@ -172,6 +185,7 @@ void RemoteJobs::Finish(const v1::FinishJobRequest& request) {
       RecordJobEnd(store_, held.job_id, request.result(), failed ? request.failure_reason() : "",
                    request.outcome() == v1::FinishJobRequest::CANCELLED);
       leases_.erase(held.lease_id);
+      trackers_.erase(held.job_id);
       hub_.End(held.job_id);
       break;
     }
@@ -184,6 +198,7 @@ void RemoteJobs::Finish(const v1::FinishJobRequest& request) {
 
 void RemoteJobs::Requeue(const LeaseInfo& lease, const std::string& why) {
   leases_.erase(lease.lease_id);
+  trackers_.erase(lease.job_id);
   try {
     const std::optional<store::Job> job = store_.GetJob(lease.job_id);
     if (job && job->state == store::JobState::kRunning) {

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "daemon/event_hub.h"
+#include "daemon/progress_tracker.h"
 #include "gyrocomp/v1/worker.pb.h"
 #include "store/job_store.h"
 
@@ -96,6 +97,7 @@ class RemoteJobs {
   RemoteJobsOptions options_;
   std::mutex mutex_;  // guards everything below; held across a report's store write
   std::map<std::string, LeaseInfo> leases_;   // by lease id
+  std::map<std::string, ProgressTracker> trackers_;  // by job id, each leased gyratory job
   std::map<std::string, std::string> notes_;  // job id -> why it is queued again
   // Slurm job id -> (the job its worker last handed back, from where it resumes).
   std::map<std::string, std::pair<std::string, std::string>> handed_back_;

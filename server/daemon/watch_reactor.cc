@@ -2,7 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <vector>
 
 #include "daemon/job_proto.h"
 
@@ -23,7 +22,6 @@ WatchReactor::WatchReactor(store::JobStore& store, EventHub& hub, const store::J
       snapshot_(job),
       last_state_(job.state),
       next_sample_(from_sample) {
-  spec_.ParseFromString(job.spec);
   wakeup_ = std::make_shared<Wakeup>([this] { Wake(); });
   std::lock_guard lock(mutex_);
   Step();
@@ -87,48 +85,39 @@ void WatchReactor::Step() {
 bool WatchReactor::NextEvent(v1::JobEvent* event) {
   if (!snapshot_sent_) {
     snapshot_sent_ = true;
-    *event->mutable_job() = JobToProto(snapshot_, store_);
+    *event->mutable_job() = JobToProto(snapshot_);
     return true;
   }
-  auto emit_sample = [&](const std::string& bytes) {
+  // The fraction done comes with the sample, computed once by its runner
+  // (progress_tracker.h): nothing to read or convert here.
+  auto emit_sample = [&](const store::Sample& stored) {
     v1::ProgressSample* sample = event->mutable_sample();
     sample->set_index(next_sample_);
-    sample->mutable_sample()->ParseFromString(bytes);
-    if (!have_first_sample_) {
-      // fraction_done counts a solid-fraction target from phi at t = 0.
-      if (next_sample_ == 0) {
-        first_sample_ = sample->sample();
-        have_first_sample_ = true;
-      } else if (const std::vector<store::Bytes> first = store_.ReadSamples(job_id_, 0, 1);
-                 !first.empty()) {
-        have_first_sample_ = first_sample_.ParseFromString(first[0]);
-      }
-    }
-    sample->set_fraction_done(
-        FractionDoneAt(spec_, sample->sample(), first_sample_.solid_fraction()));
+    sample->mutable_sample()->ParseFromString(stored.data);
+    sample->set_fraction_done(stored.fraction_done.value_or(0.0));
     ++next_sample_;
     return true;
   };
 
   // Behind: the batch already read from the store.
   if (!stored_.empty()) {
-    std::string bytes = std::move(stored_.front());
+    store::Sample next = std::move(stored_.front());
     stored_.pop_front();
-    return emit_sample(bytes);
+    return emit_sample(next);
   }
   // Caught up with a live run: the hub holds the next sample.
-  if (std::optional<std::string> live = hub_.SampleOrSubscribe(job_id_, next_sample_, wakeup_)) {
+  if (std::optional<store::Sample> live = hub_.SampleOrSubscribe(job_id_, next_sample_, wakeup_)) {
     return emit_sample(*live);
   }
   // Subscribed: from here on, any event of the job wakes us, so reading the
   // store now cannot miss one.
-  for (store::Bytes& bytes : store_.ReadSamples(job_id_, next_sample_, kStoreBatch)) {
-    stored_.push_back(std::move(bytes));
+  for (store::Sample& sample : store_.ReadSamplesWithProgress(job_id_, next_sample_, kStoreBatch)) {
+    stored_.push_back(std::move(sample));
   }
   if (!stored_.empty()) {
-    std::string bytes = std::move(stored_.front());
+    store::Sample next = std::move(stored_.front());
     stored_.pop_front();
-    return emit_sample(bytes);
+    return emit_sample(next);
   }
   const std::optional<store::Job> job = store_.GetJob(job_id_);
   if (!job) {
@@ -138,13 +127,14 @@ bool WatchReactor::NextEvent(v1::JobEvent* event) {
   if (job->state == last_state_ && !store::IsFinished(job->state)) return false;  // wait
   if (store::IsFinished(job->state) && job->samples_count > next_sample_) {
     // Flushed since the read above: send those first (the next Step reads them).
-    for (store::Bytes& bytes : store_.ReadSamples(job_id_, next_sample_, kStoreBatch)) {
-      stored_.push_back(std::move(bytes));
+    for (store::Sample& sample :
+         store_.ReadSamplesWithProgress(job_id_, next_sample_, kStoreBatch)) {
+      stored_.push_back(std::move(sample));
     }
     if (!stored_.empty()) {
-      std::string bytes = std::move(stored_.front());
+      store::Sample next = std::move(stored_.front());
       stored_.pop_front();
-      return emit_sample(bytes);
+      return emit_sample(next);
     }
   }
   last_state_ = job->state;

@@ -5,7 +5,9 @@
 // Order of events: the job snapshot; then samples from `from_sample` on, each
 // index once — from the store while behind, from the EventHub once caught
 // up — and state changes as they happen; last, the final state, and the
-// stream ends OK.
+// stream ends OK. Each sample's fraction done is the one its runner
+// computed (progress_tracker.h): no spec is converted here, and a watcher
+// woken by a live sample on the run's thread reads nothing from the store.
 #pragma once
 
 #include <grpcpp/grpcpp.h>
@@ -44,20 +46,17 @@ class WatchReactor : public grpc::ServerWriteReactor<v1::JobEvent> {
   EventHub& hub_;
   const std::string job_id_;
   std::shared_ptr<Wakeup> wakeup_;
-  v1::JobSpec spec_;
 
   std::mutex mutex_;
   store::Job snapshot_;
   bool snapshot_sent_ = false;
   store::JobState last_state_;
   std::int64_t next_sample_;
-  std::deque<std::string> stored_;  // a batch read from the store, from next_sample_
+  std::deque<store::Sample> stored_;  // a batch read from the store, from next_sample_
   v1::JobEvent event_;              // the write in flight
   bool writing_ = false;
   bool last_write_ = false;  // the write in flight carries the final state
   bool finished_ = false;
-  v1::CompactionSample first_sample_;  // phi at t = 0, for fraction_done
-  bool have_first_sample_ = false;
 };
 
 }  // namespace gyrocomp::server::daemon

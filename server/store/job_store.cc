@@ -17,7 +17,7 @@ namespace {
 
 constexpr const char* kJobColumns =
     "id, request_id, sweep_id, state, priority, spec, failure_reason, created_ms, started_ms, "
-    "finished_ms, cancel_requested, samples_count, sequence";
+    "finished_ms, cancel_requested, samples_count, sequence, last_sample, fraction_done";
 
 std::string SelectJobsWhere(std::string_view condition) {
   return std::string("SELECT ") + kJobColumns + " FROM jobs WHERE " + std::string(condition);
@@ -42,7 +42,17 @@ Job ReadJob(const Statement& row) {
   job.cancel_requested = row.ColumnInt64(10) != 0;
   job.samples_count = row.ColumnInt64(11);
   job.sequence = row.ColumnInt64(12);
+  job.last_sample = row.ColumnBlob(13);  // NULL reads as empty
+  if (!row.ColumnIsNull(14)) job.fraction_done = row.ColumnDouble(14);
   return job;
+}
+
+void BindOptionalDouble(Statement& statement, const char* name, const std::optional<double>& value) {
+  if (value) {
+    statement.BindDouble(name, *value);
+  } else {
+    statement.BindNull(name);
+  }
 }
 
 void BindOptionalText(Statement& statement, const char* name,
@@ -162,6 +172,21 @@ void JobStore::SaveJobState(const Job& job) {
   update->BindText(":failure_reason", job.failure_reason);
   update->BindInt64(":cancel_requested", job.cancel_requested ? 1 : 0);
   update->BindText(":id", job.id);
+  update->Run();
+}
+
+void JobStore::SaveSamplesCount(std::string_view job_id, std::int64_t samples_count) {
+  // The last sample's bytes and fraction done go into the row with the
+  // count, so GetJob and ListJobs report progress without reading samples.
+  auto update = db_->Prepare(
+      "UPDATE jobs SET samples_count = :samples_count, "
+      "last_sample = (SELECT data FROM samples WHERE job_id = :id AND sample_index = "
+      ":samples_count - 1), "
+      "fraction_done = (SELECT fraction_done FROM samples WHERE job_id = :id AND sample_index = "
+      ":samples_count - 1) "
+      "WHERE id = :id");
+  update->BindInt64(":samples_count", samples_count);
+  update->BindText(":id", job_id);
   update->Run();
 }
 
@@ -457,6 +482,15 @@ std::vector<std::string> JobStore::RecoverAfterCrash() {
 
 std::int64_t JobStore::AppendSamples(std::string_view job_id, std::int64_t first_index,
                                      const std::vector<Bytes>& samples) {
+  std::vector<Sample> unknown;
+  unknown.reserve(samples.size());
+  for (const Bytes& data : samples) unknown.push_back(Sample{data, std::nullopt});
+  return AppendSamplesWithProgress(job_id, first_index, unknown);
+}
+
+std::int64_t JobStore::AppendSamplesWithProgress(std::string_view job_id,
+                                                 std::int64_t first_index,
+                                                 const std::vector<Sample>& samples) {
   std::lock_guard lock(mutex_);
   Transaction transaction(*db_);
   Job job = LoadJobOrThrow(job_id);
@@ -472,25 +506,34 @@ std::int64_t JobStore::AppendSamples(std::string_view job_id, std::int64_t first
   if (samples.empty()) return job.samples_count;
   {
     auto insert = db_->Prepare(
-        "INSERT INTO samples (job_id, sample_index, data) VALUES (:job_id, :sample_index, :data)");
-    for (const Bytes& sample : samples) {
+        "INSERT INTO samples (job_id, sample_index, data, fraction_done) "
+        "VALUES (:job_id, :sample_index, :data, :fraction_done)");
+    for (const Sample& sample : samples) {
       insert->BindText(":job_id", job_id);
       insert->BindInt64(":sample_index", job.samples_count++);
-      insert->BindBlob(":data", sample);
+      insert->BindBlob(":data", sample.data);
+      BindOptionalDouble(*insert, ":fraction_done", sample.fraction_done);
       insert->Run();
       insert->Reset();
     }
   }
-  auto update = db_->Prepare("UPDATE jobs SET samples_count = :samples_count WHERE id = :id");
-  update->BindInt64(":samples_count", job.samples_count);
-  update->BindText(":id", job_id);
-  update->Run();
+  SaveSamplesCount(job_id, job.samples_count);
   transaction.Commit();
   return job.samples_count;
 }
 
 std::vector<Bytes> JobStore::ReadSamples(std::string_view job_id, std::int64_t from_index,
                                          std::int64_t limit) {
+  std::vector<Bytes> data;
+  for (Sample& sample : ReadSamplesWithProgress(job_id, from_index, limit)) {
+    data.push_back(std::move(sample.data));
+  }
+  return data;
+}
+
+std::vector<Sample> JobStore::ReadSamplesWithProgress(std::string_view job_id,
+                                                      std::int64_t from_index,
+                                                      std::int64_t limit) {
   if (from_index < 0 || limit <= 0) {
     throw StoreError(StoreErrorCode::kInvalidArgument,
                      "ReadSamples needs from_index >= 0 and limit > 0 (got " +
@@ -500,15 +543,19 @@ std::vector<Bytes> JobStore::ReadSamples(std::string_view job_id, std::int64_t f
   // One snapshot for the existence check and the read.
   Transaction transaction(*db_, Transaction::Mode::kDeferred);
   if (!LoadJob(job_id)) JobNotFound(job_id);
-  std::vector<Bytes> samples;
+  std::vector<Sample> samples;
   {
     auto select = db_->Prepare(
-        "SELECT data FROM samples WHERE job_id = :job_id AND sample_index >= :from_index "
-        "ORDER BY sample_index LIMIT :limit");
+        "SELECT data, fraction_done FROM samples WHERE job_id = :job_id AND sample_index >= "
+        ":from_index ORDER BY sample_index LIMIT :limit");
     select->BindText(":job_id", job_id);
     select->BindInt64(":from_index", from_index);
     select->BindInt64(":limit", limit);
-    while (select->Step()) samples.push_back(select->ColumnBlob(0));
+    while (select->Step()) {
+      Sample sample{select->ColumnBlob(0), std::nullopt};
+      if (!select->ColumnIsNull(1)) sample.fraction_done = select->ColumnDouble(1);
+      samples.push_back(std::move(sample));
+    }
   }
   transaction.Commit();
   return samples;
@@ -550,10 +597,39 @@ void JobStore::TruncateSamples(std::string_view job_id, std::int64_t count) {
     remove->BindInt64(":count", count);
     remove->Run();
   }
-  auto update = db_->Prepare("UPDATE jobs SET samples_count = :samples_count WHERE id = :id");
-  update->BindInt64(":samples_count", count);
-  update->BindText(":id", job_id);
-  update->Run();
+  SaveSamplesCount(job_id, count);
+  transaction.Commit();
+}
+
+std::vector<std::string> JobStore::JobsWithUnknownProgress() {
+  std::lock_guard lock(mutex_);
+  std::vector<std::string> ids;
+  auto select = db_->Prepare(
+      "SELECT id FROM jobs WHERE EXISTS (SELECT 1 FROM samples WHERE job_id = jobs.id AND "
+      "fraction_done IS NULL) ORDER BY sequence");
+  while (select->Step()) ids.push_back(select->ColumnText(0));
+  return ids;
+}
+
+void JobStore::FillProgress(std::string_view job_id, std::int64_t from_index,
+                            const std::vector<double>& fraction_done) {
+  std::lock_guard lock(mutex_);
+  Transaction transaction(*db_);
+  const Job job = LoadJobOrThrow(job_id);
+  {
+    auto update = db_->Prepare(
+        "UPDATE samples SET fraction_done = :fraction_done WHERE job_id = :job_id AND "
+        "sample_index = :sample_index AND fraction_done IS NULL");
+    std::int64_t index = from_index;
+    for (const double value : fraction_done) {
+      update->BindDouble(":fraction_done", value);
+      update->BindText(":job_id", job_id);
+      update->BindInt64(":sample_index", index++);
+      update->Run();
+      update->Reset();
+    }
+  }
+  SaveSamplesCount(job_id, job.samples_count);
   transaction.Commit();
 }
 

@@ -144,16 +144,31 @@ class JobStore {
   // Samples ------------------------------------------------------------------
 
   // Appends a batch in one transaction. first_index must equal the job's
-  // samples_count (no gaps, no duplicates); the job must be RUNNING.
+  // samples_count (no gaps, no duplicates); the job must be RUNNING. The
+  // job's row takes the last one's bytes and fraction done (Job::last_sample).
   // Returns the new samples_count.
+  std::int64_t AppendSamplesWithProgress(std::string_view job_id, std::int64_t first_index,
+                                         const std::vector<Sample>& samples);
+  // The same with each fraction done not known (tests of the store's own rules).
   std::int64_t AppendSamples(std::string_view job_id, std::int64_t first_index,
                              const std::vector<Bytes>& samples);
   // Up to `limit` samples starting at from_index (fewer at the end).
   std::vector<Bytes> ReadSamples(std::string_view job_id, std::int64_t from_index,
                                  std::int64_t limit);
+  // The same with each sample's fraction done.
+  std::vector<Sample> ReadSamplesWithProgress(std::string_view job_id, std::int64_t from_index,
+                                              std::int64_t limit);
   // Drops the samples from index `count` on. A resumed run calls it with
   // its checkpoint's samples_count, then re-emits those samples itself.
   void TruncateSamples(std::string_view job_id, std::int64_t count);
+
+  // Filling in what files before schema version 5 lack: the jobs with a
+  // sample whose fraction done is not known, and the fraction done of the
+  // job's samples from `from_index` on (any state: the samples' bytes stay
+  // as they are; a sample whose fraction done is known keeps it).
+  std::vector<std::string> JobsWithUnknownProgress();
+  void FillProgress(std::string_view job_id, std::int64_t from_index,
+                    const std::vector<double>& fraction_done);
 
   // Results and checkpoints --------------------------------------------------
 
@@ -196,6 +211,8 @@ class JobStore {
   std::optional<Job> LoadJob(std::string_view id);
   Job LoadJobOrThrow(std::string_view id);
   void SaveJobState(const Job& job);
+  // samples_count, and the row's copy of the last sample (Job::last_sample).
+  void SaveSamplesCount(std::string_view job_id, std::int64_t samples_count);
   // The next number of the named counter (table `sequences`).
   std::int64_t NextSequence(std::string_view name);
   // Sets job.sequence.

@@ -1,6 +1,7 @@
 // What the store keeps, as plain structs. Specs, samples, results and
 // checkpoints are opaque bytes (serialized protos): the store knows nothing of
-// their contents, only the few columns it needs for queries.
+// their contents, only the few columns it needs for queries, and a sample's
+// fraction done, which the runner computes once as it takes the sample.
 #pragma once
 
 #include <cstdint>
@@ -32,8 +33,23 @@ struct Job {
   // listings and breaks priority ties in the queue (created_ms cannot: many
   // jobs share a millisecond).
   std::int64_t sequence = 0;
+  // Progress at the last stored sample, kept in the row so that reading a
+  // job reads no samples: a copy of that sample's bytes (empty: no samples),
+  // and the fraction done its runner computed (nullopt: not known, for
+  // samples stored before schema version 5 until gyrocompd fills it in).
+  Bytes last_sample;
+  std::optional<double> fraction_done;
 
   bool operator==(const Job&) const = default;
+};
+
+// One stored sample: its bytes (a serialized CompactionSample) and how far
+// the run was towards its stop criterion there, in [0, 1].
+struct Sample {
+  Bytes data;
+  std::optional<double> fraction_done;  // nullopt: not known (see Job::fraction_done)
+
+  bool operator==(const Sample&) const = default;
 };
 
 struct Checkpoint {

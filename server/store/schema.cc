@@ -120,8 +120,22 @@ CREATE TABLE snapshots (
 ) WITHOUT ROWID;
 )sql";
 
-constexpr std::array<std::string_view, 4> kMigrations = {kVersion1, kVersion2, kVersion3,
-                                                         kVersion4};
+// Version 5: progress computed once. Each sample keeps the fraction done
+// its runner computed as it took it, and each job keeps a copy of its last
+// sample with that fraction, so reading a job or watching it reads no other
+// sample and converts no spec. Samples stored before have no fraction done
+// (NULL): gyrocompd fills it in from the spec when it opens the file
+// (JobStore::FillProgress); the last-sample copies are made here.
+constexpr std::string_view kVersion5 = R"sql(
+ALTER TABLE samples ADD COLUMN fraction_done REAL;
+ALTER TABLE jobs ADD COLUMN last_sample BLOB;
+ALTER TABLE jobs ADD COLUMN fraction_done REAL;
+UPDATE jobs SET last_sample = (SELECT data FROM samples WHERE samples.job_id = jobs.id AND
+                                      samples.sample_index = jobs.samples_count - 1);
+)sql";
+
+constexpr std::array<std::string_view, 5> kMigrations = {kVersion1, kVersion2, kVersion3,
+                                                         kVersion4, kVersion5};
 
 constexpr std::int64_t kApplicationId = 0x67797263;  // "gyrc"
 

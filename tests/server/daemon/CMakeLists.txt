@@ -4,6 +4,7 @@ set(DAEMON_TESTS
   service
   watch
   resume
+  progress
   security
   partial_result
   gyrocompd

@@ -71,7 +71,9 @@ TEST_F(JobsTest, CreateJobStoresEverything) {
                      .finished_ms = std::nullopt,
                      .cancel_requested = false,
                      .samples_count = 0,
-                     .sequence = 1};
+                     .sequence = 1,
+                     .last_sample = "",
+                     .fraction_done = std::nullopt};
   EXPECT_EQ(result.job, expected);
   EXPECT_EQ(store_->GetJob("job-0000"), expected);
   EXPECT_EQ(store_->GetJob("no-such-job"), std::nullopt);

@@ -156,6 +156,37 @@ TEST_F(SamplesTest, ResumeTruncatesToTheCheckpointSoNoSampleIsDuplicated) {
   EXPECT_EQ(store_->ReadSamples(job_.id, 0, 100), expected);
 }
 
+// Each sample keeps its fraction done; the job's row keeps the last one's
+// bytes and fraction, through appends and a truncation, so reading a job
+// reads no sample.
+TEST_F(SamplesTest, TheJobRowKeepsTheLastSampleAndItsFractionDone) {
+  EXPECT_EQ(store_->GetJob(job_.id)->last_sample, "");
+  EXPECT_EQ(store_->GetJob(job_.id)->fraction_done, std::nullopt);
+  store_->AppendSamplesWithProgress(job_.id, 0, {{"s0", 0.0}, {"s1", 0.25}, {"s2", 0.5}});
+  EXPECT_EQ(store_->GetJob(job_.id)->last_sample, "s2");
+  EXPECT_EQ(store_->GetJob(job_.id)->fraction_done, 0.5);
+  EXPECT_EQ(store_->ReadSamplesWithProgress(job_.id, 1, 10),
+            (std::vector<Sample>{{"s1", 0.25}, {"s2", 0.5}}));
+  EXPECT_EQ(store_->ReadSamples(job_.id, 1, 10), (std::vector<Bytes>{"s1", "s2"}));
+
+  store_->TruncateSamples(job_.id, 2);
+  EXPECT_EQ(store_->GetJob(job_.id)->last_sample, "s1");
+  EXPECT_EQ(store_->GetJob(job_.id)->fraction_done, 0.25);
+  store_->TruncateSamples(job_.id, 0);
+  EXPECT_EQ(store_->GetJob(job_.id)->last_sample, "");
+  EXPECT_EQ(store_->GetJob(job_.id)->fraction_done, std::nullopt);
+
+  // Samples appended without a fraction done are the ones to fill in.
+  store_->AppendSamples(job_.id, 0, {"u0", "u1"});
+  EXPECT_EQ(store_->GetJob(job_.id)->last_sample, "u1");
+  EXPECT_EQ(store_->GetJob(job_.id)->fraction_done, std::nullopt);
+  EXPECT_EQ(store_->JobsWithUnknownProgress(), std::vector<std::string>{job_.id});
+  store_->FillProgress(job_.id, 0, {0.1, 0.2});
+  EXPECT_EQ(store_->GetJob(job_.id)->fraction_done, 0.2);
+  EXPECT_TRUE(store_->JobsWithUnknownProgress().empty());
+  ExpectStoreError(StoreErrorCode::kNotFound, [&] { store_->FillProgress("nope", 0, {0.5}); });
+}
+
 TEST_F(SamplesTest, TruncateChecksItsArguments) {
   store_->AppendSamples(job_.id, 0, Samples(0, 4));
   store_->PutCheckpoint(job_.id, "state", 3);

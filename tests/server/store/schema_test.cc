@@ -94,8 +94,8 @@ TEST_F(SchemaTest, ReleasedMigrationOneIsFrozen) {
 }
 
 TEST_F(SchemaTest, LatestVersionIsTheNumberOfMigrations) {
-  EXPECT_EQ(LatestSchemaVersion(), 4);
-  EXPECT_EQ(Migrations().size(), 4u);
+  EXPECT_EQ(LatestSchemaVersion(), 5);
+  EXPECT_EQ(Migrations().size(), 5u);
 }
 
 TEST_F(SchemaTest, FreshFileIsAtTheLatestVersion) {
@@ -219,22 +219,70 @@ TEST_F(SchemaTest, UpgradesAVersionTwoFileWithItsDataIntact) {
   EXPECT_EQ(store->NextQueued()->id, "alpha");
 }
 
+// What a version-4 gyrocompd wrote: a finished job and a running one with
+// samples (no fraction done yet), a queued one without.
+constexpr std::string_view kVersion4Data = R"sql(
+INSERT INTO jobs (id, request_id, state, priority, spec, created_ms, samples_count, sequence)
+VALUES ('done', NULL, 'SUCCEEDED', 0, X'01', 1000, 2, 1),
+       ('running', NULL, 'RUNNING', 0, X'02', 2000, 3, 2),
+       ('queued', NULL, 'QUEUED', 0, X'03', 3000, 0, 3);
+INSERT INTO samples VALUES ('done', 0, X'D0'), ('done', 1, X'D1'),
+                           ('running', 0, X'A0'), ('running', 1, X'A1'), ('running', 2, X'A2');
+UPDATE sequences SET value = 3 WHERE name = 'jobs';
+)sql";
+
+TEST_F(SchemaTest, UpgradesAVersionFourFileWithItsSamplesAndTheirProgressToFillIn) {
+  {
+    Database db(path_);
+    MigrateTo(db, 4);
+    db.Execute(kVersion4Data);
+  }
+  auto store = Open();
+  EXPECT_EQ(Query("PRAGMA user_version"), LatestSchemaVersion());
+
+  // Each job's row holds a copy of its last sample; no fraction done is known yet.
+  EXPECT_EQ(store->GetJob("done")->last_sample, Bytes("\xd1"));
+  EXPECT_EQ(store->GetJob("running")->last_sample, Bytes("\xa2"));
+  EXPECT_EQ(store->GetJob("queued")->last_sample, Bytes());
+  EXPECT_EQ(store->GetJob("running")->fraction_done, std::nullopt);
+  EXPECT_EQ(store->ReadSamples("running", 0, 10), (std::vector<Bytes>{"\xa0", "\xa1", "\xa2"}));
+  EXPECT_EQ(store->JobsWithUnknownProgress(), (std::vector<std::string>{"done", "running"}));
+
+  // Filling in keeps the bytes and sets the fractions, the row's included.
+  store->FillProgress("done", 0, {0.25, 1.0});
+  store->FillProgress("running", 1, {0.5, 0.75});
+  EXPECT_EQ(store->ReadSamplesWithProgress("done", 0, 10),
+            (std::vector<Sample>{{"\xd0", 0.25}, {"\xd1", 1.0}}));
+  EXPECT_EQ(store->GetJob("done")->fraction_done, 1.0);
+  EXPECT_EQ(store->GetJob("running")->fraction_done, 0.75);
+  EXPECT_EQ(store->JobsWithUnknownProgress(), std::vector<std::string>{"running"});  // sample 0
+  store->FillProgress("running", 0, {0.0, 0.9, 0.9});  // known ones stay as they are
+  EXPECT_EQ(store->ReadSamplesWithProgress("running", 0, 10),
+            (std::vector<Sample>{{"\xa0", 0.0}, {"\xa1", 0.5}, {"\xa2", 0.75}}));
+  EXPECT_TRUE(store->JobsWithUnknownProgress().empty());
+
+  // The running job goes on: new samples bring their own fraction done.
+  EXPECT_EQ(store->AppendSamplesWithProgress("running", 3, {{"\xa3", 0.8}}), 4);
+  EXPECT_EQ(store->GetJob("running")->last_sample, Bytes("\xa3"));
+  EXPECT_EQ(store->GetJob("running")->fraction_done, 0.8);
+}
+
 TEST_F(SchemaTest, RefusesAFileFromANewerGyrocompd) {
   {
     Database db(path_);
     Migrate(db);
-    db.Execute("PRAGMA user_version = 5");
+    db.Execute("PRAGMA user_version = 6");
   }
   try {
     Open();
     FAIL() << "opened a newer file";
   } catch (const SchemaError& error) {
     EXPECT_THAT(error.what(),
-                HasSubstr("database schema version 5 is newer than this gyrocompd supports (4); "
+                HasSubstr("database schema version 6 is newer than this gyrocompd supports (5); "
                           "upgrade gyrocompd"));
     EXPECT_THAT(error.what(), HasSubstr(path_));
   }
-  EXPECT_EQ(Query("PRAGMA user_version"), 5);  // left as it was
+  EXPECT_EQ(Query("PRAGMA user_version"), 6);  // left as it was
 }
 
 TEST_F(SchemaTest, RefusesAnotherProgramsDatabase) {
