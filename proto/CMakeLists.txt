@@ -49,3 +49,10 @@ add_library(gyrocomp_result_csv io/result_csv.cc)
 target_include_directories(gyrocomp_result_csv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gyrocomp_result_csv PUBLIC gyrocomp_proto)
 gyrocomp_warnings(gyrocomp_result_csv)
+
+# The messages' JSON form (parse strictly, print with the proto field
+# names): one parser and printer for the CLI and gyrocomp-sim.
+add_library(gyrocomp_message_json io/message_json.cc)
+target_include_directories(gyrocomp_message_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gyrocomp_message_json PUBLIC gyrocomp_proto)
+gyrocomp_warnings(gyrocomp_message_json)

@@ -3,7 +3,6 @@
 # by gyrocomp-sim and (later) the daemon.
 add_library(gyrocomp_spec
   spec_conversion.cc
-  spec_json.cc
   default_job.cc
   gyratory_output.cc
   snapshot_proto.cc
@@ -16,6 +15,7 @@ gyrocomp_warnings(gyrocomp_spec)
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(gyrocomp-sim gyrocomp_sim_main.cc)
 target_link_libraries(gyrocomp-sim PRIVATE gyrocomp_spec gyrocomp_snapshot_files gyrocomp_result_csv
+                                           gyrocomp_message_json
                                            CLI11::CLI11)
 gyrocomp_warnings(gyrocomp-sim)
 add_subdirectory(store)

@@ -20,10 +20,10 @@
 #include "gyrocomp/core/free_scene.h"
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/validation.h"
+#include "io/message_json.h"
 #include "io/snapshot_files.h"
 #include "snapshot_proto.h"
 #include "spec_conversion.h"
-#include "spec_json.h"
 
 namespace gyrocomp::server {
 namespace {
@@ -204,7 +204,7 @@ int RunFreeScene(const v1::FreeScene& scene, const Outputs& outputs) {
     on_snapshot = [&snapshots](const core::Snapshot& s) { snapshots.push_back(ToProto(s)); };
   }
   const v1::FreeSceneResult result = ToProto(core::RunFreeScene(spec, {}, on_snapshot));
-  if (!WriteResult(outputs.result, PrintJson(result), &error) ||
+  if (!WriteResult(outputs.result, message_json::PrintJson(result), &error) ||
       !WriteSnapshots(snapshots, outputs, &error)) {
     PrintError(error);
     return kError;
@@ -266,7 +266,7 @@ int RunGyratoryScene(const v1::GyratoryScene& scene, const Outputs& outputs) {
     RemoveStaleCsv(outputs.curve_csv);
     RemoveStaleCsv(outputs.gyrations_csv);
   }
-  if (!WriteResult(outputs.result, PrintJson(result), &error) ||
+  if (!WriteResult(outputs.result, message_json::PrintJson(result), &error) ||
       !WriteSnapshots(snapshots, outputs, &error)) {
     PrintError(error);
     return kError;
@@ -317,7 +317,7 @@ int RunSpecFile(const std::string& spec_path, const Outputs& outputs) {
     return kError;
   }
   v1::JobSpec spec;
-  if (!ParseJobSpecJson(text, &spec, &error)) {
+  if (!message_json::ParseJobSpecJson(text, &spec, &error)) {
     PrintError(spec_path + ": " + error);
     return kInvalidSpec;
   }

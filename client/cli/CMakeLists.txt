@@ -25,7 +25,8 @@ add_library(gyrocomp_cli_lib STATIC
   snapshot_commands.cc
 )
 target_include_directories(gyrocomp_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gyrocomp_cli_lib PUBLIC gyrocomp_proto gyrocomp_snapshot_files gyrocomp_result_csv gRPC::grpc++
+target_link_libraries(gyrocomp_cli_lib PUBLIC gyrocomp_proto gyrocomp_snapshot_files gyrocomp_result_csv
+  gyrocomp_message_json gRPC::grpc++
   protobuf::libprotobuf CLI11::CLI11)
 gyrocomp_warnings(gyrocomp_cli_lib)
 

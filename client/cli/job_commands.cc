@@ -5,7 +5,7 @@
 #include "command.h"
 #include "format.h"
 #include "job_list.h"
-#include "json_io.h"
+#include "io/message_json.h"
 #include "table.h"
 
 namespace gyrocomp::cli {
@@ -33,7 +33,7 @@ int RunList(const GlobalOptions& global, const ListOptions& options) {
   if (options.json) {
     v1::ListJobsResponse all;
     for (const v1::Job& job : jobs) *all.add_jobs() = job;
-    std::cout << PrintJson(all);
+    std::cout << message_json::PrintJson(all);
     return kOk;
   }
   if (global.quiet) {
@@ -91,7 +91,7 @@ int RunShow(const GlobalOptions& global, const std::string& id, bool json) {
   Connection connection(global.connection);
   const v1::Job job = GetJob(connection, id);
   if (json) {
-    std::cout << PrintJson(job);
+    std::cout << message_json::PrintJson(job);
     return kOk;
   }
   std::ostream& out = std::cout;

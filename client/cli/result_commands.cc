@@ -6,7 +6,7 @@
 #include "command.h"
 #include "fits_table.h"
 #include "format.h"
-#include "json_io.h"
+#include "io/message_json.h"
 #include "io/result_csv.h"
 #include "table.h"
 
@@ -139,7 +139,7 @@ int RunResult(const GlobalOptions& global, const ResultOptions& options) {
   const std::string& id = options.id;
   const bool failed = Failed(result);
   if (options.json) {
-    std::cout << PrintJson(result);
+    std::cout << message_json::PrintJson(result);
     if (failed) PrintError("job " + id + " FAILED; the result is partial");
     return failed ? kJobFailed : kOk;
   }
@@ -181,7 +181,7 @@ int RunFit(const GlobalOptions& global, const std::string& id, bool json) {
     throw CliError(kRefused, "job " + id + " has no fits yet (" + StatusName(g.status()) + ")");
   }
   if (json) {
-    std::cout << PrintJson(g.fits());
+    std::cout << message_json::PrintJson(g.fits());
     return kOk;
   }
   std::cout << "fits of phi, t >= " << General(g.fits().fit_start()) << " s; * best (lowest AIC "

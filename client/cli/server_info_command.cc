@@ -4,7 +4,7 @@
 
 #include "command.h"
 #include "format.h"
-#include "json_io.h"
+#include "io/message_json.h"
 
 namespace gyrocomp::cli {
 namespace {
@@ -16,7 +16,7 @@ int RunServerInfo(const GlobalOptions& global, bool json) {
     return connection.stub().GetServerInfo(context, v1::GetServerInfoRequest(), &info);
   });
   if (json) {
-    std::cout << PrintJson(info);
+    std::cout << message_json::PrintJson(info);
     return kOk;
   }
   const v1::ServerLimits& l = info.limits();

@@ -6,7 +6,7 @@
 
 #include "command.h"
 #include "format.h"
-#include "json_io.h"
+#include "io/message_json.h"
 #include "spec_flags.h"
 #include "watch.h"
 
@@ -29,7 +29,7 @@ int RunSubmit(const GlobalOptions& global, const SubmitOptions& options) {
   request.set_priority(options.priority);
   request.set_request_id(options.request_id);
   if (options.dry_run) {
-    std::cout << PrintJson(request.spec(), /*pretty=*/true, /*all_fields=*/false);
+    std::cout << message_json::PrintJson(request.spec(), {.all_fields = false});
     return kOk;
   }
   Connection connection(global.connection);

@@ -13,6 +13,7 @@
 #include "command.h"
 #include "format.h"
 #include "job_list.h"
+#include "io/message_json.h"
 #include "json_io.h"
 #include "spec_flags.h"
 #include "table.h"
@@ -136,7 +137,7 @@ int RunSweep(const GlobalOptions& global, const SweepOptions& options) {
   request.set_priority(options.priority);
   request.set_request_id(options.request_id);
   if (options.dry_run) {
-    std::cout << PrintJson(*spec, /*pretty=*/true, /*all_fields=*/false);
+    std::cout << message_json::PrintJson(*spec, {.all_fields = false});
     return kOk;
   }
   Connection connection(global.connection);
@@ -158,7 +159,7 @@ int RunSweepShow(const GlobalOptions& global, const std::string& id, bool json) 
   Connection connection(global.connection);
   const v1::Sweep sweep = GetSweep(connection, id);
   if (json) {
-    std::cout << PrintJson(sweep);
+    std::cout << message_json::PrintJson(sweep);
     return kOk;
   }
   std::cout << CountsLine(sweep) << (sweep.done() ? "; done" : "") << "\n";

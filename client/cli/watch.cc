@@ -10,7 +10,7 @@
 #include "command.h"
 #include "errors.h"
 #include "format.h"
-#include "json_io.h"
+#include "io/message_json.h"
 #include "progress_bar.h"
 
 namespace gyrocomp::cli {
@@ -110,7 +110,7 @@ class Watcher {
         Note("reconnected; resuming at sample " + std::to_string(state_.next_sample));
       }
       *got_event = true;
-      if (options_.json) std::cout << PrintJson(event, /*pretty=*/false) << "\n" << std::flush;
+      if (options_.json) std::cout << message_json::PrintJson(event, {.pretty = false}) << "\n" << std::flush;
       Handle(event);
     }
     return reader->Finish();

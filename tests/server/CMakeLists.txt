@@ -5,7 +5,7 @@ set(GYROCOMP_EXAMPLES_DIR ${PROJECT_SOURCE_DIR}/docs/examples)
 
 set(SERVER_TESTS
   spec_conversion
-  spec_json
+  message_json
   examples
   default_job
   gyratory_output
@@ -13,7 +13,7 @@ set(SERVER_TESTS
 )
 foreach(name ${SERVER_TESTS})
   add_executable(test_server_${name} ${name}_test.cc)
-  target_link_libraries(test_server_${name} PRIVATE gyrocomp_spec gyrocomp_result_csv GTest::gmock
+  target_link_libraries(test_server_${name} PRIVATE gyrocomp_spec gyrocomp_result_csv gyrocomp_message_json GTest::gmock
                                                       GTest::gtest_main)
   target_compile_definitions(test_server_${name} PRIVATE
     GYROCOMP_EXAMPLES_DIR="${GYROCOMP_EXAMPLES_DIR}")

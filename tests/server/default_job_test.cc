@@ -14,10 +14,13 @@
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/validation.h"
 #include "spec_conversion.h"
-#include "spec_json.h"
+#include "io/message_json.h"
 
 namespace gyrocomp::server {
 namespace {
+
+using message_json::ParseJobSpecJson;
+using message_json::PrintJson;
 
 v1::JobSpec ReadDefaultJson() {
   const std::filesystem::path path = std::filesystem::path(GYROCOMP_EXAMPLES_DIR) / "default.json";

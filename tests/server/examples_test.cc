@@ -12,10 +12,12 @@
 
 #include "gyrocomp/core/validation.h"
 #include "spec_conversion.h"
-#include "spec_json.h"
+#include "io/message_json.h"
 
 namespace gyrocomp::server {
 namespace {
+
+using message_json::ParseJobSpecJson;
 
 std::vector<std::string> ExampleFiles() {
   std::vector<std::string> files;

@@ -14,10 +14,13 @@
 
 #include "csv_reader.h"
 #include "gyrocomp/v1/result.pb.h"
-#include "spec_json.h"
+#include "io/message_json.h"
 
 namespace gyrocomp::server {
 namespace {
+
+using message_json::ParseJobSpecJson;
+using message_json::ParseJson;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;

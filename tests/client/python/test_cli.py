@@ -93,6 +93,32 @@ def test_submit_watch_show_result_fit(address, finished_id, tmp_path):
     assert code == 0 and out.splitlines()[-1] == "state SUCCEEDED" and "sample 9" in out and "sample 8" not in out
 
 
+def test_the_python_csv_tables_have_the_columns_of_the_cpp_writer(address, finished_id, tmp_path):
+    """Result.to_csv writes the header of proto/io/result_csv (the writer the
+    gyrocomp CLI and gyrocomp-sim share), and the same numbers under it."""
+    binary = os.environ.get("GYROCOMP_CLI")
+    if not binary:
+        pytest.skip("GYROCOMP_CLI (the gyrocomp binary) is not set")
+    import gyrocomp
+    result = gyrocomp.Client(address).result(finished_id)
+    for table, flag in (("curve", "--csv"), ("gyrations", "--gyrations")):
+        path = tmp_path / f"{table}.csv"
+        result.to_csv(path, table=table)
+        with open(path, newline="") as file:
+            python_rows = list(csv.reader(file))
+        done = subprocess.run([binary, "--address", address, "result", finished_id, flag],
+                              capture_output=True, text=True, timeout=60)
+        assert done.returncode == 0, done.stderr
+        cpp_rows = list(csv.reader(io.StringIO(done.stdout)))
+        assert python_rows[0] == cpp_rows[0], table
+        assert len(python_rows) == len(cpp_rows) > 1, table
+        for python_row, cpp_row in zip(python_rows[1:], cpp_rows[1:]):
+            for name, p, c in zip(cpp_rows[0], python_row, cpp_row):
+                assert (p == "") == (c == ""), (table, name)
+                if p:
+                    assert float(p) == pytest.approx(float(c), rel=1e-12), (table, name)
+
+
 def test_plot_kinds(address, finished_id, tmp_path):
     for kind in ("curve", "collapse", "histogram", "fits"):
         out_file = tmp_path / f"{kind}.png"

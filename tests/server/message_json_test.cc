@@ -1,6 +1,7 @@
-// The JSON form: what parses, what does not and what the error says, and
+// The JSON form (proto/io/message_json.h, shared by the CLI and
+// gyrocomp-sim): what parses, what does not and what the error says, and
 // what the printer writes.
-#include "spec_json.h"
+#include "io/message_json.h"
 
 #include <gmock/gmock.h>
 #include <google/protobuf/util/message_differencer.h>
@@ -11,7 +12,7 @@
 
 #include "gyrocomp/v1/result.pb.h"
 
-namespace gyrocomp::server {
+namespace gyrocomp::message_json {
 namespace {
 
 using ::testing::HasSubstr;
@@ -197,4 +198,4 @@ TEST(PrintJsonTest, AGyratoryResultRoundTripsThroughAJobResult) {
 }
 
 }  // namespace
-}  // namespace gyrocomp::server
+}  // namespace gyrocomp::message_json

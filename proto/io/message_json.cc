@@ -1,10 +1,10 @@
-#include "spec_json.h"
+#include "io/message_json.h"
 
 #include <google/protobuf/util/json_util.h>
 
 #include <stdexcept>
 
-namespace gyrocomp::server {
+namespace gyrocomp::message_json {
 
 bool ParseJson(std::string_view json, google::protobuf::Message* message, std::string* error) {
   google::protobuf::util::JsonParseOptions options;
@@ -31,19 +31,20 @@ bool ParseJobSpecJson(std::string_view json, v1::JobSpec* spec, std::string* err
   return true;
 }
 
-std::string PrintJson(const google::protobuf::Message& message) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;
+std::string PrintJson(const google::protobuf::Message& message, PrintOptions options) {
+  google::protobuf::util::JsonPrintOptions print;
+  print.add_whitespace = options.pretty;
+  print.preserve_proto_field_names = true;
+  print.always_print_primitive_fields = options.all_fields;
   std::string json;
-  const auto status = google::protobuf::util::MessageToJsonString(message, &json, options);
-  // Only invalid UTF-8 in a string field fails here: a bug, not an input error.
+  const auto status = google::protobuf::util::MessageToJsonString(message, &json, print);
   if (!status.ok()) {
     throw std::runtime_error("cannot print " + message.GetDescriptor()->full_name() +
                              " as JSON: " + std::string(status.message()));
   }
+  if (!options.pretty && !json.empty() && json.back() == '\n') json.pop_back();
+  if (options.pretty && (json.empty() || json.back() != '\n')) json += '\n';
   return json;
 }
 
-}  // namespace gyrocomp::server
+}  // namespace gyrocomp::message_json
