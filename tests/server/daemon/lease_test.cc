@@ -95,6 +95,21 @@ class LeaseTest : public DaemonTest {
     return out;
   }
 
+  // Each sample's fraction done as WatchJob streams it, in index order.
+  std::vector<double> Fractions(const std::string& job_id) {
+    v1::WatchJobRequest request;
+    request.set_job_id(job_id);
+    grpc::ClientContext context;
+    auto reader = stub_->WatchJob(&context, request);
+    std::vector<double> fractions;
+    v1::JobEvent event;
+    while (reader->Read(&event)) {
+      if (event.has_sample()) fractions.push_back(event.sample().fraction_done());
+    }
+    EXPECT_TRUE(reader->Finish().ok());
+    return fractions;
+  }
+
   std::vector<std::string> Curve(const std::string& job_id) {
     v1::GetResultRequest request;
     request.set_job_id(job_id);
@@ -190,7 +205,10 @@ TEST_F(LeaseTest, AReportThatIsNotASnapshotIsRefused) {
 
 TEST_F(LeaseTest, AnExpiredLeaseRequeuesFromTheCheckpointAndItsLateReportIsRefused) {
   StartDaemon();
-  const v1::JobSpec spec = TinySpec(0.06, 0.002);
+  v1::JobSpec spec = TinySpec(0.06, 0.002);
+  // Never reached: the fraction done then counts phi from sample 0, which
+  // the daemon must read back for the resumed worker's samples.
+  spec.mutable_gyratory()->set_target_solid_fraction(0.7);
   const std::string id = Submit(spec).id();
   // Worker 1 runs until a checkpoint is stored, then goes silent (as kill -9).
   auto first = std::make_unique<worker::LeaseClient>(WorkerChannel(), "", Identity("w1"));
@@ -255,8 +273,15 @@ TEST_F(LeaseTest, AnExpiredLeaseRequeuesFromTheCheckpointAndItsLateReportIsRefus
   RunLeased(second, resumed, stopping);
   ASSERT_EQ(WaitFor(id, Finished, 10).state(), v1::Job::SUCCEEDED);
   const std::vector<std::string> remote = Curve(id);
+  // The daemon gave the workers' samples their fraction done as it took
+  // them in, the same as the local pool's run computes.
+  const std::vector<double> remote_fractions = Fractions(id);
+  ASSERT_EQ(remote_fractions.size(), 31u);
+  EXPECT_GT(remote_fractions.back(), 0.9);
 
-  EXPECT_EQ(remote, Curve(RunOnTheLocalPool(spec)));
+  const std::string local = RunOnTheLocalPool(spec);
+  EXPECT_EQ(remote, Curve(local));
+  EXPECT_EQ(remote_fractions, Fractions(local));
 }
 
 TEST_F(LeaseTest, ACancelEndsTheLeaseAtOnce) {
