@@ -23,6 +23,7 @@ add_library(gyrocomp_core
   src/observables.cc
   src/free_scene.cc
   src/validation.cc
+  src/gyratory_fields.cc
   src/force_histogram.cc
   src/core_region.cc
   src/gyratory_scene.cc

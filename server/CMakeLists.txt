@@ -2,6 +2,7 @@
 # the default job and the gyratory outputs (CSV, progress, summary): shared
 # by gyrocomp-sim and (later) the daemon.
 add_library(gyrocomp_spec
+  gyratory_proto_fields.cc
   spec_conversion.cc
   default_job.cc
   gyratory_output.cc

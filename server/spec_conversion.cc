@@ -2,7 +2,11 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <variant>
+
+#include "gyratory_proto_fields.h"
 
 namespace gyrocomp::server {
 namespace {
@@ -161,15 +165,6 @@ void ToProto(const core::GuardTrip& g, v1::GuardTrip* out) {
   if (g.particle >= 0) out->set_particle(g.particle);  // core's -1: no one particle
   out->set_message(g.message);
 }
-
-// Units of the GyratoryScene message, as factors to SI.
-constexpr double kMillimetre = 1e-3;  // m
-constexpr double kKilopascal = 1e3;   // Pa
-constexpr double kCentipoise = 1e-3;  // Pa s
-constexpr double kRpm = 1.0 / 60.0;   // rev/s
-// Core's lubrication cut-offs when left at 0 (gyratory_scene.h), in d.
-constexpr double kDefaultCutoffMaxD = 1.0;
-constexpr double kDefaultCutoffMinD = 0.1;
 
 void ToProto(const core::CompactionSample& s, v1::CompactionSample* out) {
   out->set_t(s.time);
@@ -339,65 +334,123 @@ v1::FreeSceneResult ToProto(const core::FreeSceneResult& result) {
   return out;
 }
 
+namespace {
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+
+const google::protobuf::FieldDescriptor* FieldOf(const GyratoryProtoField& row) {
+  return v1::GyratoryScene::descriptor()->FindFieldByName(row.proto);
+}
+
+// One row of the table from the message into core's spec. A field with
+// presence (`optional` in spec.proto) left unset keeps core's default; one
+// without presence always sets it (its 0 is core's default too: a test
+// checks). Fields without a unit are copied, not multiplied by 1.
+void ConvertField(const GyratoryProtoField& row, const v1::GyratoryScene& scene,
+                  core::GyratorySpec& spec) {
+  const google::protobuf::FieldDescriptor* field = FieldOf(row);
+  const google::protobuf::Reflection* reflection = scene.GetReflection();
+  if (field->has_presence() && !reflection->HasField(scene, field)) return;
+  const auto si = [&](double value) {
+    if (row.to_si == kPerMeanDiameter) return value * spec.mean_diameter;
+    return row.to_si == 1.0 ? value : value * row.to_si;
+  };
+  std::visit(Overloaded{[&](double* v) { *v = si(reflection->GetDouble(scene, field)); },
+                        [&](std::optional<double>* v) {
+                          *v = si(reflection->GetDouble(scene, field));
+                        },
+                        [&](int* v) { *v = reflection->GetInt32(scene, field); },
+                        [&](std::uint64_t* v) { *v = reflection->GetUInt64(scene, field); },
+                        [&](bool* v) { *v = reflection->GetBool(scene, field); }},
+             row.ref(spec));
+}
+
+// One row of core's spec into the effective message, in the API's unit, for
+// a field the message leaves to its default.
+void StateField(const GyratoryProtoField& row, core::GyratorySpec& spec, v1::GyratoryScene& out) {
+  const google::protobuf::FieldDescriptor* field = FieldOf(row);
+  const google::protobuf::Reflection* reflection = out.GetReflection();
+  const double d = spec.mean_diameter;
+  const auto api = [&](double si) {
+    if (si == 0.0 && row.zero_means_d > 0.0) {
+      return row.to_si == kPerMeanDiameter ? row.zero_means_d : row.zero_means_d * (d / row.to_si);
+    }
+    if (row.to_si == kPerMeanDiameter) return si / d;
+    return row.to_si == 1.0 ? si : si / row.to_si;
+  };
+  std::visit(Overloaded{[&](double* v) { reflection->SetDouble(&out, field, api(*v)); },
+                        // Unset (load_time): the run resolves it (tau_i / 4), so it stays unset.
+                        [&](std::optional<double>* v) {
+                          if (*v) reflection->SetDouble(&out, field, api(**v));
+                        },
+                        [&](int* v) { reflection->SetInt32(&out, field, *v); },
+                        [&](std::uint64_t* v) { reflection->SetUInt64(&out, field, *v); },
+                        [&](bool* v) { reflection->SetBool(&out, field, *v); }},
+             row.ref(spec));
+}
+
+v1::Material MaterialToProto(const core::Material& m) {
+  v1::Material out;
+  out.set_name(m.name);
+  out.set_youngs_modulus(m.youngs_modulus);
+  out.set_poisson_ratio(m.poisson_ratio);
+  out.set_density(m.density);
+  out.set_friction(m.friction);
+  out.set_restitution(m.restitution);
+  return out;
+}
+
+}  // namespace
+
 core::GyratorySpec FromProto(const v1::GyratoryScene& scene) {
   core::GyratorySpec spec;
-  if (scene.has_mean_diameter_mm()) spec.mean_diameter = scene.mean_diameter_mm() * kMillimetre;
-  if (scene.has_size_spread()) spec.size_spread = scene.size_spread();
+  // The scalar fields by the table, mean_diameter_mm first (others are multiples of it).
+  for (const GyratoryProtoField& row : GyratoryProtoFields()) {
+    if (!row.pair) ConvertField(row, scene, spec);
+  }
   if (scene.has_material()) spec.material = FromProto(scene.material());
-  if (scene.has_wall_friction()) spec.wall_friction = scene.wall_friction();
-  if (scene.has_particle_count()) spec.particle_count = scene.particle_count();
-  spec.fill_height = scene.fill_height_mm() * kMillimetre;
-
-  spec.mold_diameter = scene.mold_diameter_mm() * kMillimetre;
-  if (scene.has_tilt_deg()) spec.tilt = scene.tilt_deg() * core::kDegree;
-  if (scene.has_speed_rpm()) spec.gyration_speed = scene.speed_rpm() * kRpm;
-  if (scene.has_pressure_kpa()) spec.pressure = scene.pressure_kpa() * kKilopascal;
-
-  if (scene.has_viscosity_cp()) spec.lubrication.viscosity = scene.viscosity_cp() * kCentipoise;
   // Multiples of the (converted) mean diameter. Neither set: core's default
-  // (0, meaning d and 0.1 d). One set: the other takes that default here,
-  // since core checks the pair together once either is non-zero.
+  // (0, meaning kDefaultLubricationCutoff...D d). One set: the other takes
+  // that default here, since core checks the pair together once either is
+  // non-zero.
   if (scene.has_lubrication_cutoff_max_d() || scene.has_lubrication_cutoff_min_d()) {
     const double max_d = scene.has_lubrication_cutoff_max_d() ? scene.lubrication_cutoff_max_d()
-                                                              : kDefaultCutoffMaxD;
+                                                              : core::kDefaultLubricationCutoffMaxD;
     const double min_d = scene.has_lubrication_cutoff_min_d() ? scene.lubrication_cutoff_min_d()
-                                                              : kDefaultCutoffMinD;
+                                                              : core::kDefaultLubricationCutoffMinD;
     spec.lubrication.cutoff_max = max_d * spec.mean_diameter;
     spec.lubrication.cutoff_min = min_d * spec.mean_diameter;
   }
-  spec.lubrication.walls = scene.lubrication_walls();
-  spec.lubrication.single_precision = scene.lubrication_single_precision();
-
-  if (scene.has_rayleigh_fraction()) spec.rayleigh_fraction = scene.rayleigh_fraction();
-  spec.time_step = scene.time_step();
-  if (scene.has_stiffness_scale()) spec.stiffness_scale = scene.stiffness_scale();
-  spec.skin = scene.skin();
-  if (scene.has_seed()) spec.seed = scene.seed();
-  if (scene.has_threads()) spec.threads = scene.threads();
-
-  spec.duration = scene.duration();
-  spec.gyrations = scene.gyrations();
-  spec.target_solid_fraction = scene.target_solid_fraction();
-
-  if (scene.has_settle_energy_ratio()) spec.settle_energy_ratio = scene.settle_energy_ratio();
-  if (scene.has_settle_max_time()) spec.settle_max_time = scene.settle_max_time();
-  spec.settle_in_fluid = scene.settle_in_fluid();
-  if (scene.has_tilt_time()) spec.tilt_time = scene.tilt_time();
-  if (scene.has_load_time()) spec.load_time = scene.load_time();
-  spec.plate_mass = scene.plate_mass();
-  if (scene.has_plate_damping_ratio()) spec.plate_damping_ratio = scene.plate_damping_ratio();
-
-  if (scene.has_core_margin_d()) spec.core_margin = scene.core_margin_d() * spec.mean_diameter;
-  spec.sample_interval = scene.sample_interval();
-  spec.samples_per_decade = scene.samples_per_decade();
   spec.histogram_times.assign(scene.histogram_times().begin(), scene.histogram_times().end());
-  if (scene.has_histogram_bins()) spec.histogram_bins = scene.histogram_bins();
   spec.snapshot_times.assign(scene.snapshot_times().begin(), scene.snapshot_times().end());
-  spec.snapshot_interval = scene.snapshot_interval();
-  spec.snapshot_stages = scene.snapshot_stages();
-
   spec.guards = FromProto(scene.guards());
   return spec;
+}
+
+v1::GyratoryScene EffectiveGyratory(const v1::GyratoryScene& scene) {
+  core::GyratorySpec spec = FromProto(scene);
+  v1::GyratoryScene out = scene;
+  const google::protobuf::Reflection* reflection = scene.GetReflection();
+  for (const GyratoryProtoField& row : GyratoryProtoFields()) {
+    const google::protobuf::FieldDescriptor* field = FieldOf(row);
+    // As written where the message sets it: the same value, not a round trip.
+    const bool written = field->has_presence() ? reflection->HasField(scene, field)
+                                               : (row.zero_means_d == 0.0 ||
+                                                  reflection->GetDouble(scene, field) != 0.0);
+    if (!written) StateField(row, spec, out);
+  }
+  // Negative: the material's friction, which is what the walls then use.
+  if (!scene.has_wall_friction() && spec.wall_friction < 0.0) {
+    out.set_wall_friction(spec.material.friction);
+  }
+  // The material's defaults, under what the message sets.
+  v1::Material material = MaterialToProto(spec.material);
+  material.MergeFrom(scene.material());
+  *out.mutable_material() = material;
+  return out;
 }
 
 core::FieldDisplays GyratoryFieldDisplays(const core::GyratorySpec& spec) {
@@ -405,20 +458,15 @@ core::FieldDisplays GyratoryFieldDisplays(const core::GyratorySpec& spec) {
   const bool have_d = spec.mean_diameter > 0.0 && std::isfinite(spec.mean_diameter);
   const double per_d = have_d ? 1.0 / spec.mean_diameter : 1.0;
   const std::string d_unit = have_d ? "d" : "m";
-  return {
-      {"mean_diameter", {"mean_diameter_mm", 1.0 / kMillimetre, "mm"}},
-      {"fill_height", {"fill_height_mm", 1.0 / kMillimetre, "mm"}},
-      {"mold_diameter", {"mold_diameter_mm", 1.0 / kMillimetre, "mm"}},
-      {"tilt", {"tilt_deg", 1.0 / core::kDegree, "deg"}},
-      {"gyration_speed", {"speed_rpm", 1.0 / kRpm, "rpm"}},
-      {"pressure", {"pressure_kpa", 1.0 / kKilopascal, "kPa"}},
-      {"lubrication.viscosity", {"viscosity_cp", 1.0 / kCentipoise, "cP"}},
-      {"lubrication.cutoff_max", {"lubrication_cutoff_max_d", per_d, d_unit}},
-      {"lubrication.cutoff_min", {"lubrication_cutoff_min_d", per_d, d_unit}},
-      {"lubrication.walls", {"lubrication_walls", 1.0, ""}},
-      {"lubrication.single_precision", {"lubrication_single_precision", 1.0, ""}},
-      {"core_margin", {"core_margin_d", per_d, d_unit}},
-  };
+  core::FieldDisplays displays;
+  for (const GyratoryProtoField& row : GyratoryProtoFields()) {
+    if (row.to_si == kPerMeanDiameter) {
+      displays[row.core] = {row.proto, per_d, d_unit};
+    } else {
+      displays[row.core] = {row.proto, 1.0 / row.to_si, row.unit};
+    }
+  }
+  return displays;
 }
 
 std::vector<core::Violation> ValidateGyratoryScene(const v1::GyratoryScene& scene) {

@@ -43,6 +43,13 @@ core::GyratorySpec FromProto(const v1::GyratoryScene& scene);
 // spec's mean diameter, and so on. Fields named alike in both need no entry.
 core::FieldDisplays GyratoryFieldDisplays(const core::GyratorySpec& spec);
 
+// The scene as its run uses it, in the API's units (Job.effective_spec):
+// every scalar field of gyratory_proto_fields.h set (unset ones at core's
+// defaults, the multiples of d resolved), wall_friction at the material's
+// when unset, the material's every field. load_time stays unset when it is
+// (the run takes tau_i / 4). What the scene sets is kept as written.
+v1::GyratoryScene EffectiveGyratory(const v1::GyratoryScene& scene);
+
 // Validates a GyratoryScene (FromProto, then core::ValidateGyratory with the
 // displays above): every violation, named and valued as the JSON has it,
 // e.g. "gyratory.pressure_kpa = 0: allowed >= 0.001 and <= 1e+06 kPa".

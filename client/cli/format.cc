@@ -71,15 +71,17 @@ std::string FormatDuration(double seconds) {
 std::string SceneSummary(const v1::JobSpec& spec) {
   switch (spec.scene_case()) {
     case v1::JobSpec::kGyratory: {
-      // The unset optionals take core's defaults (spec.proto).
+      // What is set: an effective spec (the server's) sets every field.
       const v1::GyratoryScene& g = spec.gyratory();
-      std::string out = "gyratory ";
-      out += g.fill_height_mm() > 0
-                 ? "H=" + General(g.fill_height_mm()) + "mm"
-                 : "N=" + std::to_string(g.has_particle_count() ? g.particle_count() : 2000);
-      out += " " + General(g.has_pressure_kpa() ? g.pressure_kpa() : 100) + "kPa";
-      out += " " + General(g.has_speed_rpm() ? g.speed_rpm() : 30) + "rpm";
-      out += " " + General(g.has_viscosity_cp() ? g.viscosity_cp() : 100) + "cP";
+      std::string out = "gyratory";
+      if (g.fill_height_mm() > 0) {
+        out += " H=" + General(g.fill_height_mm()) + "mm";
+      } else if (g.has_particle_count()) {
+        out += " N=" + std::to_string(g.particle_count());
+      }
+      if (g.has_pressure_kpa()) out += " " + General(g.pressure_kpa()) + "kPa";
+      if (g.has_speed_rpm()) out += " " + General(g.speed_rpm()) + "rpm";
+      if (g.has_viscosity_cp()) out += " " + General(g.viscosity_cp()) + "cP";
       return out;
     }
     case v1::JobSpec::kFreeScene: {
@@ -93,7 +95,13 @@ std::string SceneSummary(const v1::JobSpec& spec) {
   return "-";
 }
 
+const v1::GyratoryScene& EffectiveGyratory(const v1::Job& job) {
+  return job.effective_spec().has_gyratory() ? job.effective_spec().gyratory()
+                                             : job.spec().gyratory();
+}
+
 std::string SceneSummary(const v1::Job& job) {
+  if (job.effective_spec().has_gyratory()) return SceneSummary(job.effective_spec());
   if (!job.spec().has_free_scene() || job.particle_count() == 0) return SceneSummary(job.spec());
   return "free N=" + std::to_string(job.particle_count()) + " " +
          General(job.spec().free_scene().duration()) + "s";

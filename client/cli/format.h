@@ -29,12 +29,16 @@ std::string FormatTime(const google::protobuf::Timestamp& time);
 // Wall-clock durations: "42s", "3m07s", "1h02m".
 std::string FormatDuration(double seconds);
 
-// One line for a table: "gyratory N=150 10kPa 100rpm 0cP" (server defaults
-// for unset fields) or "free scene".
+// One line for a table: "gyratory N=150 10kPa 100rpm 0cP" or "free scene",
+// of what the spec sets (the client restates no default).
 std::string SceneSummary(const v1::JobSpec& spec);
-// As above, for a listed job: a BASIC listing leaves a free scene's
-// particles out of the spec, so N comes from the job's particle_count.
+// As above for a job, from its effective spec (every default filled in by
+// the server); a BASIC listing leaves a free scene's particles out of the
+// spec, so N comes from the job's particle_count.
 std::string SceneSummary(const v1::Job& job);
+// The job's gyratory scene as its run uses it: the server's effective spec,
+// or the spec itself from a server that sends none.
+const v1::GyratoryScene& EffectiveGyratory(const v1::Job& job);
 // The stop criteria: "duration 0.2 s", "5 gyrations", ...
 std::string StopSummary(const v1::GyratoryScene& scene);
 // "45% phi 0.6012" or "-" before the first sample.

@@ -62,29 +62,29 @@ v1::Job GetJob(const Connection& connection, const std::string& id) {
   return job;
 }
 
+// `g` is the effective scene (the server fills in every default); a field
+// a server left unset shows as "?": the client restates no default.
 void PrintGyratorySpec(const v1::GyratoryScene& g, std::ostream& out) {
-  const auto value = [](bool has, double v, double fallback) {
-    return General(has ? v : fallback);
-  };
+  const auto value = [](bool has, double v) { return has ? General(v) : std::string("?"); };
   out << "scene       gyratory compaction\n";
   out << "particles   "
       << (g.fill_height_mm() > 0
               ? "to fill " + General(g.fill_height_mm()) + " mm"
-              : std::to_string(g.has_particle_count() ? g.particle_count() : 2000))
-      << ", d = " << value(g.has_mean_diameter_mm(), g.mean_diameter_mm(), 2) << " mm +- "
-      << value(g.has_size_spread(), g.size_spread(), 0.2) << " (spread)\n";
+              : (g.has_particle_count() ? std::to_string(g.particle_count()) : "?"))
+      << ", d = " << value(g.has_mean_diameter_mm(), g.mean_diameter_mm()) << " mm +- "
+      << value(g.has_size_spread(), g.size_spread()) << " (spread)\n";
   out << "mold        D = "
-      << (g.mold_diameter_mm() > 0 ? General(g.mold_diameter_mm()) + " mm" : "20 d") << ", tilt "
-      << value(g.has_tilt_deg(), g.tilt_deg(), 0.25) << " deg\n";
-  out << "load        " << value(g.has_pressure_kpa(), g.pressure_kpa(), 100) << " kPa at "
-      << value(g.has_speed_rpm(), g.speed_rpm(), 30) << " rpm\n";
-  out << "fluid       " << value(g.has_viscosity_cp(), g.viscosity_cp(), 100) << " cP\n";
-  out << "stiffness   x " << value(g.has_stiffness_scale(), g.stiffness_scale(), 1) << " (E = "
-      << General((g.material().has_youngs_modulus() ? g.material().youngs_modulus() : 30e9) / 1e9)
+      << (g.mold_diameter_mm() > 0 ? General(g.mold_diameter_mm()) + " mm" : "?") << ", tilt "
+      << value(g.has_tilt_deg(), g.tilt_deg()) << " deg\n";
+  out << "load        " << value(g.has_pressure_kpa(), g.pressure_kpa()) << " kPa at "
+      << value(g.has_speed_rpm(), g.speed_rpm()) << " rpm\n";
+  out << "fluid       " << value(g.has_viscosity_cp(), g.viscosity_cp()) << " cP\n";
+  out << "stiffness   x " << value(g.has_stiffness_scale(), g.stiffness_scale()) << " (E = "
+      << value(g.material().has_youngs_modulus(), g.material().youngs_modulus() / 1e9)
       << " GPa before scaling)\n";
   out << "stop at     " << StopSummary(g) << "\n";
-  out << "seed        " << (g.has_seed() ? g.seed() : 1) << ", threads "
-      << (g.has_threads() ? g.threads() : 1) << "\n";
+  out << "seed        " << (g.has_seed() ? std::to_string(g.seed()) : "?") << ", threads "
+      << (g.has_threads() ? std::to_string(g.threads()) : "?") << "\n";
 }
 
 int RunShow(const GlobalOptions& global, const std::string& id, bool json) {
@@ -115,7 +115,7 @@ int RunShow(const GlobalOptions& global, const std::string& id, bool json) {
   }
   out << "\n";
   if (job.spec().has_gyratory()) {
-    PrintGyratorySpec(job.spec().gyratory(), out);
+    PrintGyratorySpec(EffectiveGyratory(job), out);
   } else {
     out << "scene       " << SceneSummary(job.spec()) << "\n";
   }

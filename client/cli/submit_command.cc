@@ -49,7 +49,7 @@ int RunSubmit(const GlobalOptions& global, const SubmitOptions& options) {
   if (global.quiet) {
     std::cout << job.id() << "\n" << std::flush;
   } else {
-    std::cout << "submitted job " << job.id() << " (" << SceneSummary(job.spec())
+    std::cout << "submitted job " << job.id() << " (" << SceneSummary(job)
               << "): " << StateName(job.state()) << "\n"
               << std::flush;
   }

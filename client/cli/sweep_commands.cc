@@ -177,13 +177,13 @@ int RunSweepShow(const GlobalOptions& global, const std::string& id, bool json) 
       continue;
     }
     const v1::Job& job = found->second;
-    const v1::GyratoryScene& g = job.spec().gyratory();
+    const v1::GyratoryScene& g = EffectiveGyratory(job);
     std::string state = StateName(job.state());
     if (!job.failure_reason().empty()) state += ": " + job.failure_reason();
-    table.AddRow({job_id, General(g.has_pressure_kpa() ? g.pressure_kpa() : 100),
-                  General(g.has_speed_rpm() ? g.speed_rpm() : 30),
-                  General(g.has_viscosity_cp() ? g.viscosity_cp() : 100), state,
-                  ProgressSummary(job)});
+    const auto shown = [](bool has, double v) { return has ? General(v) : std::string("?"); };
+    table.AddRow({job_id, shown(g.has_pressure_kpa(), g.pressure_kpa()),
+                  shown(g.has_speed_rpm(), g.speed_rpm()),
+                  shown(g.has_viscosity_cp(), g.viscosity_cp()), state, ProgressSummary(job)});
   }
   std::cout << table.ToString();
   return kOk;

@@ -110,7 +110,9 @@ class Watcher {
         Note("reconnected; resuming at sample " + std::to_string(state_.next_sample));
       }
       *got_event = true;
-      if (options_.json) std::cout << message_json::PrintJson(event, {.pretty = false}) << "\n" << std::flush;
+      if (options_.json) {
+        std::cout << message_json::PrintJson(event, {.pretty = false}) << "\n" << std::flush;
+      }
       Handle(event);
     }
     return reader->Finish();
@@ -122,7 +124,7 @@ class Watcher {
         const bool first = !state_.job;
         state_.job = event.job();
         if (first) {
-          Progress("job " + job_id_ + " (" + SceneSummary(event.job().spec()) +
+          Progress("job " + job_id_ + " (" + SceneSummary(event.job()) +
                    "): " + StateName(event.job().state()));
         }
         if (IsFinal(event.job().state())) {

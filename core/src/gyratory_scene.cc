@@ -220,8 +220,8 @@ bool Compactor::Fill() {
   m.youngs_modulus *= s.stiffness_scale;
   result_.youngs_modulus = m.youngs_modulus;
   LubricationParams lub = s.lubrication;
-  if (lub.cutoff_max <= 0.0) lub.cutoff_max = s.mean_diameter;
-  if (lub.cutoff_min <= 0.0) lub.cutoff_min = 0.1 * s.mean_diameter;
+  if (lub.cutoff_max <= 0.0) lub.cutoff_max = kDefaultLubricationCutoffMaxD * s.mean_diameter;
+  if (lub.cutoff_min <= 0.0) lub.cutoff_min = kDefaultLubricationCutoffMinD * s.mean_diameter;
 
   // Stages I-III: spheres fall through the fill height; no load, no fluid
   // (unless settle_in_fluid). Stage IV chooses its own step (StartLoading).
@@ -726,7 +726,7 @@ int GyratoryParticleCount(const GyratorySpec& s) {
 }
 
 double GyratoryMoldDiameter(const GyratorySpec& s) {
-  return s.mold_diameter > 0.0 ? s.mold_diameter : 20.0 * s.mean_diameter;
+  return s.mold_diameter > 0.0 ? s.mold_diameter : kDefaultMoldDiameterD * s.mean_diameter;
 }
 
 double GyratoryLoadTime(const GyratorySpec& s) {
@@ -735,7 +735,7 @@ double GyratoryLoadTime(const GyratorySpec& s) {
 }
 
 double GyratoryCoreMargin(const GyratorySpec& s) {
-  return s.core_margin > 0.0 ? s.core_margin : 2.0 * s.mean_diameter;
+  return s.core_margin > 0.0 ? s.core_margin : kDefaultCoreMarginD * s.mean_diameter;
 }
 
 double SpecimenSolidFraction(double solids_volume, double mold_diameter, double height,

@@ -1,7 +1,11 @@
 #include "gyrocomp/core/validation.h"
 
 #include <cmath>
+#include <span>
 #include <sstream>
+#include <stdexcept>
+
+#include "gyrocomp/core/gyratory_fields.h"
 
 namespace gyrocomp::core {
 namespace {
@@ -264,38 +268,40 @@ class DisplayChecker {
   const FieldDisplays& display_;
 };
 
+// The rules of core's field table from `first` to `last`, in its order.
+void CheckRules(DisplayChecker& c, const GyratorySpec& s, const char* first, const char* last) {
+  const std::span<const GyratoryFieldRule> rules = GyratoryFieldRules();
+  const GyratoryFieldRule* begin = FindGyratoryFieldRule(first);
+  const GyratoryFieldRule* end = FindGyratoryFieldRule(last);
+  if (begin == nullptr || end == nullptr || end < begin) {
+    throw std::logic_error(std::string("no rules from ") + first + " to " + last);
+  }
+  for (const GyratoryFieldRule* rule = begin; rule <= end && rule < rules.data() + rules.size();
+       ++rule) {
+    if (rule->applies != nullptr && !rule->applies(s)) continue;
+    c.Range(rule->name, rule->value(s), rule->lo_of ? rule->lo_of(s) : rule->lo,
+            rule->hi_of ? rule->hi_of(s) : rule->hi, rule->open_low, rule->unit, rule->note);
+  }
+}
+
 }  // namespace
 
 std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string& p,
                                        const FieldDisplays& display) {
   std::vector<Violation> out;
   DisplayChecker c(out, p, display);
-  c.Range("mean_diameter", s.mean_diameter, 1e-5, 0.1, false, "m");
-  c.Range("size_spread", s.size_spread, 0.0, 0.5, false, "");
+  // The plain ranges are core's field table (gyratory_fields.h), checked
+  // in its order; the checks between them tie fields together.
+  CheckRules(c, s, "mean_diameter", "size_spread");
   const Material& m = s.material;
   c.Range("material.youngs_modulus", m.youngs_modulus, 1e5, 1e13, false, "Pa");
   c.Range("material.poisson_ratio", m.poisson_ratio, -0.9999, 0.4999, false, "");
   c.Range("material.density", m.density, 1.0, 1e5, false, "kg/m^3");
   c.Range("material.friction", m.friction, 0.0, 10.0, false, "");
   c.Range("material.restitution", m.restitution, 0.01, 1.0, false, "");
-  if (s.wall_friction >= 0.0 || !std::isfinite(s.wall_friction)) {
-    c.Range("wall_friction", s.wall_friction, 0.0, 10.0, false, "", "unset: the material's");
-  }
-  c.Range("fill_height", s.fill_height, 0.0, 10.0, false, "m", "0: use particle_count");
-  if (s.fill_height <= 0.0) {
-    c.Range("particle_count", s.particle_count, 1.0, 2'000'000.0, false, "");
-  }
-  const double d_max = (1.0 + s.size_spread) * s.mean_diameter;
-  if (s.mold_diameter != 0.0) {
-    c.Range("mold_diameter", s.mold_diameter, 4.0 * d_max, 10.0, false, "m",
-            "at least 4 of the largest diameters; 0: 20 d");
-  }
-  c.Range("tilt", s.tilt, 0.0, 10.0 * kDegree, false, "rad");
-  c.Range("gyration_speed", s.gyration_speed, 1e-3, 100.0, true, "rev/s");
-  c.Range("pressure", s.pressure, 1.0, 1e9, false, "Pa");
+  CheckRules(c, s, "wall_friction", "lubrication.viscosity");
 
   const LubricationParams& l = s.lubrication;
-  c.Range("lubrication.viscosity", l.viscosity, 0.0, 1e3, false, "Pa s", "0: dry");
   if (l.cutoff_min != 0.0 || l.cutoff_max != 0.0) {
     c.Range("lubrication.cutoff_min", l.cutoff_min, 0.0, 10.0 * s.mean_diameter, true, "m");
     if (!(l.cutoff_max > l.cutoff_min) || !std::isfinite(l.cutoff_max)) {
@@ -306,31 +312,13 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string
     }
   }
 
-  c.Range("rayleigh_fraction", s.rayleigh_fraction, 0.0, 1.0, true, "");
-  c.Range("time_step", s.time_step, 0.0, 1e-3, false, "s", "0: automatic");
-  c.Range("stiffness_scale", s.stiffness_scale, 1e-6, 1.0, false, "", "1: the material's E");
-  c.Range("skin", s.skin, 0.0, 10.0 * s.mean_diameter, false, "m", "0: automatic");
-  c.Range("threads", s.threads, 1.0, 64.0, false, "");
-
-  c.Range("duration", s.duration, 0.0, 1e5, false, "s", "0: no limit");
-  c.Range("gyrations", s.gyrations, 0.0, 1e6, false, "", "0: no limit");
-  c.Range("target_solid_fraction", s.target_solid_fraction, 0.0, 0.99, false, "", "0: no target");
+  CheckRules(c, s, "rayleigh_fraction", "target_solid_fraction");
   if (s.duration <= 0.0 && s.gyrations <= 0.0 && s.target_solid_fraction <= 0.0) {
     c.Add("duration", s.duration, "> 0", "s",
           "set at least one of duration, gyrations, target_solid_fraction");
   }
 
-  c.Range("settle_energy_ratio", s.settle_energy_ratio, 0.0, 1.0, true, "");
-  c.Range("settle_max_time", s.settle_max_time, 0.0, 100.0, true, "s");
-  c.Range("tilt_time", s.tilt_time, 0.0, 100.0, false, "s");
-  if (s.load_time) {
-    c.Range("load_time", *s.load_time, 0.0, 100.0, false, "s", "0: the full pressure at once");
-  }
-  c.Range("core_margin", s.core_margin, 0.0, 0.5 * GyratoryMoldDiameter(s), false, "m", "0: 2 d");
-  c.Range("plate_mass", s.plate_mass, 0.0, 1e6, false, "kg", "0: the specimen's mass");
-  c.Range("plate_damping_ratio", s.plate_damping_ratio, 0.0, 100.0, false, "");
-  c.Range("sample_interval", s.sample_interval, 0.0, 1e4, false, "s", "0: 1/100 gyration");
-  c.Range("samples_per_decade", s.samples_per_decade, 0.0, 100.0, false, "", "0: uniform only");
+  CheckRules(c, s, "settle_energy_ratio", "samples_per_decade");
   const double sample_interval =
       s.sample_interval > 0.0 ? s.sample_interval
                               : (s.gyration_speed > 0.0 ? 0.01 / s.gyration_speed : 1.0);
@@ -346,7 +334,7 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string
     c.Range("histogram_times[" + std::to_string(k) + "]", s.histogram_times[k], 0.0, 1e5, false,
             "s");
   }
-  c.Range("histogram_bins", s.histogram_bins, 1.0, 1000.0, false, "");
+  CheckRules(c, s, "histogram_bins", "histogram_bins");
   if (s.snapshot_times.size() > static_cast<std::size_t>(kMaxSnapshots)) {
     c.Add("snapshot_times", static_cast<double>(s.snapshot_times.size()),
           "at most " + std::to_string(kMaxSnapshots) + " times", "");
@@ -355,7 +343,7 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& s, const std::string
     c.Range("snapshot_times[" + std::to_string(k) + "]", s.snapshot_times[k], 0.0, 1e5, false,
             "s");
   }
-  c.Range("snapshot_interval", s.snapshot_interval, 0.0, 1e4, false, "s", "0: none");
+  CheckRules(c, s, "snapshot_interval", "snapshot_interval");
   if (s.snapshot_interval > 0.0 && horizon / s.snapshot_interval > kMaxSnapshots) {
     c.Add("snapshot_interval", s.snapshot_interval,
           ">= " + c.Show("snapshot_interval", horizon / kMaxSnapshots), "s",

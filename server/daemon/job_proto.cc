@@ -78,7 +78,13 @@ v1::Job JobToProto(const store::Job& job, v1::JobView view) {
   out.set_priority(job.priority);
   out.mutable_spec()->ParseFromString(job.spec);
   out.set_particle_count(ParticleCount(out.spec()));
-  if (view == v1::JOB_VIEW_BASIC) *out.mutable_spec() = BasicSpec(out.spec());
+  if (out.spec().has_gyratory()) {
+    *out.mutable_effective_spec()->mutable_gyratory() = EffectiveGyratory(out.spec().gyratory());
+  }
+  if (view == v1::JOB_VIEW_BASIC) {
+    *out.mutable_spec() = BasicSpec(out.spec());
+    *out.mutable_effective_spec() = BasicSpec(out.effective_spec());
+  }
   out.set_failure_reason(job.failure_reason);
   out.set_cancel_requested(job.cancel_requested);
   SetTimestamp(job.created_ms, out.mutable_create_time());

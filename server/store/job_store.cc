@@ -47,7 +47,8 @@ Job ReadJob(const Statement& row) {
   return job;
 }
 
-void BindOptionalDouble(Statement& statement, const char* name, const std::optional<double>& value) {
+void BindOptionalDouble(Statement& statement, const char* name,
+                        const std::optional<double>& value) {
   if (value) {
     statement.BindDouble(name, *value);
   } else {

@@ -5,6 +5,7 @@ set(GYROCOMP_EXAMPLES_DIR ${PROJECT_SOURCE_DIR}/docs/examples)
 
 set(SERVER_TESTS
   spec_conversion
+  spec_table
   message_json
   examples
   default_job

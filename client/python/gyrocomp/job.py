@@ -61,6 +61,9 @@ class Job:
     progress: JobProgress
     spec: spec_pb2.JobSpec
     failure_reason: str = ""
+    # The spec as the run uses it, every default filled in by the daemon
+    # (Job.effective_spec in service.proto); empty from a daemon that sends none.
+    effective_spec: spec_pb2.JobSpec = dataclasses.field(default_factory=spec_pb2.JobSpec)
     priority: int = 0
     request_id: str = ""
     sweep_id: str = ""
@@ -79,6 +82,7 @@ class Job:
             progress=JobProgress.from_proto(job.progress),
             spec=job.spec,
             failure_reason=job.failure_reason,
+            effective_spec=job.effective_spec,
             priority=job.priority,
             request_id=job.request_id,
             sweep_id=job.sweep_id,

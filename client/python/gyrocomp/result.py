@@ -180,6 +180,9 @@ class Result:
         self.proto = proto
         self.job = job
         self.spec = spec if spec is not None else (job.spec if job is not None else spec_pb2.JobSpec())
+        # The daemon's effective spec (every default filled in), when the job came from one.
+        self.effective_spec = (job.effective_spec if job is not None and job.effective_spec.HasField("gyratory")
+                               else None)
         scene = proto.WhichOneof("result")
         if scene != "gyratory":
             raise ValueError(f"not a gyratory result ({scene or 'empty'}); see .proto")
@@ -254,7 +257,12 @@ class Result:
         return len(self.t)  # type: ignore[attr-defined]
 
     def parameter(self, name: str) -> Optional[float]:
-        """A gyratory spec field with its default applied (e.g. ``pressure_kpa``)."""
+        """A gyratory spec field as the run used it (e.g. ``pressure_kpa``): from
+        the daemon's effective spec, or what the spec sets; None if neither says."""
+        if self.effective_spec is not None:
+            value = gyratory_value(self.effective_spec, name)
+            if value is not None:
+                return value
         return gyratory_value(self.spec, name)
 
     def to_csv(self, path: str | os.PathLike, table: str = "curve") -> None:

@@ -178,15 +178,15 @@ def describe(value: float | None) -> str:
     return "?" if value is None else f"{value:g}"
 
 
-# The proto's defaults of the gyratory fields plots and labels use.
-DEFAULTS = {"pressure_kpa": 100.0, "speed_rpm": 30.0, "viscosity_cp": 100.0, "tilt_deg": 0.25, "mean_diameter_mm": 2.0}
-
-
 def gyratory_value(spec: spec_pb2.JobSpec, name: str) -> float | None:
-    """A gyratory field of ``spec`` with the proto's default applied when unset."""
+    """A gyratory field that ``spec`` sets, or None. Defaults are the daemon's:
+    a job's ``effective_spec`` sets every field (the client restates none)."""
     if spec.WhichOneof("scene") != "gyratory":
         return None
     scene = spec.gyratory
-    if scene.HasField(name):
+    if name not in scene.DESCRIPTOR.fields_by_name:
+        return None
+    try:
+        return float(getattr(scene, name)) if scene.HasField(name) else None
+    except ValueError:  # a field without presence: its value is what the spec says
         return float(getattr(scene, name))
-    return DEFAULTS.get(name)

@@ -248,7 +248,7 @@ def run(client: "Client", out: Union[str, os.PathLike], preset: Union[str, os.Pa
             if job.state == "SUCCEEDED":
                 result = client.result(job)
                 save(out, p, job_id, result.proto)
-                found[key] = (job_id, Result(result.proto, None, p.spec))
+                found[key] = (job_id, Result(result.proto, job, p.spec))
             else:
                 failed.append(key)
             if on_point is not None:

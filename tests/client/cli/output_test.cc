@@ -98,7 +98,16 @@ TEST(Format, StatesParseInAnyCaseAndScenesSummariseWithDefaults) {
   v1::JobSpec spec;
   spec.mutable_gyratory()->set_particle_count(150);
   spec.mutable_gyratory()->set_viscosity_cp(0);
-  EXPECT_EQ(SceneSummary(spec), "gyratory N=150 100kPa 30rpm 0cP");
+  // A spec alone: what it sets (the client restates none of core's defaults).
+  EXPECT_EQ(SceneSummary(spec), "gyratory N=150 0cP");
+  // A job: its effective spec, the defaults filled in by the server.
+  v1::Job job;
+  *job.mutable_spec() = spec;
+  v1::GyratoryScene* effective = job.mutable_effective_spec()->mutable_gyratory();
+  *effective = spec.gyratory();
+  effective->set_pressure_kpa(100);
+  effective->set_speed_rpm(30);
+  EXPECT_EQ(SceneSummary(job), "gyratory N=150 100kPa 30rpm 0cP");
   EXPECT_EQ(FormatDuration(187), "3m07s");
   EXPECT_EQ(FormatDuration(42), "42s");
 }

@@ -105,7 +105,8 @@ TEST_F(ProgressTest, ARunningAndThenFinishedJobReportsTheFractionDoneOfItsSample
   const v1::JobSpec spec = ProgressSpec();
   StartDaemon();
   const std::string id = Submit(spec).id();
-  const v1::Job running = WaitFor(id, [](const v1::Job& j) { return j.progress().samples() >= 20; });
+  const v1::Job running =
+      WaitFor(id, [](const v1::Job& j) { return j.progress().samples() >= 20; });
   const v1::Job listed = Listed(id);
   const std::vector<WatchedSample> live = WatchSamples(*stub_, id, 0, /*stop_after=*/15);
   const v1::GyratoryResult partial = Result(id);  // every sample stored so far
@@ -179,8 +180,8 @@ TEST_F(ProgressTest, AStoreFromBeforeVersionFiveGetsTheFractionDoneOfItsSamples)
     auto insert_job = db.Prepare(
         "INSERT INTO jobs (id, state, spec, created_ms, finished_ms, samples_count, sequence, "
         "failure_reason) VALUES (:id, :state, :spec, 1000, 2000, :count, :sequence, :reason)");
-    auto insert_sample = db.Prepare(
-        "INSERT INTO samples (job_id, sample_index, data) VALUES (:id, :index, :data)");
+    auto insert_sample =
+        db.Prepare("INSERT INTO samples (job_id, sample_index, data) VALUES (:id, :index, :data)");
     const std::string spec_bytes = spec.SerializeAsString();
     // A finished job with every sample, and one cancelled after 12.
     const struct {

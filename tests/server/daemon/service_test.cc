@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "daemon_fixture.h"
+#include "gyrocomp/core/gyratory_scene.h"
 
 namespace gyrocomp::server::daemon::testing {
 namespace {
@@ -77,6 +78,42 @@ TEST_F(ServiceTest, SubmittedJobRunsToSucceededAndGetResultReturnsItsSamples) {
   EXPECT_EQ(result.gyratory().status(), v1::GyratoryResult::SUCCEEDED);
   EXPECT_EQ(result.gyratory().samples_size(), done.progress().samples());
   EXPECT_EQ(result.gyratory().stop_reason(), "duration");
+}
+
+// Every job carries its effective spec: what it sets as written, the rest
+// at core's defaults in the spec's units, so that clients restate none.
+TEST_F(QueueOnlyTest, AJobCarriesItsSpecWithEveryDefaultFilledIn) {
+  StartDaemon();
+  const v1::JobSpec spec = TinySpec();
+  const v1::Job submitted = Submit(spec);
+  const core::GyratorySpec defaults;
+  v1::ListJobsResponse listed;  // the BASIC view
+  {
+    grpc::ClientContext context;
+    ASSERT_TRUE(stub_->ListJobs(&context, v1::ListJobsRequest(), &listed).ok());
+    ASSERT_EQ(listed.jobs_size(), 1);
+  }
+  for (const v1::Job& job : {submitted, WaitFor(submitted.id(), [](const v1::Job&) { return true; }),
+                             listed.jobs(0)}) {
+    ASSERT_TRUE(job.effective_spec().has_gyratory());
+    const v1::GyratoryScene& g = job.effective_spec().gyratory();
+    // As written.
+    EXPECT_EQ(g.pressure_kpa(), spec.gyratory().pressure_kpa());
+    EXPECT_EQ(g.mold_diameter_mm(), spec.gyratory().mold_diameter_mm());
+    EXPECT_EQ(g.load_time(), spec.gyratory().load_time());
+    // Core's defaults, converted.
+    ASSERT_TRUE(g.has_tilt_deg());
+    EXPECT_DOUBLE_EQ(g.tilt_deg() * core::kDegree, defaults.tilt);
+    ASSERT_TRUE(g.has_size_spread());
+    EXPECT_EQ(g.size_spread(), defaults.size_spread);
+    EXPECT_EQ(g.threads(), defaults.threads);
+    EXPECT_EQ(g.core_margin_d(), core::kDefaultCoreMarginD);
+    EXPECT_EQ(g.lubrication_cutoff_min_d(), core::kDefaultLubricationCutoffMinD);
+    EXPECT_EQ(g.material().youngs_modulus(), defaults.material.youngs_modulus);
+    EXPECT_EQ(g.wall_friction(), defaults.material.friction);
+    // The spec itself is as submitted.
+    EXPECT_FALSE(job.spec().gyratory().has_tilt_deg());
+  }
 }
 
 TEST_F(QueueOnlyTest, TheStandardHealthServiceAnswersServing) {

@@ -24,6 +24,14 @@ namespace gyrocomp::core {
 
 inline constexpr double kDegree = std::numbers::pi / 180.0;
 
+// Defaults that are multiples of the mean diameter d: a GyratorySpec field
+// left at 0 takes this many d when the run starts (the server's effective
+// spec shows them so).
+inline constexpr double kDefaultMoldDiameterD = 20.0;
+inline constexpr double kDefaultCoreMarginD = 2.0;
+inline constexpr double kDefaultLubricationCutoffMaxD = 1.0;
+inline constexpr double kDefaultLubricationCutoffMinD = 0.1;
+
 // SI units throughout; defaults are the letter's baseline case.
 struct GyratorySpec {
   // Particles: diameters uniform in [(1 - size_spread) d, (1 + size_spread) d].
