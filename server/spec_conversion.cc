@@ -431,7 +431,12 @@ core::GyratorySpec FromProto(const v1::GyratoryScene& scene) {
 }
 
 v1::GyratoryScene EffectiveGyratory(const v1::GyratoryScene& scene) {
-  core::GyratorySpec spec = FromProto(scene);
+  return EffectiveGyratory(scene, FromProto(scene));
+}
+
+v1::GyratoryScene EffectiveGyratory(const v1::GyratoryScene& scene,
+                                    const core::GyratorySpec& converted) {
+  core::GyratorySpec spec = converted;  // the table's refs write through a copy
   v1::GyratoryScene out = scene;
   const google::protobuf::Reflection* reflection = scene.GetReflection();
   for (const GyratoryProtoField& row : GyratoryProtoFields()) {

@@ -49,6 +49,9 @@ core::FieldDisplays GyratoryFieldDisplays(const core::GyratorySpec& spec);
 // when unset, the material's every field. load_time stays unset when it is
 // (the run takes tau_i / 4). What the scene sets is kept as written.
 v1::GyratoryScene EffectiveGyratory(const v1::GyratoryScene& scene);
+// The same, given FromProto(scene) already.
+v1::GyratoryScene EffectiveGyratory(const v1::GyratoryScene& scene,
+                                    const core::GyratorySpec& converted);
 
 // Validates a GyratoryScene (FromProto, then core::ValidateGyratory with the
 // displays above): every violation, named and valued as the JSON has it,

@@ -77,9 +77,14 @@ v1::Job JobToProto(const store::Job& job, v1::JobView view) {
   out.set_state(StateToProto(job.state));
   out.set_priority(job.priority);
   out.mutable_spec()->ParseFromString(job.spec);
-  out.set_particle_count(ParticleCount(out.spec()));
   if (out.spec().has_gyratory()) {
-    *out.mutable_effective_spec()->mutable_gyratory() = EffectiveGyratory(out.spec().gyratory());
+    // One conversion serves the particle count and the effective spec.
+    const core::GyratorySpec converted = FromProto(out.spec().gyratory());
+    out.set_particle_count(core::GyratoryParticleCount(converted));
+    *out.mutable_effective_spec()->mutable_gyratory() =
+        EffectiveGyratory(out.spec().gyratory(), converted);
+  } else {
+    out.set_particle_count(ParticleCount(out.spec()));
   }
   if (view == v1::JOB_VIEW_BASIC) {
     *out.mutable_spec() = BasicSpec(out.spec());

@@ -18,6 +18,7 @@ from gyrocomp.client import Client, raise_for_state
 from gyrocomp.errors import GyrocompError, NotFound
 from gyrocomp.job import Job, Progress, StateChanged
 from gyrocomp.result import Result, write_csv
+from gyrocomp.spec import describe, gyratory_value
 
 EPILOG = """\
 examples:
@@ -288,15 +289,14 @@ def _snapshot_command(client: Client, args: argparse.Namespace) -> int:
 
 def _stage_labels(client: Client, job_id: str) -> dict[str, str]:
     """What each stage's panel says of the spec."""
-    spec = client.get(job_id).proto.spec
+    job = client.get(job_id)
+    # The daemon's effective spec has every default filled in; the spec alone, what it sets.
+    spec = job.effective_spec if job.effective_spec.HasField("gyratory") else job.spec
     if not spec.HasField("gyratory"):
         return {}
-    g = spec.gyratory
-    tilt = g.tilt_deg if g.HasField("tilt_deg") else 0.25
-    pressure = g.pressure_kpa if g.HasField("pressure_kpa") else 100.0
-    speed = g.speed_rpm if g.HasField("speed_rpm") else 30.0
-    return {"tilt": f"theta = {tilt:g} deg (too small to see)",
-            "load_and_gyrate": f"{pressure:g} kPa, {speed:g} rpm"}
+    tilt, pressure, speed = (gyratory_value(spec, name) for name in ("tilt_deg", "pressure_kpa", "speed_rpm"))
+    return {"tilt": f"theta = {describe(tilt)} deg (too small to see)",
+            "load_and_gyrate": f"{describe(pressure)} kPa, {describe(speed)} rpm"}
 
 
 def _picture_command(client: Client, args: argparse.Namespace) -> int:
