@@ -1,6 +1,7 @@
-# Conversion between the API messages and core's structs, their JSON form,
-# the default job and the gyratory outputs (CSV, progress, summary): shared
-# by gyrocomp-sim and (later) the daemon.
+# Conversion between the API messages and core's structs (the spec's field
+# table), the default job and the gyratory outputs (progress, summary):
+# shared by gyrocomp-sim and the daemon. The messages' JSON form and a
+# result's CSV tables are proto/io's, shared with the CLI.
 add_library(gyrocomp_spec
   gyratory_proto_fields.cc
   spec_conversion.cc
