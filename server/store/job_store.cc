@@ -606,8 +606,8 @@ std::vector<std::string> JobStore::JobsWithUnknownProgress() {
   std::lock_guard lock(mutex_);
   std::vector<std::string> ids;
   auto select = db_->Prepare(
-      "SELECT id FROM jobs WHERE EXISTS (SELECT 1 FROM samples WHERE job_id = jobs.id AND "
-      "fraction_done IS NULL) ORDER BY sequence");
+      "SELECT id FROM jobs WHERE id IN (SELECT job_id FROM samples WHERE fraction_done IS NULL) "
+      "ORDER BY sequence");
   while (select->Step()) ids.push_back(select->ColumnText(0));
   return ids;
 }

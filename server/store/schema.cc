@@ -125,9 +125,11 @@ CREATE TABLE snapshots (
 // sample with that fraction, so reading a job or watching it reads no other
 // sample and converts no spec. Samples stored before have no fraction done
 // (NULL): gyrocompd fills it in from the spec when it opens the file
-// (JobStore::FillProgress); the last-sample copies are made here.
+// (JobStore::FillProgress); the last-sample copies are made here. The
+// partial index finds those samples without a scan, and is empty after.
 constexpr std::string_view kVersion5 = R"sql(
 ALTER TABLE samples ADD COLUMN fraction_done REAL;
+CREATE INDEX samples_unknown_progress ON samples (job_id) WHERE fraction_done IS NULL;
 ALTER TABLE jobs ADD COLUMN last_sample BLOB;
 ALTER TABLE jobs ADD COLUMN fraction_done REAL;
 UPDATE jobs SET last_sample = (SELECT data FROM samples WHERE samples.job_id = jobs.id AND
