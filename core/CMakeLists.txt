@@ -34,6 +34,7 @@ add_library(gyrocomp_core
   scenes/free_scene.cc
   scenes/gyratory_scene.cc
   scenes/validation.cc
+  scenes/gyratory_fields.cc
   # What is measured of a running engine.
   measure/observables.cc
   measure/force_histogram.cc

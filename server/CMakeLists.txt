@@ -1,10 +1,11 @@
-# Conversion between the API messages and core's structs, their JSON form,
-# the default job and the gyratory outputs (CSV, progress, summary): shared
-# by gyrocomp-sim and (later) the daemon.
+# Conversion between the API messages and core's structs (the spec's field
+# table), the default job and the gyratory outputs (progress, summary):
+# shared by gyrocomp-sim and the daemon. The messages' JSON form and a
+# result's CSV tables are proto/io's, shared with the CLI.
 add_library(gyrocomp_spec
+  gyratory_proto_fields.cc
   spec_conversion.cc
   gradation_conversion.cc
-  spec_json.cc
   default_job.cc
   gyratory_output.cc
   snapshot_proto.cc
@@ -17,6 +18,7 @@ gyrocomp_warnings(gyrocomp_spec)
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(gyrocomp-sim gyrocomp_sim_main.cc)
 target_link_libraries(gyrocomp-sim PRIVATE gyrocomp_spec gyrocomp_snapshot_files gyrocomp_result_csv
+                                           gyrocomp_message_json
                                            CLI11::CLI11)
 gyrocomp_warnings(gyrocomp-sim)
 add_subdirectory(store)

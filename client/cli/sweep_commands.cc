@@ -13,6 +13,7 @@
 #include "command.h"
 #include "format.h"
 #include "job_list.h"
+#include "io/message_json.h"
 #include "json_io.h"
 #include "spec_flags.h"
 #include "table.h"
@@ -136,7 +137,7 @@ int RunSweep(const GlobalOptions& global, const SweepOptions& options) {
   request.set_priority(options.priority);
   request.set_request_id(options.request_id);
   if (options.dry_run) {
-    std::cout << PrintJson(*spec, /*pretty=*/true, /*all_fields=*/false);
+    std::cout << message_json::PrintJson(*spec, {.all_fields = false});
     return kOk;
   }
   Connection connection(global.connection);
@@ -158,7 +159,7 @@ int RunSweepShow(const GlobalOptions& global, const std::string& id, bool json) 
   Connection connection(global.connection);
   const v1::Sweep sweep = GetSweep(connection, id);
   if (json) {
-    std::cout << PrintJson(sweep);
+    std::cout << message_json::PrintJson(sweep);
     return kOk;
   }
   std::cout << CountsLine(sweep) << (sweep.done() ? "; done" : "") << "\n";
@@ -176,13 +177,13 @@ int RunSweepShow(const GlobalOptions& global, const std::string& id, bool json) 
       continue;
     }
     const v1::Job& job = found->second;
-    const v1::GyratoryScene& g = job.spec().gyratory();
+    const v1::GyratoryScene& g = EffectiveGyratory(job);
     std::string state = StateName(job.state());
     if (!job.failure_reason().empty()) state += ": " + job.failure_reason();
-    table.AddRow({job_id, General(g.has_pressure_kpa() ? g.pressure_kpa() : 100),
-                  General(g.has_speed_rpm() ? g.speed_rpm() : 30),
-                  General(g.has_viscosity_cp() ? g.viscosity_cp() : 100), state,
-                  ProgressSummary(job)});
+    const auto shown = [](bool has, double v) { return has ? General(v) : std::string("?"); };
+    table.AddRow({job_id, shown(g.has_pressure_kpa(), g.pressure_kpa()),
+                  shown(g.has_speed_rpm(), g.speed_rpm()),
+                  shown(g.has_viscosity_cp(), g.viscosity_cp()), state, ProgressSummary(job)});
   }
   std::cout << table.ToString();
   return kOk;
