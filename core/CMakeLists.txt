@@ -33,6 +33,9 @@ add_library(gyrocomp_core
   scenes/gradation_validation.cc
   scenes/free_scene.cc
   scenes/gyratory_scene.cc
+  scenes/compactor_stages.cc
+  scenes/compactor_output.cc
+  scenes/compactor_checkpoint.cc
   scenes/validation.cc
   scenes/gyratory_fields.cc
   # What is measured of a running engine.
