@@ -7,12 +7,7 @@
 namespace gyrocomp::core {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
+std::string Num(double v) { return ViolationNumber(v); }
 
 // A length as the caller shows it: its name (after the prefix), scale and unit.
 struct Shown {

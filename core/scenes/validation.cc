@@ -12,12 +12,7 @@
 namespace gyrocomp::core {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
+std::string Num(double v) { return ViolationNumber(v); }
 
 std::string Vec(const Vec3& v) { return "[" + Num(v.x) + ", " + Num(v.y) + ", " + Num(v.z) + "]"; }
 
@@ -61,6 +56,13 @@ std::string At(const std::string& base, const char* list, std::size_t k) {
 
 std::string Violation::ToString() const {
   return field + " = " + value + ": allowed " + allowed;
+}
+
+std::string ViolationNumber(double value) {
+  std::ostringstream s;
+  s.precision(6);
+  s << value;
+  return s.str();
 }
 
 std::string FormatViolations(const std::vector<Violation>& violations) {

@@ -40,4 +40,7 @@ std::vector<Violation> ValidateGyratory(const GyratorySpec& spec,
 // One message listing all violations, one per line.
 std::string FormatViolations(const std::vector<Violation>& violations);
 
+// A value as the messages show it: six significant digits.
+std::string ViolationNumber(double value);
+
 }  // namespace gyrocomp::core
