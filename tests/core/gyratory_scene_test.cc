@@ -324,6 +324,55 @@ TEST(GyratoryCheckpoint, ResumedRunIsBitIdentical) {
   EXPECT_EQ(resumed.histograms.back().counts, reference.histograms.back().counts);
 }
 
+// The same for a graded fill with rolling resistance: the radii are drawn
+// again from the seed at the resume, and the contact model's histories
+// (pairs and walls) come back with the engine's state.
+TEST(GyratoryCheckpoint, AGradedRunWithRollingResistanceResumesBitIdentically) {
+  GyratorySpec spec = Tiny();
+  Gradation g;  // the 12.5 mm blend's shape at a tenth of its sizes
+  g.sieves = {{1.9e-3, 100}, {1.25e-3, 95}, {0.95e-3, 89}, {0.475e-3, 63}, {0.236e-3, 39}};
+  g.cut = 0.6e-3;
+  spec.mean_diameter = SimulatedSizes(g).sauter_diameter;
+  spec.size_spread = 0.0;
+  spec.gradation = g;
+  spec.material.rolling_friction = 0.1;
+  spec.particle_count = 150;
+  spec.stiffness_scale = 0.02;  // the smallest spheres carry the load at 5% overlap otherwise
+  spec.settle_max_time = 0.05;
+  spec.duration = 0.03;
+  spec.histogram_times = {};
+  ASSERT_TRUE(ValidateGyratory(spec).empty()) << FormatViolations(ValidateGyratory(spec));
+  const GyratoryResult reference = RunGyratory(spec);
+  ASSERT_FALSE(reference.failure.has_value()) << reference.failure->message;
+
+  std::string checkpoint;
+  std::size_t samples_at_checkpoint = 0;
+  int polls = 0;
+  GyratoryHooks hooks;
+  hooks.checkpoint_due = [&] { return ++polls == 30; };
+  hooks.on_checkpoint = [&](std::string state, std::size_t samples) {
+    checkpoint = std::move(state);
+    samples_at_checkpoint = samples;
+  };
+  hooks.cancelled = [&] { return polls >= 30; };
+  RunGyratory(spec, hooks);
+  ASSERT_FALSE(checkpoint.empty());
+  ASSERT_GT(samples_at_checkpoint, 1u);
+  ASSERT_LT(samples_at_checkpoint, reference.samples.size());
+
+  const GyratoryResult resumed = RunGyratory(spec, GyratoryHooks{}, &checkpoint);
+  ASSERT_FALSE(resumed.failure.has_value()) << resumed.failure->message;
+  ASSERT_EQ(resumed.samples.size(), reference.samples.size());
+  for (std::size_t k = 0; k < reference.samples.size(); ++k) {
+    EXPECT_TRUE(SameBits(resumed.samples[k].solid_fraction, reference.samples[k].solid_fraction))
+        << "sample " << k;
+    EXPECT_TRUE(SameBits(resumed.samples[k].pressure, reference.samples[k].pressure)) << k;
+  }
+  EXPECT_EQ(resumed.statistics.steps, reference.statistics.steps);
+  ASSERT_TRUE(resumed.fines_volume_fraction.has_value());
+  EXPECT_TRUE(SameBits(*resumed.fines_volume_fraction, *reference.fines_volume_fraction));
+}
+
 // A checkpoint that an earlier build wrote (engine state GENGINE1, before the
 // servo plate kept an integral term; golden/gyratory_tiny_checkpoint_v1.bin,
 // the tiny run stopped where the test above stops it) still resumes: a job
