@@ -8,7 +8,7 @@ double RollingStiffness(double coefficient, double effective_radius, double norm
   return 2.25 * coefficient * coefficient * effective_radius * effective_radius * normal_stiffness;
 }
 
-Vec3 RollingResistanceTorque(const RollingContact& c, double coefficient, Vec3& torque) {
+Vec3 RollingResistanceTorque(const ModelContact& c, double coefficient, Vec3& torque) {
   const Vec3& n = c.normal;
   Vec3 m = torque;
   // Into the current tangent plane, at its length.
@@ -58,14 +58,7 @@ RollingResistanceModel::RollingResistanceModel(const std::vector<Material>& mate
 ModelLoad RollingResistanceModel::Load(const ModelContact& c, double coefficient,
                                        Vec3* history) const {
   if (coefficient <= 0.0) return {};
-  RollingContact r;
-  r.normal = c.normal;
-  r.relative_spin = c.relative_spin;
-  r.effective_radius = c.effective_radius;
-  r.normal_force = c.normal_force;
-  r.normal_stiffness = c.normal_stiffness;
-  r.time_step = c.time_step;
-  const Vec3 m = RollingResistanceTorque(r, coefficient, history[0]);
+  const Vec3 m = RollingResistanceTorque(c, coefficient, history[0]);
   return {Vec3{}, m, -m};
 }
 

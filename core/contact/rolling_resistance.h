@@ -21,20 +21,11 @@
 
 namespace gyrocomp::core {
 
-struct RollingContact {
-  Vec3 normal;                    // unit, from j (or the wall) to i
-  Vec3 relative_spin;             // w_i - w_j, rad/s
-  double effective_radius = 0.0;  // R*
-  double normal_force = 0.0;      // |F_n|
-  double normal_stiffness = 0.0;  // k_n, N/m
-  double time_step = 0.0;
-};
-
 // k_r = 2.25 mu_r^2 R*^2 k_n, N m / rad.
 double RollingStiffness(double coefficient, double effective_radius, double normal_stiffness);
 
 // The torque on i; advances `torque` (the spring's, the history) by the step.
-Vec3 RollingResistanceTorque(const RollingContact& c, double coefficient, Vec3& torque);
+Vec3 RollingResistanceTorque(const ModelContact& c, double coefficient, Vec3& torque);
 
 class RollingResistanceModel final : public ContactModel {
  public:

@@ -11,6 +11,30 @@
 #include "gyrocomp/core/simulation.h"
 
 namespace gyrocomp::core {
+namespace {
+
+// Every model on one contact, their loads summed in the models' order. The
+// contact's history channel c is history(c), gathered into `scratch` for
+// the models (the first model's channels first) and written back.
+template <class History, class Load>
+ModelLoad RunModels(const std::vector<std::unique_ptr<ContactModel>>& models,
+                    std::vector<Vec3>& scratch, History&& history, Load&& load) {
+  ModelLoad total;
+  std::size_t channel = 0;
+  for (const auto& model : models) {
+    const std::size_t size = model->history_size();
+    for (std::size_t h = 0; h < size; ++h) scratch[h] = history(channel + h);
+    const ModelLoad one = load(*model, scratch.data());
+    for (std::size_t h = 0; h < size; ++h) history(channel + h) = scratch[h];
+    total.force += one.force;
+    total.torque_i += one.torque_i;
+    total.torque_j += one.torque_j;
+    channel += size;
+  }
+  return total;
+}
+
+}  // namespace
 
 void Simulation::ApplyContactModels() {
   if (contact_models_.empty()) return;
@@ -18,8 +42,6 @@ void Simulation::ApplyContactModels() {
   ApplyContactModelsToWalls();
 }
 
-// The models' histories of entry k, channel by channel (the first model's
-// first), gathered into `scratch` for the models and written back.
 bool Simulation::ApplyContactModelsToPair(std::size_t i, std::uint32_t k,
                                           std::vector<Vec3>& scratch) {
   Particles& p = particles_;
@@ -50,18 +72,12 @@ bool Simulation::ApplyContactModelsToPair(std::size_t i, std::uint32_t k,
   c.normal_stiffness = base.stiffness;
   c.relative_spin = p.angular_velocity[i] - p.angular_velocity[j];
   c.time_step = config_.time_step;
-  ModelLoad total;
-  std::size_t channel = 0;
-  for (const auto& model : contact_models_) {
-    const std::size_t size = model->history_size();
-    for (std::size_t h = 0; h < size; ++h) scratch[h] = neighbors_.extra_history(channel + h)[k];
-    const ModelLoad load = model->PairLoad(c, p.material[i], p.material[j], scratch.data());
-    for (std::size_t h = 0; h < size; ++h) neighbors_.extra_history(channel + h)[k] = scratch[h];
-    total.force += load.force;
-    total.torque_i += load.torque_i;
-    total.torque_j += load.torque_j;
-    channel += size;
-  }
+  const ModelLoad total = RunModels(
+      contact_models_, scratch,
+      [&](std::size_t h) -> Vec3& { return neighbors_.extra_history(h)[k]; },
+      [&](const ContactModel& model, Vec3* history) {
+        return model.PairLoad(c, p.material[i], p.material[j], history);
+      });
   p.force[i] += total.force;
   p.force[j] -= total.force;
   p.torque[i] += total.torque_i;
@@ -157,17 +173,11 @@ void Simulation::ApplyContactModelsToWalls() {
       c.normal_stiffness = base.stiffness;
       c.relative_spin = p.angular_velocity[i] - wall.angular_velocity;
       c.time_step = dt;
-      ModelLoad total;
-      std::size_t channel = 0;
-      for (const auto& model : contact_models_) {
-        const std::size_t size = model->history_size();
-        for (std::size_t h = 0; h < size; ++h) scratch[h] = history[channel + h][i];
-        const ModelLoad load = model->WallLoad(c, p.material[i], w, scratch.data());
-        for (std::size_t h = 0; h < size; ++h) history[channel + h][i] = scratch[h];
-        total.force += load.force;
-        total.torque_i += load.torque_i;
-        channel += size;
-      }
+      const ModelLoad total = RunModels(
+          contact_models_, scratch, [&](std::size_t h) -> Vec3& { return history[h][i]; },
+          [&](const ContactModel& model, Vec3* h) {
+            return model.WallLoad(c, p.material[i], w, h);
+          });
       p.force[i] += total.force;
       p.torque[i] += total.torque_i;
       wall.load -= total.force;

@@ -286,21 +286,31 @@ namespace {
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// A run stopped right after the checkpoint of its `poll`-th poll (a
+// "crash"): the checkpoint and how many samples it holds.
+struct Interrupted {
+  std::string checkpoint;
+  std::size_t samples_at_checkpoint = 0;
+};
+Interrupted InterruptAtCheckpoint(const GyratorySpec& spec, int poll) {
+  Interrupted out;
+  int polls = 0;
+  GyratoryHooks hooks;
+  hooks.checkpoint_due = [&] { return ++polls == poll; };
+  hooks.on_checkpoint = [&](std::string state, std::size_t samples) {
+    out.checkpoint = std::move(state);
+    out.samples_at_checkpoint = samples;
+  };
+  hooks.cancelled = [&] { return polls >= poll; };
+  RunGyratory(spec, hooks);
+  return out;
+}
+
 // Interrupt the tiny run at a checkpoint mid-way through stage IV, resume
 // from it, and finish bit-identical to the uninterrupted run.
 TEST(GyratoryCheckpoint, ResumedRunIsBitIdentical) {
   const GyratoryResult& reference = TinyRun();
-  std::string checkpoint;
-  std::size_t samples_at_checkpoint = 0;
-  int polls = 0;
-  GyratoryHooks hooks;
-  hooks.checkpoint_due = [&] { return ++polls == 40; };
-  hooks.on_checkpoint = [&](std::string state, std::size_t samples) {
-    checkpoint = std::move(state);
-    samples_at_checkpoint = samples;
-  };
-  hooks.cancelled = [&] { return polls >= 40; };  // "crash" right after the checkpoint
-  const GyratoryResult interrupted = RunGyratory(Tiny(), hooks);
+  const auto [checkpoint, samples_at_checkpoint] = InterruptAtCheckpoint(Tiny(), 40);
   ASSERT_FALSE(checkpoint.empty());
   ASSERT_GT(samples_at_checkpoint, 1u);
   ASSERT_LT(samples_at_checkpoint, reference.samples.size());
@@ -345,17 +355,7 @@ TEST(GyratoryCheckpoint, AGradedRunWithRollingResistanceResumesBitIdentically) {
   const GyratoryResult reference = RunGyratory(spec);
   ASSERT_FALSE(reference.failure.has_value()) << reference.failure->message;
 
-  std::string checkpoint;
-  std::size_t samples_at_checkpoint = 0;
-  int polls = 0;
-  GyratoryHooks hooks;
-  hooks.checkpoint_due = [&] { return ++polls == 30; };
-  hooks.on_checkpoint = [&](std::string state, std::size_t samples) {
-    checkpoint = std::move(state);
-    samples_at_checkpoint = samples;
-  };
-  hooks.cancelled = [&] { return polls >= 30; };
-  RunGyratory(spec, hooks);
+  const auto [checkpoint, samples_at_checkpoint] = InterruptAtCheckpoint(spec, 30);
   ASSERT_FALSE(checkpoint.empty());
   ASSERT_GT(samples_at_checkpoint, 1u);
   ASSERT_LT(samples_at_checkpoint, reference.samples.size());

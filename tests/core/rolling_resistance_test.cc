@@ -20,8 +20,8 @@ namespace {
 
 constexpr double kGravity = 9.81;
 
-RollingContact Contact() {
-  RollingContact c;
+ModelContact Contact() {
+  ModelContact c;
   c.normal = {0, 0, 1};
   c.effective_radius = 1e-3;
   c.normal_force = 2.0;
@@ -31,7 +31,7 @@ RollingContact Contact() {
 }
 
 TEST(RollingResistanceLaw, ASmallTurnWindsTheSpringAgainstIt) {
-  RollingContact c = Contact();
+  ModelContact c = Contact();
   c.relative_spin = {0, 3.0, 0};
   Vec3 history;
   const Vec3 m = RollingResistanceTorque(c, 0.1, history);
@@ -45,7 +45,7 @@ TEST(RollingResistanceLaw, ASmallTurnWindsTheSpringAgainstIt) {
 }
 
 TEST(RollingResistanceLaw, ATwistAboutTheNormalMeetsNoResistance) {
-  RollingContact c = Contact();
+  ModelContact c = Contact();
   c.relative_spin = {0, 0, 50.0};
   Vec3 history;
   const Vec3 m = RollingResistanceTorque(c, 0.1, history);
@@ -53,7 +53,7 @@ TEST(RollingResistanceLaw, ATwistAboutTheNormalMeetsNoResistance) {
 }
 
 TEST(RollingResistanceLaw, TheTorqueStopsAtMuRTimesRTimesTheNormalForce) {
-  RollingContact c = Contact();
+  ModelContact c = Contact();
   c.relative_spin = {4.0, -7.0, 0};
   Vec3 history;
   const double limit = 0.1 * 1e-3 * 2.0;
@@ -69,7 +69,7 @@ TEST(RollingResistanceLaw, TheTorqueStopsAtMuRTimesRTimesTheNormalForce) {
 }
 
 TEST(RollingResistanceLaw, TheSpringTurnsWithTheContactAtItsLength) {
-  RollingContact c = Contact();
+  ModelContact c = Contact();
   Vec3 history{0, 1e-4, 0};
   c.normal = Normalized(Vec3{0, 0.1, 1});  // the contact has turned
   const Vec3 m = RollingResistanceTorque(c, 0.1, history);
