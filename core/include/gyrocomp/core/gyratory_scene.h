@@ -23,6 +23,8 @@
 
 namespace gyrocomp::core {
 
+class Communicator;
+
 inline constexpr double kDegree = std::numbers::pi / 180.0;
 
 // Defaults that are multiples of the mean diameter d: a GyratorySpec field
@@ -180,6 +182,10 @@ struct GyratoryHooks {
   // The snapshots the spec asks for, as they are taken (none without it).
   // A resumed run takes the later ones again, with the same indices.
   std::function<void(const Snapshot&)> on_snapshot;
+  // The ranks that run this spec together (communicator.h), each calling
+  // RunGyratory with its own communicator: every rank gets the same result
+  // and the same hook calls. Null: this process alone.
+  Communicator* communicator = nullptr;
 };
 
 // Runs a validated spec (see ValidateGyratory); with `resume_from`, continues

@@ -29,6 +29,7 @@ struct ForcePass;
 struct ForceSink;
 struct FluidLoad;
 class BlockClaims;
+class Communicator;
 
 // Every tunable of the engine, with its default.
 struct EngineConfig {
@@ -56,6 +57,9 @@ struct EngineConfig {
   int vector_lanes = 0;
   LubricationParams lubrication;
   GuardConfig guards;
+  // The ranks this engine is one of (domain decomposition, domain.h); null
+  // or one rank: the whole scene here. Not owned; it must outlive the engine.
+  Communicator* communicator = nullptr;
 };
 
 class Simulation {
