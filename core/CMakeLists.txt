@@ -7,6 +7,11 @@ add_library(gyrocomp_core
   engine/pair_forces.cc
   engine/wall_forces.cc
   engine/contact_model_pass.cc
+  # A scene split over ranks: its layout, step, rebuild and whole view.
+  engine/domain_layout.cc
+  engine/domain_step.cc
+  engine/domain_migration.cc
+  engine/domain_whole.cc
   engine/particles.cc
   engine/guards.cc
   engine/random.cc

@@ -21,6 +21,20 @@ std::size_t Particles::Add(std::int64_t particle_id, double r, double density, i
   return radius.size() - 1;
 }
 
+void Particles::Resize(std::size_t n) {
+  id.resize(n);
+  material.resize(n);
+  radius.resize(n);
+  inv_mass.resize(n);
+  inv_inertia.resize(n);
+  position.resize(n);
+  velocity.resize(n);
+  angular_velocity.resize(n);
+  force.resize(n);
+  torque.resize(n);
+  local_count_ = n;
+}
+
 double Particles::Volume(std::size_t i) const {
   const double r = radius[i];
   return (4.0 / 3.0) * std::numbers::pi * r * r * r;

@@ -8,8 +8,10 @@
 #include <string>
 
 #include "contact/contact_model.h"
+#include "engine/domain.h"
 #include "engine/force_pass.h"
 #include "integrate/integrator.h"
+#include "gyrocomp/core/communicator.h"
 #include "gyrocomp/core/observables.h"
 #include "gyrocomp/core/restitution.h"
 
@@ -51,6 +53,10 @@ std::size_t Simulation::AddWall(const Wall& wall) {
 bool Simulation::driven() const { return walls_.driven(); }
 
 void Simulation::Initialize() {
+  if (config_.communicator && config_.communicator->size() > 1) {
+    InitializeSplit();
+    return;
+  }
   // Contact constants, with one damping calibration per distinct restitution.
   std::map<double, double> damping_for;
   auto damping = [&](double e) {
@@ -121,6 +127,13 @@ void Simulation::SetLubrication(const LubricationParams& lubrication) {
   if (!initialized_) return;
   const double extra = lubrication.enabled() ? lubrication.cutoff_max : 0.0;
   NeighborList rebuilt(neighbors_.skin(), extra);
+  if (domain_) {
+    // The histories go by the pairs' ids, as at every split rebuild.
+    RebuildSplit(&rebuilt);
+    ComputeForces();
+    ++domain_->version;
+    return;
+  }
   rebuilt.AdoptHistory(neighbors_);
   neighbors_ = std::move(rebuilt);
   RebuildNeighbors();
@@ -141,6 +154,10 @@ void Simulation::ForMemberRows(BlockClaims& claims, int member, Rows&& rows) {
 
 void Simulation::Step() {
   if (!initialized_) throw std::logic_error("Simulation::Step before Initialize");
+  if (domain_) {
+    StepSplit();
+    return;
+  }
   const double dt = config_.time_step;
   bool rebuild = false;
   if (team_active_) {
@@ -195,7 +212,8 @@ double Simulation::WallCandidateRange() const {
 void Simulation::RebuildWallCandidates() {
   pass_->wall_candidates.clear();
   for (const Wall& wall : walls_.walls()) {
-    pass_->wall_candidates.push_back(FindWallCandidates(wall, particles_, WallCandidateRange()));
+    pass_->wall_candidates.push_back(
+        FindWallCandidates(wall, particles_, WallCandidateRange(), owned_begin(), owned_end()));
   }
   pass_->wall_candidates_count = particles_.size();
 }
@@ -210,7 +228,8 @@ void Simulation::RefreshWallCandidates() {
     const WallCandidates& c = pass_->wall_candidates[w];
     const Wall& wall = walls_.walls()[w];
     if (WallDisplacementBound(wall, c.reference, c.extent) > limit) {
-      pass_->wall_candidates[w] = FindWallCandidates(wall, particles_, WallCandidateRange());
+      pass_->wall_candidates[w] =
+          FindWallCandidates(wall, particles_, WallCandidateRange(), owned_begin(), owned_end());
     }
   }
 }
@@ -342,6 +361,10 @@ void Simulation::FillLaneRecords(std::size_t begin, std::size_t end) {
 }
 
 void Simulation::ComputeForces(bool then_kick) {
+  if (domain_) {
+    ComputeForcesSplit(then_kick);
+    return;
+  }
   const std::size_t n = particles_.size();
   RefreshWallCandidates();
   if (predict_velocities_) {

@@ -4,6 +4,8 @@
 
 #include "gyrocomp/core/simulation.h"
 
+#include "engine/domain.h"
+
 namespace gyrocomp::core {
 namespace {
 
@@ -53,6 +55,11 @@ void NeighborList::RestoreState(ByteReader& in, const std::vector<double>& radiu
 }
 
 void Simulation::SaveState(ByteWriter& out) const {
+  if (domain_) {
+    // One rank's state: a split run's checkpoint resumes on any rank count.
+    Whole().SaveState(out);
+    return;
+  }
   out.Put(kEngineStateTag);
   out.Put(time_);
   out.Put(steps_);
@@ -83,6 +90,11 @@ void Simulation::SaveState(ByteWriter& out) const {
 
 void Simulation::RestoreState(ByteReader& in) {
   if (!initialized_) throw std::logic_error("Simulation::RestoreState before Initialize");
+  if (domain_) {
+    whole_->RestoreState(in);
+    ScatterFrom(*whole_);
+    return;
+  }
   const auto tag = in.Get<std::uint64_t>();
   if (tag != kEngineStateTag && tag != kEngineStateTagV1) {
     throw std::runtime_error("not an engine state (bad tag)");

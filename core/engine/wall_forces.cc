@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "gyrocomp/core/simulation.h"
+#include "engine/domain.h"
 #include "engine/force_pass.h"
 #include "kernels/pair_kernel.h"
 
@@ -36,7 +37,9 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
     const std::vector<std::uint32_t>& near = pass_->wall_candidates[w].particles;
     const auto first = std::lower_bound(near.begin(), near.end(), begin);
     const auto last = std::lower_bound(first, near.end(), end);
-    if (vector_kernel_ && !fluid) {
+    // A split scene keeps each contact's terms for the ranks' sums in order.
+    std::vector<WallTerm>* terms = domain_ ? &domain_->wall_terms[w] : nullptr;
+    if (vector_kernel_ && !fluid && !terms) {
       // The same contacts and sums with the contact law in SIMD lanes.
       const std::uint32_t* from = near.data() + (first - near.begin());
       loads[w] = VectorWallContacts(w, from, from + (last - first), sink);
@@ -55,6 +58,7 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
         if (!fluid || wc.gap >= lub.cutoff_max) continue;
       }
       Vec3 force;
+      WallTerm term;
       if (wc.overlap > 0.0) {
         // The contact point lies on the wall surface: lever arm R - delta.
         const double ai = ri - wc.overlap;
@@ -71,9 +75,13 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
         force = f.force;
         if (rotation_) torque_out[i] += Cross(f.tangential, wc.normal) * ai;
         sink.sliding += f.sliding ? 1 : 0;
-        stiffness += HertzTangentStiffness(params.effective_youngs, ri, wc.overlap);
+        term.stiffness = HertzTangentStiffness(params.effective_youngs, ri, wc.overlap);
+        stiffness += term.stiffness;
         ++contacts;
         const double ratio = wc.overlap / ri;
+        term.contact = true;
+        term.overlap_ratio = ratio;
+        term.particle = p.id[i];
         if (ratio > sink.max_overlap_ratio) {
           sink.max_overlap_ratio = ratio;
           sink.max_overlap_particle = p.id[i];
@@ -94,6 +102,11 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
       force_out[i] += force;
       load -= force;
       normal_load += Dot(force, wc.normal);
+      if (terms) {
+        term.force = force;
+        term.normal = Dot(force, wc.normal);
+        terms->push_back(term);
+      }
     }
     loads[w] = {load, normal_load, stiffness, contacts};
   }

@@ -1,47 +1,42 @@
 #include "gyrocomp/core/neighbor_list.h"
 
+#include "gyrocomp/core/cell_grid.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 
 namespace gyrocomp::core {
-namespace {
+long CellGrid::CellOf(const Vec3& x) const {
+  auto clamp_index = [](double v, long n) {
+    long k = static_cast<long>(v);
+    return k < 0 ? 0 : (k >= n ? n - 1 : k);
+  };
+  const long ix = clamp_index((x.x - origin.x) / cell, dims[0]);
+  const long iy = clamp_index((x.y - origin.y) / cell, dims[1]);
+  const long iz = clamp_index((x.z - origin.z) / cell, dims[2]);
+  return (iz * dims[1] + iy) * dims[0] + ix;
+}
 
-// Uniform grid over the particles' bounding box, cells at least one
-// interaction range wide (so only adjacent cells hold partners).
-struct Grid {
-  Vec3 origin;
-  double cell = 1.0;
-  std::array<long, 3> dims{1, 1, 1};
-
-  long CellOf(const Vec3& x) const {
-    auto clamp_index = [](double v, long n) {
-      long k = static_cast<long>(v);
-      return k < 0 ? 0 : (k >= n ? n - 1 : k);
-    };
-    const long ix = clamp_index((x.x - origin.x) / cell, dims[0]);
-    const long iy = clamp_index((x.y - origin.y) / cell, dims[1]);
-    const long iz = clamp_index((x.z - origin.z) / cell, dims[2]);
-    return (iz * dims[1] + iy) * dims[0] + ix;
-  }
-  long count() const { return dims[0] * dims[1] * dims[2]; }
-};
-
-Grid MakeGrid(const Particles& p, double min_cell) {
+Box BoundsOf(const std::vector<Vec3>& positions) {
   Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
           std::numeric_limits<double>::max()};
   Vec3 hi = -lo;
-  for (const Vec3& x : p.position) {
+  for (const Vec3& x : positions) {
     lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
     hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
   }
-  Grid g;
+  return {lo, hi};
+}
+
+CellGrid MakeCellGrid(const Box& box, std::size_t particles, double min_cell) {
+  const Vec3& lo = box.lo;
+  const Vec3& hi = box.hi;
+  CellGrid g;
   g.origin = lo;
   g.cell = min_cell;
-  // Cap the cell count near the particle count: a particle flung far away
-  // must not make the grid huge (the guards will report it).
-  const double max_cells = std::max<double>(64.0, 2.0 * static_cast<double>(p.size()));
+  const double max_cells = std::max<double>(64.0, 2.0 * static_cast<double>(particles));
   for (;;) {
     double total = 1.0;
     for (int d = 0; d < 3; ++d) {
@@ -55,16 +50,21 @@ Grid MakeGrid(const Particles& p, double min_cell) {
   return g;
 }
 
-}  // namespace
-
 NeighborList::NeighborList(double skin, double extra_range)
     : skin_(skin), extra_range_(extra_range) {}
 
+double NeighborList::MinCell(double max_radius) const {
+  return 2.0 * max_radius + extra_range_ + skin_;
+}
+
 std::vector<std::size_t> NeighborList::Build(Particles& p) {
-  const std::size_t n = p.size();
   double max_radius = 0.0;
   for (double r : p.radius) max_radius = std::max(max_radius, r);
-  const Grid grid = MakeGrid(p, 2.0 * max_radius + extra_range_ + skin_);
+  return Build(p, MakeCellGrid(BoundsOf(p.position), p.size(), MinCell(max_radius)), true);
+}
+
+std::vector<std::size_t> NeighborList::Build(Particles& p, const CellGrid& grid, bool carry) {
+  const std::size_t n = p.size();
 
   // Counting sort by cell; stable, so the order is reproducible.
   std::vector<long> cell_of(n);
@@ -90,7 +90,7 @@ std::vector<std::size_t> NeighborList::Build(Particles& p) {
   old_partners.swap(partners_);
   old_histories.Swap(histories_);
   histories_.set_channels(old_histories.channels());
-  const bool has_old = old_offsets.size() == n + 1;
+  const bool has_old = carry && old_offsets.size() == n + 1;
   constexpr std::uint32_t kNone = ~std::uint32_t{0};
   auto find_old = [&](std::size_t oi, std::size_t oj) {
     for (std::uint32_t k = old_offsets[oi]; k < old_offsets[oi + 1]; ++k) {
@@ -183,6 +183,19 @@ void NeighborList::PartitionRows(const std::vector<Vec3>& x, const std::vector<d
     std::copy(row.begin(), row.end(), partners_.begin() + offsets_[i]);
     if (with_history) histories_.Reorder(offsets_[i], order);
   }
+}
+
+void NeighborList::Assign(std::vector<std::uint32_t> offsets, std::vector<std::uint32_t> partners,
+                          std::vector<std::vector<Vec3>> histories,
+                          std::vector<Vec3> reference_positions, std::uint64_t builds,
+                          const std::vector<double>& radius) {
+  offsets_ = std::move(offsets);
+  partners_ = std::move(partners);
+  histories_.set_channels(histories.size());
+  for (std::size_t c = 0; c < histories.size(); ++c) histories_.channel(c) = std::move(histories[c]);
+  reference_positions_ = std::move(reference_positions);
+  builds_ = builds;
+  PartitionRows(reference_positions_, radius);
 }
 
 void NeighborList::AdoptHistory(const NeighborList& other) {

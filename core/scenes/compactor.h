@@ -102,12 +102,12 @@ class Compactor {
     return SpecimenSolidFraction(solids_volume_, 2.0 * radius_, height, tilt);
   }
   double PackingTop() const {
-    const Particles& p = sim_->particles();
+    const Particles& p = sim_->Whole().particles();
     double top = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.position[i].z + p.radius[i]);
     return top;
   }
-  double KineticEnergy() const { return MeasureEnergies(*sim_).kinetic(); }
+  double KineticEnergy() const { return MeasureEnergies(sim_->Whole()).kinetic(); }
   bool Cancelled() const { return hooks_.cancelled && hooks_.cancelled(); }
   bool Fail(const GuardTrip& trip) {
     result_.failure = trip;

@@ -45,7 +45,7 @@ CompactionSample Compactor::Sample(double t) {
   } else {
     c.pressure = ServoPressure(sim_->walls()[bottom_]);
   }
-  const ContactSummary contacts = SummarizeContacts(*sim_);
+  const ContactSummary contacts = SummarizeContacts(sim_->Whole());
   c.coordination = contacts.coordination;
   c.max_overlap_ratio = contacts.max_overlap_ratio;
   c.kinetic_energy = KineticEnergy();
@@ -65,14 +65,14 @@ double Compactor::CoreSolidFraction() const {
   core.z_low = sim_->walls()[bottom_].point.z + margin;
   core.z_high = sim_->walls()[top_].point.z - margin;
   if (core.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const Particles& p = sim_->particles();
+  const Particles& p = sim_->Whole().particles();
   return SolidsVolumeInRegion(p.position, p.radius, core) / core.Volume();
 }
 
 void Compactor::TakeSnapshot(const char* stage, double time, double scheduled, int index) {
   if (!hooks_.on_snapshot) return;
   static const std::vector<std::string> kWallNames = {"bottom_plate", "top_plate", "mold"};
-  Snapshot snapshot = CaptureSnapshot(*sim_, kWallNames);
+  Snapshot snapshot = CaptureSnapshot(sim_->Whole(), kWallNames);
   snapshot.index = index;
   snapshot.stage = stage;
   snapshot.time = time;
@@ -97,7 +97,7 @@ void Compactor::AddGyrationRow(int k, double t) {
 
 void Compactor::Histogram(double t) {
   result_.histograms.push_back(
-      MakeForceHistogram(ContactNormalForces(*sim_), spec_.histogram_bins, t));
+      MakeForceHistogram(ContactNormalForces(sim_->Whole()), spec_.histogram_bins, t));
 }
 
 }  // namespace gyrocomp::core::compactor

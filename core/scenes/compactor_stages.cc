@@ -18,7 +18,7 @@ bool Compactor::RunChunked(double end) {
 }
 
 std::optional<GuardTrip> Compactor::ContainmentCheck() const {
-  const Particles& p = sim_->particles();
+  const Particles& p = sim_->Whole().particles();
   const Wall& mold = sim_->walls()[mold_];
   const double floor = sim_->walls()[bottom_].point.z;
   const double ceiling = sim_->walls()[top_].point.z;
@@ -111,6 +111,7 @@ bool Compactor::Fill() {
   config.gravity = {0, 0, -kGravity};
   config.skin = s.skin;
   config.threads = s.threads;
+  config.communicator = hooks_.communicator;
   fluid_ = lub;
   // Stages I-III run dry unless asked: the fluid only slows the settling.
   config.lubrication = s.settle_in_fluid ? lub : LubricationParams{};
@@ -138,9 +139,9 @@ bool Compactor::Fill() {
 bool Compactor::Settle() {
   const auto started = Clock::now();
   const double fall_time = std::sqrt(2.0 * fill_height_ / kGravity);
-  const double mean_mass = specimen_mass_ / static_cast<double>(sim_->particles().size());
+  const double mean_mass = specimen_mass_ / static_cast<double>(sim_->Whole().particles().size());
   const double threshold = spec_.settle_energy_ratio *
-                           static_cast<double>(sim_->particles().size()) * mean_mass * kGravity *
+                           static_cast<double>(sim_->Whole().particles().size()) * mean_mass * kGravity *
                            spec_.mean_diameter;
   stage_ = "settle";
   const double check = 2e-3;  // s between kinetic-energy checks
@@ -364,7 +365,7 @@ void Compactor::Run(const std::string* resume_from) {
   if (!sim_) return;
   RunStatistics& st = result_.statistics;
   st.steps = sim_->step_count();
-  st.particles = static_cast<std::int64_t>(sim_->particles().size());
+  st.particles = static_cast<std::int64_t>(sim_->Whole().particles().size());
   st.simulated_time = sim_->time();
   st.wall_seconds = loop_.wall_seconds_before + Since(started);
   st.neighbor_builds = sim_->neighbor_list().build_count();

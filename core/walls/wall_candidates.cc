@@ -5,12 +5,13 @@
 
 namespace gyrocomp::core {
 
-WallCandidates FindWallCandidates(const Wall& wall, const Particles& p, double range) {
+WallCandidates FindWallCandidates(const Wall& wall, const Particles& p, double range,
+                                  std::size_t begin, std::size_t end) {
   WallCandidates out;
   out.reference = wall;
   const Vec3 origin = wall.kind == WallKind::kPlane ? wall.point : wall.center;
   double extent = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = begin; i < std::min(end, p.size()); ++i) {
     extent = std::max(extent, Norm(p.position[i] - origin) + p.radius[i]);
     if (NearWall(wall, p.position[i], p.radius[i], range)) {
       out.particles.push_back(static_cast<std::uint32_t>(i));

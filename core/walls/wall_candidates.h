@@ -23,8 +23,10 @@ struct WallCandidates {
   double extent = 0.0;    // a bound on how far any particle lies from the wall's origin
 };
 
-// Every particle whose surface is within `range` of the wall.
-WallCandidates FindWallCandidates(const Wall& wall, const Particles& particles, double range);
+// Every particle of [begin, end) whose surface is within `range` of the
+// wall (a split scene's rank: its own particles, not its ghosts).
+WallCandidates FindWallCandidates(const Wall& wall, const Particles& particles, double range,
+                                  std::size_t begin = 0, std::size_t end = SIZE_MAX);
 
 // A bound on how far any point of the wall surface within `extent` of its
 // origin has moved from `then` to `now` (translation, turn of the normal or

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "gyrocomp/core/byte_stream.h"
+#include "gyrocomp/core/cell_grid.h"
 #include "gyrocomp/core/contact_histories.h"
 #include "gyrocomp/core/particles.h"
 #include "gyrocomp/core/vec3.h"
@@ -25,6 +26,12 @@ class NeighborList {
   // Sorts the particles by cell (returns the order applied: new[i] = old[order[i]]),
   // rebuilds the pairs and carries the history over.
   std::vector<std::size_t> Build(Particles& particles);
+  // The same on a given grid (a split scene's global one, domain.h); without
+  // `carry` the histories start at zero (the caller imports them).
+  std::vector<std::size_t> Build(Particles& particles, const CellGrid& grid, bool carry);
+  // The narrowest cell for particles up to `max_radius`: the interaction
+  // range with the skin.
+  double MinCell(double max_radius) const;
 
   // True once some particle moved more than half the skin since the build.
   bool NeedsRebuild(const Particles& particles) const;
@@ -69,6 +76,14 @@ class NeighborList {
   void SaveState(ByteWriter& out) const;
   // The particles' radii (in the list's order) to find the sure pairs again.
   void RestoreState(ByteReader& in, const std::vector<double>& radius);
+
+  // Takes the rows, their histories (every channel, tangential first), the
+  // reference positions and the build count as given: the list a split
+  // scene's ranks hold (domain.h), or the whole list gathered from them.
+  // The rows' sure pairs are found again from the radii.
+  void Assign(std::vector<std::uint32_t> offsets, std::vector<std::uint32_t> partners,
+              std::vector<std::vector<Vec3>> histories, std::vector<Vec3> reference_positions,
+              std::uint64_t builds, const std::vector<double>& radius);
 
   // Takes over another list's pairs and histories (same particles), so that a
   // list with a new range carries the contacts over at its first Build.

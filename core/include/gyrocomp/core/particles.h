@@ -19,6 +19,9 @@ class Particles {
                   const Vec3& angular_velocity = {});
 
   std::size_t size() const { return radius.size(); }
+  // n particles, every array resized (new entries zero): for a caller that
+  // fills them itself (a split scene's ranks, domain.h).
+  void Resize(std::size_t n);
   std::size_t local_count() const { return local_count_; }
 
   // new[i] = old[order[i]] for every per-particle array. Callers that keep

@@ -30,6 +30,7 @@ struct ForceSink;
 struct FluidLoad;
 class BlockClaims;
 class Communicator;
+struct DomainState;  // a rank's share of a split scene (core/engine/domain.h)
 
 // Every tunable of the engine, with its default.
 struct EngineConfig {
@@ -120,6 +121,21 @@ class Simulation {
   // without a team.
   std::vector<TeamWaits> team_waits() const;
   const std::vector<Material>& materials() const { return materials_; }
+
+  // Split over ranks (EngineConfig.communicator with more than one rank):
+  // this engine holds its rank's particles and ghost copies of its
+  // neighbours' (core/engine/domain.h). Every rank adds every particle and
+  // the walls before Initialize; Step, RunUntil, CheckGuards, SetLubrication,
+  // SaveState, RestoreState and Whole are then collective (every rank calls
+  // them at the same point). The results are one rank's, bit for bit.
+  bool split() const { return domain_ != nullptr; }
+  // This rank's own particles, [owned_begin, owned_end) (all of them unsplit).
+  std::size_t owned_begin() const;
+  std::size_t owned_end() const;
+  // The whole scene as one engine would hold it, to measure: this engine,
+  // or, split, every rank's particles, contacts and histories gathered into
+  // a copy (collective; gathered again only after the state changed).
+  const Simulation& Whole() const;
 
   // Index of the particle with stable id `id` (linear search; for tests and output).
   std::optional<std::size_t> IndexOf(std::int64_t id) const;
@@ -217,6 +233,25 @@ class Simulation {
   NeighborList neighbors_;
   std::vector<HertzMindlinParams> pair_params_;  // [mi * nmat + mj]
   std::vector<std::unique_ptr<ContactModel>> contact_models_;
+  // Split over ranks (domain_*.cc): the layout and the whole scene's copy.
+  std::unique_ptr<DomainState> domain_;
+  mutable std::unique_ptr<Simulation> whole_;
+  void InitializeSplit();
+  // Takes this rank's share of a whole scene's state.
+  void ScatterFrom(const Simulation& whole);
+  void LayOutRank(const std::vector<long>& layer);
+  void StepSplit();
+  void ExchangeGhosts();
+  bool AnyRank(bool mine) const;
+  // Moves particles to the ranks owning their layers now, sends the ghosts
+  // and the contact histories, and builds the list (the rebuild of a split
+  // scene); with `fresh` the list starts from it (a new range).
+  void RebuildSplit(NeighborList* fresh = nullptr);
+  void ComputeForcesSplit(bool then_kick);
+  // The pass's maxima, counts and wall sums over the ranks, in one rank's order.
+  void FinishSplitPass(const ForceSink& owned_pairs, const ForceSink& walls);
+  void GatherWhole() const;
+  std::optional<GuardTrip> CheckGuardsSplit();
   std::size_t model_history_size_ = 0;  // Vec3s per contact, all models
   // Velocities predicted to the end of the step (v + dt/2 F_old / m) for the
   // dampers (the pass keeps them): the mid-step velocity would lag them by

@@ -56,6 +56,15 @@ class WallSystem {
   const std::vector<Vec3>& model_history(std::size_t w, std::size_t h) const {
     return model_history_[w * model_history_size_ + h];
   }
+  // Every history of wall w as channels: 0 the tangential one, 1 + h the
+  // contact models' h; and the channels per wall.
+  std::size_t history_channels() const { return 1 + model_history_size_; }
+  std::vector<Vec3>& channel(std::size_t w, std::size_t c) {
+    return c == 0 ? history_[w] : model_history(w, c - 1);
+  }
+  const std::vector<Vec3>& channel(std::size_t w, std::size_t c) const {
+    return c == 0 ? history_[w] : model_history(w, c - 1);
+  }
   // The particles were reordered: new[i] = old[order[i]].
   void ApplyOrder(const std::vector<std::size_t>& order);
 
