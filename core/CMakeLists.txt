@@ -27,6 +27,7 @@ add_library(gyrocomp_core
   integrate/integrator.cc
   integrate/timestep.cc
   parallel/thread_team.cc
+  parallel/local_communicator.cc
   # Scenes built on the engine, and the checks of their specs.
   scenes/insertion.cc
   scenes/gradation.cc

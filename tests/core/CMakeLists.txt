@@ -23,6 +23,7 @@ set(CORE_TESTS
   snapshot_test
   rolling_resistance_test
   wall_system_test
+  local_communicator_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)
