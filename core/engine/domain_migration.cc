@@ -5,6 +5,7 @@
 // rank then sorts its particles by their place in the last whole order and
 // builds its list on the common grid, as one rank's build would order them.
 #include <algorithm>
+#include <cstring>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -14,6 +15,8 @@
 
 namespace gyrocomp::core {
 namespace {
+
+constexpr Vec3 kZero{};
 
 // A particle on its way: its state and its place in the last whole order.
 struct Moving {
@@ -141,10 +144,11 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
     for (std::uint32_t k = list.offsets()[i]; k < list.offsets()[i + 1]; ++k) {
       const std::size_t j = list.partners()[k];
       if (!own(i) && !own(j)) continue;
+      // A history of +0 is what the new list starts with (a -0 is sent: one
+      // rank's list carries it).
       bool any = false;
       for (std::size_t c = 0; c < channels && !any; ++c) {
-        const Vec3& h = histories.channel(c)[k];
-        any = h.x != 0.0 || h.y != 0.0 || h.z != 0.0;
+        any = std::memcmp(&histories.channel(c)[k], &kZero, sizeof(Vec3)) != 0;
       }
       if (!any) continue;
       const int to[2] = {d.OwnerOf(layer[i]), d.OwnerOf(layer[j])};
@@ -237,7 +241,7 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
       for (std::size_t c = 0; c < channels; ++c) {
         const Vec3& h = pair_histories[it->second * channels + c];
         std::vector<Vec3>& to = c == 0 ? neighbors_.history() : neighbors_.extra_history(c - 1);
-        to[k] = flipped ? -h : h;
+        to[k] = flipped ? Flipped(h) : h;
       }
     }
   }

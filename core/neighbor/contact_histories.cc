@@ -22,7 +22,7 @@ void ContactHistories::Carry(const ContactHistories& old, std::uint32_t from, st
                              bool flipped) {
   for (std::size_t c = 0; c < channels_.size(); ++c) {
     const Vec3& h = old.channels_[c][from];
-    channels_[c][k] = flipped ? -h : h;
+    channels_[c][k] = flipped ? Flipped(h) : h;
   }
 }
 

@@ -24,6 +24,7 @@ set(CORE_TESTS
   rolling_resistance_test
   wall_system_test
   local_communicator_test
+  domain_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)

@@ -14,6 +14,11 @@
 
 namespace gyrocomp::core {
 
+// A history seen from the pair's other particle: negated, a zero staying
+// +0 (a split scene's ranks start zero histories at +0 whichever way the
+// pair is seen, domain.h; no force depends on a zero's sign).
+inline Vec3 Flipped(const Vec3& h) { return Vec3{} - h; }
+
 class ContactHistories {
  public:
   // The channels, the tangential one included (at least one).
