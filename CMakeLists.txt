@@ -17,8 +17,13 @@ function(gyrocomp_warnings target)
 endfunction()
 
 enable_testing()
+include(cmake/mpi.cmake)
+include(cmake/mpi_tests.cmake)
 
 add_subdirectory(core)
+if(GYROCOMP_HAVE_MPI)
+  add_subdirectory(mpi)
+endif()
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(client)

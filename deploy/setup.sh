@@ -15,6 +15,7 @@ PACKAGES=(
   python3-vtk9 python3-ase  # the tests read snapshots back with VTK's and ASE's readers
   openssl  # the daemon's TLS tests make a self-signed certificate
   slurm-wlm munge  # gyrocompd --slurm; the tests run a one-node cluster (tests/slurm/)
+  openmpi-bin libopenmpi-dev  # one job on several processes (GYROCOMP_MPI); the tests run mpirun (tests/mpi/)
 )
 
 missing=()

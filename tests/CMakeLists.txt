@@ -7,6 +7,9 @@ add_subdirectory(client)
 add_subdirectory(e2e)
 add_subdirectory(slurm)
 add_subdirectory(bench)
+if(GYROCOMP_HAVE_MPI)
+  add_subdirectory(mpi)
+endif()
 
 # A clone stands on its own: no file outside tests/ points into the working
 # notes beside the checkout (../shared: its docs, benchmarks and seeds).

@@ -1,0 +1,13 @@
+# The MPI communicator under mpirun (only with GYROCOMP_HAVE_MPI).
+add_executable(test_mpi_communicator mpi_communicator_test.cc)
+target_include_directories(test_mpi_communicator PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+target_link_libraries(test_mpi_communicator PRIVATE gyrocomp_mpi)
+gyrocomp_warnings(test_mpi_communicator)
+
+gyrocomp_add_mpi_test(NAME test_mpi_communicator_2_ranks RANKS 2 COMMAND test_mpi_communicator 2)
+gyrocomp_add_mpi_test(NAME test_mpi_communicator_3_ranks RANKS 3 COMMAND test_mpi_communicator 3)
+gyrocomp_add_mpi_test(NAME test_mpi_communicator_abort RANKS 2 COMMAND test_mpi_communicator --abort
+                      EXPECT_ABORT "rank 1 of 2 ends the job: rank 1 aborts on purpose")
+# Without a launcher the program must not think it is one of several.
+add_test(NAME test_mpi_communicator_serial COMMAND test_mpi_communicator --serial)
+set_tests_properties(test_mpi_communicator_serial PROPERTIES TIMEOUT 10 LABELS mpi)
