@@ -20,6 +20,10 @@ add_executable(gyrocomp-sim gyrocomp_sim_main.cc)
 target_link_libraries(gyrocomp-sim PRIVATE gyrocomp_spec gyrocomp_snapshot_files gyrocomp_result_csv
                                            gyrocomp_message_json
                                            CLI11::CLI11)
+if(GYROCOMP_HAVE_MPI)
+  # Under mpirun or srun the ranks run one job together.
+  target_link_libraries(gyrocomp-sim PRIVATE gyrocomp_mpi)
+endif()
 gyrocomp_warnings(gyrocomp-sim)
 add_subdirectory(store)
 add_subdirectory(daemon)

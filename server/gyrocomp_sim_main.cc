@@ -1,6 +1,8 @@
 // gyrocomp-sim: runs one job spec locally, without a daemon, and writes its
 // result as JSON (and, for a gyratory scene, the curve and the per-gyration
-// table as CSV). For scripts, tests and verification scenes.
+// table as CSV). For scripts, tests and verification scenes. Started by
+// mpirun or srun as several processes (built with GYROCOMP_MPI), the ranks
+// run one job together; rank 0 alone reads the spec and writes.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <filesystem>
@@ -9,6 +11,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <streambuf>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -17,6 +20,7 @@
 #include "gyratory_output.h"
 #include "io/result_csv.h"
 #include "gyrocomp/core/analysis/compaction_analysis.h"
+#include "gyrocomp/core/communicator.h"
 #include "gyrocomp/core/free_scene.h"
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/validation.h"
@@ -24,6 +28,9 @@
 #include "io/snapshot_files.h"
 #include "snapshot_proto.h"
 #include "spec_conversion.h"
+#ifdef GYROCOMP_HAVE_MPI
+#include "mpi_communicator.h"
+#endif
 
 namespace gyrocomp::server {
 namespace {
@@ -58,6 +65,10 @@ struct Outputs {
   std::string vtk;     // snapshots: a .pvd series, or one .vtp; empty: none
   std::string lammps;  // snapshots: a LAMMPS dump; empty: none
   bool snapshots() const { return !vtk.empty() || !lammps.empty(); }
+  // The job's ranks (null: this process alone). Every rank runs the scene
+  // and takes every decision alike; only rank 0 writes.
+  core::Communicator* ranks = nullptr;
+  bool writes() const { return ranks == nullptr || ranks->rank() == 0; }
 };
 
 // Checks the snapshot outputs against how many snapshots the spec asks for,
@@ -187,6 +198,12 @@ int RunFreeScene(const v1::FreeScene& scene, const Outputs& outputs) {
     PrintViolations(violations);
     return kInvalidSpec;
   }
+  // The engine splits gyratory scenes over ranks; a free scene is one
+  // process's (the communicator goes here once RunFreeScene takes one).
+  if (outputs.ranks != nullptr && outputs.ranks->size() > 1) {
+    PrintError("free scenes run on one rank: start this spec without mpirun, or with -np 1");
+    return kUsage;
+  }
   std::string error;
   const std::size_t scheduled =
       core::SnapshotSchedule(spec.output.snapshot_times, spec.output.snapshot_interval,
@@ -251,6 +268,7 @@ int RunGyratoryScene(const v1::GyratoryScene& scene, const Outputs& outputs) {
   }
   ProgressPrinter progress(spec, std::cerr, WallSeconds);
   core::GyratoryHooks hooks = progress.Hooks();
+  hooks.communicator = outputs.ranks;
   std::vector<v1::Snapshot> snapshots;
   if (outputs.snapshots()) {
     hooks.on_snapshot = [&snapshots](const core::Snapshot& s) { snapshots.push_back(ToProto(s)); };
@@ -262,6 +280,7 @@ int RunGyratoryScene(const v1::GyratoryScene& scene, const Outputs& outputs) {
   const v1::GyratoryResult result = ToProto(run, analysis ? &*analysis : nullptr);
 
   const bool failed = result.status() == v1::GyratoryResult::FAILED;
+  if (!outputs.writes()) return failed ? kRunFailed : kOk;  // rank 0 writes
   if (failed) {
     RemoveStaleCsv(outputs.curve_csv);
     RemoveStaleCsv(outputs.gyrations_csv);
@@ -309,10 +328,25 @@ int Run(const v1::JobSpec& spec, const std::string& source, const Outputs& outpu
   return kInvalidSpec;
 }
 
+// On several ranks rank 0 reads the spec and hands every rank its text (or
+// the error), so all run the same spec and agree whether to run at all.
+bool ReadSpec(const std::string& path, core::Communicator* ranks, std::string* text, std::string* error) {
+  if (ranks == nullptr || ranks->size() == 1) return ReadTextFile(path, text, error);
+  std::string mine;
+  if (ranks->rank() == 0) {
+    const bool read = ReadTextFile(path, text, error);
+    mine = (read ? "1" : "0") + (read ? *text : *error);
+  }
+  const std::string first = ranks->AllGather(mine).front();
+  const bool read = !first.empty() && first[0] == '1';
+  *(read ? text : error) = first.empty() ? "" : first.substr(1);
+  return read;
+}
+
 int RunSpecFile(const std::string& spec_path, const Outputs& outputs) {
   std::string text;
   std::string error;
-  if (!ReadTextFile(spec_path, &text, &error)) {
+  if (!ReadSpec(spec_path, outputs.ranks, &text, &error)) {
     PrintError(error);
     return kError;
   }
@@ -324,15 +358,12 @@ int RunSpecFile(const std::string& spec_path, const Outputs& outputs) {
   return Run(spec, spec_path, outputs);
 }
 
-}  // namespace
-}  // namespace gyrocomp::server
-
-int main(int argc, char** argv) {
-  namespace server = gyrocomp::server;
+int Main(int argc, char** argv, core::Communicator* ranks) {
   CLI::App app{"Runs a gyrocomp job spec locally and writes its result as JSON."};
   std::string spec_path;
   bool use_default = false;
-  server::Outputs outputs;
+  Outputs outputs;
+  outputs.ranks = ranks;
   auto* spec_option =
       app.add_option("--spec", spec_path, "The job spec, a JSON file (docs/spec.md)");
   auto* default_option =
@@ -353,7 +384,7 @@ int main(int argc, char** argv) {
   app.add_option("--lammps", outputs.lammps,
                  "Write the snapshots as a LAMMPS text dump for OVITO, one frame each (the "
                  "contacts beside it, in <name>_contacts as a dump local)");
-  app.footer(server::kExitCodesHelp);
+  app.footer(kExitCodesHelp);
   try {
     app.parse(argc, argv);
     if (spec_path.empty() && !use_default) {
@@ -361,13 +392,71 @@ int main(int argc, char** argv) {
     }
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);  // prints help, or the error and a hint
-    return code == 0 ? server::kOk : server::kUsage;
+    return code == 0 ? kOk : kUsage;
   }
   try {
-    if (use_default) return server::Run(server::DefaultJobSpec(), "--default", outputs);
-    return server::RunSpecFile(spec_path, outputs);
+    if (use_default) return Run(DefaultJobSpec(), "--default", outputs);
+    return RunSpecFile(spec_path, outputs);
   } catch (const std::exception& e) {
-    server::PrintError(std::string("error: ") + e.what());
-    return server::kError;
+    // The other ranks may be waiting for this one: end them all.
+    if (ranks != nullptr && ranks->size() > 1) ranks->Abort(std::string("gyrocomp-sim: error: ") + e.what());
+    PrintError(std::string("error: ") + e.what());
+    return kError;
   }
+}
+
+#ifdef GYROCOMP_HAVE_MPI
+// Swallows what is written to it.
+class NullBuffer : public std::streambuf {
+ protected:
+  int overflow(int c) override { return traits_type::not_eof(c); }
+};
+
+// One job on the processes mpirun or srun started: ranks other than 0
+// print nothing (their lines would repeat rank 0's), and every rank exits
+// with the same code, the first nonzero one in rank order (rank 0 may fail
+// alone, writing).
+int MainOnRanks(int argc, char** argv) {
+  mpi::MpiSession session(&argc, &argv);
+  if (session.size() != mpi::MpiSession::LaunchedSize()) {
+    PrintError("started as " + std::to_string(mpi::MpiSession::LaunchedSize()) +
+               " processes, but MPI joins " + std::to_string(session.size()) +
+               ": the launcher and this MPI do not match (with srun, try --mpi=pmix)");
+    return kError;
+  }
+  mpi::MpiCommunicator ranks;
+  NullBuffer discard;
+  std::streambuf* const out = std::cout.rdbuf();
+  std::streambuf* const err = std::cerr.rdbuf();
+  if (ranks.rank() != 0) {
+    std::cout.rdbuf(&discard);
+    std::cerr.rdbuf(&discard);
+  }
+  const int code = Main(argc, argv, &ranks);
+  std::cout.flush();
+  std::cout.rdbuf(out);
+  std::cerr.rdbuf(err);
+  for (const std::string& rank_code : ranks.AllGather(std::to_string(code))) {
+    if (rank_code != "0") return std::stoi(rank_code);
+  }
+  return kOk;
+}
+#endif
+
+}  // namespace
+}  // namespace gyrocomp::server
+
+int main(int argc, char** argv) {
+  namespace server = gyrocomp::server;
+#ifdef GYROCOMP_HAVE_MPI
+  if (gyrocomp::mpi::MpiSession::Launched()) {
+    try {
+      return server::MainOnRanks(argc, argv);
+    } catch (const std::exception& e) {
+      server::PrintError(std::string("MPI: ") + e.what());
+      return server::kError;
+    }
+  }
+#endif
+  return server::Main(argc, argv, nullptr);
 }

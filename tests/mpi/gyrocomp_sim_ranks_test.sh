@@ -1,0 +1,69 @@
+#!/bin/sh
+# gyrocomp-sim under mpirun: with one rank exactly as a plain run; with two,
+# one job whose result, CSV and lines rank 0 alone writes (none twice), and
+# every error's exit code on all ranks.
+# Usage: gyrocomp_sim_ranks_test.sh SIM EXAMPLES_DIR MPIRUN [MPIRUN_FLAGS...]
+set -u
+sim=$1 examples=$2
+shift 2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+cd "$dir" || exit 1
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+# expect NAME WANT GOT
+expect() { [ "$2" = "$3" ] || fail "$1: expected $2, got $3"; }
+count() { grep -c -- "$1" "$2"; }
+
+# A gyratory job of a second: 100 spheres, 10 ms of gyration.
+cat > tiny.json <<'SPEC'
+{"gyratory": {"mean_diameter_mm": 2, "particle_count": 100, "mold_diameter_mm": 16,
+  "material": {"name": "stone", "youngs_modulus": 30e9, "poisson_ratio": 0.2, "density": 2650,
+               "friction": 0.2, "restitution": 0.5},
+  "tilt_deg": 0.25, "speed_rpm": 100, "pressure_kpa": 10, "viscosity_cp": 0,
+  "stiffness_scale": 0.005, "seed": 1, "duration": 0.01, "settle_energy_ratio": 1e-3,
+  "settle_max_time": 0.1, "load_time": 0.01, "sample_interval": 0.002}}
+SPEC
+
+"$sim" --spec tiny.json --out plain.json --curve-csv plain.csv 2> plain.err
+expect "plain run: exit code" 0 $?
+
+"$@" -np 1 "$sim" --spec tiny.json --out one.json --curve-csv one.csv 2> one.err
+expect "1 rank: exit code" 0 $?
+cmp -s plain.csv one.csv || fail "1 rank: the curve differs from the plain run's"
+# The same lines but for wall times, and the progress lines the wall clock paces.
+steady() { grep -v -e ': clock [^,]* s$' -e '% done$' "$1" | sed 's/[0-9.]* s wall/- s wall/'; }
+[ "$(steady plain.err)" = "$(steady one.err)" ] || fail "1 rank: stderr differs from the plain run's"
+
+"$@" -np 2 "$sim" --spec tiny.json --out - --curve-csv two.csv > two.out 2> two.err
+expect "2 ranks: exit code" 0 $?
+expect "2 ranks: results on stdout" 1 "$(count '^ "status": "SUCCEEDED"' two.out)"
+expect "2 ranks: header lines" 1 "$(count '^gyratory compaction:' two.err)"
+expect "2 ranks: summary lines" 1 "$(count '^stopped: duration' two.err)"
+expect "2 ranks: curve rows" "$(wc -l < plain.csv)" "$(wc -l < two.csv 2>/dev/null)"
+[ -z "$(find . -name '*.tmp')" ] || fail "2 ranks: temporary files left"
+
+# Rank 0 alone fails (it writes); the others exit with its code too.
+"$@" -np 2 "$sim" --spec tiny.json --out no_such_dir/result.json 2> unwritable.err
+expect "2 ranks, unwritable result: exit code" 1 $?
+expect "2 ranks, unwritable result: messages" 1 "$(count 'cannot write the result' unwritable.err)"
+
+"$@" -np 2 "$sim" --spec "$examples/two_spheres.json" --out free.json 2> free.err
+expect "2 ranks, free scene: exit code" 64 $?
+expect "2 ranks, free scene: messages" 1 "$(count 'free scenes run on one rank' free.err)"
+[ ! -e free.json ] || fail "2 ranks, free scene: a result was written"
+
+echo '{"free_scene": {"duration": -1}}' > invalid.json
+"$@" -np 2 "$sim" --spec invalid.json --out invalid_result.json 2> invalid.err
+expect "2 ranks, invalid spec: exit code" 2 $?
+expect "2 ranks, invalid spec: messages" 1 "$(count 'invalid spec' invalid.err)"
+
+"$@" -np 2 "$sim" --spec missing.json 2> missing.err
+expect "2 ranks, missing spec: exit code" 1 $?
+expect "2 ranks, missing spec: messages" 1 "$(count 'no such file' missing.err)"
+
+if [ "$failures" -ne 0 ]; then
+  for f in one.err two.err unwritable.err free.err invalid.err missing.err; do echo "--- $f"; cat "$f"; done
+  exit 1
+fi
+echo "gyrocomp-sim under mpirun: all checks passed"
