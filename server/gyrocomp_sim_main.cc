@@ -55,6 +55,8 @@ constexpr const char* kExitCodesHelp =
     "      partial result is written with \"status\": \"FAILED\" and its \"failure\";\n"
     "      no CSV is written (and a CSV left at the path by an earlier run is removed)\n"
     "  64  bad command line\n"
+    "Started by mpirun or srun as several processes (a build with MPI), the ranks run\n"
+    "one gyratory job together; rank 0 writes, and all exit with the same code.\n"
     "The spec format is described in docs/spec.md.";
 
 // What the command line asks for besides the spec.
