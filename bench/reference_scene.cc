@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <iostream>
@@ -35,6 +36,7 @@
 #include <CLI/CLI.hpp>
 #include <sys/resource.h>
 
+#include "gyrocomp/core/communicator.h"
 #include "gyrocomp/core/material.h"
 #include "gyrocomp/core/observables.h"
 #include "gyrocomp/core/simulation.h"
@@ -237,6 +239,8 @@ struct SceneOptions {
   // The bed stacked this many times along z (each copy on the one below,
   // the plate on top): larger N from the same packing, for the N scan.
   int stack = 1;
+  // The ranks under mpirun (docs/parallel.md); null: this process alone.
+  core::Communicator* ranks = nullptr;
   int threads = 1;
   long long min_pairs_per_thread = -1;  // -1: the engine's default
   bool scalar_kernel = false;  // the scalar pair loop instead of the vector one
@@ -303,6 +307,7 @@ std::unique_ptr<core::Simulation> BuildScene(const Bed& bed, const SceneOptions&
   config.gravity = {0.0, 0.0, -o.gravity};
   config.skin = o.skin;
   config.threads = o.threads;
+  config.communicator = o.ranks;
   if (o.min_pairs_per_thread >= 0) {
     config.min_pairs_per_thread = static_cast<std::size_t>(o.min_pairs_per_thread);
   }
@@ -391,6 +396,9 @@ struct RepeatResult {
   // thread): the threads claim blocks as they go, so this shows how fast
   // each one's core ran.
   std::string member_work = "-";
+  // Split over ranks: the ghosts over the particles, and the largest rank's
+  // exchange times per timed step, us: ghosts/agree/sums/rebuilds ("-": one rank).
+  std::string split = "-";
   // Each thread's waits per timed step, us, at the barriers + between or at
   // the end of the team's runs (thread_team.h's TeamWaits; "-" on one thread).
   std::string waits = "-";
@@ -427,6 +435,31 @@ std::int64_t RunSteps(core::Simulation& sim, int steps, const char* phase) {
   return done;
 }
 
+// The split run's ghost fraction and each kind of exchange's time per step,
+// the largest over the ranks (collective).
+std::string SplitPerStep(core::Communicator& ranks, const core::SplitStatistics& before,
+                         const core::Simulation& sim, std::int64_t steps) {
+  const core::SplitStatistics now = sim.split_statistics();
+  const double per_step = 1e6 / static_cast<double>(std::max<std::int64_t>(steps, 1));
+  double mine[5] = {static_cast<double>(now.ghosts),
+                    (now.ghost_seconds - before.ghost_seconds) * per_step,
+                    (now.agree_seconds - before.agree_seconds) * per_step,
+                    (now.sums_seconds - before.sums_seconds) * per_step,
+                    (now.rebuild_seconds - before.rebuild_seconds) * per_step};
+  double ghosts = 0.0, worst[4] = {0, 0, 0, 0};
+  for (const std::string& part : ranks.AllGather(std::string(reinterpret_cast<const char*>(mine), sizeof mine))) {
+    double theirs[5];
+    std::memcpy(theirs, part.data(), sizeof theirs);
+    ghosts += theirs[0];
+    for (int k = 0; k < 4; ++k) worst[k] = std::max(worst[k], theirs[k + 1]);
+  }
+  char out[160];
+  std::snprintf(out, sizeof out, "ranks=%d ghost_fraction=%.3f exchange_us_per_step=%.1f/%.1f/%.1f/%.1f",
+                ranks.size(), ghosts / static_cast<double>(sim.Whole().particles().size()), worst[0],
+                worst[1], worst[2], worst[3]);
+  return out;
+}
+
 RepeatResult RunRepeat(const Bed& bed, const SceneOptions& o) {
   std::unique_ptr<core::Simulation> sim = BuildScene(bed, o);
   RepeatResult r;
@@ -435,6 +468,7 @@ RepeatResult RunRepeat(const Bed& bed, const SceneOptions& o) {
   const std::uint64_t builds1 = sim->neighbor_list().build_count();
   const std::vector<double> work0 = sim->pair_work_by_member();
   const std::vector<core::TeamWaits> waits0 = sim->team_waits();
+  const core::SplitStatistics split0 = sim->split_statistics();
 
   const std::clock_t cpu_start = std::clock();
   const auto start = std::chrono::steady_clock::now();
@@ -442,14 +476,15 @@ RepeatResult RunRepeat(const Bed& bed, const SceneOptions& o) {
   const auto stop = std::chrono::steady_clock::now();
   const std::clock_t cpu_stop = std::clock();
   r.waits = WaitsPerStep(waits0, sim->team_waits(), r.steps);
+  if (o.ranks != nullptr && o.ranks->size() > 1) r.split = SplitPerStep(*o.ranks, split0, *sim, r.steps);
 
   r.wall_seconds = std::chrono::duration<double>(stop - start).count();
   r.cpu_seconds = static_cast<double>(cpu_stop - cpu_start) / CLOCKS_PER_SEC;
-  const double n = static_cast<double>(sim->particles().size());
+  const double n = static_cast<double>(sim->Whole().particles().size());
   r.ns_per_particle_step = 1e9 * r.wall_seconds / (n * static_cast<double>(r.steps));
   r.warmup_neighbor_builds = builds1 - builds0;
   r.neighbor_builds = sim->neighbor_list().build_count() - builds1;
-  r.contacts = core::SummarizeContacts(*sim);
+  r.contacts = core::SummarizeContacts(sim->Whole());
   for (std::size_t w = 0; w < 3; ++w) r.wall_contacts[w] = sim->walls()[w].contacts;
   r.plate_z = sim->walls()[kPlateWall].point.z;
   r.plate_load = sim->walls()[kPlateWall].normal_load;
@@ -561,7 +596,7 @@ int Run(SceneOptions o) {
         "repeat index=%d n=%zu steps=%lld wall_s=%.6f cpu_use=%.3f ns_per_particle_step=%.2f "
         "neighbor_builds=%llu warmup_neighbor_builds=%llu contacts_per_particle=%.4f "
         "particle_contacts=%lld wall_contacts=%d/%d/%d sliding=%lld max_overlap_ratio=%.4g "
-        "plate_z=%.9g plate_load_n=%.6g member_work=%s waits_us_per_step=%s\n",
+        "plate_z=%.9g plate_load_n=%.6g member_work=%s waits_us_per_step=%s split=%s\n",
         k, bed.particles.size(), static_cast<long long>(r.steps), r.wall_seconds,
         r.cpu_seconds / r.wall_seconds, r.ns_per_particle_step,
         static_cast<unsigned long long>(r.neighbor_builds),
@@ -569,7 +604,7 @@ int Run(SceneOptions o) {
         static_cast<long long>(r.contacts.particle_contacts), r.wall_contacts[kCylinderWall],
         r.wall_contacts[kBottomWall], r.wall_contacts[kPlateWall],
         static_cast<long long>(r.contacts.sliding_contacts), r.contacts.max_overlap_ratio,
-        r.plate_z, r.plate_load, r.member_work.c_str(), r.waits.c_str());
+        r.plate_z, r.plate_load, r.member_work.c_str(), r.waits.c_str(), r.split.c_str());
     std::fflush(stdout);
   }
   std::printf("median n=%zu steps=%d repeats=%d wall_s=%.6f ns_per_particle_step=%.2f "
@@ -582,9 +617,24 @@ int Run(SceneOptions o) {
 }  // namespace
 }  // namespace gyrocomp::bench
 
+#ifdef GYROCOMP_HAVE_MPI
+#include "mpi_communicator.h"
+#endif
+
 int main(int argc, char** argv) {
   namespace bench = gyrocomp::bench;
   bench::SceneOptions o;
+#ifdef GYROCOMP_HAVE_MPI
+  // Under mpirun the ranks split the scene; rank 0 alone prints.
+  std::unique_ptr<gyrocomp::mpi::MpiSession> session;
+  std::unique_ptr<gyrocomp::mpi::MpiCommunicator> ranks;
+  if (gyrocomp::mpi::MpiSession::Launched()) {
+    session = std::make_unique<gyrocomp::mpi::MpiSession>(&argc, &argv);
+    ranks = std::make_unique<gyrocomp::mpi::MpiCommunicator>();
+    o.ranks = ranks.get();
+    if (ranks->rank() != 0 && std::freopen("/dev/null", "w", stdout) == nullptr) return 1;
+  }
+#endif
   CLI::App app{"Times the reference scene (bench/peers) in gyrocomp: a dense bed in a 40 mm "
                "cylinder under a fixed or servo plate."};
   app.add_option("--data", o.data_path, "LAMMPS granular data file (id type diameter density x y z)")

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstddef>
+#include <chrono>
 #include <cstdint>
 #include <vector>
 
@@ -63,6 +64,11 @@ struct DomainState {
   std::vector<std::int64_t> whole_index;
   // Per wall, this pass's contact terms in order.
   std::vector<std::vector<WallTerm>> wall_terms;
+  // The time spent in each kind of exchange (split_statistics).
+  double ghost_seconds = 0.0, agree_seconds = 0.0, sums_seconds = 0.0, rebuild_seconds = 0.0;
+  std::int64_t steps = 0;
+  // Particles that came to this rank with a contact history to carry.
+  std::int64_t crossed_in_contact = 0;
   // Counts the state's changes; `whole_version`: the one gathered last.
   std::uint64_t version = 1, whole_version = 0;
 
@@ -88,6 +94,21 @@ struct DomainState {
   // The rank owning layer l.
   int OwnerOf(long layer) const;
   bool owns_layers() const { return cut[rank] < cut[rank + 1]; }
+};
+
+// Adds the seconds from its start to its end to `total`.
+class Stopwatch {
+ public:
+  explicit Stopwatch(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~Stopwatch() {
+    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  Stopwatch(const Stopwatch&) = delete;
+  Stopwatch& operator=(const Stopwatch&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
 };
 
 // The cuts that give each rank about the same number of particles, in whole

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "engine/domain.h"
 #include "engine/force_pass.h"
@@ -173,9 +174,13 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
   std::vector<Vec3> arrived_walls;
   std::unordered_map<PairKey, std::size_t, PairKeyHash> pair_at;
   std::vector<Vec3> pair_histories;
-  for (const std::string& part : in) {
-    ByteReader reader(part);
+  std::unordered_set<std::int64_t> came_over;  // own now, another rank's before
+  for (std::size_t from = 0; from < in.size(); ++from) {
+    ByteReader reader(in[from]);
     const std::vector<Moving> moving = reader.GetVector<Moving>();
+    for (const Moving& mv : moving) {
+      if (mv.own != 0 && static_cast<int>(from) != d.rank) came_over.insert(mv.id);
+    }
     const std::vector<Vec3> walls = reader.GetVector<Vec3>();
     const std::vector<PairKey> pairs = reader.GetVector<PairKey>();
     const std::vector<Vec3> values = reader.GetVector<Vec3>();
@@ -238,6 +243,9 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
         flipped = true;
       }
       if (it == pair_at.end()) continue;
+      for (const std::int64_t id : {p.id[i], p.id[j]}) {
+        if (came_over.erase(id) > 0) ++d.crossed_in_contact;
+      }
       for (std::size_t c = 0; c < channels; ++c) {
         const Vec3& h = pair_histories[it->second * channels + c];
         std::vector<Vec3>& to = c == 0 ? neighbors_.history() : neighbors_.extra_history(c - 1);

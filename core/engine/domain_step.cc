@@ -80,7 +80,24 @@ PassPartial Decode(const std::string& bytes) {
 
 }  // namespace
 
+SplitStatistics Simulation::split_statistics() const {
+  SplitStatistics s;
+  s.own = owned_end() - owned_begin();
+  s.ghosts = particles_.size() - s.own;
+  if (!domain_) return s;
+  const DomainState& d = *domain_;
+  s.ranks = d.ranks;
+  s.ghost_seconds = d.ghost_seconds;
+  s.agree_seconds = d.agree_seconds;
+  s.sums_seconds = d.sums_seconds;
+  s.rebuild_seconds = d.rebuild_seconds;
+  s.steps = d.steps;
+  s.crossed_in_contact = d.crossed_in_contact;
+  return s;
+}
+
 bool Simulation::AnyRank(bool mine) const {
+  const Stopwatch watch(domain_->agree_seconds);
   const std::string flag(1, mine ? '1' : '0');
   for (const std::string& f : domain_->comm.AllGather(flag)) {
     if (f == "1") return true;
@@ -90,6 +107,7 @@ bool Simulation::AnyRank(bool mine) const {
 
 void Simulation::ExchangeGhosts() {
   DomainState& d = *domain_;
+  const Stopwatch watch(d.ghost_seconds);
   std::vector<std::pair<int, std::string>> to;
   std::vector<int> from;
   if (d.below >= 0) {
@@ -117,10 +135,14 @@ void Simulation::StepSplit() {
   ServoHalfKick();
   time_ += dt;
   MoveWalls();
-  if (rebuild) RebuildSplit();
+  if (rebuild) {
+    const Stopwatch watch(d.rebuild_seconds);
+    RebuildSplit();
+  }
   ComputeForces(/*then_kick=*/true);
   ServoHalfKick();
   ++steps_;
+  ++d.steps;
   ++d.version;
 }
 
@@ -162,6 +184,7 @@ void Simulation::ComputeForcesSplit(bool then_kick) {
 
 void Simulation::FinishSplitPass(const ForceSink& owned_pairs, const ForceSink& walls) {
   DomainState& d = *domain_;
+  const Stopwatch watch(d.sums_seconds);
   PassPartial start;
   start.walls.resize(walls_.size());
   const PassPartial s = Decode(d.PassAlong(Encode(start), [&](const std::string& bytes) {

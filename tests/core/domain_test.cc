@@ -17,75 +17,15 @@
 #include "gyrocomp/core/local_communicator.h"
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
+#include "split_scenes.h"
 
 namespace gyrocomp::core {
 namespace {
 
-struct Column {
-  bool wet = false;
-  int steps = 1500;
-  double lid_pressure = 2e4;  // Pa on the servo lid
-  Vec3 drift;                 // added to every velocity (carries pairs across the cuts)
-};
-
-// A tall column of spheres in a box on a jittered lattice, falling onto a
-// frictional floor under a servo lid: many layers of cells, rebuilds,
-// particles crossing the cuts, walls on every rank.
-std::unique_ptr<Simulation> MakeColumn(const Column& c, Communicator* comm) {
-  Material m{"m", 5e7, 0.25, 2650.0, 0.4, 0.6};
-  EngineConfig config;
-  config.time_step = 2e-6;
-  config.gravity = {0, 0, -9.81};
-  config.communicator = comm;
-  if (c.wet) {
-    config.lubrication.viscosity = 0.1;
-    config.lubrication.cutoff_min = 1e-5;
-    config.lubrication.cutoff_max = 1e-3;
-  }
-  auto sim = std::make_unique<Simulation>(std::vector<Material>{m}, config);
-  Random random(7);
-  const double r = 1e-3, spacing = 2.2e-3;
-  const int nx = 6, ny = 6, nz = 28;
-  std::int64_t id = 0;
-  for (int k = 0; k < nz; ++k) {
-    for (int j = 0; j < ny; ++j) {
-      for (int i = 0; i < nx; ++i) {
-        const Vec3 x{(i + 0.5) * spacing + 1e-4 * random.Uniform(-1, 1),
-                     (j + 0.5) * spacing + 1e-4 * random.Uniform(-1, 1),
-                     (k + 0.5) * spacing + 1e-4 * random.Uniform(-1, 1)};
-        const Vec3 v{0.05 * random.Uniform(-1, 1), 0.05 * random.Uniform(-1, 1),
-                     0.05 * random.Uniform(-1, 1)};
-        sim->AddParticle(id++, r * (0.9 + 0.2 * random.Uniform(0, 1)), 0, x, v + c.drift);
-      }
-    }
-  }
-  const double L = nx * spacing;
-  sim->AddWall(MakePlane({0, 0, 0}, {0, 0, 1}, 0, 0.4));
-  sim->AddWall(MakePlane({0, 0, 0}, {1, 0, 0}, 0, 0.4));
-  sim->AddWall(MakePlane({L, 0, 0}, {-1, 0, 0}, 0, 0.4));
-  sim->AddWall(MakePlane({0, 0, 0}, {0, 1, 0}, 0, 0.4));
-  sim->AddWall(MakePlane({0, L, 0}, {0, -1, 0}, 0, 0.4));
-  Wall lid = MakePlane({0, 0, nz * spacing + 1e-3}, {0, 0, -1}, 0, 0.4);
-  ServoControl servo;
-  servo.target_pressure = c.lid_pressure;
-  servo.area = L * L;
-  servo.mass = 0.01;
-  lid.servo = servo;
-  sim->AddWall(lid);
-  sim->Initialize();
-  return sim;
-}
-
-// The engine's state without the bytes of its settings' structs, which
-// are written whole, padding and all (the padding is not the state's).
-std::string StateOf(const Simulation& sim) {
-  ByteWriter out;
-  sim.SaveState(out);
-  std::string state = out.Take();
-  const std::size_t settings = 4 * sizeof(double);
-  state.erase(settings, sizeof(GuardConfig) + sizeof(LubricationParams));
-  return state;
-}
+using testing::Column;
+using testing::MakeColumn;
+using testing::StateOf;
+using testing::Tiny;
 
 // The whole state of `c` after its steps on one rank, and on `ranks` ranks
 // (each rank's copy of the gathered state, which must agree).
@@ -99,6 +39,7 @@ struct SplitRun {
   std::string state;
   std::size_t min_owned = SIZE_MAX;  // the fewest particles a rank owned at the end
   std::uint64_t builds = 0;
+  std::int64_t crossed_in_contact = 0;  // particles that changed rank under a contact
 };
 
 SplitRun Ranks(const Column& c, int ranks) {
@@ -114,17 +55,24 @@ SplitRun Ranks(const Column& c, int ranks) {
     EXPECT_EQ(state, StateOf(*sim)) << "a second gather differs";
     out.min_owned = std::min(out.min_owned, sim->owned_end() - sim->owned_begin());
     out.builds = sim->neighbor_list().build_count();
+    out.crossed_in_contact += sim->split_statistics().crossed_in_contact;
   });
   return out;
 }
 
+// The column settles and the cuts move with it: particles change rank
+// under a contact and carry their histories (the state differs if a
+// rebuild drops the histories it should send: checked).
 TEST(SplitScene, DryColumnOnTwoAndThreeRanksIsOneRankBitForBit) {
   Column c;
+  c.steps = 3000;
+  c.drift = {0, 0, -0.3};  // falling onto the floor: the layers below fill
   const std::string one = OneRank(c);
   for (const int ranks : {2, 3}) {
     const SplitRun split = Ranks(c, ranks);
     EXPECT_GT(split.min_owned, 100u) << ranks << " ranks: a rank with almost nothing";
     EXPECT_GT(split.builds, 3u);
+    EXPECT_GT(split.crossed_in_contact, 10) << ranks << " ranks";
     EXPECT_TRUE(split.state == one) << ranks << " ranks";
   }
 }
@@ -134,24 +82,6 @@ TEST(SplitScene, WetColumnOnTwoRanksIsOneRankBitForBit) {
   c.wet = true;
   c.steps = 800;
   EXPECT_TRUE(Ranks(c, 2).state == OneRank(c));
-}
-
-// The gyratory protocol's tiny run (gyratory_scene_test.cc's) on two ranks:
-// every sample, the gyration table and the histograms are one rank's bits.
-GyratorySpec Tiny() {
-  GyratorySpec s;
-  s.particle_count = 200;
-  s.mold_diameter = 16e-3;
-  s.stiffness_scale = 0.005;
-  s.pressure = 1e4;
-  s.gyration_speed = 100.0 / 60.0;
-  s.tilt = 1.25 * kDegree;
-  s.duration = 0.06;
-  s.sample_interval = 0.002;
-  s.settle_energy_ratio = 1e-4;
-  s.load_time = 0.005;
-  s.histogram_times = {0.03};
-  return s;
 }
 
 bool SameSamples(const std::vector<CompactionSample>& a, const std::vector<CompactionSample>& b) {

@@ -19,3 +19,12 @@ add_test(NAME test_mpi_gyrocomp_sim_ranks
 set_tests_properties(test_mpi_gyrocomp_sim_ranks PROPERTIES
   TIMEOUT 60 PROCESSORS 2 LABELS mpi
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+
+# The engine split over MPI ranks gives one rank's bits (docs/parallel.md).
+add_executable(test_mpi_split_scene split_scene_test.cc)
+target_include_directories(test_mpi_split_scene PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+target_link_libraries(test_mpi_split_scene PRIVATE gyrocomp_mpi)
+gyrocomp_warnings(test_mpi_split_scene)
+gyrocomp_add_mpi_test(NAME test_mpi_split_scene_2_ranks RANKS 2 COMMAND test_mpi_split_scene 2 TIMEOUT 120)
+# Three ranks on two cores would spin for each other's messages (MPI polls
+# while it waits): domain_test.cc runs three ranks as threads instead.

@@ -32,6 +32,21 @@ class BlockClaims;
 class Communicator;
 struct DomainState;  // a rank's share of a split scene (core/engine/domain.h)
 
+// A split scene's rank (Simulation::split_statistics): its share and the
+// time its steps spent exchanging with the other ranks, waits for them
+// included (a slower rank shows as the others' wait).
+struct SplitStatistics {
+  int ranks = 1;
+  std::size_t own = 0, ghosts = 0;   // particles now
+  double ghost_seconds = 0.0;        // the ghosts' state, each step
+  double agree_seconds = 0.0;        // deciding together whether to rebuild
+  double sums_seconds = 0.0;         // the pass's sums passed from rank to rank
+  double rebuild_seconds = 0.0;      // rebuilds: the moves, the list and the histories
+  std::int64_t steps = 0;
+  // Own particles that came from another rank with a contact history.
+  std::int64_t crossed_in_contact = 0;
+};
+
 // Every tunable of the engine, with its default.
 struct EngineConfig {
   double time_step = 1e-7;  // s
@@ -136,6 +151,7 @@ class Simulation {
   // or, split, every rank's particles, contacts and histories gathered into
   // a copy (collective; gathered again only after the state changed).
   const Simulation& Whole() const;
+  SplitStatistics split_statistics() const;
 
   // Index of the particle with stable id `id` (linear search; for tests and output).
   std::optional<std::size_t> IndexOf(std::int64_t id) const;
