@@ -146,6 +146,7 @@ void Simulation::ScatterFrom(const Simulation& whole) {
   neighbors_.Assign(std::move(offsets), std::move(partners), std::move(channels), slice(ref),
                     list.build_count(), particles_.radius);
   LayOutRank(slice(layer));
+  neighbors_.KeepPairsReaching(d.owned_begin, d.owned_end, particles_.radius);
 
   time_ = whole.time_;
   steps_ = whole.steps_;

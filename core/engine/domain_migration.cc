@@ -256,6 +256,7 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
   std::vector<long> sorted_layer(m);
   for (std::size_t i = 0; i < m; ++i) sorted_layer[i] = d.grid.LayerOf(p.position[i]);
   LayOutRank(sorted_layer);
+  neighbors_.KeepPairsReaching(d.owned_begin, d.owned_end, p.radius);
   ++list_epoch_;
   SplitRows();
   RebuildWallCandidates();

@@ -198,6 +198,28 @@ void NeighborList::Assign(std::vector<std::uint32_t> offsets, std::vector<std::u
   PartitionRows(reference_positions_, radius);
 }
 
+void NeighborList::KeepPairsReaching(std::size_t begin, std::size_t end,
+                                     const std::vector<double>& radius) {
+  const std::size_t n = offsets_.size() - 1;
+  std::vector<std::uint32_t> offsets(n + 1, 0), partners;
+  std::vector<std::vector<Vec3>> channels(histories_.channels());
+  partners.reserve(partners_.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool row_inside = i >= begin && i < end;
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      const std::size_t j = partners_[k];
+      if (!row_inside && (j < begin || j >= end)) continue;
+      partners.push_back(partners_[k]);
+      for (std::size_t c = 0; c < channels.size(); ++c) {
+        channels[c].push_back(histories_.channel(c)[k]);
+      }
+    }
+    offsets[i + 1] = static_cast<std::uint32_t>(partners.size());
+  }
+  Assign(std::move(offsets), std::move(partners), std::move(channels),
+         std::move(reference_positions_), builds_, radius);
+}
+
 void NeighborList::AdoptHistory(const NeighborList& other) {
   offsets_ = other.offsets_;
   partners_ = other.partners_;

@@ -85,6 +85,10 @@ class NeighborList {
               std::vector<std::vector<Vec3>> histories, std::vector<Vec3> reference_positions,
               std::uint64_t builds, const std::vector<double>& radius);
 
+  // Keeps only the pairs with a particle in [begin, end), in their order
+  // (a split scene's rank: the pairs among its ghosts act on ghosts alone).
+  void KeepPairsReaching(std::size_t begin, std::size_t end, const std::vector<double>& radius);
+
   // Takes over another list's pairs and histories (same particles), so that a
   // list with a new range carries the contacts over at its first Build.
   void AdoptHistory(const NeighborList& other);
