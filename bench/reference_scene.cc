@@ -397,7 +397,8 @@ struct RepeatResult {
   // each one's core ran.
   std::string member_work = "-";
   // Split over ranks: the ghosts over the particles, and the largest rank's
-  // exchange times per timed step, us: ghosts/agree/sums/rebuilds ("-": one rank).
+  // exchange times per timed step, us, in all and as ghosts/agree/sums/
+  // rebuilds, waits for the other ranks included ("-": one rank).
   std::string split = "-";
   // Each thread's waits per timed step, us, at the barriers + between or at
   // the end of the team's runs (thread_team.h's TeamWaits; "-" on one thread).
@@ -453,10 +454,13 @@ std::string SplitPerStep(core::Communicator& ranks, const core::SplitStatistics&
     ghosts += theirs[0];
     for (int k = 0; k < 4; ++k) worst[k] = std::max(worst[k], theirs[k + 1]);
   }
-  char out[160];
-  std::snprintf(out, sizeof out, "ranks=%d ghost_fraction=%.3f exchange_us_per_step=%.1f/%.1f/%.1f/%.1f",
-                ranks.size(), ghosts / static_cast<double>(sim.Whole().particles().size()), worst[0],
-                worst[1], worst[2], worst[3]);
+  std::fprintf(stderr, "rank %d: own %zu ghosts %zu force_us_per_step %.1f\n", ranks.rank(), now.own,
+               now.ghosts, (now.force_seconds - before.force_seconds) * per_step);
+  char out[200];
+  std::snprintf(out, sizeof out,
+                "ranks=%d ghost_fraction=%.3f comm_us_per_step=%.1f exchange_us_per_step=%.1f/%.1f/%.1f/%.1f",
+                ranks.size(), ghosts / static_cast<double>(sim.Whole().particles().size()),
+                worst[0] + worst[1] + worst[2] + worst[3], worst[0], worst[1], worst[2], worst[3]);
   return out;
 }
 

@@ -25,6 +25,7 @@
 
 #include "gyrocomp/core/cell_grid.h"
 #include "gyrocomp/core/communicator.h"
+#include "gyrocomp/core/neighbor_list.h"
 #include "gyrocomp/core/vec3.h"
 
 namespace gyrocomp::core {
@@ -65,7 +66,8 @@ struct DomainState {
   // Per wall, this pass's contact terms in order.
   std::vector<std::vector<WallTerm>> wall_terms;
   // The time spent in each kind of exchange (split_statistics).
-  double ghost_seconds = 0.0, agree_seconds = 0.0, sums_seconds = 0.0, rebuild_seconds = 0.0;
+  double ghost_seconds = 0.0, agree_seconds = 0.0, sums_seconds = 0.0, rebuild_seconds = 0.0,
+         force_seconds = 0.0;
   std::int64_t steps = 0;
   // Particles that came to this rank with a contact history to carry.
   std::int64_t crossed_in_contact = 0;
@@ -111,8 +113,13 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_;
 };
 
-// The cuts that give each rank about the same number of particles, in whole
-// layers, from the particles per layer.
-std::vector<long> CutLayers(const std::vector<std::int64_t>& per_layer, int ranks);
+// The cuts that give each rank about the same work, in whole layers, from
+// the work per layer (RowWork summed over its particles).
+std::vector<long> CutLayers(const std::vector<double>& work, int ranks);
+// A particle's share of a step's work, in list entries: its row's, and the
+// kick, drift and start of the pass as a few entries' worth. The cuts do not
+// change the results, only how long the ranks wait for each other.
+constexpr double kParticleWork = 4.0;
+double RowWork(const NeighborList& list, std::size_t i);
 
 }  // namespace gyrocomp::core

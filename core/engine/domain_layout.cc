@@ -2,6 +2,7 @@
 // the start on every rank from the whole scene's state, and each rank's
 // own range, ghosts and place of its particles in the whole order.
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "contact/contact_model.h"
@@ -18,28 +19,29 @@ int DomainState::OwnerOf(long layer) const {
   return static_cast<int>(it - cut.begin()) - 1;
 }
 
-std::vector<long> CutLayers(const std::vector<std::int64_t>& per_layer, int ranks) {
-  const long layers = static_cast<long>(per_layer.size());
-  std::vector<std::int64_t> before(per_layer.size() + 1, 0);
-  for (std::size_t l = 0; l < per_layer.size(); ++l) before[l + 1] = before[l] + per_layer[l];
-  const std::int64_t total = before.back();
+std::vector<long> CutLayers(const std::vector<double>& work, int ranks) {
+  const long layers = static_cast<long>(work.size());
+  std::vector<double> before(work.size() + 1, 0.0);
+  for (std::size_t l = 0; l < work.size(); ++l) before[l + 1] = before[l] + work[l];
+  const double total = before.back();
   std::vector<long> cut(static_cast<std::size_t>(ranks) + 1, 0);
   cut.back() = layers;
   for (int r = 1; r < ranks; ++r) {
-    // The cut whose particles below come nearest r / ranks of them all.
-    const std::int64_t target = total * r / ranks;
+    // The cut whose work below comes nearest r / ranks of it all.
+    const double target = total * r / ranks;
     long best = cut[static_cast<std::size_t>(r) - 1];
     for (long l = best; l <= layers; ++l) {
-      const auto miss = [&](long at) {
-        const std::int64_t m = before[static_cast<std::size_t>(at)] - target;
-        return m < 0 ? -m : m;
-      };
+      const auto miss = [&](long at) { return std::abs(before[static_cast<std::size_t>(at)] - target); };
       if (miss(l) < miss(best)) best = l;
       if (before[static_cast<std::size_t>(l)] > target) break;
     }
     cut[static_cast<std::size_t>(r)] = best;
   }
   return cut;
+}
+
+double RowWork(const NeighborList& list, std::size_t i) {
+  return kParticleWork + static_cast<double>(list.offsets()[i + 1] - list.offsets()[i]);
 }
 
 std::size_t Simulation::owned_begin() const { return domain_ ? domain_->owned_begin : 0; }
@@ -90,11 +92,13 @@ void Simulation::ScatterFrom(const Simulation& whole) {
   d.grid = MakeCellGrid(BoundsOf(ref), n_all, list.MinCell(d.max_radius));
   std::vector<long> layer(n_all);
   std::vector<std::int64_t> per_layer(static_cast<std::size_t>(d.layers()), 0);
+  std::vector<double> work(per_layer.size(), 0.0);
   for (std::size_t i = 0; i < n_all; ++i) {
     layer[i] = d.grid.LayerOf(ref[i]);
     ++per_layer[static_cast<std::size_t>(layer[i])];
+    work[static_cast<std::size_t>(layer[i])] += RowWork(list, i);
   }
-  d.cut = CutLayers(per_layer, d.ranks);
+  d.cut = CutLayers(work, d.ranks);
   d.layer_start.assign(per_layer.size() + 1, 0);
   for (std::size_t l = 0; l < per_layer.size(); ++l) {
     d.layer_start[l + 1] = d.layer_start[l] + per_layer[l];

@@ -84,18 +84,29 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
   std::vector<long> layer(n);
   for (std::size_t i = 0; i < n; ++i) layer[i] = d.grid.LayerOf(p.position[i]);
   std::vector<std::int64_t> per_layer(static_cast<std::size_t>(layers), 0);
-  for (std::size_t i = b; i < e; ++i) ++per_layer[static_cast<std::size_t>(layer[i])];
+  std::vector<double> work(per_layer.size(), 0.0);
+  for (std::size_t i = b; i < e; ++i) {
+    ++per_layer[static_cast<std::size_t>(layer[i])];
+    work[static_cast<std::size_t>(layer[i])] += RowWork(neighbors_, i);
+  }
   {
     ByteWriter out;
     out.PutVector(per_layer);
+    out.PutVector(work);
     std::fill(per_layer.begin(), per_layer.end(), 0);
+    std::fill(work.begin(), work.end(), 0.0);
+    // Every rank adds the parts in rank order: the same cuts everywhere.
     for (const std::string& part : d.comm.AllGather(out.bytes())) {
       ByteReader in(part);
-      const std::vector<std::int64_t> theirs = in.GetVector<std::int64_t>();
-      for (std::size_t l = 0; l < per_layer.size(); ++l) per_layer[l] += theirs[l];
+      const std::vector<std::int64_t> counts = in.GetVector<std::int64_t>();
+      const std::vector<double> theirs = in.GetVector<double>();
+      for (std::size_t l = 0; l < per_layer.size(); ++l) {
+        per_layer[l] += counts[l];
+        work[l] += theirs[l];
+      }
     }
   }
-  d.cut = CutLayers(per_layer, d.ranks);
+  d.cut = CutLayers(work, d.ranks);
   d.layer_start.assign(per_layer.size() + 1, 0);
   for (std::size_t l = 0; l < per_layer.size(); ++l) {
     d.layer_start[l + 1] = d.layer_start[l] + per_layer[l];

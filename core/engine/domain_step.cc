@@ -4,6 +4,7 @@
 // scene (the walls' loads, the largest overlap, the sliding contacts) are
 // added rank after rank, in one rank's order.
 #include <cstring>
+#include <optional>
 
 #include "engine/domain.h"
 #include "engine/force_pass.h"
@@ -91,6 +92,7 @@ SplitStatistics Simulation::split_statistics() const {
   s.agree_seconds = d.agree_seconds;
   s.sums_seconds = d.sums_seconds;
   s.rebuild_seconds = d.rebuild_seconds;
+  s.force_seconds = d.force_seconds;
   s.steps = d.steps;
   s.crossed_in_contact = d.crossed_in_contact;
   return s;
@@ -148,6 +150,7 @@ void Simulation::StepSplit() {
 
 void Simulation::ComputeForcesSplit(bool then_kick) {
   DomainState& d = *domain_;
+  auto force_watch = std::make_optional<Stopwatch>(d.force_seconds);
   const std::size_t n = particles_.size();
   RefreshWallCandidates();
   if (predict_velocities_) {
@@ -178,6 +181,7 @@ void Simulation::ComputeForcesSplit(bool then_kick) {
   walls.torque = particles_.torque.data();
   for (auto& terms : d.wall_terms) terms.clear();
   ComputeWallForces(0, n, walls, pass_->loads[0]);
+  force_watch.reset();
   FinishSplitPass(pass_->sinks[1], walls);
   if (then_kick) HalfKick(particles_, config_.time_step, rotation_, d.owned_begin, d.owned_end);
 }

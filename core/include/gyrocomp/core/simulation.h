@@ -42,6 +42,7 @@ struct SplitStatistics {
   double agree_seconds = 0.0;        // deciding together whether to rebuild
   double sums_seconds = 0.0;         // the pass's sums passed from rank to rank
   double rebuild_seconds = 0.0;      // rebuilds: the moves, the list and the histories
+  double force_seconds = 0.0;        // this rank's force passes, the sums' exchange not included
   std::int64_t steps = 0;
   // Own particles that came from another rank with a contact history.
   std::int64_t crossed_in_contact = 0;
