@@ -200,12 +200,6 @@ int RunFreeScene(const v1::FreeScene& scene, const Outputs& outputs) {
     PrintViolations(violations);
     return kInvalidSpec;
   }
-  // The engine splits gyratory scenes over ranks; a free scene is one
-  // process's (the communicator goes here once RunFreeScene takes one).
-  if (outputs.ranks != nullptr && outputs.ranks->size() > 1) {
-    PrintError("free scenes run on one rank: start this spec without mpirun, or with -np 1");
-    return kUsage;
-  }
   std::string error;
   const std::size_t scheduled =
       core::SnapshotSchedule(spec.output.snapshot_times, spec.output.snapshot_interval,
@@ -222,7 +216,10 @@ int RunFreeScene(const v1::FreeScene& scene, const Outputs& outputs) {
   if (outputs.snapshots()) {
     on_snapshot = [&snapshots](const core::Snapshot& s) { snapshots.push_back(ToProto(s)); };
   }
-  const v1::FreeSceneResult result = ToProto(core::RunFreeScene(spec, {}, on_snapshot));
+  // Split over the ranks (docs/parallel.md): each gets one rank's result.
+  const v1::FreeSceneResult result =
+      ToProto(core::RunFreeScene(spec, {}, on_snapshot, outputs.ranks));
+  if (!outputs.writes()) return result.status() == v1::FreeSceneResult::FAILED ? kRunFailed : kOk;
   if (!WriteResult(outputs.result, message_json::PrintJson(result), &error) ||
       !WriteSnapshots(snapshots, outputs, &error)) {
     PrintError(error);

@@ -101,7 +101,8 @@ void RecordStates(const Simulation& sim, const std::vector<std::int64_t>& ids,
 }  // namespace
 
 FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool()>& cancelled,
-                             const std::function<void(const Snapshot&)>& on_snapshot) {
+                             const std::function<void(const Snapshot&)>& on_snapshot,
+                             Communicator* communicator) {
   FreeSceneResult result;
   std::vector<Material> materials = spec.materials;
   if (materials.empty()) materials.emplace_back();
@@ -120,6 +121,7 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
   config.lubrication = spec.lubrication;
   config.guards = spec.guards;
   config.threads = spec.threads;
+  config.communicator = communicator;
   result.statistics.time_step = TimeStepFor(spec, materials, scene.particles);
   config.time_step = result.statistics.time_step.time_step;
 
@@ -152,9 +154,9 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
 
   const auto start = std::chrono::steady_clock::now();
   sim.Initialize();
-  result.initial_energy = MeasureEnergies(sim);
+  result.initial_energy = MeasureEnergies(sim.Whole());
   const std::vector<std::int64_t>& ids = spec.output.trajectory_particles;
-  RecordStates(sim, ids, result.trajectory);
+  RecordStates(sim.Whole(), ids, result.trajectory);
 
   const double interval = spec.output.trajectory_interval;
   double next_sample = interval > 0.0 ? interval : spec.duration;
@@ -168,7 +170,7 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
   const auto take_due_snapshots = [&] {
     while (next_snapshot < snapshot_times.size() &&
            sim.time() >= snapshot_times[next_snapshot] - 0.5 * sim.time_step()) {
-      Snapshot snapshot = CaptureSnapshot(sim);
+      Snapshot snapshot = CaptureSnapshot(sim.Whole());
       snapshot.index = static_cast<int>(next_snapshot);
       snapshot.stage = "free_scene";
       snapshot.scheduled_time = snapshot_times[next_snapshot];
@@ -198,27 +200,27 @@ FreeSceneResult RunFreeScene(const FreeSceneSpec& spec, const std::function<bool
       }
     }
     if (result.failure || result.cancelled) break;
-    RecordStates(sim, ids, result.trajectory);
+    RecordStates(sim.Whole(), ids, result.trajectory);
     next_sample += interval > 0.0 ? interval : spec.duration;
   }
   const double wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   if (spec.output.final_state) {
-    std::vector<std::int64_t> all(static_cast<std::size_t>(sim.particles().size()));
+    std::vector<std::int64_t> all(static_cast<std::size_t>(sim.Whole().particles().size()));
     for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<std::int64_t>(k);
-    RecordStates(sim, all, result.final_state);
+    RecordStates(sim.Whole(), all, result.final_state);
   }
   for (std::size_t w = 0; w < sim.walls().size(); ++w) {
     const Wall& wall = sim.walls()[w];
     result.walls.push_back({w, wall.load, ServoPressure(wall), wall.point});
   }
-  result.contacts = SummarizeContacts(sim);
-  result.final_energy = MeasureEnergies(sim);
+  result.contacts = SummarizeContacts(sim.Whole());
+  result.final_energy = MeasureEnergies(sim.Whole());
 
   RunStatistics& st = result.statistics;
   st.steps = sim.step_count();
-  st.particles = static_cast<std::int64_t>(sim.particles().size());
+  st.particles = static_cast<std::int64_t>(sim.Whole().particles().size());
   st.simulated_time = sim.time();
   st.wall_seconds = wall_seconds;
   st.neighbor_builds = sim.neighbor_list().build_count();

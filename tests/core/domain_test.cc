@@ -13,10 +13,12 @@
 #include <string>
 
 #include "gyrocomp/core/byte_stream.h"
+#include "gyrocomp/core/free_scene.h"
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/local_communicator.h"
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
+#include "scene_fixtures.h"
 #include "split_scenes.h"
 
 namespace gyrocomp::core {
@@ -142,6 +144,50 @@ TEST(SplitScene, ACheckpointOfTwoRanksResumesOnTwoRanksOrOne) {
   for (const GyratoryResult& r : GyratoryOnRanks(Tiny(), 2, {}, &checkpoint)) {
     EXPECT_TRUE(SameSamples(r.samples, one.samples));
   }
+}
+
+bool SameStates(const std::vector<ParticleState>& a, const std::vector<ParticleState>& b) {
+  return a.size() == b.size() &&
+         std::memcmp(a.data(), b.data(), a.size() * sizeof(ParticleState)) == 0;
+}
+
+// The free scenes' physics on two ranks: a settling box (walls, servo lid,
+// rebuilds) and a head-on impact along z between spheres that start on
+// different ranks give one rank's trajectories and final states, bit for bit.
+FreeSceneResult FreeOnRanks(const FreeSceneSpec& spec, int ranks) {
+  std::vector<FreeSceneResult> out(static_cast<std::size_t>(ranks));
+  RunOnLocalRanks(ranks, [&](Communicator& comm) {
+    out[static_cast<std::size_t>(comm.rank())] = RunFreeScene(spec, {}, {}, &comm);
+  });
+  for (const FreeSceneResult& r : out) {
+    EXPECT_TRUE(SameStates(r.final_state, out[0].final_state)) << "ranks disagree";
+  }
+  return out[0];
+}
+
+TEST(SplitScene, FreeScenesOnTwoRanksAreOneRankBitForBit) {
+  FreeSceneSpec box = testing::SettlingBox(3);
+  FreeSceneSpec impact = testing::TwoSpheres(1.0);
+  // Along z, 6 mm apart: in different layers of cells, so on different ranks.
+  impact.particles[0].position = {0, 0, -4e-3};
+  impact.particles[1].position = {0, 0, 4e-3};
+  impact.particles[0].velocity = {0, 0, 1.0};
+  impact.particles[1].velocity = {0, 0, -1.0};
+  impact.duration = 4e-3;
+  impact.output.final_state = true;
+  for (const FreeSceneSpec& spec : {box, impact}) {
+    const FreeSceneResult one = RunFreeScene(spec);
+    ASSERT_FALSE(one.failure.has_value());
+    const FreeSceneResult two = FreeOnRanks(spec, 2);
+    ASSERT_FALSE(two.failure.has_value()) << two.failure->message;
+    EXPECT_TRUE(SameStates(two.trajectory, one.trajectory));
+    EXPECT_TRUE(SameStates(two.final_state, one.final_state));
+    EXPECT_EQ(two.statistics.neighbor_builds, one.statistics.neighbor_builds);
+  }
+  // The spheres met and bounced back.
+  const FreeSceneResult one = RunFreeScene(impact);
+  EXPECT_LT(one.final_state[0].velocity.z, 0.0);
+  EXPECT_GT(one.final_state[1].velocity.z, 0.0);
 }
 
 }  // namespace

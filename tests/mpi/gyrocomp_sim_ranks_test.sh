@@ -48,10 +48,12 @@ expect "2 ranks: curve rows" "$(wc -l < plain.csv)" "$(wc -l < two.csv 2>/dev/nu
 expect "2 ranks, unwritable result: exit code" 1 $?
 expect "2 ranks, unwritable result: messages" 1 "$(count 'cannot write the result' unwritable.err)"
 
+# A free scene split over two ranks: one rank's result but for the clock.
+"$sim" --spec "$examples/two_spheres.json" --out free_one.json 2> free_one.err
 "$@" -np 2 "$sim" --spec "$examples/two_spheres.json" --out free.json 2> free.err
-expect "2 ranks, free scene: exit code" 64 $?
-expect "2 ranks, free scene: messages" 1 "$(count 'free scenes run on one rank' free.err)"
-[ ! -e free.json ] || fail "2 ranks, free scene: a result was written"
+expect "2 ranks, free scene: exit code" 0 $?
+timeless() { grep -v -e wall_seconds -e ns_per_particle_step "$1"; }
+[ "$(timeless free_one.json)" = "$(timeless free.json)" ] || fail "2 ranks, free scene: the result differs from one rank's"
 
 echo '{"free_scene": {"duration": -1}}' > invalid.json
 "$@" -np 2 "$sim" --spec invalid.json --out invalid_result.json 2> invalid.err

@@ -20,6 +20,8 @@
 
 namespace gyrocomp::core {
 
+class Communicator;
+
 struct ParticleSpec {
   double radius = 0.0;
   int material = 0;
@@ -130,8 +132,12 @@ struct FreeSceneResult {
 // Runs a validated spec (see ValidateFreeScene) to its duration; `cancelled`
 // (optional) is polled every thousand steps and stops the run when it says
 // so; `on_snapshot` (optional) gets the snapshots spec.output asks for.
+// With `communicator`, the scene is split over its ranks (docs/parallel.md),
+// each calling this with its own: every rank gets one rank's result, bit
+// for bit (`cancelled` must answer alike on every rank).
 FreeSceneResult RunFreeScene(const FreeSceneSpec& spec,
                              const std::function<bool()>& cancelled = {},
-                             const std::function<void(const Snapshot&)>& on_snapshot = {});
+                             const std::function<void(const Snapshot&)>& on_snapshot = {},
+                             Communicator* communicator = nullptr);
 
 }  // namespace gyrocomp::core
