@@ -42,10 +42,11 @@ MpiSession::MpiSession(int* argc, char*** argv) {
     throw std::runtime_error("MPI_Init_thread failed");
   }
   owns_ = true;
-  if (provided < MPI_THREAD_SERIALIZED) {
+  if (provided < MPI_THREAD_FUNNELED) {
     MPI_Finalize();
     owns_ = false;
-    throw std::runtime_error("this MPI does not allow calls from more than one thread (MPI_THREAD_SERIALIZED)");
+    throw std::runtime_error(
+        "this MPI does not support threads (MPI_THREAD_FUNNELED), and the engine runs some");
   }
 }
 
@@ -86,21 +87,22 @@ int MpiCommunicator::CheckedCount(std::size_t bytes, const char* what) {
 
 void MpiCommunicator::CheckRank(int q, const char* what) {
   if (q < 0 || q >= size_) {
-    Abort(std::string(what) + ": rank " + std::to_string(q) + " outside 0.." + std::to_string(size_ - 1));
+    Abort(std::string(what) + ": rank " + std::to_string(q) + " outside 0.." +
+          std::to_string(size_ - 1));
   }
 }
 
 // All sends are posted first and waited for last, so two ranks sending to
 // each other cannot block; each receive takes the next message from its
 // rank (matched probe: its size, then the message itself).
-std::vector<std::string> MpiCommunicator::Exchange(const std::vector<std::pair<int, std::string>>& to,
-                                                   const std::vector<int>& from) {
+std::vector<std::string> MpiCommunicator::Exchange(
+    const std::vector<std::pair<int, std::string>>& to, const std::vector<int>& from) {
   std::vector<MPI_Request> sends(to.size(), MPI_REQUEST_NULL);
   for (std::size_t i = 0; i < to.size(); ++i) {
     const auto& [dst, bytes] = to[i];
     CheckRank(dst, "Exchange");
-    MPI_Isend(bytes.data(), CheckedCount(bytes.size(), "Exchange"), MPI_BYTE, dst, kExchangeTag, comm_,
-              &sends[i]);
+    MPI_Isend(bytes.data(), CheckedCount(bytes.size(), "Exchange"), MPI_BYTE, dst, kExchangeTag,
+              comm_, &sends[i]);
   }
   std::vector<std::string> received;
   received.reserve(from.size());
@@ -127,7 +129,8 @@ std::vector<std::string> Split(const std::string& buffer, const std::vector<int>
   std::vector<std::string> parts;
   parts.reserve(counts.size());
   for (std::size_t q = 0; q < counts.size(); ++q) {
-    parts.push_back(buffer.substr(static_cast<std::size_t>(offsets[q]), static_cast<std::size_t>(counts[q])));
+    parts.push_back(
+        buffer.substr(static_cast<std::size_t>(offsets[q]), static_cast<std::size_t>(counts[q])));
   }
   return parts;
 }
@@ -146,13 +149,15 @@ std::vector<std::string> MpiCommunicator::AllGather(const std::string& mine) {
   }
   CheckedCount(total, "AllGather");
   std::string buffer(total, '\0');
-  MPI_Allgatherv(mine.data(), count, MPI_BYTE, buffer.data(), counts.data(), offsets.data(), MPI_BYTE, comm_);
+  MPI_Allgatherv(mine.data(), count, MPI_BYTE, buffer.data(), counts.data(), offsets.data(),
+                 MPI_BYTE, comm_);
   return Split(buffer, counts, offsets);
 }
 
 std::vector<std::string> MpiCommunicator::AllToAll(const std::vector<std::string>& out) {
   if (static_cast<int>(out.size()) != size_) {
-    Abort("AllToAll: " + std::to_string(out.size()) + " messages for " + std::to_string(size_) + " ranks");
+    Abort("AllToAll: " + std::to_string(out.size()) + " messages for " + std::to_string(size_) +
+          " ranks");
   }
   std::vector<int> send_counts(out.size());
   std::vector<int> send_offsets(out.size());

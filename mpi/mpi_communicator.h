@@ -15,8 +15,10 @@
 namespace gyrocomp::mpi {
 
 // MPI_Init_thread on construction, MPI_Finalize on destruction (unless MPI
-// was initialised already, by someone else who then finalises it). MPI
-// calls may come from any thread, one at a time (MPI_THREAD_SERIALIZED).
+// was initialised already, by someone else who then finalises it). It asks
+// for MPI_THREAD_SERIALIZED (calls from any thread, one at a time) and
+// accepts FUNNELED (calls from the main thread only), which is all a
+// program needs whose engine calls the communicator from the main thread.
 class MpiSession {
  public:
   MpiSession(int* argc, char*** argv);

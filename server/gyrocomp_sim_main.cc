@@ -332,7 +332,8 @@ int Run(const v1::JobSpec& spec, const std::string& source, const Outputs& outpu
 
 // On several ranks rank 0 reads the spec and hands every rank its text (or
 // the error), so all run the same spec and agree whether to run at all.
-bool ReadSpec(const std::string& path, core::Communicator* ranks, std::string* text, std::string* error) {
+bool ReadSpec(const std::string& path, core::Communicator* ranks, std::string* text,
+              std::string* error) {
   if (ranks == nullptr || ranks->size() == 1) return ReadTextFile(path, text, error);
   std::string mine;
   if (ranks->rank() == 0) {
@@ -401,7 +402,9 @@ int Main(int argc, char** argv, core::Communicator* ranks) {
     return RunSpecFile(spec_path, outputs);
   } catch (const std::exception& e) {
     // The other ranks may be waiting for this one: end them all.
-    if (ranks != nullptr && ranks->size() > 1) ranks->Abort(std::string("gyrocomp-sim: error: ") + e.what());
+    if (ranks != nullptr && ranks->size() > 1) {
+      ranks->Abort(std::string("gyrocomp-sim: error: ") + e.what());
+    }
     PrintError(std::string("error: ") + e.what());
     return kError;
   }

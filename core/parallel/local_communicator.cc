@@ -40,8 +40,9 @@ class Hub {
     arrived_.wait(lock, [&] { return aborted_ || !queue.empty() || ended_[src]; });
     ThrowIfAborted();
     if (queue.empty()) {
-      throw std::runtime_error("local rank " + std::to_string(dst) + " waits for a message from rank " +
-                               std::to_string(src) + ", which has ended");
+      throw std::runtime_error("local rank " + std::to_string(dst) +
+                               " waits for a message from rank " + std::to_string(src) +
+                               ", which has ended");
     }
     std::string bytes = std::move(queue.front());
     queue.pop_front();
@@ -99,7 +100,8 @@ class LocalCommunicator final : public Communicator {
     for (const auto& [dst, bytes] : to) hub_.Send(Hub::kPointToPoint, rank_, CheckRank(dst), bytes);
     std::vector<std::string> received;
     received.reserve(from.size());
-    for (int src : from) received.push_back(hub_.Receive(Hub::kPointToPoint, CheckRank(src), rank_));
+    for (int src : from)
+      received.push_back(hub_.Receive(Hub::kPointToPoint, CheckRank(src), rank_));
     return received;
   }
 
@@ -115,7 +117,8 @@ class LocalCommunicator final : public Communicator {
       throw std::invalid_argument("AllToAll: " + std::to_string(out.size()) + " messages for " +
                                   std::to_string(size()) + " ranks");
     }
-    for (int q = 0; q < size(); ++q) hub_.Send(Hub::kCollective, rank_, q, out[static_cast<std::size_t>(q)]);
+    for (int q = 0; q < size(); ++q)
+      hub_.Send(Hub::kCollective, rank_, q, out[static_cast<std::size_t>(q)]);
     return ReceiveFromAll();
   }
 
@@ -133,7 +136,8 @@ class LocalCommunicator final : public Communicator {
   }
   int CheckRank(int q) const {
     if (q < 0 || q >= size()) {
-      throw std::out_of_range("rank " + std::to_string(q) + " outside 0.." + std::to_string(size() - 1));
+      throw std::out_of_range("rank " + std::to_string(q) + " outside 0.." +
+                              std::to_string(size() - 1));
     }
     return q;
   }

@@ -36,7 +36,8 @@ inline void CheckExchangeAllPairs(Communicator& comm, std::size_t extra = 0) {
   for (int q = 0; q < comm.size(); ++q) to.emplace_back(q, Payload(comm.rank(), q, 0, extra));
   for (int q = comm.size() - 1; q >= 0; --q) from.push_back(q);
   std::vector<std::string> got = comm.Exchange(to, from);
-  Require(got.size() == from.size(), comm, "Exchange returned " + std::to_string(got.size()) + " messages");
+  Require(got.size() == from.size(), comm,
+          "Exchange returned " + std::to_string(got.size()) + " messages");
   for (std::size_t i = 0; i < from.size(); ++i) {
     Require(got[i] == Payload(from[i], comm.rank(), 0, extra), comm,
             "Exchange: wrong message from rank " + std::to_string(from[i]));
@@ -53,12 +54,16 @@ inline void CheckExchangeOrder(Communicator& comm) {
   constexpr int kCount = 5;
   for (int call = 0; call < 2; ++call) {
     std::vector<std::pair<int, std::string>> to;
-    for (int i = 0; i < kCount; ++i) to.emplace_back(next, Payload(comm.rank(), next, call * kCount + i));
+    for (int i = 0; i < kCount; ++i)
+      to.emplace_back(next, Payload(comm.rank(), next, call * kCount + i));
     std::vector<std::string> got = comm.Exchange(to, std::vector<int>(kCount, prev));
-    Require(got.size() == kCount, comm, "Exchange returned " + std::to_string(got.size()) + " messages");
+    Require(got.size() == kCount, comm,
+            "Exchange returned " + std::to_string(got.size()) + " messages");
     for (int i = 0; i < kCount; ++i) {
-      Require(got[static_cast<std::size_t>(i)] == Payload(prev, comm.rank(), call * kCount + i), comm,
-              "Exchange: message " + std::to_string(i) + " of call " + std::to_string(call) + " out of order");
+      Require(got[static_cast<std::size_t>(i)] == Payload(prev, comm.rank(), call * kCount + i),
+              comm,
+              "Exchange: message " + std::to_string(i) + " of call " + std::to_string(call) +
+                  " out of order");
     }
   }
   // One way only: rank 0 sends to the last rank, which receives; the others
@@ -67,7 +72,8 @@ inline void CheckExchangeOrder(Communicator& comm) {
   const bool receiver = comm.rank() == n - 1;
   std::vector<std::pair<int, std::string>> to;
   if (sender) to.emplace_back(n - 1, "one way");
-  std::vector<std::string> got = comm.Exchange(to, receiver ? std::vector<int>{0} : std::vector<int>{});
+  std::vector<std::string> got =
+      comm.Exchange(to, receiver ? std::vector<int>{0} : std::vector<int>{});
   Require(got.size() == (receiver ? 1u : 0u), comm, "one-way Exchange: wrong count");
   if (receiver) Require(got[0] == "one way", comm, "one-way Exchange: wrong message");
 }
@@ -78,7 +84,8 @@ inline void CheckAllGather(Communicator& comm) {
   Require(static_cast<int>(all.size()) == comm.size(), comm, "AllGather: wrong count");
   for (int q = 0; q < comm.size(); ++q) {
     std::string expected = q % 2 == 1 ? std::string() : Payload(q, -1, 0);
-    Require(all[static_cast<std::size_t>(q)] == expected, comm, "AllGather: wrong entry " + std::to_string(q));
+    Require(all[static_cast<std::size_t>(q)] == expected, comm,
+            "AllGather: wrong entry " + std::to_string(q));
   }
 }
 

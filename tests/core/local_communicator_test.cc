@@ -48,7 +48,9 @@ TEST(LocalCommunicator, SemanticsOnOneToFourRanks) {
 }
 
 TEST(LocalCommunicator, LargeMessagesBothWaysAtOnce) {
-  Bounded([] { RunOnLocalRanks(2, [](Communicator& comm) { CheckExchangeAllPairs(comm, 1u << 20); }); });
+  Bounded([] {
+    RunOnLocalRanks(2, [](Communicator& comm) { CheckExchangeAllPairs(comm, 1u << 20); });
+  });
 }
 
 TEST(LocalCommunicator, AbortMakesTheWaitingRanksThrow) {
@@ -123,7 +125,10 @@ TEST(LocalCommunicator, WaitingForARankThatEndedThrows) {
 
 TEST(LocalCommunicator, RejectsBadArguments) {
   EXPECT_THROW(RunOnLocalRanks(0, [](Communicator&) {}), std::invalid_argument);
-  EXPECT_THROW(RunOnLocalRanks(2, [](Communicator& comm) { comm.Exchange({{2, "x"}}, {}); }),
+  EXPECT_THROW(RunOnLocalRanks(2,
+                               [](Communicator& comm) {
+                                 comm.Exchange({{2, "x"}}, {});
+                               }),
                std::out_of_range);
   EXPECT_THROW(RunOnLocalRanks(2, [](Communicator& comm) { comm.AllToAll({"only one"}); }),
                std::invalid_argument);

@@ -6,13 +6,14 @@
 //   mpi_communicator_test RANKS      the checks, on RANKS ranks
 //   mpi_communicator_test --abort    rank 1 aborts while rank 0 waits for it
 //   mpi_communicator_test --serial   no launcher: Launched() is false
+#include "mpi_communicator.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <string>
 
 #include "communicator_checks.h"
-#include "mpi_communicator.h"
 
 namespace {
 
@@ -22,8 +23,9 @@ using gyrocomp::mpi::MpiSession;
 int RunChecks(MpiCommunicator& comm, int expected_ranks) {
   namespace checks = gyrocomp::core::testing;
   try {
-    checks::Require(comm.size() == expected_ranks, comm,
-                    "size " + std::to_string(comm.size()) + ", expected " + std::to_string(expected_ranks));
+    checks::Require(
+        comm.size() == expected_ranks, comm,
+        "size " + std::to_string(comm.size()) + ", expected " + std::to_string(expected_ranks));
     checks::Require(MpiSession::Launched() && MpiSession::LaunchedSize() == expected_ranks, comm,
                     "the launcher's size is " + std::to_string(MpiSession::LaunchedSize()));
     checks::CheckAll(comm);
@@ -35,7 +37,8 @@ int RunChecks(MpiCommunicator& comm, int expected_ranks) {
   }
   // Every rank passed before rank 0 says so.
   comm.AllGather("");
-  if (comm.rank() == 0) std::printf("mpi_communicator_test: all checks passed on %d ranks\n", comm.size());
+  if (comm.rank() == 0)
+    std::printf("mpi_communicator_test: all checks passed on %d ranks\n", comm.size());
   return 0;
 }
 
