@@ -69,6 +69,11 @@ struct DomainState {
   double ghost_seconds = 0.0, agree_seconds = 0.0, sums_seconds = 0.0, rebuild_seconds = 0.0,
          force_seconds = 0.0;
   std::int64_t steps = 0;
+  // Each rank's share of the work at the cuts, and this rank's force-pass
+  // time when they were made: a rank on a slower core gets less at the next
+  // rebuild (the results do not depend on the cuts).
+  std::vector<double> shares;
+  double force_seconds_at_cut = 0.0;
   // Particles that came to this rank with a contact history to carry.
   std::int64_t crossed_in_contact = 0;
   // Counts the state's changes; `whole_version`: the one gathered last.
@@ -113,13 +118,16 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_;
 };
 
-// The cuts that give each rank about the same work, in whole layers, from
-// the work per layer (RowWork summed over its particles).
-std::vector<long> CutLayers(const std::vector<double>& work, int ranks);
-// A particle's share of a step's work, in list entries: its row's, and the
-// kick, drift and start of the pass as a few entries' worth. The cuts do not
+// The cuts that give each rank its share of the work (shares summing to 1),
+// in whole layers, from the work per layer (AddWork).
+std::vector<long> CutLayers(const std::vector<double>& work, const std::vector<double>& shares);
+// Adds particle i's share of a step's work to its layer's, in list entries:
+// its row's, and the kick, drift and start of the pass as a few entries'
+// worth; its pairs with the layer above count there once more (a rank
+// whose slab starts there computes them as ghost rows). The cuts do not
 // change the results, only how long the ranks wait for each other.
 constexpr double kParticleWork = 4.0;
-double RowWork(const NeighborList& list, std::size_t i);
+void AddWork(const NeighborList& list, std::size_t i, const std::vector<long>& layer,
+             std::vector<double>& work);
 
 }  // namespace gyrocomp::core

@@ -19,16 +19,19 @@ int DomainState::OwnerOf(long layer) const {
   return static_cast<int>(it - cut.begin()) - 1;
 }
 
-std::vector<long> CutLayers(const std::vector<double>& work, int ranks) {
+std::vector<long> CutLayers(const std::vector<double>& work, const std::vector<double>& shares) {
+  const int ranks = static_cast<int>(shares.size());
   const long layers = static_cast<long>(work.size());
   std::vector<double> before(work.size() + 1, 0.0);
   for (std::size_t l = 0; l < work.size(); ++l) before[l + 1] = before[l] + work[l];
   const double total = before.back();
   std::vector<long> cut(static_cast<std::size_t>(ranks) + 1, 0);
   cut.back() = layers;
+  double share_below = 0.0;
   for (int r = 1; r < ranks; ++r) {
-    // The cut whose work below comes nearest r / ranks of it all.
-    const double target = total * r / ranks;
+    // The cut whose work below comes nearest the shares of the ranks below.
+    share_below += shares[static_cast<std::size_t>(r) - 1];
+    const double target = total * share_below;
     long best = cut[static_cast<std::size_t>(r) - 1];
     for (long l = best; l <= layers; ++l) {
       const auto miss = [&](long at) { return std::abs(before[static_cast<std::size_t>(at)] - target); };
@@ -40,8 +43,16 @@ std::vector<long> CutLayers(const std::vector<double>& work, int ranks) {
   return cut;
 }
 
-double RowWork(const NeighborList& list, std::size_t i) {
-  return kParticleWork + static_cast<double>(list.offsets()[i + 1] - list.offsets()[i]);
+void AddWork(const NeighborList& list, std::size_t i, const std::vector<long>& layer,
+             std::vector<double>& work) {
+  const long l = layer[i];
+  work[static_cast<std::size_t>(l)] +=
+      kParticleWork + static_cast<double>(list.offsets()[i + 1] - list.offsets()[i]);
+  // A pair with the next layer up is computed there too where a cut falls
+  // between them (a ghost row): counted with that layer.
+  for (std::uint32_t k = list.offsets()[i]; k < list.offsets()[i + 1]; ++k) {
+    if (layer[list.partners()[k]] == l + 1) work[static_cast<std::size_t>(l) + 1] += 1.0;
+  }
 }
 
 std::size_t Simulation::owned_begin() const { return domain_ ? domain_->owned_begin : 0; }
@@ -96,9 +107,11 @@ void Simulation::ScatterFrom(const Simulation& whole) {
   for (std::size_t i = 0; i < n_all; ++i) {
     layer[i] = d.grid.LayerOf(ref[i]);
     ++per_layer[static_cast<std::size_t>(layer[i])];
-    work[static_cast<std::size_t>(layer[i])] += RowWork(list, i);
+    AddWork(list, i, layer, work);
   }
-  d.cut = CutLayers(work, d.ranks);
+  d.shares.assign(static_cast<std::size_t>(d.ranks), 1.0 / d.ranks);
+  d.cut = CutLayers(work, d.shares);
+  d.force_seconds_at_cut = d.force_seconds;
   d.layer_start.assign(per_layer.size() + 1, 0);
   for (std::size_t l = 0; l < per_layer.size(); ++l) {
     d.layer_start[l + 1] = d.layer_start[l] + per_layer[l];
@@ -150,7 +163,7 @@ void Simulation::ScatterFrom(const Simulation& whole) {
   neighbors_.Assign(std::move(offsets), std::move(partners), std::move(channels), slice(ref),
                     list.build_count(), particles_.radius);
   LayOutRank(slice(layer));
-  neighbors_.KeepPairsReaching(d.owned_begin, d.owned_end, particles_.radius);
+  neighbors_.KeepPairsReaching(d.owned_begin, d.owned_end);
 
   time_ = whole.time_;
   steps_ = whole.steps_;

@@ -57,6 +57,16 @@ std::string Encode(const Outbox& box) {
   return out.Take();
 }
 
+Outbox Decode(const std::string& bytes) {
+  ByteReader in(bytes);
+  Outbox box;
+  box.particles = in.GetVector<Moving>();
+  box.wall_histories = in.GetVector<Vec3>();
+  box.pairs = in.GetVector<PairKey>();
+  box.pair_histories = in.GetVector<Vec3>();
+  return box;
+}
+
 }  // namespace
 
 void Simulation::RebuildSplit(NeighborList* fresh) {
@@ -87,15 +97,17 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
   std::vector<double> work(per_layer.size(), 0.0);
   for (std::size_t i = b; i < e; ++i) {
     ++per_layer[static_cast<std::size_t>(layer[i])];
-    work[static_cast<std::size_t>(layer[i])] += RowWork(neighbors_, i);
+    AddWork(neighbors_, i, layer, work);
   }
   {
     ByteWriter out;
     out.PutVector(per_layer);
     out.PutVector(work);
+    out.Put(d.force_seconds - d.force_seconds_at_cut);
     std::fill(per_layer.begin(), per_layer.end(), 0);
     std::fill(work.begin(), work.end(), 0.0);
     // Every rank adds the parts in rank order: the same cuts everywhere.
+    std::vector<double> seconds;
     for (const std::string& part : d.comm.AllGather(out.bytes())) {
       ByteReader in(part);
       const std::vector<std::int64_t> counts = in.GetVector<std::int64_t>();
@@ -104,9 +116,23 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
         per_layer[l] += counts[l];
         work[l] += theirs[l];
       }
+      seconds.push_back(in.Get<double>());
+    }
+    // A rank that took longer for its share gets less of it (by at most a
+    // fifth at a time, so that one noisy interval cannot swing the cut).
+    if (std::all_of(seconds.begin(), seconds.end(), [](double t) { return t > 0.0; })) {
+      double mean = 0.0;
+      for (const double t : seconds) mean += t / static_cast<double>(seconds.size());
+      double sum = 0.0;
+      for (std::size_t r = 0; r < seconds.size(); ++r) {
+        d.shares[r] *= std::clamp(mean / seconds[r], 0.8, 1.25);
+        sum += d.shares[r];
+      }
+      for (double& share : d.shares) share /= sum;
     }
   }
-  d.cut = CutLayers(work, d.ranks);
+  d.cut = CutLayers(work, d.shares);
+  d.force_seconds_at_cut = d.force_seconds;
   d.layer_start.assign(per_layer.size() + 1, 0);
   for (std::size_t l = 0; l < per_layer.size(); ++l) {
     d.layer_start[l + 1] = d.layer_start[l] + per_layer[l];
@@ -174,9 +200,11 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
       }
     }
   }
+  // What stays on this rank is not sent (most of it).
   std::vector<std::string> out(boxes.size());
-  for (std::size_t r = 0; r < boxes.size(); ++r) out[r] = Encode(boxes[r]);
-  boxes.clear();
+  for (std::size_t r = 0; r < boxes.size(); ++r) {
+    if (static_cast<int>(r) != d.rank) out[r] = Encode(boxes[r]);
+  }
   const std::vector<std::string> in = d.comm.AllToAll(out);
   out.clear();
 
@@ -187,14 +215,19 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
   std::vector<Vec3> pair_histories;
   std::unordered_set<std::int64_t> came_over;  // own now, another rank's before
   for (std::size_t from = 0; from < in.size(); ++from) {
-    ByteReader reader(in[from]);
-    const std::vector<Moving> moving = reader.GetVector<Moving>();
+    Outbox part;
+    if (static_cast<int>(from) == d.rank) {
+      part = std::move(boxes[from]);
+    } else {
+      part = Decode(in[from]);
+    }
+    const std::vector<Moving>& moving = part.particles;
     for (const Moving& mv : moving) {
       if (mv.own != 0 && static_cast<int>(from) != d.rank) came_over.insert(mv.id);
     }
-    const std::vector<Vec3> walls = reader.GetVector<Vec3>();
-    const std::vector<PairKey> pairs = reader.GetVector<PairKey>();
-    const std::vector<Vec3> values = reader.GetVector<Vec3>();
+    const std::vector<Vec3>& walls = part.wall_histories;
+    const std::vector<PairKey>& pairs = part.pairs;
+    const std::vector<Vec3>& values = part.pair_histories;
     arrived.insert(arrived.end(), moving.begin(), moving.end());
     arrived_walls.insert(arrived_walls.end(), walls.begin(), walls.end());
     for (std::size_t q = 0; q < pairs.size(); ++q) {
@@ -242,32 +275,41 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
   if (fresh) neighbors_ = std::move(*fresh);
   const std::vector<std::size_t> order = neighbors_.Build(p, d.grid, /*carry=*/false);
   walls_.ApplyOrder(order);
+  // Each history to its entry: the pair's particles by id, then the pair in
+  // the row of the one that comes first.
   const auto& offsets = neighbors_.offsets();
   const auto& partners = neighbors_.partners();
-  for (std::size_t i = 0; i < m; ++i) {
+  std::unordered_map<std::int64_t, std::uint32_t> index_of;
+  index_of.reserve(pair_at.empty() ? 0 : m);
+  for (std::size_t i = 0; i < m && !pair_at.empty(); ++i) {
+    index_of.emplace(p.id[i], static_cast<std::uint32_t>(i));
+  }
+  auto entry = [&](std::size_t i, std::size_t j) {
     for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-      const std::size_t j = partners[k];
-      bool flipped = false;
-      auto it = pair_at.find({p.id[i], p.id[j]});
-      if (it == pair_at.end()) {
-        it = pair_at.find({p.id[j], p.id[i]});
-        flipped = true;
-      }
-      if (it == pair_at.end()) continue;
-      for (const std::int64_t id : {p.id[i], p.id[j]}) {
-        if (came_over.erase(id) > 0) ++d.crossed_in_contact;
-      }
-      for (std::size_t c = 0; c < channels; ++c) {
-        const Vec3& h = pair_histories[it->second * channels + c];
-        std::vector<Vec3>& to = c == 0 ? neighbors_.history() : neighbors_.extra_history(c - 1);
-        to[k] = flipped ? Flipped(h) : h;
-      }
+      if (partners[k] == j) return k;
+    }
+    return ~std::uint32_t{0};
+  };
+  for (const auto& [key, at] : pair_at) {
+    const auto a = index_of.find(key.first), c = index_of.find(key.second);
+    if (a == index_of.end() || c == index_of.end()) continue;
+    const std::size_t i = std::min(a->second, c->second), j = std::max(a->second, c->second);
+    const std::uint32_t k = entry(i, j);
+    if (k == ~std::uint32_t{0}) continue;  // not listed now (a pair among ghosts)
+    const bool flipped = p.id[i] != key.first;
+    for (std::size_t ch = 0; ch < channels; ++ch) {
+      const Vec3& h = pair_histories[at * channels + ch];
+      std::vector<Vec3>& to = ch == 0 ? neighbors_.history() : neighbors_.extra_history(ch - 1);
+      to[k] = flipped ? Flipped(h) : h;
+    }
+    for (const std::int64_t id : {key.first, key.second}) {
+      if (came_over.erase(id) > 0) ++d.crossed_in_contact;
     }
   }
   std::vector<long> sorted_layer(m);
   for (std::size_t i = 0; i < m; ++i) sorted_layer[i] = d.grid.LayerOf(p.position[i]);
   LayOutRank(sorted_layer);
-  neighbors_.KeepPairsReaching(d.owned_begin, d.owned_end, p.radius);
+  neighbors_.KeepPairsReaching(d.owned_begin, d.owned_end);
   ++list_epoch_;
   SplitRows();
   RebuildWallCandidates();

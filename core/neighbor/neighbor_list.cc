@@ -198,26 +198,31 @@ void NeighborList::Assign(std::vector<std::uint32_t> offsets, std::vector<std::u
   PartitionRows(reference_positions_, radius);
 }
 
-void NeighborList::KeepPairsReaching(std::size_t begin, std::size_t end,
-                                     const std::vector<double>& radius) {
+void NeighborList::KeepPairsReaching(std::size_t begin, std::size_t end) {
+  // In place: the entries kept keep their order, and each row's sure pairs
+  // stay at its end.
   const std::size_t n = offsets_.size() - 1;
-  std::vector<std::uint32_t> offsets(n + 1, 0), partners;
-  std::vector<std::vector<Vec3>> channels(histories_.channels());
-  partners.reserve(partners_.size());
+  const bool sure = !sure_begin_.empty();
+  std::uint32_t to = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const bool row_inside = i >= begin && i < end;
-    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+    const std::uint32_t from = offsets_[i], last = offsets_[i + 1];
+    offsets_[i] = to;
+    for (std::uint32_t k = from; k < last; ++k) {
+      if (sure && k == sure_begin_[i]) sure_begin_[i] = to;
       const std::size_t j = partners_[k];
       if (!row_inside && (j < begin || j >= end)) continue;
-      partners.push_back(partners_[k]);
-      for (std::size_t c = 0; c < channels.size(); ++c) {
-        channels[c].push_back(histories_.channel(c)[k]);
+      partners_[to] = partners_[k];
+      for (std::size_t c = 0; c < histories_.channels(); ++c) {
+        histories_.channel(c)[to] = histories_.channel(c)[k];
       }
+      ++to;
     }
-    offsets[i + 1] = static_cast<std::uint32_t>(partners.size());
+    if (sure && sure_begin_[i] == last) sure_begin_[i] = to;
   }
-  Assign(std::move(offsets), std::move(partners), std::move(channels),
-         std::move(reference_positions_), builds_, radius);
+  offsets_[n] = to;
+  partners_.resize(to);
+  for (std::size_t c = 0; c < histories_.channels(); ++c) histories_.channel(c).resize(to);
 }
 
 void NeighborList::AdoptHistory(const NeighborList& other) {

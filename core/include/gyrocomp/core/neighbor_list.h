@@ -87,7 +87,7 @@ class NeighborList {
 
   // Keeps only the pairs with a particle in [begin, end), in their order
   // (a split scene's rank: the pairs among its ghosts act on ghosts alone).
-  void KeepPairsReaching(std::size_t begin, std::size_t end, const std::vector<double>& radius);
+  void KeepPairsReaching(std::size_t begin, std::size_t end);
 
   // Takes over another list's pairs and histories (same particles), so that a
   // list with a new range carries the contacts over at its first Build.
