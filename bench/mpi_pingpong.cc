@@ -3,7 +3,7 @@
 // allowed; the point-to-point figures are always 0 <-> 1, the collectives
 // run over all ranks):
 //   latency_us        half the round trip of an 8-byte message
-//   bandwidth_GBps    one-way throughput of a large message (half round trip)
+//   bandwidth_GBps    one-way throughput of a 256 KiB message (half round trip; the size of a ghost layer's message at 10^5-10^6 spheres)
 //   allreduce_us      an MPI_Allreduce of one int with MPI_LOR (the global OR)
 //   bcast_us          an MPI_Bcast of 8 doubles from rank 0
 // Prints one line of key=value tokens on rank 0, e.g.
@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const int iters = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20000;
-  const int large = argc > 2 ? std::max(1024, std::atoi(argv[2])) : (4 << 20);
+  const int large = argc > 2 ? std::max(1024, std::atoi(argv[2])) : (256 << 10);
   const int reps = 5;
 
   HalfRoundTrip(rank, 8, iters / 10 + 1, 1);  // warm-up: connections, page faults
