@@ -42,8 +42,8 @@
 #   PEER_GRID           the peers' process grid at 2 processes, e.g. "1 1 2"
 #                       (z slabs as gyrocomp's); default: their own choice
 #   RUN_TIMEOUT         seconds before one run is killed (default 900)
-# Prints the tables of bench/ranks_table.py and writes ranks.json beside the
-# logs (the measured figures, for `bench/scaling_model.py --check`).
+# Prints the tables of bench/ranks_table.py, writes ranks.json beside the logs
+# (the measured figures) and ends with `bench/scaling_model.py check` on them.
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -215,5 +215,9 @@ done
 echo "rounds done in $(( $(date +%s) - start )) s" >&2
 
 "$python" "$here/ranks_table.py" "$logs" --json "$work/ranks.json" || failed=1
+echo
+# The scaling model's 1- and 2-rank predictions against these figures (the ping-pong's MPI figures in).
+"$python" "$here/scaling_model.py" check --measured "$work/ranks.json" ||
+  echo "run_ranks.sh: scaling_model.py check failed (see above)" >&2
 echo "logs: $logs; measured figures: $work/ranks.json" >&2
 [ "$failed" = 0 ] || die "some runs failed (see above)"
