@@ -212,7 +212,7 @@ def fmt_input(inp: Inputs) -> list[str]:
 
 def strong_table(inp: Inputs, ns: list[float], ranks: list[int]) -> list[str]:
     out = ["| N | fluid | D = H, mm | layers (max ranks) | P | slab, cells | ghost fraction | compute us | "
-           "comm us (ghost lat + bytes + OR + chain) | step us | ns / particle-step | speed-up | efficiency |",
+           "comm us (ghost latency + ghost bytes + OR + chain and migration) | step us | ns / particle-step | speed-up | efficiency |",
            "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for n in ns:
         spec = specimen_aspect(inp, n)
