@@ -328,6 +328,8 @@ def cmd_model(inp: Inputs, a) -> int:
              "[scaling_model_formulas.md](scaling_model_formulas.md). Inputs:" % (
                  (" " + " ".join(a.argv_text)) if a.argv_text else ""), ""]
     lines += fmt_input(inp)
+    if a.note:
+        lines += ["", a.note]
     lines += ["", "Specimen: height = %.1f x diameter at phi %.2f; the servo plate's load chain is on." % (
         inp.aspect, inp.phi), ""]
     lines += ["## Strong scaling", ""] + strong_table(inp, ns, ranks) + [""]
@@ -488,6 +490,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--max-ranks", type=int, default=64)
     ap.add_argument("--out-md", help="markdown output (model; default: stdout)")
     ap.add_argument("--out-png", help="plot (model)")
+    ap.add_argument("--note", help="a line on where the inputs come from (model: printed under them)")
     ap.add_argument("--measured", help="ranks.json of bench/ranks_table.py --json (check)")
     ap.add_argument("--cell", action="append", help="N:FLUID:PLATE:NS1[:NS2[:GHOST[:COMM_US]]] (check)")
     ap.add_argument("--peers", default=os.path.join(HERE, "peers"),
@@ -515,8 +518,8 @@ def main(argv: list[str]) -> int:
             explicit.add(k)
     a.argv_text, skip = [], False
     for x in argv[1:]:
-        if skip or x.startswith("--out-"):
-            skip = x in ("--out-md", "--out-png")
+        if skip or x.startswith("--out-") or x == "--note":
+            skip = x in ("--out-md", "--out-png", "--note")
             continue
         a.argv_text.append(x)
     if a.mode == "model":
