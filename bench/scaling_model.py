@@ -419,7 +419,7 @@ def cmd_check(inp: Inputs, a, explicit: set[str]) -> int:
           "| speed-up model / measured | ghost fraction model / measured | comm us model / measured "
           "| ghost weight matching the measured 2 ranks |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    worst1 = worst2 = 0.0
+    worst1 = worst2 = None
     for c in sorted(cells, key=lambda c: (c["fluid"], c["plate"], c["n"])):
         wet = c["fluid"] == "wet"
         key = (c["fluid"], c["plate"])
@@ -451,10 +451,10 @@ def cmd_check(inp: Inputs, a, explicit: set[str]) -> int:
             owned_cost = c["n"] / 2 * m1 * 1e-3
             gf = gm if gm is not None else s2.ghost_fraction
             weight = "%.2f" % ((compute / owned_cost - 1.0) / gf) if gf > 0 else "-"
-            worst2 = max(worst2, abs(p2 / m2 - 1.0))
+            worst2 = max(worst2 or 0.0, abs(p2 / m2 - 1.0))
         carried = src == "given" or base[key][0] != c["n"]  # else p1 is m1 itself
         if m1 and carried:
-            worst1 = max(worst1, abs(p1 / m1 - 1.0))
+            worst1 = max(worst1 or 0.0, abs(p1 / m1 - 1.0))
 
         def pair(model, meas, spec_):
             return "%s / %s" % (format(model, spec_), "-" if meas is None else format(meas, spec_))
@@ -469,8 +469,11 @@ def cmd_check(inp: Inputs, a, explicit: set[str]) -> int:
           "construction); 2 ranks: the model starts from the cell's own 1-rank figure (1 rank under "
           "mpirun where measured, else 1 thread), so it checks the split alone. The servo plate's load "
           "chain is counted on the servo scene only. Largest relative error of a predicted ns per "
-          "particle-step: %.0f%% on 1 rank, %.0f%% on 2 ranks." % (100 * worst1, 100 * worst2))
-    if a.tolerance is not None and max(worst1, worst2) > a.tolerance:
+          "particle-step: %s on 1 rank, %s on 2 ranks (-: nothing to compare)." % (
+              "-" if worst1 is None else "%.0f%%" % (100 * worst1),
+              "-" if worst2 is None else "%.0f%%" % (100 * worst2)))
+    worst = max(worst1 or 0.0, worst2 or 0.0)
+    if a.tolerance is not None and worst > a.tolerance:
         print("check: the model is off by more than %.0f%%" % (100 * a.tolerance), file=sys.stderr)
         return 1
     return 0
