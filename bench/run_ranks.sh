@@ -19,8 +19,9 @@
 # from the repeat line where the MPI mode prints them.
 #
 # usage: bench/run_ranks.sh [REPEATS] [NS] [STEPS]
-#   REPEATS  rounds, default 3 (about 4 minutes a round on 2 cores while the
-#            rank cells are n/a, about 5 with them)
+#   REPEATS  rounds, default 3 (on 2 quiet cores about 2.2 minutes a round
+#            while the rank cells are n/a, about 3.2 with them: estimated from
+#            the cells' ns per particle-step and a smoke run's start-up costs)
 #   NS       particle counts, default "5000 20000" (needs data/dense_N.data)
 #   STEPS    timed steps for every N (default: 5000 at N <= 5000, 2000 above);
 #            a small number (with GYROCOMP_WARMUP=100) is a smoke test
