@@ -348,6 +348,27 @@ def cmd_model(inp: Inputs, a) -> int:
               "More ranks need a 2-D or 3-D decomposition (cut the slabs across as well: the ghost "
               "fraction then falls with the sub-domain's size in every direction, not with its thickness "
               "alone).", ""]
+    ref = []
+    for n in (5000, 20000):
+        h = bed_height_mm(a.peers, n)
+        if h is None:
+            continue
+        spec = specimen_in_mold(inp, n, inp.mold_diameter_mm, h)
+        for wet in (False, True):
+            for servo in (True, False):
+                s1, s2 = model_step(inp, spec, 1, wet, servo), model_step(inp, spec, 2, wet, servo)
+                ref.append("| %d | %.1f | %s | %s | %.3f | %.0f | %.1f | %.1f / %.1f | %.2f |" % (
+                    n, h, "wet" if wet else "dry", "servo" if servo else "fixed", s2.ghost_fraction,
+                    s2.ghost_fraction * n / 2, s2.comm_us, 1e3 * s1.total_us / n, 1e3 * s2.total_us / n,
+                    s1.total_us / s2.total_us))
+    if ref:
+        lines += ["## The reference scene on 2 ranks", "",
+                  "What `bench/run_ranks.sh` will measure, as the model sees it: the beds of bench/peers "
+                  "(a %.0f mm mold, H the plate height), the 1-rank costs above for every N. Issue 23 "
+                  "asks for a speed-up of at least 1.7 at N = 20,000." % inp.mold_diameter_mm, "",
+                  "| N | H, mm | fluid | plate | ghost fraction | ghosts a rank | comm us / step "
+                  "| ns / particle-step, 1 / 2 ranks | speed-up |",
+                  "|---|---|---|---|---|---|---|---|---|"] + ref + [""]
     lines += ["## Weak scaling", "", "N / P fixed at %s (the strong-scaling sizes over %d ranks). \"H = D\": "
               "the specimen grows in every direction (slabs get thinner as P^(-2/3)); \"D fixed, taller\": a "
               "column of the 1-rank specimen's diameter grows in height (slabs keep their thickness; the "
