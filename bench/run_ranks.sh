@@ -71,7 +71,6 @@ python=/usr/bin/python3
 
 die() { echo "run_ranks.sh: $*" >&2; exit 1; }
 read -r -a MPI_FLAGS <<<"$MPIRUN_FLAGS"
-mpi() { local np=$1; shift; mpirun "${MPI_FLAGS[@]}" -np "$np" "$@"; }
 
 [ -d "$peers/decks" ] && [ -d "$peers/data" ] || die "no peer decks/data under $peers (set GYROCOMP_PEERS)"
 for n in $NS; do
