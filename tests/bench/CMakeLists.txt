@@ -5,6 +5,7 @@
 set(bench_suites
   accuracy_study  # bench/accuracy/accuracy_study.py: the knobs' siblings, the error window, the tables
   reach           # bench/reach.py, bench/sim_cpu.py: the baseline point's spec, CPU per stage, the reach figure
+  ranks           # bench/scaling_model.py, bench/ranks_table.py: the MPI scaling model's terms, the ranks table
 )
 foreach(suite IN LISTS bench_suites)
   add_test(NAME bench_${suite}
