@@ -203,9 +203,11 @@ for rep in $(seq 1 "$REPS"); do
             *) die "unknown mode $mode in GYROCOMP_MODES" ;;
           esac
           echo "round $rep: gyrocomp $plate $fluid N=$n $mode" >&2
-          if ! timeout "$TIMEOUT" "${cmd[@]}" >"$log" 2>&1; then
+          if timeout "$TIMEOUT" "${cmd[@]}" >"$log" 2>&1; then :; else
             note_failure "$log" $? "${cmd[@]}"
-            case $mode in t*) failed=1 ;; esac  # a rank cell that fails is n/a, not a failed run
+            # A rank cell that fails is n/a, not a failed run; the later rank cells
+            # on as many ranks are skipped (a hang would cost RUN_TIMEOUT each).
+            case $mode in t*) failed=1 ;; r*) rank_ok[${mode#r}]="a run failed ($(basename "$log"))" ;; esac
           fi
         done
       done
