@@ -396,10 +396,11 @@ struct RepeatResult {
   // thread): the threads claim blocks as they go, so this shows how fast
   // each one's core ran.
   std::string member_work = "-";
-  // Split over ranks: the ghosts over the particles, and the largest rank's
+  // Split over ranks: the ghosts over the particles, the largest rank's
   // exchange times per timed step, us, in all and as ghosts/agree/sums/
-  // rebuilds, waits for the other ranks included ("-": one rank).
-  std::string split = "-";
+  // rebuilds (waits for the other ranks included), and each rank's force
+  // pass per step ("ranks=1" alone: one rank).
+  std::string split = "ranks=1";
   // Each thread's waits per timed step, us, at the barriers + between or at
   // the end of the team's runs (thread_team.h's TeamWaits; "-" on one thread).
   std::string waits = "-";
@@ -442,25 +443,30 @@ std::string SplitPerStep(core::Communicator& ranks, const core::SplitStatistics&
                          const core::Simulation& sim, std::int64_t steps) {
   const core::SplitStatistics now = sim.split_statistics();
   const double per_step = 1e6 / static_cast<double>(std::max<std::int64_t>(steps, 1));
-  double mine[5] = {static_cast<double>(now.ghosts),
+  double mine[6] = {static_cast<double>(now.ghosts),
                     (now.ghost_seconds - before.ghost_seconds) * per_step,
                     (now.agree_seconds - before.agree_seconds) * per_step,
                     (now.sums_seconds - before.sums_seconds) * per_step,
-                    (now.rebuild_seconds - before.rebuild_seconds) * per_step};
+                    (now.rebuild_seconds - before.rebuild_seconds) * per_step,
+                    (now.force_seconds - before.force_seconds) * per_step};
   double ghosts = 0.0, worst[4] = {0, 0, 0, 0};
+  std::string force;
   for (const std::string& part : ranks.AllGather(std::string(reinterpret_cast<const char*>(mine), sizeof mine))) {
-    double theirs[5];
+    double theirs[6];
     std::memcpy(theirs, part.data(), sizeof theirs);
     ghosts += theirs[0];
     for (int k = 0; k < 4; ++k) worst[k] = std::max(worst[k], theirs[k + 1]);
+    char one[32];
+    std::snprintf(one, sizeof one, "%s%.1f", force.empty() ? "" : "/", theirs[5]);
+    force += one;
   }
-  std::fprintf(stderr, "rank %d: own %zu ghosts %zu force_us_per_step %.1f\n", ranks.rank(), now.own,
-               now.ghosts, (now.force_seconds - before.force_seconds) * per_step);
-  char out[200];
+  char out[256];
   std::snprintf(out, sizeof out,
-                "ranks=%d ghost_fraction=%.3f comm_us_per_step=%.1f exchange_us_per_step=%.1f/%.1f/%.1f/%.1f",
+                "ranks=%d ghost_fraction=%.3f comm_us_per_step=%.1f "
+                "exchange_us_per_step=%.1f/%.1f/%.1f/%.1f force_us_per_step=%s",
                 ranks.size(), ghosts / static_cast<double>(sim.Whole().particles().size()),
-                worst[0] + worst[1] + worst[2] + worst[3], worst[0], worst[1], worst[2], worst[3]);
+                worst[0] + worst[1] + worst[2] + worst[3], worst[0], worst[1], worst[2], worst[3],
+                force.c_str());
   return out;
 }
 
@@ -600,7 +606,7 @@ int Run(SceneOptions o) {
         "repeat index=%d n=%zu steps=%lld wall_s=%.6f cpu_use=%.3f ns_per_particle_step=%.2f "
         "neighbor_builds=%llu warmup_neighbor_builds=%llu contacts_per_particle=%.4f "
         "particle_contacts=%lld wall_contacts=%d/%d/%d sliding=%lld max_overlap_ratio=%.4g "
-        "plate_z=%.9g plate_load_n=%.6g member_work=%s waits_us_per_step=%s split=%s\n",
+        "plate_z=%.9g plate_load_n=%.6g member_work=%s waits_us_per_step=%s %s\n",
         k, bed.particles.size(), static_cast<long long>(r.steps), r.wall_seconds,
         r.cpu_seconds / r.wall_seconds, r.ns_per_particle_step,
         static_cast<unsigned long long>(r.neighbor_builds),
