@@ -152,16 +152,7 @@ void Simulation::ComputeForcesSplit(bool then_kick) {
   DomainState& d = *domain_;
   auto force_watch = std::make_optional<Stopwatch>(d.force_seconds);
   const std::size_t n = particles_.size();
-  RefreshWallCandidates();
-  if (predict_velocities_) {
-    pass_->predicted_velocity.resize(n);
-    pass_->predicted_angular_velocity.resize(n);
-  }
-  pass_->lane_records = vector_kernel_ && config_.lubrication.enabled();
-  if (pass_->lane_records) {
-    pass_->lane_sites.Resize(n);
-    pass_->lane_dampers.Resize(n);
-  }
+  PreparePass();
   // The ghosts carry their owners' forces of the last pass: their predicted
   // velocities are their owners'.
   StartForcePass(0, n);

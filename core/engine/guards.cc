@@ -1,5 +1,6 @@
 // The stability checks of docs/physics.md section 8.
 #include <cmath>
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -42,15 +43,49 @@ bool Outside(const Vec3& x, const Vec3& lo, const Vec3& hi) {
 
 }  // namespace
 
-std::optional<GuardTrip> Simulation::CheckGuards() {
-  if (domain_) return CheckGuardsSplit();
-  const GuardConfig& g = config_.guards;
-  const Particles& p = particles_;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+// The particles' own checks: the first one not finite, and the first
+// outside the domain (their ids; -1: none).
+struct ParticleFindings {
+  std::int64_t bad = -1, lost = -1;
+  double lost_distance = 0.0;
+};
+
+namespace {
+
+// Those of [begin, end).
+ParticleFindings FindBadParticles(const Particles& p, const GuardConfig& g, std::size_t begin,
+                                  std::size_t end) {
+  ParticleFindings f;
+  for (std::size_t i = begin; i < end && f.bad < 0; ++i) {
     if (!IsFinite(p.position[i]) || !IsFinite(p.velocity[i]) || !IsFinite(p.angular_velocity[i]) ||
         !IsFinite(p.force[i])) {
-      return Trip(*this, "non_finite", NAN, 0.0, p.id[i], "a non-finite position, velocity or force");
+      f.bad = p.id[i];
     }
+  }
+  for (std::size_t i = begin; g.domain_check && i < end && f.lost < 0; ++i) {
+    if (Outside(p.position[i], g.domain_min, g.domain_max)) {
+      f.lost = p.id[i];
+      f.lost_distance = Norm(p.position[i]);
+    }
+  }
+  return f;
+}
+
+}  // namespace
+
+std::optional<GuardTrip> Simulation::CheckGuards() {
+  if (domain_) return CheckGuardsSplit();
+  return GuardTripOf(FindBadParticles(particles_, config_.guards, 0, particles_.size()),
+                     [&] { return MeasureEnergies(*this).total(); },
+                     [&] { return MeasureEnergies(*this).kinetic(); });
+}
+
+std::optional<GuardTrip> Simulation::GuardTripOf(const ParticleFindings& found,
+                                                 const std::function<double()>& total_energy,
+                                                 const std::function<double()>& kinetic_energy) {
+  const GuardConfig& g = config_.guards;
+  if (found.bad >= 0) {
+    return Trip(*this, "non_finite", NAN, 0.0, found.bad, "a non-finite position, velocity or force");
   }
   for (const Wall& w : walls_.walls()) {
     if (!IsFinite(w.point) || !IsFinite(w.velocity)) {
@@ -61,16 +96,12 @@ std::optional<GuardTrip> Simulation::CheckGuards() {
     return Trip(*this, "overlap", max_overlap_ratio_, g.max_overlap_ratio, max_overlap_particle_,
                 "largest overlap / radius");
   }
-  if (g.domain_check) {
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (Outside(p.position[i], g.domain_min, g.domain_max)) {
-        return Trip(*this, "particle_lost", Norm(p.position[i]), 0.0, p.id[i],
-                    "distance from the origin of a particle outside the domain");
-      }
-    }
+  if (found.lost >= 0) {
+    return Trip(*this, "particle_lost", found.lost_distance, 0.0, found.lost,
+                "distance from the origin of a particle outside the domain");
   }
   if (!driven() && g.energy_growth_fraction > 0.0 && energy_scale_ > 0.0) {
-    const double growth = MeasureEnergies(*this).total() - energy_reference_;
+    const double growth = total_energy() - energy_reference_;
     const double limit = g.energy_growth_fraction * energy_scale_;
     if (growth > limit) {
       return Trip(*this, "energy_growth", growth, limit, -1,
@@ -78,7 +109,7 @@ std::optional<GuardTrip> Simulation::CheckGuards() {
     }
   }
   if (g.kinetic_energy_limit > 0.0) {
-    const double ke = MeasureEnergies(*this).kinetic();
+    const double ke = kinetic_energy();
     if (ke > g.kinetic_energy_limit) {
       return Trip(*this, "kinetic_energy", ke, g.kinetic_energy_limit, -1, "kinetic energy (J)");
     }
@@ -87,65 +118,23 @@ std::optional<GuardTrip> Simulation::CheckGuards() {
 }
 
 std::optional<GuardTrip> Simulation::CheckGuardsSplit() {
-  const GuardConfig& g = config_.guards;
   DomainState& d = *domain_;
   const Particles& p = particles_;
-  // Each rank's first own particle that is not finite, and outside the
-  // domain: the first rank's is the first in one rank's order.
-  struct Found {
-    std::int64_t bad = -1, lost = -1;
-    double lost_distance = 0.0;
-  } mine;
-  for (std::size_t i = d.owned_begin; i < d.owned_end && mine.bad < 0; ++i) {
-    if (!IsFinite(p.position[i]) || !IsFinite(p.velocity[i]) || !IsFinite(p.angular_velocity[i]) ||
-        !IsFinite(p.force[i])) {
-      mine.bad = p.id[i];
-    }
-  }
-  for (std::size_t i = d.owned_begin; g.domain_check && i < d.owned_end && mine.lost < 0; ++i) {
-    if (Outside(p.position[i], g.domain_min, g.domain_max)) {
-      mine.lost = p.id[i];
-      mine.lost_distance = Norm(p.position[i]);
-    }
-  }
+  // The first rank's findings are the first in one rank's order.
   ByteWriter out;
-  out.Put(mine);
-  Found first;
+  out.Put(FindBadParticles(p, config_.guards, d.owned_begin, d.owned_end));
+  ParticleFindings first;
   for (const std::string& part : d.comm.AllGather(out.bytes())) {
     ByteReader in(part);
-    const Found theirs = in.Get<Found>();
+    const ParticleFindings theirs = in.Get<ParticleFindings>();
     if (first.bad < 0) first.bad = theirs.bad;
     if (first.lost < 0) {
       first.lost = theirs.lost;
       first.lost_distance = theirs.lost_distance;
     }
   }
-  if (first.bad >= 0) {
-    return Trip(*this, "non_finite", NAN, 0.0, first.bad, "a non-finite position, velocity or force");
-  }
-  for (const Wall& w : walls_.walls()) {
-    if (!IsFinite(w.point) || !IsFinite(w.velocity)) {
-      return Trip(*this, "non_finite", NAN, 0.0, -1, "a non-finite wall position or velocity");
-    }
-  }
-  if (max_overlap_ratio_ > g.max_overlap_ratio) {
-    return Trip(*this, "overlap", max_overlap_ratio_, g.max_overlap_ratio, max_overlap_particle_,
-                "largest overlap / radius");
-  }
-  if (first.lost >= 0) {
-    return Trip(*this, "particle_lost", first.lost_distance, 0.0, first.lost,
-                "distance from the origin of a particle outside the domain");
-  }
-  if (!driven() && g.energy_growth_fraction > 0.0 && energy_scale_ > 0.0) {
-    const double growth = MeasureEnergies(Whole()).total() - energy_reference_;
-    const double limit = g.energy_growth_fraction * energy_scale_;
-    if (growth > limit) {
-      return Trip(*this, "energy_growth", growth, limit, -1,
-                  "growth of the total energy of an undriven scene (J)");
-    }
-  }
-  if (g.kinetic_energy_limit > 0.0) {
-    // The kinetic energy summed in one rank's order (MeasureEnergies').
+  // The kinetic energy summed in one rank's order (MeasureEnergies').
+  auto kinetic = [&] {
     ByteWriter zero;
     zero.Put(Energies{});
     const std::string sum = d.PassAlong(zero.bytes(), [&](const std::string& bytes) {
@@ -161,12 +150,9 @@ std::optional<GuardTrip> Simulation::CheckGuardsSplit() {
       return next.Take();
     });
     ByteReader in(sum);
-    const double ke = in.Get<Energies>().kinetic();
-    if (ke > g.kinetic_energy_limit) {
-      return Trip(*this, "kinetic_energy", ke, g.kinetic_energy_limit, -1, "kinetic energy (J)");
-    }
-  }
-  return std::nullopt;
+    return in.Get<Energies>().kinetic();
+  };
+  return GuardTripOf(first, [&] { return MeasureEnergies(Whole()).total(); }, kinetic);
 }
 
 }  // namespace gyrocomp::core

@@ -366,16 +366,7 @@ void Simulation::ComputeForces(bool then_kick) {
     return;
   }
   const std::size_t n = particles_.size();
-  RefreshWallCandidates();
-  if (predict_velocities_) {
-    pass_->predicted_velocity.resize(n);
-    pass_->predicted_angular_velocity.resize(n);
-  }
-  pass_->lane_records = vector_kernel_ && config_.lubrication.enabled();
-  if (pass_->lane_records) {
-    pass_->lane_sites.Resize(n);
-    pass_->lane_dampers.Resize(n);
-  }
+  PreparePass();
   // The contact models come after every base force: the team then kicks
   // no particle early.
   const bool models = !contact_models_.empty();
@@ -399,6 +390,20 @@ void Simulation::ComputeForces(bool then_kick) {
   FinishForcePass();
   ApplyContactModels();
   if (then_kick) HalfKick(particles_, config_.time_step, rotation_);
+}
+
+void Simulation::PreparePass() {
+  const std::size_t n = particles_.size();
+  RefreshWallCandidates();
+  if (predict_velocities_) {
+    pass_->predicted_velocity.resize(n);
+    pass_->predicted_angular_velocity.resize(n);
+  }
+  pass_->lane_records = vector_kernel_ && config_.lubrication.enabled();
+  if (pass_->lane_records) {
+    pass_->lane_sites.Resize(n);
+    pass_->lane_dampers.Resize(n);
+  }
 }
 
 void Simulation::ComputeForcesThreaded(bool then_kick) {

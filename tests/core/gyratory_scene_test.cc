@@ -16,27 +16,14 @@
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/validation.h"
+#include "split_scenes.h"
 
 namespace gyrocomp::core {
 namespace {
 
 // Tiny and quick: 200 spheres in an 8 d mold, softened so that dt is large,
 // at 10 kPa and 100 rpm so something happens within 0.06 s.
-GyratorySpec Tiny() {
-  GyratorySpec s;
-  s.particle_count = 200;
-  s.mold_diameter = 16e-3;
-  s.stiffness_scale = 0.005;
-  s.pressure = 1e4;
-  s.gyration_speed = 100.0 / 60.0;
-  s.tilt = 1.25 * kDegree;
-  s.duration = 0.06;
-  s.sample_interval = 0.002;
-  s.settle_energy_ratio = 1e-4;
-  s.load_time = 0.005;
-  s.histogram_times = {0.03};
-  return s;
-}
+using testing::Tiny;
 
 const GyratoryResult& TinyRun() {
   static const GyratoryResult result = RunGyratory(Tiny());

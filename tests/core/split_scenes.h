@@ -1,5 +1,6 @@
-// Scenes that the split-scene tests run on one rank and on several: in
-// this process (domain_test.cc) and under mpirun (tests/mpi).
+// Scenes that the tests run on one rank and on several: in this process
+// (domain_test.cc) and under mpirun (tests/mpi); Tiny() is the gyratory
+// tests' own run (gyratory_scene_test.cc).
 #pragma once
 
 #include <memory>

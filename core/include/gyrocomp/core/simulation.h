@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -30,6 +31,7 @@ struct ForceSink;
 struct FluidLoad;
 class BlockClaims;
 class Communicator;
+struct ParticleFindings;  // the guards' particle checks (core/engine/guards.cc)
 struct DomainState;  // a rank's share of a split scene (core/engine/domain.h)
 
 // A split scene's rank (Simulation::split_statistics): its share and the
@@ -220,6 +222,8 @@ class Simulation {
   // vector kernel: the scalar loop's results, bit for bit.
   WallLoad VectorWallContacts(std::size_t w, const std::uint32_t* first, const std::uint32_t* last,
                               ForceSink& sink);
+  // Refreshes the wall candidates and sizes the pass's per-particle arrays.
+  void PreparePass();
   void ComputeForcesThreaded(bool then_kick);
   // After every block's pairs: block b's particles get the blocks' buffered
   // forces (in block order), their wall forces and, if asked, their kick.
@@ -269,6 +273,12 @@ class Simulation {
   void FinishSplitPass(const ForceSink& owned_pairs, const ForceSink& walls);
   void GatherWhole() const;
   std::optional<GuardTrip> CheckGuardsSplit();
+  // The guards after the particles' own checks (the first particle not
+  // finite, and outside the domain), in their order; the energies asked
+  // for only where a guard needs them.
+  std::optional<GuardTrip> GuardTripOf(const ParticleFindings& found,
+                                       const std::function<double()>& total_energy,
+                                       const std::function<double()>& kinetic_energy);
   std::size_t model_history_size_ = 0;  // Vec3s per contact, all models
   // Velocities predicted to the end of the step (v + dt/2 F_old / m) for the
   // dampers (the pass keeps them): the mid-step velocity would lag them by
