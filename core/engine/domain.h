@@ -25,7 +25,10 @@
 
 #include "gyrocomp/core/cell_grid.h"
 #include "gyrocomp/core/communicator.h"
+#include "gyrocomp/core/lubrication.h"
 #include "gyrocomp/core/neighbor_list.h"
+#include "gyrocomp/core/particles.h"
+#include "gyrocomp/core/walls.h"
 #include "gyrocomp/core/vec3.h"
 
 namespace gyrocomp::core {
@@ -121,13 +124,25 @@ class Stopwatch {
 // The cuts that give each rank its share of the work (shares summing to 1),
 // in whole layers, from the work per layer (AddWork).
 std::vector<long> CutLayers(const std::vector<double>& work, const std::vector<double>& shares);
-// Adds particle i's share of a step's work to its layer's, in list entries:
-// its row's, and the kick, drift and start of the pass as a few entries'
-// worth; its pairs with the layer above count there once more (a rank
-// whose slab starts there computes them as ghost rows). The cuts do not
-// change the results, only how long the ranks wait for each other.
+// Adds particle i's share of a step's work to its layer's, in list
+// entries' range tests: each entry of its row, a touching pair and a wall
+// contact as kContactWork more, a pair within the fluid's reach as
+// kFluidWork more (the threaded pass's measured costs, simulation.cc), and
+// its kick, drift and start of the pass as kParticleWork; its pairs with
+// the layer above count there once more (a rank whose slab starts there
+// computes them as ghost rows). The cuts do not change the results, only
+// how long the ranks wait for each other.
 constexpr double kParticleWork = 4.0;
-void AddWork(const NeighborList& list, std::size_t i, const std::vector<long>& layer,
+constexpr double kContactWork = 13.0;
+constexpr double kFluidWork = 8.0;
+struct WorkInputs {
+  const NeighborList& list;
+  const Particles& particles;
+  const std::vector<Wall>& walls;
+  double fluid_reach = 0.0;  // h_max, 0 dry
+};
+inline double FluidReach(const LubricationParams& lub) { return lub.enabled() ? lub.cutoff_max : 0.0; }
+void AddWork(const WorkInputs& in, std::size_t i, const std::vector<long>& layer,
              std::vector<double>& work);
 
 }  // namespace gyrocomp::core

@@ -9,6 +9,7 @@
 #include "engine/domain.h"
 #include "engine/force_pass.h"
 #include "gyrocomp/core/simulation.h"
+#include "gyrocomp/core/walls.h"
 
 namespace gyrocomp::core {
 
@@ -43,16 +44,30 @@ std::vector<long> CutLayers(const std::vector<double>& work, const std::vector<d
   return cut;
 }
 
-void AddWork(const NeighborList& list, std::size_t i, const std::vector<long>& layer,
+void AddWork(const WorkInputs& in, std::size_t i, const std::vector<long>& layer,
              std::vector<double>& work) {
+  const NeighborList& list = in.list;
+  const Particles& p = in.particles;
   const long l = layer[i];
-  work[static_cast<std::size_t>(l)] +=
-      kParticleWork + static_cast<double>(list.offsets()[i + 1] - list.offsets()[i]);
-  // A pair with the next layer up is computed there too where a cut falls
-  // between them (a ghost row): counted with that layer.
+  double own = kParticleWork;
   for (std::uint32_t k = list.offsets()[i]; k < list.offsets()[i + 1]; ++k) {
-    if (layer[list.partners()[k]] == l + 1) work[static_cast<std::size_t>(l) + 1] += 1.0;
+    const std::size_t j = list.partners()[k];
+    const double d2 = SquaredNorm(p.position[i] - p.position[j]);
+    const double touch = p.radius[i] + p.radius[j];
+    double cost = 1.0;
+    if (d2 < touch * touch) cost += kContactWork;
+    if (in.fluid_reach > 0.0 && d2 < (touch + in.fluid_reach) * (touch + in.fluid_reach)) {
+      cost += kFluidWork;
+    }
+    own += cost;
+    // A pair with the next layer up is computed there too where a cut falls
+    // between them (a ghost row): counted with that layer.
+    if (layer[j] == l + 1) work[static_cast<std::size_t>(l) + 1] += cost;
   }
+  for (const Wall& wall : in.walls) {
+    if (SphereWallContact(wall, p.position[i], p.radius[i]).overlap > 0.0) own += kContactWork;
+  }
+  work[static_cast<std::size_t>(l)] += own;
 }
 
 std::size_t Simulation::owned_begin() const { return domain_ ? domain_->owned_begin : 0; }
@@ -107,7 +122,8 @@ void Simulation::ScatterFrom(const Simulation& whole) {
   for (std::size_t i = 0; i < n_all; ++i) {
     layer[i] = d.grid.LayerOf(ref[i]);
     ++per_layer[static_cast<std::size_t>(layer[i])];
-    AddWork(list, i, layer, work);
+    AddWork({list, wp, whole.walls_.walls(), FluidReach(whole.config_.lubrication)}, i, layer,
+            work);
   }
   d.shares.assign(static_cast<std::size_t>(d.ranks), 1.0 / d.ranks);
   d.cut = CutLayers(work, d.shares);

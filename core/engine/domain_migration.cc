@@ -95,9 +95,10 @@ void Simulation::RebuildSplit(NeighborList* fresh) {
   for (std::size_t i = 0; i < n; ++i) layer[i] = d.grid.LayerOf(p.position[i]);
   std::vector<std::int64_t> per_layer(static_cast<std::size_t>(layers), 0);
   std::vector<double> work(per_layer.size(), 0.0);
+  const WorkInputs inputs{neighbors_, p, walls_.walls(), FluidReach(config_.lubrication)};
   for (std::size_t i = b; i < e; ++i) {
     ++per_layer[static_cast<std::size_t>(layer[i])];
-    AddWork(neighbors_, i, layer, work);
+    AddWork(inputs, i, layer, work);
   }
   {
     ByteWriter out;

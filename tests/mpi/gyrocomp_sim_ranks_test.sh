@@ -1,7 +1,8 @@
 #!/bin/sh
 # gyrocomp-sim under mpirun: with one rank exactly as a plain run; with two,
-# one job whose result, CSV and lines rank 0 alone writes (none twice), and
-# every error's exit code on all ranks.
+# one job split over both, whose curve is one rank's to the last digit and
+# whose result, CSV and lines rank 0 alone writes (none twice), and every
+# error's exit code on all ranks.
 # Usage: gyrocomp_sim_ranks_test.sh SIM EXAMPLES_DIR MPIRUN [MPIRUN_FLAGS...]
 set -u
 sim=$1 examples=$2
@@ -41,6 +42,8 @@ expect "2 ranks: results on stdout" 1 "$(count '^ "status": "SUCCEEDED"' two.out
 expect "2 ranks: header lines" 1 "$(count '^gyratory compaction:' two.err)"
 expect "2 ranks: summary lines" 1 "$(count '^stopped: duration' two.err)"
 expect "2 ranks: curve rows" "$(wc -l < plain.csv)" "$(wc -l < two.csv 2>/dev/null)"
+# The split gives one rank's numbers, to the last digit.
+cmp -s plain.csv two.csv || fail "2 ranks: the curve differs from one rank's"
 [ -z "$(find . -name '*.tmp')" ] || fail "2 ranks: temporary files left"
 
 # Rank 0 alone fails (it writes); the others exit with its code too.
