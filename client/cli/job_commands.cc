@@ -116,6 +116,8 @@ int RunShow(const GlobalOptions& global, const std::string& id, bool json) {
   out << "\n";
   if (job.spec().has_gyratory()) {
     PrintGyratorySpec(EffectiveGyratory(job), out);
+    const v1::JobSpec& effective = job.has_effective_spec() ? job.effective_spec() : job.spec();
+    out << "ranks       " << (effective.has_ranks() ? effective.ranks() : 1) << " (MPI)\n";
   } else {
     out << "scene       " << SceneSummary(job.spec()) << "\n";
   }

@@ -28,7 +28,8 @@ int RunServerInfo(const GlobalOptions& global, bool json) {
             << " s simulated, " << l.max_queue() << " queued jobs, " << l.max_request_bytes()
             << " bytes per request,\n"
             << "            " << General(l.max_particle_steps()) << " particle-steps, "
-            << l.max_result_rows() << " result rows per job\n"
+            << l.max_result_rows() << " result rows, " << l.max_ranks_per_job()
+            << " MPI ranks per job\n"
             << "jobs        " << c.queued() << " queued, " << c.running() << " running, "
             << c.succeeded() << " succeeded, " << c.failed() << " failed, " << c.cancelled()
             << " cancelled\n";

@@ -86,9 +86,14 @@ void AddSpecFlags(CLI::App* command, SpecFlags* f, SpecFlagSet set) {
                 Units(Quantity::kLength));
   AddString(command, "--seed", &f->seed, "Random seed of the packing");
   AddString(command, "--threads", &f->threads, "Threads for the job's force pass");
+  AddString(command, "--ranks", &f->ranks,
+            "MPI ranks (processes) that run the job together, each with --threads threads "
+            "(default 1; the server's max-ranks-per-job at most)");
 }
 
 void ApplySpecFlags(const SpecFlags& f, v1::JobSpec* spec) {
+  // The job's, whatever its scene (the server allows more than 1 for a gyratory one).
+  if (f.ranks) spec->set_ranks(ParseInteger<int>("--ranks", *f.ranks, 1, 4096));
   if (spec->scene_case() == v1::JobSpec::kFreeScene) {
     for (const auto& [flag, value] : {std::pair{"--pressure", &f.pressure},
                                       {"--speed", &f.speed},

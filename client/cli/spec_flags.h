@@ -26,6 +26,7 @@ struct SpecFlags {
   std::optional<std::string> stiffness_scale;  // gyratory.stiffness_scale
   std::optional<std::string> seed;             // gyratory.seed
   std::optional<std::string> threads;          // gyratory.threads
+  std::optional<std::string> ranks;            // ranks (the job's MPI ranks)
   std::optional<std::string> gradation;        // gyratory.gradation.sieves, "19:100,12.5:95,..."
   std::optional<std::string> gradation_cut;    // gyratory.gradation.cut_mm
   // The stop criteria: given any of them, they replace the file's three.

@@ -464,6 +464,7 @@ grpc::ServerUnaryReactor* CompactionServiceImpl::GetServerInfo(
     limits->set_max_request_bytes(facts_.max_request_bytes);
     limits->set_max_particle_steps(limits_.spec.max_particle_steps);
     limits->set_max_result_rows(limits_.spec.max_result_rows);
+    limits->set_max_ranks_per_job(limits_.spec.max_ranks_per_job);
     v1::SweepCounts* counts = response->mutable_job_counts();
     counts->set_queued(store_.CountJobs(store::JobState::kQueued));
     counts->set_running(store_.CountJobs(store::JobState::kRunning));

@@ -83,6 +83,7 @@ v1::Job JobToProto(const store::Job& job, v1::JobView view) {
     out.set_particle_count(core::GyratoryParticleCount(converted));
     *out.mutable_effective_spec()->mutable_gyratory() =
         EffectiveGyratory(out.spec().gyratory(), converted);
+    out.mutable_effective_spec()->set_ranks(out.spec().has_ranks() ? out.spec().ranks() : 1);
   } else {
     out.set_particle_count(ParticleCount(out.spec()));
   }

@@ -66,6 +66,34 @@ bool TargetOnly(const v1::GyratoryScene& g) {
   return g.target_solid_fraction() > 0 && !(g.duration() > 0) && !(g.gyrations() > 0);
 }
 
+// JobSpec.ranks: 1 to max_ranks_per_job, and 1 for a free scene (the
+// engine splits only a gyratory run over ranks). Below 1 is a violation,
+// listed with the scene's; above the server's limit, a LimitError.
+std::optional<core::Violation> RanksViolation(const v1::JobSpec& spec, const SpecLimits& limits) {
+  if (!spec.has_ranks()) return std::nullopt;
+  const int ranks = spec.ranks();
+  if (spec.has_free_scene() && ranks != 1) {
+    return core::Violation{"ranks", std::to_string(ranks),
+                           "1 for a free scene (only a gyratory scene runs over MPI ranks)"};
+  }
+  if (ranks < 1) {
+    return core::Violation{"ranks", std::to_string(ranks),
+                           "1 to " + std::to_string(limits.max_ranks_per_job) +
+                               " (this server's max-ranks-per-job)"};
+  }
+  return std::nullopt;
+}
+
+void CheckRanksLimit(const v1::JobSpec& spec, const SpecLimits& limits) {
+  if (JobRanks(spec) > limits.max_ranks_per_job) {
+    throw LimitError("ranks: " + std::to_string(JobRanks(spec)) +
+                     " MPI ranks exceed this server's limit of " +
+                     std::to_string(limits.max_ranks_per_job) +
+                     " per job (max-ranks-per-job; allowed: 1 to " +
+                     std::to_string(limits.max_ranks_per_job) + ")");
+  }
+}
+
 }  // namespace
 
 v1::JobSpec AdmittedSpec(const v1::JobSpec& spec, const SpecLimits& limits) {
@@ -78,8 +106,10 @@ v1::JobSpec AdmittedSpec(const v1::JobSpec& spec, const SpecLimits& limits) {
 void CheckJobSpec(const v1::JobSpec& spec, const SpecLimits& limits) {
   switch (spec.scene_case()) {
     case v1::JobSpec::kGyratory: {
-      const std::vector<core::Violation> violations = ValidateGyratoryScene(spec.gyratory());
+      std::vector<core::Violation> violations = ValidateGyratoryScene(spec.gyratory());
+      if (auto ranks = RanksViolation(spec, limits)) violations.push_back(std::move(*ranks));
       if (!violations.empty()) throw InvalidArgumentError(violations);
+      CheckRanksLimit(spec, limits);
       const core::GyratorySpec core_spec = FromProto(spec.gyratory());
       CheckLimits("gyratory", EstimateGyratoryCost(core_spec, StageFourCap(core_spec, limits)),
                   limits);
@@ -87,7 +117,8 @@ void CheckJobSpec(const v1::JobSpec& spec, const SpecLimits& limits) {
     }
     case v1::JobSpec::kFreeScene: {
       const core::FreeSceneSpec core_spec = FromProto(spec.free_scene());
-      const std::vector<core::Violation> violations = core::ValidateFreeScene(core_spec);
+      std::vector<core::Violation> violations = core::ValidateFreeScene(core_spec);
+      if (auto ranks = RanksViolation(spec, limits)) violations.push_back(std::move(*ranks));
       if (!violations.empty()) throw InvalidArgumentError(violations);
       CheckLimits("free_scene", EstimateFreeSceneCost(core_spec), limits);
       return;

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <thread>
 #include <vector>
 
 #include "gyrocomp/v1/service.pb.h"
+#include "gyrocomp/v1/spec.pb.h"
 
 namespace gyrocomp::server::daemon {
 
@@ -21,7 +23,17 @@ struct SpecLimits {
   // Estimated rows of a job's result (samples and gyration rows, or
   // particle states): about 20 MB of result.
   std::int64_t max_result_rows = 200000;
+  // MPI ranks per job (JobSpec.ranks): by default this machine's cores.
+  int max_ranks_per_job = DefaultMaxRanksPerJob();
+
+  static int DefaultMaxRanksPerJob() {
+    const unsigned cores = std::thread::hardware_concurrency();
+    return cores > 0 ? static_cast<int>(cores) : 1;
+  }
 };
+
+// The job's MPI ranks (JobSpec.ranks, default 1).
+inline int JobRanks(const v1::JobSpec& spec) { return spec.has_ranks() ? spec.ranks() : 1; }
 
 // The spec as the server runs it: a gyratory job stopped by
 // target_solid_fraction alone (which it may never reach) gets the rest of

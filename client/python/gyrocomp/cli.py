@@ -48,6 +48,7 @@ UNIT_FLAGS = {
     "duration": "stop after this much gyration time, e.g. 0.2s (s, ms)",
     "sample_interval": "curve sampling interval, e.g. 2ms",
     "seed": "random seed of the packing",
+    "ranks": "MPI ranks that run the job together (default 1; the server's max-ranks-per-job at most)",
 }
 
 
@@ -407,7 +408,8 @@ def run(args: argparse.Namespace) -> int:
                 print(f"gyrocompd {info.version} at {client.address}, started {info.start_time}, "
                       f"{info.workers} workers\nlimits: {info.max_particles} particles, "
                       f"{info.max_duration_s:g} s, {info.max_queue} queued, {info.max_request_bytes} bytes, "
-                      f"{info.max_particle_steps:g} particle-steps, {info.max_result_rows} result rows\n"
+                      f"{info.max_particle_steps:g} particle-steps, {info.max_result_rows} result rows, "
+                      f"{info.max_ranks_per_job} MPI ranks per job\n"
                       f"jobs: {c.queued} queued, {c.running} running, {c.succeeded} succeeded, "
                       f"{c.failed} failed, {c.cancelled} cancelled")
             return exit_codes.OK

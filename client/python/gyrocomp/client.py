@@ -62,6 +62,7 @@ class ServerInfo:
     job_counts: Counts
     max_particle_steps: float = 0.0  # estimated particles x time steps per job
     max_result_rows: int = 0         # estimated samples or particle states per result
+    max_ranks_per_job: int = 0       # MPI ranks a job may ask for (JobSpec.ranks); 0: an older daemon
 
 
 def _seeds(seeds: Optional[Sequence[int]]) -> list[int]:
@@ -158,6 +159,7 @@ class Client:
             job_counts=Counts.from_proto(info.job_counts),
             max_particle_steps=info.limits.max_particle_steps,
             max_result_rows=info.limits.max_result_rows,
+            max_ranks_per_job=info.limits.max_ranks_per_job,
         )
 
     # Jobs --------------------------------------------------------------------
@@ -171,7 +173,8 @@ class Client:
         proto name (``pressure_kpa=100``) or short name with units
         (``pressure="100kPa"``, ``speed="30rpm"``, ``viscosity="100cP"``,
         ``angle="0.25deg"``, ``particles=2000``, ``gyrations=5``,
-        ``duration="0.2s"``). A bad unit raises ValueError before any call;
+        ``duration="0.2s"``); ``ranks=2`` runs the job on two MPI ranks
+        (JobSpec.ranks). A bad unit raises ValueError before any call;
         a spec the daemon refuses raises InvalidSpec naming the fields.
         """
         request = service_pb2.SubmitJobRequest(spec=build_spec(spec, **params),

@@ -95,6 +95,14 @@ class Job:
         )
 
     @property
+    def ranks(self) -> int:
+        """The MPI ranks the job runs on (JobSpec.ranks; 1 unless it asked for more)."""
+        for spec in (self.effective_spec, self.spec):
+            if spec.HasField("ranks"):
+                return spec.ranks
+        return 1
+
+    @property
     def done(self) -> bool:
         """True once the job is SUCCEEDED, FAILED or CANCELLED."""
         return self.state in FINAL_STATES

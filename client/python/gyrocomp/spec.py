@@ -58,6 +58,9 @@ ALIASES: dict[str, str] = {
 
 _GYRATORY = spec_pb2.GyratoryScene.DESCRIPTOR
 
+# Parameters that set a field of the JobSpec itself rather than of its scene.
+JOB_FIELDS = ("ranks",)
+
 
 def load_spec(spec: SpecLike) -> spec_pb2.JobSpec:
     """A new JobSpec from a message, a dict in the JSON form, or a JSON file's path.
@@ -99,6 +102,8 @@ def _parse_dict(data: Any, message: Any, where: str) -> None:
 
 def field_name(parameter: str) -> str:
     """The gyratory field a parameter sets (an alias resolved), or ValueError."""
+    if parameter in JOB_FIELDS:
+        return parameter
     name = ALIASES.get(parameter, parameter)
     if name not in _GYRATORY.fields_by_name:
         known = ", ".join(sorted(ALIASES))
@@ -110,7 +115,12 @@ def field_name(parameter: str) -> str:
 
 
 def apply_params(spec: spec_pb2.JobSpec, params: Mapping[str, Any]) -> spec_pb2.JobSpec:
-    """Sets gyratory fields of ``spec`` (in place) from keyword parameters."""
+    """Sets gyratory fields of ``spec`` (in place) from keyword parameters;
+    ``ranks`` sets the job's MPI ranks (``JobSpec.ranks``)."""
+    params = dict(params)
+    for name in JOB_FIELDS:
+        if name in params:
+            setattr(spec, name, units.to_int(name, params.pop(name)))
     if not params:
         return spec
     if spec.WhichOneof("scene") not in (None, "gyratory"):

@@ -31,8 +31,10 @@ TEST(SpecFlags, EveryFlagSetsItsGyratoryFieldInTheApiUnit) {
   f.stiffness_scale = "0.005";
   f.seed = "42";
   f.threads = "2";
+  f.ranks = "3";
   f.gyrations = "5";
   const v1::JobSpec spec = BuildJobSpec(f);
+  EXPECT_EQ(spec.ranks(), 3);
   ASSERT_TRUE(spec.has_gyratory());
   const v1::GyratoryScene& g = spec.gyratory();
   EXPECT_DOUBLE_EQ(g.pressure_kpa(), 600);
@@ -146,6 +148,7 @@ TEST(SpecFlags, BadPlainNumbersNameTheFlagAndTheRange) {
   EXPECT_THAT(error([](SpecFlags& f) { f.particles = "0"; }), HasSubstr("--particles '0'"));
   EXPECT_THAT(error([](SpecFlags& f) { f.particles = "12.5"; }), HasSubstr("--particles"));
   EXPECT_THAT(error([](SpecFlags& f) { f.threads = "0"; }), HasSubstr("--threads"));
+  EXPECT_THAT(error([](SpecFlags& f) { f.ranks = "0"; }), HasSubstr("--ranks '0'"));
   EXPECT_THAT(error([](SpecFlags& f) { f.seed = "-1"; }), HasSubstr("--seed"));
   EXPECT_THAT(error([](SpecFlags& f) { f.gyrations = "0"; }),
               AllOf(HasSubstr("--gyrations '0'"), HasSubstr("> 0")));

@@ -75,6 +75,19 @@ def test_params_with_units_override_the_spec():
     assert spec.gyratory.HasField("viscosity_cp") and spec.gyratory.viscosity_cp == 0
 
 
+def test_ranks_sets_the_jobs_field_not_the_scenes():
+    spec = build_spec(TINY, ranks=2, pressure="20kPa")
+    assert spec.HasField("ranks") and spec.ranks == 2
+    assert spec.gyratory.pressure_kpa == pytest.approx(20)
+    assert not build_spec(TINY).HasField("ranks")
+    assert build_spec(TINY, ranks="3").ranks == 3
+    with pytest.raises(ValueError, match="ranks: expected a whole number"):
+        build_spec(TINY, ranks=1.5)
+    job = gyrocomp.Job.from_proto(service_pb2.Job(id="j", spec=spec))
+    assert job.ranks == 2
+    assert gyrocomp.Job.from_proto(service_pb2.Job(id="j")).ranks == 1
+
+
 def test_bad_params_raise_value_error():
     with pytest.raises(ValueError, match=r"speed: unknown unit 'mph'.*rpm"):
         build_spec(TINY, speed="10mph")
