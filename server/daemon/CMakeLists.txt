@@ -20,6 +20,7 @@ add_library(gyrocomp_daemon
   job_end.cc
   job_runner.cc
   remote_jobs.cc
+  local_mpi.cc
   worker_service.cc
   slurm_commands.cc
   slurm_launcher.cc

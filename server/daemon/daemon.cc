@@ -5,7 +5,11 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <sys/stat.h>
+
 #include <chrono>
+#include <filesystem>
+#include <functional>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -83,6 +87,7 @@ void Daemon::Start() {
         options_.listen);
   }
   if (!options_.worker_listen.empty()) StartWorkerPort();
+  if (options_.runner.workers > 0 && options_.limits.spec.max_ranks_per_job > 1) StartLocalMpi();
   runner_->Start();
   remote_->Start();
   if (options_.slurm.enabled) {
@@ -145,6 +150,40 @@ void Daemon::StartWorkerPort() {
       security.token.empty() ? "" : ", worker token required", options_.remote.lease_ttl_s);
 }
 
+void Daemon::StartLocalMpi() {
+  // A unix socket in the store's folder (0700): only this user can reach
+  // it, so it needs no token. sun_path holds 107 bytes: a deep folder's
+  // socket goes to /tmp instead, 0600 like the other.
+  const std::filesystem::path store = std::filesystem::absolute(options_.database_path);
+  std::filesystem::path socket = store.parent_path() / "mpi-worker.sock";
+  if (socket.string().size() > 100) {
+    socket = std::filesystem::temp_directory_path() /
+             fmt::format("gyrocompd-{}-{:08x}.sock", geteuid(),
+                         std::hash<std::string>{}(store.string()) & 0xffffffffu);
+  }
+  std::error_code ignored;
+  std::filesystem::remove(socket, ignored);  // a crash's; the store lock says it is ours
+  mpi_service_ = std::make_unique<WorkerServiceImpl>(*remote_);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("unix:" + socket.string(), grpc::InsecureServerCredentials(), &port);
+  builder.SetMaxReceiveMessageSize(256 << 20);
+  builder.RegisterService(mpi_service_.get());
+  mpi_server_ = builder.BuildAndStart();
+  if (!mpi_server_) {
+    throw std::runtime_error("cannot listen on unix:" + socket.string() +
+                             " (the local pool's socket for MPI jobs)");
+  }
+  chmod(socket.c_str(), 0600);
+  LocalMpiOptions mpi = options_.mpi;
+  mpi.socket = "unix:" + socket.string();
+  if (mpi.log_dir.empty()) mpi.log_dir = (store.parent_path() / "mpi").string();
+  mpi_ = std::make_unique<LocalMpiLauncher>(*store_, *remote_, std::move(mpi));
+  runner_->SetMpiLauncher(mpi_.get());
+  spdlog::info("jobs with ranks > 1 (at most {}) run as {} -np RANKS gyrocomp-worker over unix:{}",
+               options_.limits.spec.max_ranks_per_job, options_.mpi.mpirun, socket.string());
+}
+
 void Daemon::Shutdown(double grace_s) {
   if (shut_down_ || !server_) return;
   shut_down_ = true;
@@ -154,7 +193,11 @@ void Daemon::Shutdown(double grace_s) {
   if (slurm_) slurm_->Stop();
   if (worker_server_) worker_server_->Shutdown(deadline);
   server_->Shutdown(deadline);
-  runner_->Stop();
+  runner_->Stop();  // mpirun jobs included: they hand their jobs back first
+  if (mpi_server_) {
+    mpi_server_->Shutdown(std::chrono::system_clock::now());
+    mpi_server_->Wait();
+  }
   remote_->Stop();  // jobs leased to remote workers go back to the queue
   if (worker_server_) worker_server_->Wait();
   server_->Wait();

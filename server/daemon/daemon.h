@@ -12,6 +12,7 @@
 #include "daemon/compaction_service.h"
 #include "daemon/event_hub.h"
 #include "daemon/job_runner.h"
+#include "daemon/local_mpi.h"
 #include "daemon/remote_jobs.h"
 #include "daemon/slurm_launcher.h"
 #include "daemon/store_files.h"
@@ -43,6 +44,9 @@ struct DaemonOptions {
   std::string worker_tls_key_path;
   RemoteJobsOptions remote;
   SlurmOptions slurm;  // --slurm: workers as Slurm jobs (needs worker_listen)
+  // How the local pool runs a job with ranks > 1 (mpirun gyrocomp-worker);
+  // the daemon fills in its worker socket and log folder.
+  LocalMpiOptions mpi;
 };
 
 class Daemon {
@@ -68,6 +72,8 @@ class Daemon {
 
  private:
   void StartWorkerPort();
+  // The local pool's own worker socket, for the jobs it runs with mpirun.
+  void StartLocalMpi();
 
   DaemonOptions options_;
   std::unique_ptr<StoreLock> lock_;  // one daemon per store, for this one's life
@@ -80,6 +86,9 @@ class Daemon {
   std::unique_ptr<WorkerServiceImpl> worker_service_;
   std::unique_ptr<grpc::Server> worker_server_;
   std::unique_ptr<SlurmLauncher> slurm_;
+  std::unique_ptr<WorkerServiceImpl> mpi_service_;
+  std::unique_ptr<grpc::Server> mpi_server_;
+  std::unique_ptr<LocalMpiLauncher> mpi_;
   int port_ = 0;
   int worker_port_ = 0;
   bool shut_down_ = false;

@@ -42,21 +42,6 @@ constexpr const char* kExamples =
     "port) or the TLS/token settings used (a token needs TLS);\n"
     "64 for a bad command line or config file, or an unreadable token file.";
 
-// gyrocomp-worker beside this gyrocompd (installed), or in the build tree's
-// server/worker/; else whatever PATH finds on the node.
-std::string DefaultWorkerPath() {
-  std::error_code error;
-  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
-  if (!error) {
-    for (const std::filesystem::path& candidate :
-         {self.parent_path() / "gyrocomp-worker",
-          self.parent_path().parent_path() / "worker" / "gyrocomp-worker"}) {
-      if (std::filesystem::exists(candidate)) return candidate.string();
-    }
-  }
-  return "gyrocomp-worker";
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -101,6 +86,18 @@ int main(int argc, char** argv) {
                  "Largest result accepted per job: estimated samples and gyration rows, or "
                  "particle states of a free scene")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-ranks-per-job", options.limits.spec.max_ranks_per_job,
+                 "Most MPI ranks a job may ask for (the spec's ranks; default: the cores)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  app.add_option("--mpirun", options.mpi.mpirun,
+                 "The local pool runs a job with ranks > 1 as MPIRUN -np RANKS "
+                 "[--mpirun-args] gyrocomp-worker ...")
+      ->capture_default_str();
+  app.add_option("--mpirun-args", options.mpi.mpirun_args,
+                 "More flags for mpirun, space-separated (default: what runs as root here; "
+                 "docs/cluster.md)")
       ->capture_default_str();
   app.add_option("--max-queue", options.limits.max_queue, "Most jobs waiting in the queue")
       ->check(CLI::PositiveNumber)
@@ -223,7 +220,7 @@ int main(int argc, char** argv) {
         slurm.job_name = fmt::format("gyrocomp-worker-{:08x}",
                                      std::hash<std::string>{}(store.string()) & 0xffffffffu);
       }
-      if (slurm.worker_path.empty()) slurm.worker_path = DefaultWorkerPath();
+      if (slurm.worker_path.empty()) slurm.worker_path = daemon::DefaultWorkerPath();
       if (slurm.worker_path.find('/') != std::string::npos) {
         slurm.worker_path = std::filesystem::absolute(slurm.worker_path).string();
       }

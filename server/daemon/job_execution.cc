@@ -26,10 +26,16 @@ class Run {
  public:
   Run(RunReporter& reporter, const ExecutionOptions& options, const std::atomic<bool>& stopping,
       std::int64_t first_index)
-      : reporter_(reporter), options_(options), stopping_(stopping), reported_(first_index) {}
+      : reporter_(reporter),
+        options_(options),
+        stopping_(stopping),
+        reported_(first_index),
+        ranks_(options.communicator && options.communicator->size() > 1 ? options.communicator
+                                                                        : nullptr) {}
 
   core::GyratoryHooks Hooks() {
     core::GyratoryHooks hooks;
+    hooks.communicator = options_.communicator;
     hooks.on_sample = [this](const core::CompactionSample& sample) { OnSample(sample); };
     hooks.on_stage = [this](const core::StageReport& stage) { reporter_.Stage(stage); };
     hooks.cancelled = [this] { return Cancelled(); };
@@ -39,7 +45,7 @@ class Run {
       Flush();
       reporter_.Checkpoint(state, static_cast<std::int64_t>(samples));
       last_checkpoint_ = SteadyClock::now();
-      if (stopping_) checkpointed_for_stop_ = true;
+      if (Stopping()) checkpointed_for_stop_ = true;
     };
     hooks.on_snapshot = [this](const core::Snapshot& snapshot) { reporter_.Snapshot(snapshot); };
     return hooks;
@@ -53,6 +59,7 @@ class Run {
   }
 
   bool Cancelled() {
+    if (ranks_) return CancelledAcrossRanks();
     if (stopping_) {
       // Stop once the checkpoint has been taken, or at once if the run
       // cannot take one (stages I-III run again from the start).
@@ -86,9 +93,56 @@ class Run {
   // checkpoint_due is polled in stage IV only, which is how the run knows it is there.
   bool CheckpointDue() {
     in_stage_four_ = true;
+    if (ranks_) {
+      const bool due = ranks_->rank() == 0 &&
+                       SecondsSince(last_checkpoint_) >= options_.checkpoint_interval_s;
+      const Agreement agreed = Agree(due);
+      if (agreed.stop) return !checkpointed_for_stop_;
+      return agreed.decision;
+    }
     if (stopping_) return !checkpointed_for_stop_;
     return SecondsSince(last_checkpoint_) >= options_.checkpoint_interval_s;
   }
+
+  // Under several ranks: every call of a hook below is collective (the
+  // engine makes the same hook calls on every rank). Each rank says whether
+  // it was asked to stop, rank 0 what it decided; all take the same answer.
+  struct Agreement {
+    bool stop = false;      // some rank was asked to stop
+    bool decision = false;  // rank 0's answer
+  };
+  Agreement Agree(bool decision) {
+    const std::string mine{static_cast<char>(stopping_.load() ? 1 : 0),
+                           static_cast<char>(decision ? 1 : 0)};
+    const std::vector<std::string> all = ranks_->AllGather(mine);
+    Agreement agreed;
+    for (const std::string& theirs : all) agreed.stop = agreed.stop || (!theirs.empty() && theirs[0]);
+    agreed.decision = all.size() > 0 && all[0].size() > 1 && all[0][1];
+    agreed_stop_ = agreed.stop;
+    return agreed;
+  }
+
+  bool CancelledAcrossRanks() {
+    bool cancel = false;
+    if (ranks_->rank() == 0 && !stopping_ &&
+        SecondsSince(last_cancel_poll_) >= options_.cancel_poll_interval_s) {
+      last_cancel_poll_ = SteadyClock::now();
+      cancel = reporter_.CancelRequested();
+    }
+    const Agreement agreed = Agree(cancel);
+    if (agreed.stop) {
+      if (checkpointed_for_stop_ || !in_stage_four_) {
+        stopped_ = true;
+        return true;
+      }
+      return false;
+    }
+    cancel_requested_ = agreed.decision;
+    return cancel_requested_;
+  }
+
+  // Whether the run is stopping: under several ranks, as they last agreed.
+  bool Stopping() const { return ranks_ ? agreed_stop_ : stopping_.load(); }
 
   RunReporter& reporter_;
   const ExecutionOptions& options_;
@@ -102,6 +156,8 @@ class Run {
   bool in_stage_four_ = false;
   bool checkpointed_for_stop_ = false;
   bool stopped_ = false;
+  core::Communicator* ranks_;  // set when the job runs on several ranks
+  bool agreed_stop_ = false;
 };
 
 }  // namespace
@@ -110,9 +166,11 @@ ExecutionOutcome ExecuteJob(const v1::JobSpec& spec, const std::string* checkpoi
                             std::int64_t first_index, RunReporter& reporter,
                             const ExecutionOptions& options, const std::atomic<bool>& stopping) {
   ExecutionOutcome outcome;
+  NullReporter silent;
+  RunReporter& out = options.communicator && options.communicator->rank() != 0 ? silent : reporter;
   if (spec.has_gyratory()) {
     const core::GyratorySpec core_spec = FromProto(spec.gyratory());
-    Run run(reporter, options, stopping, first_index);
+    Run run(out, options, stopping, first_index);
     const core::GyratoryResult gyratory = core::RunGyratory(core_spec, run.Hooks(), checkpoint);
     run.Flush();
     std::optional<core::analysis::CompactionAnalysis> analysis;
@@ -125,11 +183,14 @@ ExecutionOutcome ExecuteJob(const v1::JobSpec& spec, const std::string* checkpoi
     outcome.cancelled = !outcome.stopped && gyratory.stop_reason == "cancelled";
   } else if (spec.has_free_scene()) {
     // Free scenes are verification runs: no samples or checkpoints, but
-    // they cancel (and stop, to rerun from the start).
-    Run run(reporter, options, stopping, 0);
+    // they cancel (and stop, to rerun from the start). One rank only.
+    if (options.communicator && options.communicator->size() > 1) {
+      throw std::runtime_error("a free scene runs on one rank (its spec's ranks must be 1)");
+    }
+    Run run(out, options, stopping, 0);
     const core::FreeSceneResult free =
         core::RunFreeScene(FromProto(spec.free_scene()), [&run] { return run.Cancelled(); },
-                           [&reporter](const core::Snapshot& snapshot) { reporter.Snapshot(snapshot); });
+                           [&out](const core::Snapshot& snapshot) { out.Snapshot(snapshot); });
     *outcome.result.mutable_free_scene() = ToProto(free);
     if (free.failure) outcome.failure = free.failure->message;
     outcome.stopped = run.stopped();

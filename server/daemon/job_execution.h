@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "gyrocomp/core/communicator.h"
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/snapshot.h"
 #include "gyrocomp/v1/result.pb.h"
@@ -34,11 +35,28 @@ class RunReporter {
   virtual void Snapshot(const core::Snapshot& snapshot) = 0;
 };
 
+// Reports nothing: the reporter of a job's ranks other than 0.
+class NullReporter final : public RunReporter {
+ public:
+  void Samples(std::int64_t, const std::vector<std::string>&) override {}
+  void Stage(const core::StageReport&) override {}
+  void Checkpoint(const std::string&, std::int64_t) override {}
+  bool CancelRequested() override { return false; }
+  void Snapshot(const core::Snapshot&) override {}
+};
+
 struct ExecutionOptions {
   double checkpoint_interval_s = 120;   // wall seconds between checkpoints
   double cancel_poll_interval_s = 0.2;  // wall seconds between CancelRequested calls
   int sample_batch = 50;                // samples per Samples call ...
   double sample_flush_interval_s = 1;   // ... or fewer, at most this long after the first
+  // The job's ranks (JobSpec.ranks > 1: one process each, all calling
+  // ExecuteJob with their own communicator); null: this process alone.
+  // Only rank 0 reports (the others' reporter is never called), and the
+  // hooks' decisions that hang on one process's clock or flags (cancel,
+  // checkpoint due, stop) are rank 0's, sent to all ranks at the same poll
+  // (a stop asked of any rank counts), so all stop or checkpoint together.
+  core::Communicator* communicator = nullptr;
 };
 
 struct ExecutionOutcome {

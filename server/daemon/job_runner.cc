@@ -13,6 +13,7 @@
 #include "daemon/partial_result.h"
 #include "daemon/progress_tracker.h"
 #include "daemon/snapshot_record.h"
+#include "daemon/spec_check.h"
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/v1/result.pb.h"
 #include "gyrocomp/v1/spec.pb.h"
@@ -160,6 +161,20 @@ void JobRunner::RunJob(const store::Job& job) {
   try {
     v1::JobSpec spec;
     if (!spec.ParseFromString(job.spec)) throw std::runtime_error("the stored spec is unreadable");
+    if (JobRanks(spec) > 1) {
+      // Several processes: mpirun gyrocomp-worker, which reports through a
+      // lease as a remote worker does (local_mpi.h).
+      if (!mpi_) {
+        RecordFailure(job, "ranks " + std::to_string(JobRanks(spec)) +
+                               ": this gyrocompd's local pool cannot start MPI jobs");
+        hub_.End(job.id);
+        return;
+      }
+      mpi_->Run(job, JobRanks(spec),
+                spec.gyratory().has_threads() ? std::max(1, spec.gyratory().threads()) : 1,
+                stopping_);
+      return;
+    }
     // A resumed run re-emits the samples after its checkpoint; anything
     // stored past it (or every sample, without one) is taken again.
     std::optional<store::Checkpoint> checkpoint;

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "daemon/event_hub.h"
+#include "daemon/local_mpi.h"
 #include "store/job_store.h"
 
 namespace gyrocomp::server::daemon {
@@ -40,6 +41,8 @@ class JobRunner {
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
 
+  // Jobs with ranks > 1 run through it (mpirun); unset, they FAIL. Before Start.
+  void SetMpiLauncher(LocalMpiLauncher* launcher) { mpi_ = launcher; }
   void Start();
   // A job was queued (or a cancel requested): wake an idle worker now.
   void Wake();
@@ -66,6 +69,7 @@ class JobRunner {
   std::condition_variable wake_;
   std::uint64_t wake_count_ = 0;
   std::vector<std::thread> threads_;
+  LocalMpiLauncher* mpi_ = nullptr;
 };
 
 }  // namespace gyrocomp::server::daemon

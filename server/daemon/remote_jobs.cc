@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <utility>
 
 #include "daemon/job_end.h"
@@ -45,13 +46,37 @@ void RemoteJobs::Stop() {
   for (const LeaseInfo& lease : held) Requeue(lease, "gyrocompd stopped");
 }
 
-v1::LeaseJobResponse RemoteJobs::Lease(const v1::WorkerIdentity& worker) {
-  v1::LeaseJobResponse response;
+v1::LeaseJobResponse RemoteJobs::Lease(const v1::WorkerIdentity& worker,
+                                       const std::string& granted_lease_id) {
   std::lock_guard lock(mutex_);
+  if (!granted_lease_id.empty()) {
+    const auto granted = granted_.find(granted_lease_id);
+    if (granted == granted_.end() || !leases_.count(granted_lease_id)) {
+      throw store::StoreError(store::StoreErrorCode::kFailedPrecondition,
+                              "lease '" + granted_lease_id.substr(0, 64) +
+                                  "' was not granted by this daemon, or was taken already");
+    }
+    v1::LeaseJobResponse response = std::move(granted->second);
+    granted_.erase(granted);
+    LeaseInfo& lease = leases_.at(granted_lease_id);
+    lease.worker = worker;
+    lease.deadline = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                              std::chrono::duration<double>(options_.lease_ttl_s));
+    spdlog::info("job {}: taken by {} (lease {})", lease.job_id, Describe(worker),
+                 granted_lease_id);
+    return response;
+  }
+  v1::LeaseJobResponse response;
   if (stopping_) return response;
+  const int ranks = std::max(1, worker.ranks());
+  const auto fits = [ranks](const store::Job& queued) {
+    v1::JobSpec spec;
+    spec.ParseFromString(queued.spec);
+    return std::max(1, spec.has_ranks() ? spec.ranks() : 1) == ranks;
+  };
   store::Job job;
   for (;;) {
-    std::optional<store::Job> next = store_.NextQueued();
+    std::optional<store::Job> next = store_.NextQueued(fits);
     if (!next) return response;
     try {
       job = store_.TransitionJob(next->id, store::JobState::kQueued, store::JobState::kRunning);
@@ -60,6 +85,54 @@ v1::LeaseJobResponse RemoteJobs::Lease(const v1::WorkerIdentity& worker) {
       // Claimed by the local pool, or cancelled, since NextQueued: look again.
     }
   }
+  return StartLease(job, worker);
+}
+
+std::string RemoteJobs::Grant(const store::Job& job, const v1::WorkerIdentity& worker) {
+  std::lock_guard lock(mutex_);
+  v1::LeaseJobResponse response = StartLease(job, worker);
+  const std::string id = response.lease_id();
+  granted_.emplace(id, std::move(response));
+  return id;
+}
+
+bool RemoteJobs::Holds(const std::string& lease_id) {
+  std::lock_guard lock(mutex_);
+  return leases_.count(lease_id) > 0;
+}
+
+bool RemoteJobs::Taken(const std::string& lease_id) {
+  std::lock_guard lock(mutex_);
+  return granted_.count(lease_id) == 0;
+}
+
+bool RemoteJobs::EndLease(const std::string& lease_id, const std::string& why,
+                          const std::string& failure) {
+  std::lock_guard lock(mutex_);
+  const auto found = leases_.find(lease_id);
+  granted_.erase(lease_id);
+  if (found == leases_.end()) return false;
+  const LeaseInfo lease = found->second;
+  if (failure.empty()) {
+    Requeue(lease, why);
+    return true;
+  }
+  leases_.erase(lease_id);
+  trackers_.erase(lease.job_id);
+  try {
+    store_.TransitionJob(lease.job_id, store::JobState::kRunning, store::JobState::kFailed,
+                         failure);
+    spdlog::error("job {}: failed: {}", lease.job_id, failure);
+  } catch (const std::exception& e) {
+    spdlog::error("job {}: cannot record its failure ({}): {}", lease.job_id, failure, e.what());
+  }
+  hub_.End(lease.job_id);
+  return true;
+}
+
+v1::LeaseJobResponse RemoteJobs::StartLease(const store::Job& job,
+                                            const v1::WorkerIdentity& worker) {
+  v1::LeaseJobResponse response;
   v1::JobSpec& spec = *response.mutable_spec();
   spec.ParseFromString(job.spec);
   std::int64_t first_index = 0;
@@ -198,6 +271,7 @@ void RemoteJobs::Finish(const v1::FinishJobRequest& request) {
 
 void RemoteJobs::Requeue(const LeaseInfo& lease, const std::string& why) {
   leases_.erase(lease.lease_id);
+  granted_.erase(lease.lease_id);
   trackers_.erase(lease.job_id);
   try {
     const std::optional<store::Job> job = store_.GetJob(lease.job_id);

@@ -53,8 +53,25 @@ class RemoteJobs {
   void Start();
   void Stop();
 
-  // The next queued job under a new lease, or an empty response if none.
-  v1::LeaseJobResponse Lease(const v1::WorkerIdentity& worker);
+  // The next queued job of as many MPI ranks as the worker runs
+  // (WorkerIdentity.ranks, 0 meaning 1) under a new lease, or an empty
+  // response if none. With `granted_lease_id`, the job Grant gave that lease
+  // instead, once; throws store::StoreError (FAILED_PRECONDITION) for a
+  // lease never granted or already taken.
+  v1::LeaseJobResponse Lease(const v1::WorkerIdentity& worker,
+                             const std::string& granted_lease_id = "");
+  // A lease on `job`, already RUNNING (the local pool claimed it), for a
+  // worker this daemon starts itself (mpirun gyrocomp-worker --lease ID):
+  // the worker takes it with Lease(worker, ID). Returns the lease's id.
+  std::string Grant(const store::Job& job, const v1::WorkerIdentity& worker);
+  // Whether the lease is held, and whether its granted job was taken yet.
+  bool Holds(const std::string& lease_id);
+  bool Taken(const std::string& lease_id);
+  // Ends a held lease whose worker will not report again (its process
+  // exited before FinishJob): the job is queued again from its checkpoint,
+  // or FAILED with `failure` when that is non-empty. False if not held.
+  bool EndLease(const std::string& lease_id, const std::string& why,
+                const std::string& failure = "");
   // Each of these renews the lease first and throws store::StoreError
   // (FAILED_PRECONDITION) if it is not held.
   v1::LeaseStatus Heartbeat(const v1::LeaseRef& lease);
@@ -87,6 +104,8 @@ class RemoteJobs {
   // Renews and returns the lease, or throws.
   LeaseInfo& Held(const v1::LeaseRef& lease);
   v1::LeaseStatus Status(const std::string& job_id);
+  // The lease and the worker's response for a job just claimed. Under mutex_.
+  v1::LeaseJobResponse StartLease(const store::Job& job, const v1::WorkerIdentity& worker);
   // Ends a lease whose worker will not report again: the job goes back to
   // the queue (CANCELLED if its cancel was requested). Under mutex_.
   void Requeue(const LeaseInfo& lease, const std::string& why);
@@ -101,6 +120,8 @@ class RemoteJobs {
   std::map<std::string, std::string> notes_;  // job id -> why it is queued again
   // Slurm job id -> (the job its worker last handed back, from where it resumes).
   std::map<std::string, std::pair<std::string, std::string>> handed_back_;
+  // Leases granted to workers this daemon started, until they take them.
+  std::map<std::string, v1::LeaseJobResponse> granted_;
   std::string queue_note_;
   std::map<std::string, std::string> slurm_states_;
   std::function<void(const LeaseInfo&)> on_cancelled_;

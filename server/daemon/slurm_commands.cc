@@ -7,8 +7,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <sstream>
+#include <utility>
 
 extern char** environ;
 
@@ -111,11 +114,18 @@ std::vector<SlurmJob> ParseSqueue(const std::string& text) {
       start = bar + 1;
     }
     if (fields.size() < 2 || fields[0].empty()) continue;
-    fields.resize(4);
-    jobs.push_back({fields[0], fields[1], fields[2], fields[3]});
+    fields.resize(5);
+    SlurmJob job{fields[0], fields[1], fields[2], fields[3]};
+    const std::string marker = "gyrocomp-ranks=";
+    if (const std::size_t at = fields[4].find(marker); at != std::string::npos) {
+      job.ranks = std::max(1, std::atoi(fields[4].c_str() + at + marker.size()));
+    }
+    jobs.push_back(std::move(job));
   }
   return jobs;
 }
+
+std::string RanksComment(int ranks) { return "gyrocomp-ranks=" + std::to_string(ranks); }
 
 bool SlurmJobActive(const std::string& state) {
   return state == "PENDING" || state == "RUNNING" || state == "CONFIGURING" ||

@@ -18,15 +18,20 @@ struct CommandResult {
 // up to timeout_s. stdout and stderr are captured (each up to 1 MiB).
 CommandResult RunCommand(const std::vector<std::string>& argv, double timeout_s = 30);
 
-// One line of `squeue --format=%i|%T|%r|%N`.
+// One line of `squeue --format=%i|%T|%r|%N|%k`.
 struct SlurmJob {
   std::string id;
   std::string state;   // PENDING, RUNNING, COMPLETED, TIMEOUT, NODE_FAIL, PREEMPTED, ...
   std::string reason;  // why it pends (Resources, Priority) or "None"
   std::string nodes;   // where it runs; empty while PENDING
+  // The MPI ranks of its worker: "gyrocomp-ranks=N" in the job's comment
+  // (sbatch --comment), 1 without one.
+  int ranks = 1;
 };
 
-inline constexpr const char* kSqueueFormat = "%i|%T|%r|%N";
+inline constexpr const char* kSqueueFormat = "%i|%T|%r|%N|%k";
+// The sbatch --comment that marks a worker job of `ranks` MPI ranks.
+std::string RanksComment(int ranks);
 std::vector<SlurmJob> ParseSqueue(const std::string& text);
 
 // A job that still holds (or waits for) a node: its worker may yet call.

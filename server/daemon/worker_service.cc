@@ -16,7 +16,7 @@ grpc::ServerUnaryReactor* WorkerServiceImpl::LeaseJob(grpc::CallbackServerContex
     if (request->worker().worker_id().empty()) {
       throw InvalidArgumentError({{"worker.worker_id", "\"\"", "a non-empty id"}});
     }
-    *response = jobs_.Lease(request->worker());
+    *response = jobs_.Lease(request->worker(), request->granted_lease_id());
   });
 }
 

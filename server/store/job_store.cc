@@ -454,6 +454,17 @@ std::optional<Job> JobStore::NextQueued() {
   return ReadJob(*select);
 }
 
+std::optional<Job> JobStore::NextQueued(const std::function<bool(const Job&)>& accept) {
+  std::lock_guard lock(mutex_);
+  auto select = db_->Prepare(SelectJobsWhere(
+      "state = 'QUEUED' AND cancel_requested = 0 ORDER BY priority DESC, sequence"));
+  while (select->Step()) {
+    Job job = ReadJob(*select);
+    if (accept(job)) return job;
+  }
+  return std::nullopt;
+}
+
 std::vector<std::string> JobStore::RecoverAfterCrash() {
   std::lock_guard lock(mutex_);
   Transaction transaction(*db_);

@@ -134,6 +134,9 @@ class JobStore {
   // The job the scheduler should run next: QUEUED, not cancel_requested,
   // highest priority first, then the first submitted (Job::sequence).
   std::optional<Job> NextQueued();
+  // The first queued job in that order that `accept` takes (e.g. a worker
+  // of 2 MPI ranks takes only jobs of 2 ranks), or nullopt.
+  std::optional<Job> NextQueued(const std::function<bool(const Job&)>& accept);
 
   // At daemon start, before any worker: every job left RUNNING by a crash
   // goes back to QUEUED with its checkpoint kept, to resume from it; returns

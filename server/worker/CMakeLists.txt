@@ -8,3 +8,9 @@ gyrocomp_warnings(gyrocomp_worker_lib)
 add_executable(gyrocomp-worker gyrocomp_worker_main.cc)
 target_link_libraries(gyrocomp-worker PRIVATE gyrocomp_worker_lib)
 gyrocomp_warnings(gyrocomp-worker)
+
+# Built with MPI (GYROCOMP_MPI, mpi/), the worker runs a job over several
+# ranks when mpirun or srun starts it as several (docs/cluster.md).
+if(TARGET gyrocomp_mpi)
+  target_link_libraries(gyrocomp-worker PRIVATE gyrocomp_mpi)
+endif()

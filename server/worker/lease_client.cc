@@ -37,9 +37,10 @@ LeaseClient::LeaseClient(std::shared_ptr<grpc::Channel> channel, std::string tok
 
 LeaseClient::~LeaseClient() { EndLease(); }
 
-std::optional<v1::LeaseJobResponse> LeaseClient::Lease() {
+std::optional<v1::LeaseJobResponse> LeaseClient::Lease(const std::string& granted_lease_id) {
   v1::LeaseJobRequest request;
   *request.mutable_worker() = identity_;
+  request.set_granted_lease_id(granted_lease_id);
   v1::LeaseJobResponse response;
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));

@@ -38,8 +38,10 @@ class LeaseClient final : public daemon::RunReporter {
   ~LeaseClient() override;  // EndLease()
 
   // The next job under a new lease (and the heartbeats begin), or nullopt
-  // if none is queued or the daemon cannot be reached now.
-  std::optional<v1::LeaseJobResponse> Lease();
+  // if none is queued or the daemon cannot be reached now. With
+  // `granted_lease_id`: the job the daemon granted this process when it
+  // started it (mpirun gyrocomp-worker --lease ID); FatalError if it did not.
+  std::optional<v1::LeaseJobResponse> Lease(const std::string& granted_lease_id = "");
   // The run is over: report its end (unless the lease was lost) and stop the heartbeats.
   void Finish(v1::FinishJobRequest::Outcome outcome, const v1::JobResult& result,
               const std::string& failure_reason);

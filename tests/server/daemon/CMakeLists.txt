@@ -44,3 +44,25 @@ add_dependencies(test_server_daemon_soak gyrocompd)
 # One label only: gtest_discover_tests splits a list of labels.
 gtest_discover_tests(test_server_daemon_soak DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS soak TIMEOUT 150)
+
+# JobSpec.ranks: validation, the effective spec, leases by ranks (no MPI).
+add_executable(test_server_daemon_ranks ranks_test.cc)
+target_link_libraries(test_server_daemon_ranks PRIVATE
+  gyrocomp_worker_lib GTest::gmock GTest::gtest_main)
+gyrocomp_warnings(test_server_daemon_ranks)
+gtest_discover_tests(test_server_daemon_ranks DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS server TIMEOUT 120)
+
+# Jobs of 2 ranks through real mpirun and gyrocomp-worker: only where the
+# build has MPI (GYROCOMP_MPI found it) and mpirun runs.
+if(TARGET gyrocomp_mpi)
+  add_executable(test_server_daemon_mpi_ranks mpi_ranks_test.cc)
+  target_link_libraries(test_server_daemon_mpi_ranks PRIVATE
+    gyrocomp_daemon GTest::gmock GTest::gtest_main)
+  gyrocomp_warnings(test_server_daemon_mpi_ranks)
+  target_compile_definitions(test_server_daemon_mpi_ranks PRIVATE
+    GYROCOMP_WORKER_PATH="$<TARGET_FILE:gyrocomp-worker>")
+  add_dependencies(test_server_daemon_mpi_ranks gyrocomp-worker)
+  gtest_discover_tests(test_server_daemon_mpi_ranks DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "server" TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
