@@ -5,8 +5,12 @@
 # --cpus-per-task, --partition, --account, --time and --output, which
 # override the defaults below, and passing the worker's flags as arguments:
 #   --daemon HOST:PORT --cpus N [--slurm-worker-args ...]
-# It can also be submitted by hand to add a worker to a daemon:
+# For jobs with ranks N > 1 it submits --ntasks=N and sets GYROCOMP_LAUNCH
+# (srun --mpi=pmix, --slurm-srun-args), which starts the worker as N MPI
+# ranks. It can also be submitted by hand to add a worker to a daemon:
 #   sbatch deploy/slurm/gyrocomp-worker.sbatch --daemon head-node:50052
+#   sbatch --ntasks=2 --export=ALL,GYROCOMP_LAUNCH="srun --mpi=pmix" \
+#       deploy/slurm/gyrocomp-worker.sbatch --daemon head-node:50052   # jobs of 2 ranks
 #
 #SBATCH --job-name=gyrocomp-worker
 #SBATCH --ntasks=1
@@ -20,5 +24,6 @@ set -euo pipefail
 
 worker=${GYROCOMP_WORKER:-gyrocomp-worker}
 echo "gyrocomp-worker on $(hostname) in Slurm job ${SLURM_JOB_ID:-?} with ${SLURM_CPUS_PER_TASK:-?} CPUs"
-# exec: the worker itself gets Slurm's signals.
-exec "$worker" "$@"
+# exec: the worker itself (or srun, which passes them on to every rank) gets Slurm's signals.
+# shellcheck disable=SC2086  # GYROCOMP_LAUNCH is a command and its flags
+exec ${GYROCOMP_LAUNCH:-} "$worker" "$@"

@@ -168,6 +168,10 @@ int main(int argc, char** argv) {
   app.add_option("--slurm-worker-args", slurm.worker_args,
                  "More flags for every worker, e.g. \"--tls-ca /etc/gyrocomp/ca.pem "
                  "--token-file /etc/gyrocomp/worker-token\"");
+  app.add_option("--slurm-srun-args", slurm.srun_args,
+                 "srun's flags for a worker job of a job with ranks > 1: the job runs as "
+                 "srun SRUN_ARGS gyrocomp-worker ... in an allocation of RANKS tasks")
+      ->capture_default_str();
   app.add_option("--slurm-poll-s", slurm.poll_interval_s, "Wall seconds between squeue calls")
       ->check(CLI::Range(0.1, 600.0))
       ->capture_default_str();

@@ -3,7 +3,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <map>
 #include <utility>
+
+#include "gyrocomp/v1/spec.pb.h"
 
 namespace gyrocomp::server::daemon {
 
@@ -76,14 +79,30 @@ void SlurmLauncher::Poll() {
   const std::vector<SlurmJob> jobs = ParseSqueue(listed.out);
 
   // The queue first, then the leases: a job leased in between is then
-  // counted once (as leased), never as neither.
-  const std::int64_t queued = store_.CountJobs(store::JobState::kQueued);
+  // counted once (as leased), never as neither. Queued jobs by their MPI
+  // ranks: a worker job runs jobs of its own ranks only.
+  std::map<int, std::int64_t> queued_by_ranks;
+  store_.NextQueued([&queued_by_ranks](const store::Job& job) {
+    v1::JobSpec spec;
+    spec.ParseFromString(job.spec);
+    ++queued_by_ranks[std::max(1, spec.has_ranks() ? spec.ranks() : 1)];
+    return false;  // visit them all
+  });
+  std::int64_t queued = 0;
+  for (const auto& [ranks, count] : queued_by_ranks) queued += count;
   const std::vector<LeaseInfo> leases = remote_.Leases();
   std::set<std::string> leased_by;
   for (const LeaseInfo& lease : leases) {
     if (!lease.worker.slurm_job_id().empty()) leased_by.insert(lease.worker.slurm_job_id());
   }
 
+  // The active worker jobs, by their ranks.
+  struct Workers {
+    std::vector<std::string> pending;
+    std::vector<std::string> running;
+    std::int64_t leased = 0;
+  };
+  std::map<int, Workers> by_ranks;
   std::vector<std::string> pending;
   std::vector<std::string> running;
   std::map<std::string, std::string> states;
@@ -91,13 +110,17 @@ void SlurmLauncher::Poll() {
   for (const SlurmJob& job : jobs) {
     if (SlurmJobActive(job.state)) {
       states[job.id] = job.state + (job.nodes.empty() ? "" : " on " + job.nodes);
+      Workers& workers = by_ranks[job.ranks];
+      if (leased_by.count(job.id)) ++workers.leased;
       if (job.state == "PENDING") {
         pending.push_back(job.id);
+        workers.pending.push_back(job.id);
         if (pending_note.empty()) {
           pending_note = "Slurm job " + job.id + " PENDING (" + job.reason + ")";
         }
       } else {
         running.push_back(job.id);
+        workers.running.push_back(job.id);
       }
       continue;
     }
@@ -132,11 +155,39 @@ void SlurmLauncher::Poll() {
   }
 
   const int active = static_cast<int>(pending.size() + running.size());
-  const int wanted = static_cast<int>(std::min<std::int64_t>(
-      options_.max_workers, queued + static_cast<std::int64_t>(leased_by.size())));
+  int budget = options_.max_workers - active;  // worker jobs that may still be submitted
+  for (const auto& [ranks, count] : queued_by_ranks) by_ranks[ranks];
+  const SteadyClock::time_point now = SteadyClock::now();
+  for (auto& [ranks, workers] : by_ranks) {
+    const auto found = queued_by_ranks.find(ranks);
+    const std::int64_t waiting = found == queued_by_ranks.end() ? 0 : found->second;
+    if (waiting > 0) {
+      for (const std::string& id : workers.running) idle_since_.erase(id);
+      const int have = static_cast<int>(workers.pending.size() + workers.running.size());
+      const int wanted =
+          static_cast<int>(std::min<std::int64_t>(options_.max_workers, waiting + workers.leased));
+      const int missing = std::min(wanted - have, budget);
+      if (missing > 0) {
+        Submit(missing, ranks);
+        budget -= missing;
+      }
+      continue;
+    }
+    // No job of these ranks waits: workers still waiting for a node are not
+    // needed, and running ones without a job are cancelled once idle a while.
+    for (const std::string& id : workers.pending) Cancel(id, "the queue is empty");
+    for (const std::string& id : workers.running) {
+      if (leased_by.count(id)) {
+        idle_since_.erase(id);
+        continue;
+      }
+      const auto [at, inserted] = idle_since_.emplace(id, now);
+      if (std::chrono::duration<double>(now - at->second).count() >= options_.idle_grace_s) {
+        Cancel(id, "the queue is empty and it is idle");
+      }
+    }
+  }
   if (queued > 0) {
-    idle_since_.clear();
-    if (active < wanted) Submit(wanted - active);
     remote_.SetQueueNote(pending_note.empty()
                              ? "waiting for a worker (" + std::to_string(running.size()) +
                                    " Slurm worker(s) running, at most " +
@@ -145,33 +196,25 @@ void SlurmLauncher::Poll() {
     return;
   }
   remote_.SetQueueNote("");
-  // The queue has drained: workers still waiting for a node are not needed,
-  // and running ones without a job are cancelled once idle a while.
-  for (const std::string& id : pending) Cancel(id, "the queue is empty");
-  const SteadyClock::time_point now = SteadyClock::now();
-  for (const std::string& id : running) {
-    if (leased_by.count(id)) {
-      idle_since_.erase(id);
-      continue;
-    }
-    const auto [at, inserted] = idle_since_.emplace(id, now);
-    if (std::chrono::duration<double>(now - at->second).count() >= options_.idle_grace_s) {
-      Cancel(id, "the queue is empty and it is idle");
-    }
-  }
 }
 
-void SlurmLauncher::Submit(int count) {
+void SlurmLauncher::Submit(int count, int ranks) {
   for (int i = 0; i < count; ++i) {
     std::vector<std::string> argv = {
         "sbatch",
         "--parsable",
         "--job-name=" + options_.job_name,
-        "--ntasks=1",
+        "--ntasks=" + std::to_string(ranks),
         "--cpus-per-task=" + std::to_string(options_.cpus_per_worker),
         "--output=" + options_.output_dir + "/%x-%j.out",
     };
+    // A worker of several ranks: srun starts them as one MPI job in the
+    // allocation (the script's GYROCOMP_LAUNCH), and the comment says how
+    // many, for the next squeue.
+    const std::string launch = ranks > 1 ? "srun " + options_.srun_args + " " : "";
+    if (ranks > 1) argv.push_back("--comment=" + RanksComment(ranks));
     std::string exports = "--export=ALL,GYROCOMP_DAEMON=" + options_.daemon_address;
+    if (ranks > 1) exports += ",GYROCOMP_LAUNCH=srun " + options_.srun_args;
     if (!options_.partition.empty()) argv.push_back("--partition=" + options_.partition);
     if (!options_.account.empty()) argv.push_back("--account=" + options_.account);
     if (!options_.time_limit.empty()) argv.push_back("--time=" + options_.time_limit);
@@ -181,7 +224,7 @@ void SlurmLauncher::Submit(int count) {
         (options_.worker_args.empty() ? "" : " " + options_.worker_args);
     if (options_.script.empty()) {
       argv.push_back(exports);
-      argv.push_back("--wrap=exec " + worker_command);
+      argv.push_back("--wrap=exec " + launch + worker_command);
     } else {
       // The script execs "$GYROCOMP_WORKER" "$@" (deploy/slurm/gyrocomp-worker.sbatch).
       argv.push_back(exports + ",GYROCOMP_WORKER=" + options_.worker_path);
@@ -210,7 +253,8 @@ void SlurmLauncher::Submit(int count) {
                     FirstLine(submitted.err), command);
       return;
     }
-    spdlog::info("slurm: submitted worker job {} ({} CPUs{}{})", FirstLine(submitted.out),
+    spdlog::info("slurm: submitted worker job {} ({}{} CPUs{}{})", FirstLine(submitted.out),
+                 ranks > 1 ? std::to_string(ranks) + " MPI ranks of " : "",
                  options_.cpus_per_worker,
                  options_.partition.empty() ? "" : ", partition " + options_.partition,
                  options_.time_limit.empty() ? "" : ", time " + options_.time_limit);

@@ -1,6 +1,7 @@
 // SlurmLauncher: gyrocompd --slurm. While jobs are queued it keeps up to
 // max_workers gyrocomp-worker jobs in Slurm (sbatch), one worker per Slurm
-// job; it cancels them (scancel) when the queue drains and they sit idle,
+// job; for jobs with ranks N > 1 (JobSpec.ranks), worker jobs of N tasks
+// that start the worker with `srun -n N` and run only such jobs; it cancels them (scancel) when the queue drains and they sit idle,
 // and the one running a job whose cancel was requested. It finds its own
 // Slurm jobs by their name (squeue --name), so after a restart it takes
 // back the workers it submitted before instead of submitting more. Slurm's
@@ -39,6 +40,8 @@ struct SlurmOptions {
   std::string script;          // a batch script to submit; empty: sbatch --wrap
   std::string daemon_address;  // host:port of the worker port, as the nodes reach it
   std::string worker_args;     // more flags for every worker (e.g. "--tls-ca /etc/gyrocomp/ca.pem")
+  // srun's flags for a worker of several ranks (srun SRUN_ARGS gyrocomp-worker ...).
+  std::string srun_args = "--mpi=pmix";
   std::string output_dir;      // the workers' Slurm output files
   double poll_interval_s = 2;  // squeue every this often
   double idle_grace_s = 10;    // an idle worker is cancelled this long after the queue drained
@@ -59,7 +62,7 @@ class SlurmLauncher {
  private:
   void Loop();
   void Poll();
-  void Submit(int count);
+  void Submit(int count, int ranks);
   void Cancel(const std::string& slurm_job_id, const std::string& why);
 
   store::JobStore& store_;

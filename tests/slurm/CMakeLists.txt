@@ -14,3 +14,7 @@ add_dependencies(test_slurm gyrocompd gyrocomp-worker gyrocomp)
 target_link_libraries(test_slurm PRIVATE GTest::gtest_main)
 gtest_discover_tests(test_slurm DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS slurm TIMEOUT 300 RESOURCE_LOCK slurm_cluster)
+if(TARGET gyrocomp_mpi)
+  # The worker runs jobs of several ranks: the test of a 2-rank job runs.
+  target_compile_definitions(test_slurm PRIVATE GYROCOMP_HAVE_MPI=1)
+endif()

@@ -435,5 +435,31 @@ TEST_F(SlurmTest, CancelJobStopsTheSlurmJob) {
   EXPECT_THAT(Logs(), ::testing::HasSubstr("cancelled worker job " + slurm_job));
 }
 
+// A job with ranks 2: gyrocompd submits a worker job of 2 tasks that starts
+// the worker with srun (2 MPI ranks), which alone takes it; the curve is
+// the local pool's for the same spec on one rank, and the worker job is
+// cancelled once the queue drains. Needs the build's MPI (and Slurm's pmix).
+TEST_F(SlurmTest, AJobOfTwoRanksRunsOnAWorkerJobOfTwoTasksThroughSrun) {
+#ifndef GYROCOMP_HAVE_MPI
+  GTEST_SKIP() << "built without MPI: gyrocomp-worker runs one rank only";
+#endif
+  StartSlurmDaemon();
+  const v1::JobSpec one = Base(0.03);
+  v1::JobSpec two = one;
+  two.set_ranks(2);
+  const std::string id = Submit(two).id();
+  const v1::Job done = WaitFor(id, Finished, 200);
+  ASSERT_EQ(done.state(), v1::Job::SUCCEEDED) << done.failure_reason() << "\n" << Logs();
+  ExpectLocalPoolBits({id}, {one});
+  const std::string logs = Logs();
+  EXPECT_THAT(logs, ::testing::HasSubstr("2 MPI ranks of 1 CPUs"));
+  EXPECT_THAT(logs, ::testing::ContainsRegex("job " + id +
+                                             ": leased to worker .* \\(Slurm job [0-9]+\\)"));
+  bool two_tasks = false;
+  for (const auto& [slurm_id, job] : SlurmJobs()) two_tasks = two_tasks || job.ranks == 2;
+  EXPECT_TRUE(two_tasks) << logs;
+  EXPECT_TRUE(WaitUntil([&] { return ActiveSlurmJobs() == 0; }, 30)) << Logs();
+}
+
 }  // namespace
 }  // namespace gyrocomp::server::daemon::testing
