@@ -58,6 +58,18 @@ def test_invalid_spec_names_the_fields(client):
     assert error.exit_code == 5
 
 
+def test_ranks_are_checked_and_stated(client):
+    limit = client.server_info().max_ranks_per_job
+    assert limit >= 1
+    with pytest.raises(gyrocomp.InvalidSpec) as info:
+        client.submit(TINY, ranks=0)
+    assert "ranks" in info.value.fields and f"1 to {limit}" in info.value.message
+    with pytest.raises(gyrocomp.Refused, match=r"ranks: .*max-ranks-per-job"):
+        client.submit(TINY, ranks=limit + 1)
+    job = client.submit(TINY)
+    assert job.ranks == 1 and job.effective_spec.ranks == 1
+
+
 def test_not_found(client):
     with pytest.raises(gyrocomp.NotFound):
         client.get("no-such-job")
