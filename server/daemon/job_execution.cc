@@ -94,8 +94,8 @@ class Run {
   bool CheckpointDue() {
     in_stage_four_ = true;
     if (ranks_) {
-      const bool due = ranks_->rank() == 0 &&
-                       SecondsSince(last_checkpoint_) >= options_.checkpoint_interval_s;
+      const bool due =
+          ranks_->rank() == 0 && SecondsSince(last_checkpoint_) >= options_.checkpoint_interval_s;
       const Agreement agreed = Agree(due);
       if (agreed.stop) return !checkpointed_for_stop_;
       return agreed.decision;
@@ -116,7 +116,8 @@ class Run {
                            static_cast<char>(decision ? 1 : 0)};
     const std::vector<std::string> all = ranks_->AllGather(mine);
     Agreement agreed;
-    for (const std::string& theirs : all) agreed.stop = agreed.stop || (!theirs.empty() && theirs[0]);
+    for (const std::string& theirs : all)
+      agreed.stop = agreed.stop || (!theirs.empty() && theirs[0]);
     agreed.decision = all.size() > 0 && all[0].size() > 1 && all[0][1];
     agreed_stop_ = agreed.stop;
     return agreed;
@@ -188,9 +189,9 @@ ExecutionOutcome ExecuteJob(const v1::JobSpec& spec, const std::string* checkpoi
       throw std::runtime_error("a free scene runs on one rank (its spec's ranks must be 1)");
     }
     Run run(out, options, stopping, 0);
-    const core::FreeSceneResult free =
-        core::RunFreeScene(FromProto(spec.free_scene()), [&run] { return run.Cancelled(); },
-                           [&out](const core::Snapshot& snapshot) { out.Snapshot(snapshot); });
+    const core::FreeSceneResult free = core::RunFreeScene(
+        FromProto(spec.free_scene()), [&run] { return run.Cancelled(); },
+        [&out](const core::Snapshot& snapshot) { out.Snapshot(snapshot); });
     *outcome.result.mutable_free_scene() = ToProto(free);
     if (free.failure) outcome.failure = free.failure->message;
     outcome.stopped = run.stopped();

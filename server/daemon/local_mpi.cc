@@ -51,10 +51,14 @@ std::string Describe(int status) {
 }  // namespace
 
 std::vector<std::string> DefaultMpirunArgs() {
-  std::vector<std::string> args = {"--oversubscribe", "--bind-to",
-                                   "none",            "--mca",
-                                   "btl",             "self,vader",
-                                   "--mca",           "btl_vader_single_copy_mechanism",
+  std::vector<std::string> args = {"--oversubscribe",
+                                   "--bind-to",
+                                   "none",
+                                   "--mca",
+                                   "btl",
+                                   "self,vader",
+                                   "--mca",
+                                   "btl_vader_single_copy_mechanism",
                                    "none"};
   if (geteuid() == 0) args.push_back("--allow-run-as-root");
   return args;
@@ -66,9 +70,9 @@ std::string DefaultWorkerPath() {
   if (!error) {
     // Installed side by side; in the build tree gyrocompd is in server/daemon/
     // and the tests in tests/...: look in server/worker/ from the build root.
-    std::vector<std::filesystem::path> candidates = {self.parent_path() / "gyrocomp-worker",
-                                                     self.parent_path().parent_path() / "worker" /
-                                                         "gyrocomp-worker"};
+    std::vector<std::filesystem::path> candidates = {
+        self.parent_path() / "gyrocomp-worker",
+        self.parent_path().parent_path() / "worker" / "gyrocomp-worker"};
     for (std::filesystem::path dir = self.parent_path(); !dir.empty() && dir != dir.root_path();
          dir = dir.parent_path()) {
       candidates.push_back(dir / "server" / "worker" / "gyrocomp-worker");
@@ -92,9 +96,9 @@ std::vector<std::string> LocalMpiLauncher::Command(int ranks, int threads,
   const std::vector<std::string> extra =
       options_.mpirun_args.empty() ? DefaultMpirunArgs() : Words(options_.mpirun_args);
   argv.insert(argv.end(), extra.begin(), extra.end());
-  for (const std::string& arg : {options_.worker_path, std::string("--daemon"), options_.socket,
-                                 std::string("--lease"), lease_id, std::string("--cpus"),
-                                 std::to_string(threads)}) {
+  for (const std::string& arg :
+       {options_.worker_path, std::string("--daemon"), options_.socket, std::string("--lease"),
+        lease_id, std::string("--cpus"), std::to_string(threads)}) {
     argv.push_back(arg);
   }
   return argv;
@@ -191,8 +195,9 @@ void LocalMpiLauncher::Run(const store::Job& job, int ranks, int threads,
     return;
   }
   if (!remote_.Taken(lease_id)) {
-    remote_.EndLease(lease_id, "", why + " before its rank 0 took the job" +
-                                       (last.empty() ? "" : ": " + last) + " (" + log + ")");
+    remote_.EndLease(lease_id, "",
+                     why + " before its rank 0 took the job" + (last.empty() ? "" : ": " + last) +
+                         " (" + log + ")");
     return;
   }
   int failures = 0;

@@ -115,9 +115,9 @@ class RemoteJobs {
   EventHub& hub_;
   RemoteJobsOptions options_;
   std::mutex mutex_;  // guards everything below; held across a report's store write
-  std::map<std::string, LeaseInfo> leases_;   // by lease id
+  std::map<std::string, LeaseInfo> leases_;          // by lease id
   std::map<std::string, ProgressTracker> trackers_;  // by job id, each leased gyratory job
-  std::map<std::string, std::string> notes_;  // job id -> why it is queued again
+  std::map<std::string, std::string> notes_;         // job id -> why it is queued again
   // Slurm job id -> (the job its worker last handed back, from where it resumes).
   std::map<std::string, std::pair<std::string, std::string>> handed_back_;
   // Leases granted to workers this daemon started, until they take them.

@@ -77,20 +77,19 @@ std::optional<core::Violation> RanksViolation(const v1::JobSpec& spec, const Spe
                            "1 for a free scene (only a gyratory scene runs over MPI ranks)"};
   }
   if (ranks < 1) {
-    return core::Violation{"ranks", std::to_string(ranks),
-                           "1 to " + std::to_string(limits.max_ranks_per_job) +
-                               " (this server's max-ranks-per-job)"};
+    return core::Violation{
+        "ranks", std::to_string(ranks),
+        "1 to " + std::to_string(limits.max_ranks_per_job) + " (this server's max-ranks-per-job)"};
   }
   return std::nullopt;
 }
 
 void CheckRanksLimit(const v1::JobSpec& spec, const SpecLimits& limits) {
   if (JobRanks(spec) > limits.max_ranks_per_job) {
-    throw LimitError("ranks: " + std::to_string(JobRanks(spec)) +
-                     " MPI ranks exceed this server's limit of " +
-                     std::to_string(limits.max_ranks_per_job) +
-                     " per job (max-ranks-per-job; allowed: 1 to " +
-                     std::to_string(limits.max_ranks_per_job) + ")");
+    throw LimitError(
+        "ranks: " + std::to_string(JobRanks(spec)) + " MPI ranks exceed this server's limit of " +
+        std::to_string(limits.max_ranks_per_job) + " per job (max-ranks-per-job; allowed: 1 to " +
+        std::to_string(limits.max_ranks_per_job) + ")");
   }
 }
 

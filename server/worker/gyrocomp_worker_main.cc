@@ -90,7 +90,8 @@ int FollowRankZero(gyrocomp::core::Communicator& ranks) {
     v1::LeaseJobResponse lease;
     if (!lease.ParseFromString(order.substr(1))) ranks.Abort("rank 0 sent an unreadable job");
     daemon::ExecutionOptions options;
-    if (lease.checkpoint_interval_s() > 0) options.checkpoint_interval_s = lease.checkpoint_interval_s();
+    if (lease.checkpoint_interval_s() > 0)
+      options.checkpoint_interval_s = lease.checkpoint_interval_s();
     options.communicator = &ranks;
     daemon::NullReporter silent;
     try {
@@ -265,17 +266,17 @@ int main(int argc, char** argv) {
         lease->SerializeToString(&job);
         order(kRunJob, job);
         try {
-          outcome = daemon::ExecuteJob(
-              lease->spec(), lease->checkpoint().empty() ? nullptr : &lease->checkpoint(),
-              lease->first_sample_index(), client, options, g_stopping);
+          outcome = daemon::ExecuteJob(lease->spec(),
+                                       lease->checkpoint().empty() ? nullptr : &lease->checkpoint(),
+                                       lease->first_sample_index(), client, options, g_stopping);
         } catch (const std::exception& e) {
           // The other ranks wait in the run's next exchange: end them all.
           ranks->Abort("rank 0: job " + lease->job_id() + ": " + e.what());
         }
       } else {
-        outcome = daemon::ExecuteJob(
-            lease->spec(), lease->checkpoint().empty() ? nullptr : &lease->checkpoint(),
-            lease->first_sample_index(), client, options, g_stopping);
+        outcome = daemon::ExecuteJob(lease->spec(),
+                                     lease->checkpoint().empty() ? nullptr : &lease->checkpoint(),
+                                     lease->first_sample_index(), client, options, g_stopping);
       }
       if (client.lease_lost()) {
         spdlog::warn("job {}: dropped (the lease was lost)", lease->job_id());

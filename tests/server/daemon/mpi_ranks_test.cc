@@ -115,7 +115,9 @@ class MpiRanksTest : public DaemonTest {
     return out;
   }
 
-  std::string MpiLog(const std::string& job_id) { return ReadText(dir_ / "mpi" / (job_id + ".log")); }
+  std::string MpiLog(const std::string& job_id) {
+    return ReadText(dir_ / "mpi" / (job_id + ".log"));
+  }
 
   static v1::JobSpec TwoRanks(v1::JobSpec spec) {
     spec.set_ranks(2);
@@ -141,7 +143,8 @@ TEST_F(MpiRanksTest, TwoRanksThroughMpirunGiveTheBitsOfOne) {
 TEST_F(MpiRanksTest, ACancelStopsEveryRank) {
   StartDaemon();
   const std::string id = Submit(TwoRanks(TinySpec(5, 0.002))).id();
-  WaitFor(id, [](const v1::Job& j) { return j.progress().samples() > 3; }, 60);
+  WaitFor(
+      id, [](const v1::Job& j) { return j.progress().samples() > 3; }, 60);
   EXPECT_EQ(WorkerRanks(dir_).size(), 2u);
   v1::CancelJobRequest request;
   request.set_job_id(id);
@@ -163,7 +166,8 @@ TEST_F(MpiRanksTest, KillNineOfOneRankResumesFromTheCheckpoint) {
 
   const std::string id = Submit(TwoRanks(spec)).id();
   // A checkpoint exists once samples are stored after the first 0.2 s of stage IV.
-  WaitFor(id, [](const v1::Job& j) { return j.progress().samples() > 15; }, 90);
+  WaitFor(
+      id, [](const v1::Job& j) { return j.progress().samples() > 15; }, 90);
   std::map<int, pid_t> ranks = WorkerRanks(dir_);
   ASSERT_EQ(ranks.size(), 2u) << MpiLog(id);
   const pid_t victim = ranks.at(1);
@@ -197,7 +201,8 @@ TEST_F(MpiRanksTest, AShutdownHandsTheJobBackToResume) {
   ASSERT_EQ(WaitFor(one, Finished, 90).state(), v1::Job::SUCCEEDED);
   const std::vector<std::string> reference = Curve(one);
   const std::string id = Submit(TwoRanks(spec)).id();
-  WaitFor(id, [](const v1::Job& j) { return j.progress().samples() > 10; }, 90);
+  WaitFor(
+      id, [](const v1::Job& j) { return j.progress().samples() > 10; }, 90);
   StopDaemon();
   EXPECT_TRUE(NoneLeft(dir_, 10));
   StartDaemon();

@@ -50,7 +50,8 @@ TEST_F(RanksTest, RanksOutsideOneToTheServersMaximumAreRefusedNamingTheFieldAndT
   spec.set_ranks(4);
   Submit(spec, "", &status);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
-  EXPECT_THAT(status.error_message(), HasSubstr("ranks: 4 MPI ranks exceed this server's limit of 3"));
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("ranks: 4 MPI ranks exceed this server's limit of 3"));
   EXPECT_THAT(status.error_message(), HasSubstr("max-ranks-per-job; allowed: 1 to 3"));
 
   // A bad rank count is listed with the scene's own violations.
@@ -201,8 +202,9 @@ TEST_F(RanksTest, WithoutMpirunAMultiRankJobFailsSayingWhy) {
 
 // A Slurm worker job's ranks come back from squeue in its comment.
 TEST(SqueueRanksTest, AWorkerJobsRanksAreReadFromItsComment) {
-  const std::vector<SlurmJob> jobs = ParseSqueue("12|RUNNING|None|vm|" + RanksComment(2) +
-                                                 "\n13|PENDING|Resources||(null)\n14|RUNNING|None|vm\n");
+  const std::vector<SlurmJob> jobs =
+      ParseSqueue("12|RUNNING|None|vm|" + RanksComment(2) +
+                  "\n13|PENDING|Resources||(null)\n14|RUNNING|None|vm\n");
   ASSERT_EQ(jobs.size(), 3u);
   EXPECT_EQ(jobs[0].ranks, 2);
   EXPECT_EQ(jobs[0].nodes, "vm");
