@@ -107,7 +107,7 @@ std::vector<std::string> LocalMpiLauncher::Command(int ranks, int threads,
 void LocalMpiLauncher::Run(const store::Job& job, int ranks, int threads,
                            const std::atomic<bool>& stopping) {
   v1::WorkerIdentity identity;
-  identity.set_worker_id("gyrocompd's local pool (mpirun -np " + std::to_string(ranks) + ")");
+  identity.set_worker_id(std::string(kOwnWorker) + " (mpirun -np " + std::to_string(ranks) + ")");
   char host[256] = {};
   gethostname(host, sizeof host - 1);
   identity.set_host(host);

@@ -25,6 +25,8 @@ std::string Describe(const v1::WorkerIdentity& worker) {
 
 }  // namespace
 
+const char* const kOwnWorker = "gyrocompd's local pool";
+
 RemoteJobs::RemoteJobs(store::JobStore& store, EventHub& hub, RemoteJobsOptions options)
     : store_(store), hub_(hub), options_(options) {}
 
@@ -59,7 +61,10 @@ v1::LeaseJobResponse RemoteJobs::Lease(const v1::WorkerIdentity& worker,
     v1::LeaseJobResponse response = std::move(granted->second);
     granted_.erase(granted);
     LeaseInfo& lease = leases_.at(granted_lease_id);
+    // Where it runs, as Grant said, and which process is its rank 0.
+    const std::string where = lease.worker.worker_id();
     lease.worker = worker;
+    lease.worker.set_worker_id(where + ", rank 0 " + worker.worker_id());
     lease.deadline = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
                                               std::chrono::duration<double>(options_.lease_ttl_s));
     spdlog::info("job {}: taken by {} (lease {})", lease.job_id, Describe(worker),
@@ -343,7 +348,9 @@ std::string RemoteJobs::Placement(const store::Job& job) {
   if (job.state == store::JobState::kRunning) {
     for (const auto& [id, lease] : leases_) {
       if (lease.job_id != job.id) continue;
-      std::string text = "worker " + lease.worker.worker_id();
+      // A worker this daemon started itself names itself ("gyrocompd's local pool (mpirun ...").
+      const bool own = lease.worker.worker_id().rfind(kOwnWorker, 0) == 0;
+      std::string text = (own ? "" : "worker ") + lease.worker.worker_id();
       const std::string& slurm = lease.worker.slurm_job_id();
       if (!slurm.empty()) {
         const auto state = slurm_states_.find(slurm);

@@ -35,6 +35,9 @@ struct RemoteJobsOptions {
   double reap_interval_s = 0.25;       // how often leases are checked for expiry and cancels
 };
 
+// How a worker that gyrocompd starts itself (local_mpi.h) names itself.
+extern const char* const kOwnWorker;
+
 struct LeaseInfo {
   std::string lease_id;
   std::string job_id;

@@ -143,8 +143,11 @@ TEST_F(MpiRanksTest, TwoRanksThroughMpirunGiveTheBitsOfOne) {
 TEST_F(MpiRanksTest, ACancelStopsEveryRank) {
   StartDaemon();
   const std::string id = Submit(TwoRanks(TinySpec(5, 0.002))).id();
-  WaitFor(
+  const v1::Job running = WaitFor(
       id, [](const v1::Job& j) { return j.progress().samples() > 3; }, 60);
+  EXPECT_THAT(
+      running.placement(),
+      ::testing::MatchesRegex("gyrocompd's local pool \\(mpirun -np 2\\), rank 0 .*:[0-9]+"));
   EXPECT_EQ(WorkerRanks(dir_).size(), 2u);
   v1::CancelJobRequest request;
   request.set_job_id(id);
