@@ -73,7 +73,10 @@ MpiCommunicator::MpiCommunicator() {
 MpiCommunicator::~MpiCommunicator() {
   int finalized = 0;
   MPI_Finalized(&finalized);
-  if (!finalized && comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
+  if (finalized) return;
+  // Every send is received by the end of a job (the ranks end together).
+  for (PendingSend& send : pending_) MPI_Wait(&send.request, MPI_STATUS_IGNORE);
+  if (comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
 }
 
 // MPI counts are ints: a message of 2 GiB or more ends the job rather than
@@ -97,12 +100,16 @@ void MpiCommunicator::CheckRank(int q, const char* what) {
 // rank (matched probe: its size, then the message itself).
 std::vector<std::string> MpiCommunicator::Exchange(
     const std::vector<std::pair<int, std::string>>& to, const std::vector<int>& from) {
-  std::vector<MPI_Request> sends(to.size(), MPI_REQUEST_NULL);
-  for (std::size_t i = 0; i < to.size(); ++i) {
-    const auto& [dst, bytes] = to[i];
+  // The sends are left pending with their own copy of the bytes: a caller
+  // may send, work, then receive, and a large message waits for its
+  // receiver (two ranks that both sent first would wait for each other).
+  ReapSends();
+  for (const auto& [dst, bytes] : to) {
     CheckRank(dst, "Exchange");
-    MPI_Isend(bytes.data(), CheckedCount(bytes.size(), "Exchange"), MPI_BYTE, dst, kExchangeTag,
-              comm_, &sends[i]);
+    PendingSend& send = pending_.emplace_back();
+    send.bytes = bytes;
+    MPI_Isend(send.bytes.data(), CheckedCount(send.bytes.size(), "Exchange"), MPI_BYTE, dst,
+              kExchangeTag, comm_, &send.request);
   }
   std::vector<std::string> received;
   received.reserve(from.size());
@@ -117,8 +124,16 @@ std::vector<std::string> MpiCommunicator::Exchange(
     MPI_Mrecv(bytes.data(), count, MPI_BYTE, &message, MPI_STATUS_IGNORE);
     received.push_back(std::move(bytes));
   }
-  MPI_Waitall(static_cast<int>(sends.size()), sends.data(), MPI_STATUSES_IGNORE);
+  ReapSends();
   return received;
+}
+
+void MpiCommunicator::ReapSends() {
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    int done = 0;
+    MPI_Test(&it->request, &done, MPI_STATUS_IGNORE);
+    it = done ? pending_.erase(it) : std::next(it);
+  }
 }
 
 namespace {

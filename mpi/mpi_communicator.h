@@ -6,6 +6,7 @@
 
 #include <mpi.h>
 
+#include <list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -64,6 +65,14 @@ class MpiCommunicator final : public core::Communicator {
   int CheckedCount(std::size_t bytes, const char* what);
   void CheckRank(int q, const char* what);
 
+  // Drops the sends that have completed.
+  void ReapSends();
+
+  struct PendingSend {
+    std::string bytes;
+    MPI_Request request = MPI_REQUEST_NULL;
+  };
+  std::list<PendingSend> pending_;  // sends not known to be complete, oldest first
   MPI_Comm comm_ = MPI_COMM_NULL;
   int rank_ = 0;
   int size_ = 1;

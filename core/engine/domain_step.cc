@@ -3,6 +3,7 @@
 // together when one of them must, and the force pass's sums over the whole
 // scene (the walls' loads, the largest overlap, the sliding contacts) are
 // added rank after rank, in one rank's order.
+#include <algorithm>
 #include <cstring>
 #include <optional>
 
@@ -107,22 +108,28 @@ bool Simulation::AnyRank(bool mine) const {
   return false;
 }
 
-void Simulation::ExchangeGhosts() {
+void Simulation::SendGhosts() {
   DomainState& d = *domain_;
   const Stopwatch watch(d.ghost_seconds);
   std::vector<std::pair<int, std::string>> to;
-  std::vector<int> from;
   if (d.below >= 0) {
     to.emplace_back(d.below, std::string());
     PackGhosts(particles_, d.owned_begin, d.first_layer_end, to.back().second);
-    from.push_back(d.below);
   }
   if (d.above >= 0) {
     to.emplace_back(d.above, std::string());
     PackGhosts(particles_, d.last_layer_begin, d.owned_end, to.back().second);
-    from.push_back(d.above);
   }
-  const std::vector<std::string> got = d.comm.Exchange(to, from);
+  d.comm.Exchange(to, {});
+}
+
+void Simulation::ReceiveGhosts() {
+  DomainState& d = *domain_;
+  const Stopwatch watch(d.ghost_seconds);
+  std::vector<int> from;
+  if (d.below >= 0) from.push_back(d.below);
+  if (d.above >= 0) from.push_back(d.above);
+  const std::vector<std::string> got = d.comm.Exchange({}, from);
   std::size_t k = 0;
   if (d.below >= 0) UnpackGhosts(got[k++], particles_, 0, d.owned_begin);
   if (d.above >= 0) UnpackGhosts(got[k++], particles_, d.owned_end, particles_.size());
@@ -131,8 +138,16 @@ void Simulation::ExchangeGhosts() {
 void Simulation::StepSplit() {
   DomainState& d = *domain_;
   const double dt = config_.time_step;
-  const bool moved = KickAndDrift(d.owned_begin, d.owned_end);
-  ExchangeGhosts();
+  // The border layers first, sent while the inner ones move: the
+  // neighbours wait only for the borders (each particle moves alone, so
+  // the order changes no bits).
+  const std::size_t inner_begin = std::min(d.first_layer_end, d.last_layer_begin);
+  const std::size_t inner_end = std::max(inner_begin, d.last_layer_begin);
+  bool moved = KickAndDrift(d.owned_begin, inner_begin);
+  moved = KickAndDrift(inner_end, d.owned_end) || moved;
+  SendGhosts();
+  moved = KickAndDrift(inner_begin, inner_end) || moved;
+  ReceiveGhosts();
   const bool rebuild = AnyRank(moved);
   ServoHalfKick();
   time_ += dt;

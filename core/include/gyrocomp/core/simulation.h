@@ -262,7 +262,10 @@ class Simulation {
   void ScatterFrom(const Simulation& whole);
   void LayOutRank(const std::vector<long>& layer);
   void StepSplit();
-  void ExchangeGhosts();
+  // The ghosts' state to the ranks they belong to, and from them (a send
+  // does not wait: the rank moves its inner particles in between).
+  void SendGhosts();
+  void ReceiveGhosts();
   bool AnyRank(bool mine) const;
   // Moves particles to the ranks owning their layers now, sends the ghosts
   // and the contact histories, and builds the list (the rebuild of a split
