@@ -23,6 +23,7 @@ add_library(gyrocomp_daemon
   local_mpi.cc
   worker_service.cc
   slurm_commands.cc
+  spawn_child.cc
   slurm_launcher.cc
   watch_reactor.cc
   compaction_service.cc

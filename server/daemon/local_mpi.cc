@@ -1,5 +1,7 @@
 #include "daemon/local_mpi.h"
 
+#include "daemon/spawn_child.h"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -130,23 +132,10 @@ void LocalMpiLauncher::Run(const store::Job& job, int ranks, int threads,
     posix_spawn_file_actions_adddup2(&actions, out, 1);
     posix_spawn_file_actions_adddup2(&actions, out, 2);
   }
-  // gyrocompd blocks SIGTERM and SIGINT to sigwait them: the child must not
-  // inherit that. Its own process group, so a Ctrl-C meant for gyrocompd
-  // reaches mpirun only as the SIGUSR2 of a graceful stop.
-  posix_spawnattr_t attributes;
-  posix_spawnattr_init(&attributes);
-  sigset_t none;
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&attributes, &none);
-  posix_spawnattr_setpgroup(&attributes, 0);
-  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETPGROUP);
-  std::vector<char*> args;
-  for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
-  args.push_back(nullptr);
+  // Its own process group, so that a Ctrl-C meant for gyrocompd reaches
+  // mpirun only as the SIGUSR2 of a graceful stop.
   pid_t pid = -1;
-  const int spawned = posix_spawnp(&pid, args[0], &actions, &attributes, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  posix_spawnattr_destroy(&attributes);
+  const int spawned = SpawnChild(argv, actions, /*own_process_group=*/true, &pid);
   if (out >= 0) ::close(out);
   if (spawned != 0) {
     remote_.EndLease(lease_id, "",

@@ -1,5 +1,7 @@
 #include "daemon/slurm_commands.h"
 
+#include "daemon/spawn_child.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -38,21 +40,8 @@ CommandResult RunCommand(const std::vector<std::string>& argv, double timeout_s)
   posix_spawn_file_actions_adddup2(&actions, out_pipe[1], 1);
   posix_spawn_file_actions_adddup2(&actions, err_pipe[1], 2);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  // gyrocompd blocks SIGTERM and SIGINT in every thread to sigwait them;
-  // the child must not inherit that mask.
-  posix_spawnattr_t attributes;
-  posix_spawnattr_init(&attributes);
-  sigset_t none;
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&attributes, &none);
-  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
-  std::vector<char*> args;
-  for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
-  args.push_back(nullptr);
   pid_t pid = -1;
-  const int spawned = posix_spawnp(&pid, args[0], &actions, &attributes, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  posix_spawnattr_destroy(&attributes);
+  const int spawned = SpawnChild(argv, actions, /*own_process_group=*/false, &pid);
   close(out_pipe[1]);
   close(err_pipe[1]);
   if (spawned != 0) {

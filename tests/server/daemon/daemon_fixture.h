@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "daemon/daemon.h"
 #include "gyrocomp/v1/service.grpc.pb.h"
@@ -43,6 +44,21 @@ inline v1::JobSpec TinySpec(double duration = 0.02, double sample_interval = 0.0
 
 class DaemonTest : public ::testing::Test {
  protected:
+  // A finished job's curve, each sample and gyration row as its bytes: two
+  // runs with the same bits have equal curves.
+  std::vector<std::string> Curve(const std::string& job_id) {
+    v1::GetResultRequest request;
+    request.set_job_id(job_id);
+    v1::JobResult result;
+    grpc::ClientContext context;
+    EXPECT_TRUE(stub_->GetResult(&context, request, &result).ok());
+    std::vector<std::string> curve;
+    for (const auto& sample : result.gyratory().samples())
+      curve.push_back(sample.SerializeAsString());
+    for (const auto& row : result.gyratory().gyrations()) curve.push_back(row.SerializeAsString());
+    return curve;
+  }
+
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     dir_ = std::filesystem::temp_directory_path() /

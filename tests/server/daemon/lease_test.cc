@@ -109,19 +109,6 @@ class LeaseTest : public DaemonTest {
     EXPECT_TRUE(reader->Finish().ok());
     return fractions;
   }
-
-  std::vector<std::string> Curve(const std::string& job_id) {
-    v1::GetResultRequest request;
-    request.set_job_id(job_id);
-    v1::JobResult result;
-    grpc::ClientContext context;
-    EXPECT_TRUE(stub_->GetResult(&context, request, &result).ok());
-    std::vector<std::string> curve;
-    for (const auto& sample : result.gyratory().samples())
-      curve.push_back(sample.SerializeAsString());
-    for (const auto& row : result.gyratory().gyrations()) curve.push_back(row.SerializeAsString());
-    return curve;
-  }
 };
 
 // Runs a leased job as gyrocomp-worker does; `stop_after_samples` > 0 makes

@@ -86,19 +86,6 @@ class MpiRanksTest : public DaemonTest {
     options_.runner.checkpoint_interval_s = 0.2;
   }
 
-  std::vector<std::string> Curve(const std::string& job_id) {
-    v1::GetResultRequest request;
-    request.set_job_id(job_id);
-    v1::JobResult result;
-    grpc::ClientContext context;
-    EXPECT_TRUE(stub_->GetResult(&context, request, &result).ok());
-    std::vector<std::string> curve;
-    for (const auto& sample : result.gyratory().samples())
-      curve.push_back(sample.SerializeAsString());
-    for (const auto& row : result.gyratory().gyrations()) curve.push_back(row.SerializeAsString());
-    return curve;
-  }
-
   // The rest of the result that is the run's alone (not its wall times):
   // stop reason, histograms, time scales, elastic correction and fits.
   std::string Summary(const std::string& job_id) {
