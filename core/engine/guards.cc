@@ -152,7 +152,38 @@ std::optional<GuardTrip> Simulation::CheckGuardsSplit() {
     ByteReader in(sum);
     return in.Get<Energies>().kinetic();
   };
-  return GuardTripOf(first, [&] { return MeasureEnergies(Whole()).total(); }, kinetic);
+  return GuardTripOf(first, [&] { return WholeEnergies().total(); }, kinetic);
+}
+
+Energies Simulation::WholeEnergies() const {
+  if (!domain_) return MeasureEnergies(*this);
+  DomainState& d = *domain_;
+  // The particles and the pairs in their rows rank after rank, then each
+  // wall's contacts rank after rank: MeasureEnergies' order.
+  ByteWriter zero;
+  zero.Put(Energies{});
+  const std::string sum = d.PassAlong(zero.bytes(), [&](const std::string& bytes) {
+    ByteReader in(bytes);
+    Energies e = in.Get<Energies>();
+    AddParticleAndPairEnergies(*this, d.owned_begin, d.owned_end, e);
+    ByteWriter next;
+    next.Put(e);
+    return next.Take();
+  });
+  ByteReader in(sum);
+  Energies e = in.Get<Energies>();
+  ByteWriter mine;
+  for (const std::vector<double>& wall : WallContactEnergies(*this, d.owned_begin, d.owned_end)) {
+    mine.PutVector(wall);
+  }
+  const std::vector<std::string> parts = d.comm.AllGather(mine.bytes());
+  std::vector<ByteReader> ranks(parts.begin(), parts.end());
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    for (ByteReader& rank : ranks) {
+      for (const double term : rank.GetVector<double>()) e.elastic += term;
+    }
+  }
+  return e;
 }
 
 }  // namespace gyrocomp::core

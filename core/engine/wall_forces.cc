@@ -39,10 +39,10 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
     const auto last = std::lower_bound(first, near.end(), end);
     // A split scene keeps each contact's terms for the ranks' sums in order.
     std::vector<WallTerm>* terms = domain_ ? &domain_->wall_terms[w] : nullptr;
-    if (vector_kernel_ && !fluid && !terms) {
+    if (vector_kernel_ && !fluid) {
       // The same contacts and sums with the contact law in SIMD lanes.
       const std::uint32_t* from = near.data() + (first - near.begin());
-      loads[w] = VectorWallContacts(w, from, from + (last - first), sink);
+      loads[w] = VectorWallContacts(w, from, from + (last - first), sink, terms);
       continue;
     }
     for (auto it = first; it != last; ++it) {
@@ -113,7 +113,8 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
 }
 
 WallLoad Simulation::VectorWallContacts(std::size_t w, const std::uint32_t* first,
-                                                    const std::uint32_t* last, ForceSink& sink) {
+                                        const std::uint32_t* last, ForceSink& sink,
+                                        std::vector<WallTerm>* terms) {
   Particles& p = particles_;
   const Wall& wall = walls_.walls()[w];
   std::vector<Vec3>& history = walls_.history(w);
@@ -127,11 +128,29 @@ WallLoad Simulation::VectorWallContacts(std::size_t w, const std::uint32_t* firs
   in.time_step = config_.time_step;
   in.rotation = rotation_;
   in.lanes = vector_lanes_;
+  in.keep_results = terms != nullptr;
   WallKernelTotals totals;
   totals.sliding = sink.sliding;
   totals.max_overlap_ratio = sink.max_overlap_ratio;
   totals.max_overlap_particle = sink.max_overlap_particle;
   WallContactBatch batch;
+  // The batch's contacts, then (split) each one's terms, in the batch's order.
+  auto compute = [&] {
+    const std::size_t count = batch.count;
+    ComputeWallContactsVector(in, batch, totals);
+    if (!terms) return;
+    for (std::size_t b = 0; b < count; ++b) {
+      const std::size_t i = batch.particle[b];
+      WallTerm t;
+      t.force = {batch.fx[b], batch.fy[b], batch.fz[b]};
+      t.normal = batch.normal_force[b];
+      t.stiffness = batch.stiffness[b];
+      t.overlap_ratio = batch.overlap[b] / p.radius[i];
+      t.particle = p.id[i];
+      t.contact = true;
+      terms->push_back(t);
+    }
+  };
   for (const std::uint32_t* it = first; it != last; ++it) {
     const std::size_t i = *it;
     const double ri = p.radius[i];
@@ -153,9 +172,9 @@ WallLoad Simulation::VectorWallContacts(std::size_t w, const std::uint32_t* firs
     batch.vx[b] = wc.wall_velocity.x;
     batch.vy[b] = wc.wall_velocity.y;
     batch.vz[b] = wc.wall_velocity.z;
-    if (batch.count == WallContactBatch::kCapacity) ComputeWallContactsVector(in, batch, totals);
+    if (batch.count == WallContactBatch::kCapacity) compute();
   }
-  if (batch.count > 0) ComputeWallContactsVector(in, batch, totals);
+  if (batch.count > 0) compute();
   sink.sliding = totals.sliding;
   sink.max_overlap_ratio = totals.max_overlap_ratio;
   sink.max_overlap_particle = totals.max_overlap_particle;

@@ -103,6 +103,10 @@ struct WallContactBatch {
   alignas(64) double nx[kRoom], ny[kRoom], nz[kRoom], overlap[kRoom];
   alignas(64) double vx[kRoom], vy[kRoom], vz[kRoom];
   std::size_t count = 0;
+  // Each contact's results, where WallKernelInput::keep_results asks (a
+  // split scene keeps every contact's terms for the ranks' sums in order).
+  double fx[kCapacity], fy[kCapacity], fz[kCapacity], normal_force[kCapacity],
+      stiffness[kCapacity];
 };
 
 struct WallKernelInput : KernelParticles {
@@ -114,6 +118,7 @@ struct WallKernelInput : KernelParticles {
   double time_step = 0.0;
   bool rotation = true;
   int lanes = 4;
+  bool keep_results = false;  // each contact's force, normal force and stiffness to the batch
 };
 
 // A wall's sums over its contacts and the pass's running maxima, in the

@@ -424,6 +424,14 @@ GYROCOMP_LANES void ComputeWallBlock(const WallKernelInput& in, const WallContac
       t.load -= f;
       t.normal_load += block.normal_force[l];
       history[i] = Lane(block.history, l);
+      if (in.keep_results) {
+        const std::size_t c = h + static_cast<std::size_t>(l);
+        batch.fx[c] = f.x;
+        batch.fy[c] = f.y;
+        batch.fz[c] = f.z;
+        batch.normal_force[c] = block.normal_force[l];
+        batch.stiffness[c] = block.sn[l];
+      }
     }
   }
   totals = t;

@@ -9,13 +9,15 @@
 namespace gyrocomp::core {
 namespace {
 
-// Visits every touching particle pair and particle-wall contact with its
-// overlap, effective modulus and radius, and whether it is a wall contact.
+// Visits the touching pairs in the rows of particles [begin, end), then
+// (ForEachWallContact) each wall's contacts with those particles, each with
+// its overlap, effective modulus and radius, and whether it is a wall
+// contact.
 template <typename Visit>
-void ForEachContact(const Simulation& sim, Visit&& visit) {
+void ForEachPairContact(const Simulation& sim, std::size_t begin, std::size_t end, Visit&& visit) {
   const Particles& p = sim.particles();
   const NeighborList& list = sim.neighbor_list();
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     for (std::uint32_t k = list.offsets()[i]; k < list.offsets()[i + 1]; ++k) {
       const std::size_t j = list.partners()[k];
       const double rsum = p.radius[i] + p.radius[j];
@@ -26,31 +28,61 @@ void ForEachContact(const Simulation& sim, Visit&& visit) {
             sim.PairParams(p.material[i], p.material[j]), false);
     }
   }
-  for (std::size_t w = 0; w < sim.walls().size(); ++w) {
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const WallContact c = SphereWallContact(sim.walls()[w], p.position[i], p.radius[i]);
-      if (c.overlap <= 0.0) continue;
-      visit(c.overlap, p.radius[i], p.radius[i], sim.WallParams(p.material[i], w), true);
-    }
+}
+template <typename Visit>
+void ForEachWallContact(const Simulation& sim, std::size_t w, std::size_t begin, std::size_t end,
+                        Visit&& visit) {
+  const Particles& p = sim.particles();
+  for (std::size_t i = begin; i < end; ++i) {
+    const WallContact c = SphereWallContact(sim.walls()[w], p.position[i], p.radius[i]);
+    if (c.overlap <= 0.0) continue;
+    visit(c.overlap, p.radius[i], p.radius[i], sim.WallParams(p.material[i], w), true);
   }
+}
+template <typename Visit>
+void ForEachContact(const Simulation& sim, Visit&& visit) {
+  const std::size_t n = sim.particles().size();
+  ForEachPairContact(sim, 0, n, visit);
+  for (std::size_t w = 0; w < sim.walls().size(); ++w) ForEachWallContact(sim, w, 0, n, visit);
 }
 
 }  // namespace
 
-Energies MeasureEnergies(const Simulation& sim) {
+void AddParticleAndPairEnergies(const Simulation& sim, std::size_t begin, std::size_t end,
+                                Energies& e) {
   const Particles& p = sim.particles();
   const Vec3 g = sim.config().gravity;
-  Energies e;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const double m = p.Mass(i);
     e.translational += 0.5 * m * SquaredNorm(p.velocity[i]);
     e.rotational += 0.5 / p.inv_inertia[i] * SquaredNorm(p.angular_velocity[i]);
     e.gravitational -= m * Dot(g, p.position[i]);
   }
-  ForEachContact(sim, [&](double overlap, double, double r_star, const HertzMindlinParams& params,
-                          bool) {
+  ForEachPairContact(sim, begin, end, [&](double overlap, double, double r_star,
+                                          const HertzMindlinParams& params, bool) {
     e.elastic += HertzNormalEnergy(params.effective_youngs, r_star, overlap);
   });
+}
+
+std::vector<std::vector<double>> WallContactEnergies(const Simulation& sim, std::size_t begin,
+                                                     std::size_t end) {
+  std::vector<std::vector<double>> energies(sim.walls().size());
+  for (std::size_t w = 0; w < energies.size(); ++w) {
+    ForEachWallContact(sim, w, begin, end, [&](double overlap, double, double r_star,
+                                               const HertzMindlinParams& params, bool) {
+      energies[w].push_back(HertzNormalEnergy(params.effective_youngs, r_star, overlap));
+    });
+  }
+  return energies;
+}
+
+Energies MeasureEnergies(const Simulation& sim) {
+  const std::size_t n = sim.particles().size();
+  Energies e;
+  AddParticleAndPairEnergies(sim, 0, n, e);
+  for (const std::vector<double>& wall : WallContactEnergies(sim, 0, n)) {
+    for (const double term : wall) e.elastic += term;
+  }
   return e;
 }
 

@@ -16,6 +16,7 @@
 #include "gyrocomp/core/free_scene.h"
 #include "gyrocomp/core/gyratory_scene.h"
 #include "gyrocomp/core/local_communicator.h"
+#include "gyrocomp/core/observables.h"
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
 #include "scene_fixtures.h"
@@ -84,6 +85,41 @@ TEST(SplitScene, WetColumnOnTwoRanksIsOneRankBitForBit) {
   c.wet = true;
   c.steps = 800;
   EXPECT_TRUE(Ranks(c, 2).state == OneRank(c));
+}
+
+// The guards' energy on a split scene is summed rank after rank in place:
+// the same bits as MeasureEnergies over the gathered whole, and as one
+// rank's, every few hundred steps while the column falls, dry and wet.
+TEST(SplitScene, WholeEnergiesAreTheGatheredWholesBitForBit) {
+  for (const bool wet : {false, true}) {
+    Column c;
+    c.wet = wet;
+    c.drift = {0, 0, -0.3};
+    std::vector<Energies> one;
+    {
+      auto sim = MakeColumn(c, nullptr);
+      for (int s = 1; s <= 900; ++s) {
+        sim->Step();
+        if (s % 300 == 0) one.push_back(sim->WholeEnergies());
+      }
+    }
+    std::mutex mutex;
+    RunOnLocalRanks(2, [&](Communicator& comm) {
+      auto sim = MakeColumn(c, &comm);
+      for (int s = 1; s <= 900; ++s) {
+        sim->Step();
+        if (s % 300 != 0) continue;
+        const Energies split = sim->WholeEnergies();
+        const Energies gathered = MeasureEnergies(sim->Whole());
+        std::lock_guard<std::mutex> lock(mutex);
+        EXPECT_GT(split.elastic, 0.0);
+        EXPECT_EQ(std::memcmp(&split, &gathered, sizeof(Energies)), 0) << wet << " step " << s;
+        EXPECT_EQ(std::memcmp(&split, &one[static_cast<std::size_t>(s / 300 - 1)], sizeof(Energies)),
+                  0)
+            << wet << " step " << s;
+      }
+    });
+  }
 }
 
 bool SameSamples(const std::vector<CompactionSample>& a, const std::vector<CompactionSample>& b) {

@@ -2,6 +2,7 @@
 // Computed on request (at sampling intervals), never inside the step.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -31,6 +32,15 @@ struct ContactSummary {
 };
 
 Energies MeasureEnergies(const Simulation& sim);
+// MeasureEnergies in parts, for a scene split over ranks (each rank adds
+// its own particles after the ranks before it, so the sums are one rank's):
+// the particles [begin, end) and the touching pairs in their rows, added to
+// `sum`; and per wall, in order, the elastic energies of its contacts with
+// those particles (MeasureEnergies adds them after every pair).
+void AddParticleAndPairEnergies(const Simulation& sim, std::size_t begin, std::size_t end,
+                                Energies& sum);
+std::vector<std::vector<double>> WallContactEnergies(const Simulation& sim, std::size_t begin,
+                                                     std::size_t end);
 // The elastic normal force k_n delta^(3/2) of every touching particle pair, N.
 std::vector<double> ContactNormalForces(const Simulation& sim);
 ContactSummary SummarizeContacts(const Simulation& sim);

@@ -16,6 +16,7 @@
 #include "gyrocomp/core/lubrication.h"
 #include "gyrocomp/core/material.h"
 #include "gyrocomp/core/neighbor_list.h"
+#include "gyrocomp/core/observables.h"
 #include "gyrocomp/core/particles.h"
 #include "gyrocomp/core/thread_team.h"
 #include "gyrocomp/core/wall_system.h"
@@ -33,6 +34,7 @@ class BlockClaims;
 class Communicator;
 struct ParticleFindings;  // the guards' particle checks (core/engine/guards.cc)
 struct DomainState;  // a rank's share of a split scene (core/engine/domain.h)
+struct WallTerm;     // one wall contact's terms, for a split scene's sums (the same)
 
 // A split scene's rank (Simulation::split_statistics): its share and the
 // time its steps spent exchanging with the other ranks, waits for them
@@ -154,6 +156,9 @@ class Simulation {
   // or, split, every rank's particles, contacts and histories gathered into
   // a copy (collective; gathered again only after the state changed).
   const Simulation& Whole() const;
+  // MeasureEnergies(Whole()), bit for bit, without gathering the whole
+  // scene on a split one (its sums passed from rank to rank in order).
+  Energies WholeEnergies() const;
   SplitStatistics split_statistics() const;
 
   // Index of the particle with stable id `id` (linear search; for tests and output).
@@ -219,9 +224,10 @@ class Simulation {
   // Points the vector kernels at the particles' arrays.
   void FillKernelParticles(KernelParticles& out) const;
   // Wall w's dry contacts among the candidates [first, last) with the
-  // vector kernel: the scalar loop's results, bit for bit.
+  // vector kernel: the scalar loop's results, bit for bit (and, split, each
+  // contact's terms appended to `terms`).
   WallLoad VectorWallContacts(std::size_t w, const std::uint32_t* first, const std::uint32_t* last,
-                              ForceSink& sink);
+                              ForceSink& sink, std::vector<WallTerm>* terms);
   // Refreshes the wall candidates and sizes the pass's per-particle arrays.
   void PreparePass();
   void ComputeForcesThreaded(bool then_kick);
