@@ -184,14 +184,16 @@ ExecutionOutcome ExecuteJob(const v1::JobSpec& spec, const std::string* checkpoi
     outcome.cancelled = !outcome.stopped && gyratory.stop_reason == "cancelled";
   } else if (spec.has_free_scene()) {
     // Free scenes are verification runs: no samples or checkpoints, but
-    // they cancel (and stop, to rerun from the start). One rank only.
-    if (options.communicator && options.communicator->size() > 1) {
-      throw std::runtime_error("a free scene runs on one rank (its spec's ranks must be 1)");
-    }
+    // they cancel (and stop, to rerun from the start). Split over the
+    // ranks, both hooks are collective: RunFreeScene polls `cancelled` at
+    // the same simulated times on every rank (an agreement across ranks,
+    // Run::Cancelled), and takes each snapshot from the gathered scene on
+    // every rank, so every rank passes `on_snapshot` (the others' reporter
+    // is silent: rank 0 reports).
     Run run(out, options, stopping, 0);
     const core::FreeSceneResult free = core::RunFreeScene(
         FromProto(spec.free_scene()), [&run] { return run.Cancelled(); },
-        [&out](const core::Snapshot& snapshot) { out.Snapshot(snapshot); });
+        [&out](const core::Snapshot& snapshot) { out.Snapshot(snapshot); }, options.communicator);
     *outcome.result.mutable_free_scene() = ToProto(free);
     if (free.failure) outcome.failure = free.failure->message;
     outcome.stopped = run.stopped();

@@ -170,9 +170,10 @@ void JobRunner::RunJob(const store::Job& job) {
         hub_.End(job.id);
         return;
       }
-      mpi_->Run(job, JobRanks(spec),
-                spec.gyratory().has_threads() ? std::max(1, spec.gyratory().threads()) : 1,
-                stopping_);
+      // Each rank's threads (unset: 1), whichever the scene: the worker's --cpus.
+      const int threads =
+          spec.has_free_scene() ? spec.free_scene().threads() : spec.gyratory().threads();
+      mpi_->Run(job, JobRanks(spec), std::max(1, threads), stopping_);
       return;
     }
     // A resumed run re-emits the samples after its checkpoint; anything

@@ -66,16 +66,12 @@ bool TargetOnly(const v1::GyratoryScene& g) {
   return g.target_solid_fraction() > 0 && !(g.duration() > 0) && !(g.gyrations() > 0);
 }
 
-// JobSpec.ranks: 1 to max_ranks_per_job, and 1 for a free scene (the
-// engine splits only a gyratory run over ranks). Below 1 is a violation,
-// listed with the scene's; above the server's limit, a LimitError.
+// JobSpec.ranks: 1 to max_ranks_per_job, whatever the scene (the engine
+// splits a free scene over ranks as it does a gyratory one). Below 1 is a
+// violation, listed with the scene's; above the server's limit, a LimitError.
 std::optional<core::Violation> RanksViolation(const v1::JobSpec& spec, const SpecLimits& limits) {
   if (!spec.has_ranks()) return std::nullopt;
   const int ranks = spec.ranks();
-  if (spec.has_free_scene() && ranks != 1) {
-    return core::Violation{"ranks", std::to_string(ranks),
-                           "1 for a free scene (only a gyratory scene runs over MPI ranks)"};
-  }
   if (ranks < 1) {
     return core::Violation{
         "ranks", std::to_string(ranks),
@@ -119,6 +115,7 @@ void CheckJobSpec(const v1::JobSpec& spec, const SpecLimits& limits) {
       std::vector<core::Violation> violations = core::ValidateFreeScene(core_spec);
       if (auto ranks = RanksViolation(spec, limits)) violations.push_back(std::move(*ranks));
       if (!violations.empty()) throw InvalidArgumentError(violations);
+      CheckRanksLimit(spec, limits);
       CheckLimits("free_scene", EstimateFreeSceneCost(core_spec), limits);
       return;
     }

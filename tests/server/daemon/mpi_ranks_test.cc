@@ -5,6 +5,8 @@
 // whole); a cancel stops every rank; kill -9 of one rank ends the attempt
 // (mpirun ends the others) and the job resumes from its last checkpoint to
 // the same bits; a daemon shutdown mid-run hands the job back checkpointed.
+// Free scenes too: their stored result and snapshots on 2 ranks are the
+// bytes of 1 rank's (but for the wall times), and a cancel stops every rank.
 // Registered only when the build has MPI (tests/server/daemon/CMakeLists.txt).
 #include <gmock/gmock.h>
 #include <grpcpp/grpcpp.h>
@@ -110,7 +112,118 @@ class MpiRanksTest : public DaemonTest {
     spec.set_ranks(2);
     return spec;
   }
+
+  // The stored result of a free scene, serialized, its wall times (the
+  // run's clock, not its physics) zeroed.
+  std::string FreeResult(const std::string& job_id) {
+    v1::GetResultRequest request;
+    request.set_job_id(job_id);
+    v1::JobResult result;
+    grpc::ClientContext context;
+    EXPECT_TRUE(stub_->GetResult(&context, request, &result).ok());
+    EXPECT_TRUE(result.has_free_scene());
+    v1::RunStatistics* statistics = result.mutable_free_scene()->mutable_statistics();
+    statistics->clear_wall_seconds();
+    statistics->clear_ns_per_particle_step();
+    return result.SerializeAsString();
+  }
+
+  // Every stored snapshot of a job, serialized, in index order.
+  std::vector<std::string> Snapshots(const std::string& job_id) {
+    v1::ListSnapshotsRequest list;
+    list.set_job_id(job_id);
+    v1::ListSnapshotsResponse listed;
+    grpc::ClientContext context;
+    EXPECT_TRUE(stub_->ListSnapshots(&context, list, &listed).ok());
+    std::vector<std::string> out;
+    for (const auto& info : listed.snapshots()) {
+      v1::GetSnapshotRequest get;
+      get.set_job_id(job_id);
+      get.set_index(info.index());
+      v1::Snapshot snapshot;
+      grpc::ClientContext c;
+      EXPECT_TRUE(stub_->GetSnapshot(&c, get, &snapshot).ok());
+      out.push_back(snapshot.SerializeAsString());
+    }
+    return out;
+  }
 };
+
+v1::Vec3 Vec(double x, double y, double z) {
+  v1::Vec3 v;
+  v.set_x(x);
+  v.set_y(y);
+  v.set_z(z);
+  return v;
+}
+
+// 80 soft spheres falling in a 10 x 10 x 20 mm box under gravity, a servo
+// lid pressing down (tests/core/scene_fixtures.h's SettlingBox): the
+// engine cuts the box into slabs along z, one a rank.
+v1::JobSpec FreeSettlingBox(double duration) {
+  v1::JobSpec spec;
+  v1::FreeScene* f = spec.mutable_free_scene();
+  v1::Material* soft = f->add_materials();
+  soft->set_name("soft");
+  soft->set_youngs_modulus(1e8);
+  soft->set_poisson_ratio(0.25);
+  soft->set_density(2650);
+  soft->set_friction(0.3);
+  soft->set_restitution(0.5);
+  v1::RandomFill* fill = f->mutable_random_fill();
+  fill->set_count(80);
+  fill->set_radius_min(0.8e-3);
+  fill->set_radius_max(1.2e-3);
+  *fill->mutable_box_min() = Vec(0, 0, 0);
+  *fill->mutable_box_max() = Vec(0.01, 0.01, 0.02);
+  const double L = 0.01;
+  for (const auto& [point, normal] : std::vector<std::pair<v1::Vec3, v1::Vec3>>{
+           {Vec(0, 0, 0), Vec(0, 0, 1)},
+           {Vec(0, 0, 0), Vec(1, 0, 0)},
+           {Vec(L, 0, 0), Vec(-1, 0, 0)},
+           {Vec(0, 0, 0), Vec(0, 1, 0)},
+           {Vec(0, L, 0), Vec(0, -1, 0)}}) {
+    v1::Plane* plane = f->add_planes();
+    *plane->mutable_point() = point;
+    *plane->mutable_normal() = normal;
+  }
+  v1::Plane* lid = f->add_planes();
+  *lid->mutable_point() = Vec(0, 0, 0.021);
+  *lid->mutable_normal() = Vec(0, 0, -1);
+  lid->set_target_pressure(500);
+  lid->set_area(L * L);
+  lid->set_mass(0.01);
+  *f->mutable_gravity() = Vec(0, 0, -9.81);
+  f->set_duration(duration);
+  f->set_seed(3);
+  for (const int id : {0, 5, 40}) f->mutable_output()->add_trajectory_particles(id);
+  f->mutable_output()->set_trajectory_interval(0.005);
+  f->mutable_output()->set_final_state(true);
+  f->mutable_output()->add_snapshot_times(0.004);
+  f->mutable_output()->set_snapshot_interval(0.01);
+  return spec;
+}
+
+// Two spheres meeting head-on along z, 6 mm apart at the start: in
+// different slabs, so on different ranks until they meet.
+v1::JobSpec FreeHeadOnImpact() {
+  v1::JobSpec spec;
+  v1::FreeScene* f = spec.mutable_free_scene();
+  f->add_materials();
+  for (const double side : {-1.0, 1.0}) {
+    v1::Particle* p = f->add_particles();
+    p->set_radius(1e-3);
+    *p->mutable_position() = Vec(0, 0, 4e-3 * side);
+    *p->mutable_velocity() = Vec(0, 0, -1.0 * side);
+  }
+  f->set_duration(4e-3);
+  f->mutable_output()->add_trajectory_particles(0);
+  f->mutable_output()->add_trajectory_particles(1);
+  f->mutable_output()->set_trajectory_interval(1e-3);
+  f->mutable_output()->set_final_state(true);
+  f->mutable_output()->add_snapshot_times(3e-3);  // about when they touch
+  return spec;
+}
 
 TEST_F(MpiRanksTest, TwoRanksThroughMpirunGiveTheBitsOfOne) {
   StartDaemon();
@@ -143,6 +256,64 @@ TEST_F(MpiRanksTest, ACancelStopsEveryRank) {
   ASSERT_TRUE(stub_->CancelJob(&context, request, &job).ok());
   EXPECT_EQ(WaitFor(id, Finished, 20).state(), v1::Job::CANCELLED);
   // Both ranks stopped at the same poll and mpirun ended (no kill).
+  EXPECT_TRUE(NoneLeft(dir_, 20)) << MpiLog(id);
+}
+
+// A free scene on 2 ranks through mpirun: its stored result (trajectories,
+// final states, walls, contacts, energies, statistics) and snapshots are
+// the bytes of 1 rank's, but for the wall times.
+TEST_F(MpiRanksTest, FreeScenesOnTwoRanksGiveTheBitsOfOne) {
+  StartDaemon();
+  std::string two;
+  for (const v1::JobSpec& spec : {FreeSettlingBox(0.03), FreeHeadOnImpact()}) {
+    const std::string one = Submit(spec).id();
+    ASSERT_EQ(WaitFor(one, Finished, 60).state(), v1::Job::SUCCEEDED);
+    two = Submit(TwoRanks(spec)).id();
+    const v1::Job done = WaitFor(two, Finished, 120);
+    ASSERT_EQ(done.state(), v1::Job::SUCCEEDED) << done.failure_reason() << "\n" << MpiLog(two);
+    EXPECT_EQ(done.spec().ranks(), 2);
+    EXPECT_THAT(MpiLog(two), HasSubstr("of 2 MPI ranks")) << MpiLog(two);
+    EXPECT_EQ(FreeResult(two), FreeResult(one));
+    const std::vector<std::string> snapshots = Snapshots(one);
+    EXPECT_FALSE(snapshots.empty());
+    EXPECT_EQ(Snapshots(two), snapshots);
+  }
+  // The impact (the last job) happened across the ranks: the spheres bounced back.
+  v1::GetResultRequest request;
+  request.set_job_id(two);
+  v1::JobResult result;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub_->GetResult(&context, request, &result).ok());
+  ASSERT_EQ(result.free_scene().final_state_size(), 2);
+  EXPECT_LT(result.free_scene().final_state(0).velocity().z(), 0.0);
+  EXPECT_GT(result.free_scene().final_state(1).velocity().z(), 0.0);
+  EXPECT_TRUE(NoneLeft(dir_, 10));
+}
+
+// A cancel of a free scene on 2 ranks stops both at the same poll: the job
+// ends CANCELLED and mpirun ends (a rank left running would hang it).
+TEST_F(MpiRanksTest, ACancelStopsEveryRankOfAFreeScene) {
+  // A free scene reports nothing until its end, so its worker hears of the
+  // cancel from its next heartbeat (every lease_ttl_s / 3; 10 s by default).
+  options_.remote.lease_ttl_s = 6;
+  StartDaemon();
+  v1::JobSpec spec = TwoRanks(FreeSettlingBox(20));  // minutes of steps, if not cancelled
+  spec.mutable_free_scene()->mutable_output()->clear_snapshot_times();
+  spec.mutable_free_scene()->mutable_output()->clear_snapshot_interval();
+  const std::string id = Submit(spec).id();
+  WaitFor(
+      id,
+      [this](const v1::Job& j) {
+        return j.state() == v1::Job::RUNNING && WorkerRanks(dir_).size() == 2;
+      },
+      60);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // into the step loop
+  v1::CancelJobRequest request;
+  request.set_job_id(id);
+  v1::Job job;
+  grpc::ClientContext context;
+  ASSERT_TRUE(stub_->CancelJob(&context, request, &job).ok());
+  EXPECT_EQ(WaitFor(id, Finished, 20).state(), v1::Job::CANCELLED) << MpiLog(id);
   EXPECT_TRUE(NoneLeft(dir_, 20)) << MpiLog(id);
 }
 

@@ -63,20 +63,28 @@ TEST_F(RanksTest, RanksOutsideOneToTheServersMaximumAreRefusedNamingTheFieldAndT
   EXPECT_THAT(status.error_message(), HasSubstr("pressure_kpa"));
   EXPECT_THAT(status.error_message(), HasSubstr("ranks"));
 
-  // A free scene runs on one rank.
+  // A free scene takes the same range (the engine splits it over ranks too).
   v1::JobSpec free;
   free.mutable_free_scene()->set_duration(1e-4);
   v1::Particle* particle = free.mutable_free_scene()->add_particles();
   particle->set_radius(1e-3);
   particle->mutable_position()->set_z(1e-2);
   particle->mutable_velocity()->set_x(1e-3);
-  free.set_ranks(2);
+  for (const int ranks : {1, 2, 3}) {
+    free.set_ranks(ranks);
+    const v1::Job job = Submit(free, "", &status);
+    EXPECT_TRUE(status.ok()) << ranks << " ranks: " << status.error_message();
+    EXPECT_EQ(job.spec().ranks(), ranks);  // a free scene has no effective spec
+  }
+  free.set_ranks(0);
   Submit(free, "", &status);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_THAT(status.error_message(), HasSubstr("1 for a free scene"));
-  free.set_ranks(1);
+  EXPECT_THAT(status.error_message(), HasSubstr("1 to 3 (this server's max-ranks-per-job)"));
+  free.set_ranks(4);
   Submit(free, "", &status);
-  EXPECT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("ranks: 4 MPI ranks exceed this server's limit of 3"));
 }
 
 TEST_F(RanksTest, TheEffectiveSpecStatesTheRanks) {
