@@ -120,6 +120,8 @@ int RunShow(const GlobalOptions& global, const std::string& id, bool json) {
     out << "ranks       " << (effective.has_ranks() ? effective.ranks() : 1) << " (MPI)\n";
   } else {
     out << "scene       " << SceneSummary(job.spec()) << "\n";
+    // A free scene has no effective spec: its ranks are the spec's.
+    out << "ranks       " << (job.spec().has_ranks() ? job.spec().ranks() : 1) << " (MPI)\n";
   }
   return kOk;
 }

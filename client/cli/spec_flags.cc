@@ -92,7 +92,7 @@ void AddSpecFlags(CLI::App* command, SpecFlags* f, SpecFlagSet set) {
 }
 
 void ApplySpecFlags(const SpecFlags& f, v1::JobSpec* spec) {
-  // The job's, whatever its scene (the server allows more than 1 for a gyratory one).
+  // The job's, whatever its scene (the server allows 1 to its max-ranks-per-job for either).
   if (f.ranks) spec->set_ranks(ParseInteger<int>("--ranks", *f.ranks, 1, 4096));
   if (spec->scene_case() == v1::JobSpec::kFreeScene) {
     for (const auto& [flag, value] : {std::pair{"--pressure", &f.pressure},

@@ -133,6 +133,9 @@ TEST_F(SpecFileTest, AGyratoryFlagOnAFreeSceneIsRefused) {
   SpecFlags f;
   f.spec_path = path_.string();
   EXPECT_EQ(BuildJobSpec(f).scene_case(), v1::JobSpec::kFreeScene);
+  // --ranks is the job's, not the scene's: a free scene takes it too.
+  f.ranks = "2";
+  EXPECT_EQ(BuildJobSpec(f).ranks(), 2);
   f.pressure = "10kPa";
   EXPECT_THAT(UsageErrorOf(f), AllOf(HasSubstr("--pressure"), HasSubstr("free scene")));
 }

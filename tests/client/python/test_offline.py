@@ -81,6 +81,8 @@ def test_ranks_sets_the_jobs_field_not_the_scenes():
     assert spec.gyratory.pressure_kpa == pytest.approx(20)
     assert not build_spec(TINY).HasField("ranks")
     assert build_spec(TINY, ranks="3").ranks == 3
+    free = build_spec({"free_scene": {"duration": 1}}, ranks=2)  # a free scene takes it too
+    assert free.WhichOneof("scene") == "free_scene" and free.ranks == 2
     with pytest.raises(ValueError, match="ranks: expected a whole number"):
         build_spec(TINY, ranks=1.5)
     job = gyrocomp.Job.from_proto(service_pb2.Job(id="j", spec=spec))
