@@ -66,9 +66,20 @@ bool TargetOnly(const v1::GyratoryScene& g) {
   return g.target_solid_fraction() > 0 && !(g.duration() > 0) && !(g.gyrations() > 0);
 }
 
+// Whether a material of the scene has rolling resistance, which the
+// engine runs (as a contact model) on one rank only.
+bool HasRollingFriction(const v1::JobSpec& spec) {
+  if (spec.has_gyratory()) return spec.gyratory().material().rolling_friction() > 0;
+  for (const v1::Material& m : spec.free_scene().materials()) {
+    if (m.rolling_friction() > 0) return true;
+  }
+  return false;
+}
+
 // JobSpec.ranks: 1 to max_ranks_per_job, whatever the scene (the engine
-// splits a free scene over ranks as it does a gyratory one). Below 1 is a
-// violation, listed with the scene's; above the server's limit, a LimitError.
+// splits a free scene over ranks as it does a gyratory one), and 1 with
+// rolling resistance (else every rank would fail at its start). Below 1 is
+// a violation, listed with the scene's; above the server's limit, a LimitError.
 std::optional<core::Violation> RanksViolation(const v1::JobSpec& spec, const SpecLimits& limits) {
   if (!spec.has_ranks()) return std::nullopt;
   const int ranks = spec.ranks();
@@ -76,6 +87,11 @@ std::optional<core::Violation> RanksViolation(const v1::JobSpec& spec, const Spe
     return core::Violation{
         "ranks", std::to_string(ranks),
         "1 to " + std::to_string(limits.max_ranks_per_job) + " (this server's max-ranks-per-job)"};
+  }
+  if (ranks > 1 && HasRollingFriction(spec)) {
+    return core::Violation{"ranks", std::to_string(ranks),
+                           "1 with a material's rolling_friction > 0 (contact models run on one "
+                           "rank only)"};
   }
   return std::nullopt;
 }

@@ -87,6 +87,32 @@ TEST_F(RanksTest, RanksOutsideOneToTheServersMaximumAreRefusedNamingTheFieldAndT
               HasSubstr("ranks: 4 MPI ranks exceed this server's limit of 3"));
 }
 
+// Rolling resistance (a contact model) runs on one rank only: more are
+// refused at the submit, whatever the scene, rather than failing every rank.
+TEST_F(RanksTest, RollingFrictionTakesOneRankOnly) {
+  options_.runner.workers = 0;
+  StartDaemon();
+  grpc::Status status;
+  v1::JobSpec gyratory = TinySpec();
+  gyratory.mutable_gyratory()->mutable_material()->set_rolling_friction(0.1);
+  v1::JobSpec free;
+  free.mutable_free_scene()->set_duration(1e-4);
+  free.mutable_free_scene()->add_materials()->set_rolling_friction(0.1);
+  v1::Particle* particle = free.mutable_free_scene()->add_particles();
+  particle->set_radius(1e-3);
+  particle->mutable_position()->set_z(1e-2);
+  for (v1::JobSpec* spec : {&gyratory, &free}) {
+    spec->set_ranks(2);
+    Submit(*spec, "", &status);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(status.error_message(), HasSubstr("ranks"));
+    EXPECT_THAT(status.error_message(), HasSubstr("rolling_friction > 0"));
+    spec->set_ranks(1);
+    Submit(*spec, "", &status);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+  }
+}
+
 TEST_F(RanksTest, TheEffectiveSpecStatesTheRanks) {
   options_.runner.workers = 0;
   StartDaemon();
