@@ -12,6 +12,7 @@ add_library(gyrocomp_core
   engine/domain_step.cc
   engine/domain_migration.cc
   engine/domain_whole.cc
+  engine/domain_threads.cc
   engine/particles.cc
   engine/guards.cc
   engine/random.cc

@@ -28,6 +28,7 @@
 #include "gyrocomp/core/lubrication.h"
 #include "gyrocomp/core/neighbor_list.h"
 #include "gyrocomp/core/particles.h"
+#include "gyrocomp/core/wall_system.h"
 #include "gyrocomp/core/walls.h"
 #include "gyrocomp/core/vec3.h"
 
@@ -44,6 +45,29 @@ struct WallTerm {
   std::int64_t particle = -1;
   bool contact = false;  // touching (not only within the fluid's reach)
 };
+
+// One wall's sums over the ranks, as they are passed along: its load and
+// its contacts' largest overlap (the first in the order).
+struct WallPartial {
+  WallLoad load;
+  double max_overlap_ratio = 0.0;
+  std::int64_t max_overlap_particle = -1;
+};
+// Adds the terms to the wall's sums, in their order.
+inline void FoldWallTerms(const std::vector<WallTerm>& terms, WallPartial& part) {
+  for (const WallTerm& t : terms) {
+    if (t.contact) {
+      part.load.contact_stiffness += t.stiffness;
+      ++part.load.contacts;
+      if (t.overlap_ratio > part.max_overlap_ratio) {
+        part.max_overlap_ratio = t.overlap_ratio;
+        part.max_overlap_particle = t.particle;
+      }
+    }
+    part.load.load -= t.force;
+    part.load.normal_load += t.normal;
+  }
+}
 
 struct DomainState {
   explicit DomainState(Communicator& c) : comm(c), rank(c.rank()), ranks(c.size()) {}
@@ -66,8 +90,13 @@ struct DomainState {
   std::size_t first_layer_end = 0, last_layer_begin = 0;
   // Each particle's index in the whole scene (its place in one rank's order).
   std::vector<std::int64_t> whole_index;
-  // Per wall, this pass's contact terms in order.
-  std::vector<std::vector<WallTerm>> wall_terms;
+  // Per block of rows (one without threads), per wall, this pass's contact
+  // terms in order.
+  std::vector<std::vector<std::vector<WallTerm>>> wall_terms;
+  // Threaded: the whole scene's blocks (SplitRows' count), and the one each
+  // of this rank's blocks of rows is a piece of.
+  std::size_t whole_blocks = 0;
+  std::vector<std::size_t> piece_of;
   // The time spent in each kind of exchange (split_statistics).
   double ghost_seconds = 0.0, agree_seconds = 0.0, sums_seconds = 0.0, rebuild_seconds = 0.0,
          force_seconds = 0.0;

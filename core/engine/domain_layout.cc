@@ -78,13 +78,17 @@ std::size_t Simulation::owned_end() const {
 void Simulation::InitializeSplit() {
   // The whole scene starts as one rank starts it, on every rank; each then
   // keeps its share. The copy stays: it is what Whole() gathers into.
+  // Its first force pass runs on as many threads as this engine's, which
+  // sums the forces as one rank with those threads does; its team then goes:
+  // the copy only measures.
   EngineConfig whole_config = config_;
   whole_config.communicator = nullptr;
-  whole_config.threads = 1;
   whole_ = std::make_unique<Simulation>(materials_, whole_config);
   whole_->particles_ = particles_;
   whole_->walls_ = walls_;
   whole_->Initialize();
+  whole_->pass_->team.reset();
+  whole_->SplitRows();
   if (!whole_->contact_models_.empty()) {
     throw std::invalid_argument(
         "contact models (a material's rolling_friction > 0) run on one rank only; got " +
@@ -99,6 +103,7 @@ void Simulation::InitializeSplit() {
   config_.skin = whole_->config_.skin;
   energy_reference_ = whole_->energy_reference_;
   energy_scale_ = whole_->energy_scale_;
+  if (config_.threads > 1) pass_->team = std::make_unique<ThreadTeam>(config_.threads);
   domain_ = std::make_unique<DomainState>(*config_.communicator);
   domain_->max_radius = 0.0;
   for (double r : particles_.radius) domain_->max_radius = std::max(domain_->max_radius, r);
@@ -221,7 +226,7 @@ void Simulation::LayOutRank(const std::vector<long>& layer) {
       d.whole_index[i] = d.whole_index[i - 1] + 1;
     }
   }
-  d.wall_terms.assign(walls_.size(), {});
+  d.wall_terms.assign(1, std::vector<std::vector<WallTerm>>(walls_.size()));
 }
 
 }  // namespace gyrocomp::core

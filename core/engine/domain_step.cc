@@ -49,11 +49,6 @@ void UnpackGhosts(const std::string& in, Particles& p, std::size_t begin, std::s
 // The sums a force pass passes from rank to rank: the pairs' largest
 // overlap (first in the order), the sliding contacts, and per wall its
 // load and its contacts' largest overlap.
-struct WallPartial {
-  WallLoad load;
-  double max_overlap_ratio = 0.0;
-  std::int64_t max_overlap_particle = -1;
-};
 struct PassPartial {
   double max_overlap_ratio = 0.0;
   std::int64_t max_overlap_particle = -1;
@@ -164,6 +159,10 @@ void Simulation::StepSplit() {
 }
 
 void Simulation::ComputeForcesSplit(bool then_kick) {
+  if (team_active_) {
+    ComputeForcesSplitThreaded(then_kick);
+    return;
+  }
   DomainState& d = *domain_;
   auto force_watch = std::make_optional<Stopwatch>(d.force_seconds);
   const std::size_t n = particles_.size();
@@ -185,7 +184,9 @@ void Simulation::ComputeForcesSplit(bool then_kick) {
   ForceSink walls;
   walls.force = particles_.force.data();
   walls.torque = particles_.torque.data();
-  for (auto& terms : d.wall_terms) terms.clear();
+  d.wall_terms.resize(1);
+  d.wall_terms[0].resize(walls_.size());
+  for (auto& terms : d.wall_terms[0]) terms.clear();
   ComputeWallForces(0, n, walls, pass_->loads[0]);
   force_watch.reset();
   FinishSplitPass(pass_->sinks[1], walls);
@@ -205,21 +206,7 @@ void Simulation::FinishSplitPass(const ForceSink& owned_pairs, const ForceSink& 
       sum.max_overlap_particle = owned_pairs.max_overlap_particle;
     }
     sum.sliding += owned_pairs.sliding + walls.sliding;
-    for (std::size_t w = 0; w < walls_.size(); ++w) {
-      WallPartial& part = sum.walls[w];
-      for (const WallTerm& t : d.wall_terms[w]) {
-        if (t.contact) {
-          part.load.contact_stiffness += t.stiffness;
-          ++part.load.contacts;
-          if (t.overlap_ratio > part.max_overlap_ratio) {
-            part.max_overlap_ratio = t.overlap_ratio;
-            part.max_overlap_particle = t.particle;
-          }
-        }
-        part.load.load -= t.force;
-        part.load.normal_load += t.normal;
-      }
-    }
+    for (std::size_t w = 0; w < walls_.size(); ++w) FoldWallTerms(d.wall_terms[0][w], sum.walls[w]);
     return Encode(sum);
   }));
   // One rank's pass has one sink: the pairs, then each wall's contacts.

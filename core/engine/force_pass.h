@@ -44,6 +44,10 @@ struct RowBlock {
   std::size_t begin = 0, end = 0, reach = 0;
   double work = 0.0;  // its share of the pass's estimated work
 };
+// The work before each cut between the blocks of a pass over the whole
+// scene's n rows whose work is total_cost (SplitRows): a function of n and
+// the total alone, so that a split scene's ranks cut one rank's blocks.
+std::vector<double> RowBlockTargets(double total_cost, std::size_t n);
 // The list entries of one block's rows whose tangential history may be
 // non-zero (those in contact at the last pass), so that the vector loop
 // clears the histories of opened pairs without reading every entry's.

@@ -249,23 +249,36 @@ constexpr std::size_t kMaxBlocks = 16;
 // one before wrote, and a whole range would come from further away each time.
 constexpr std::size_t kPassPiece = 256;
 
-std::size_t BlockCount(std::size_t n) {
-  return std::clamp(n / kRowsPerBlock, kMinBlocks, kMaxBlocks);
-}
-
 }  // namespace
 
-void Simulation::SplitRows() {
-  team_active_ = pass_->team && pass_->team->size() > 1 &&
-                 neighbors_.pair_count() >=
-                     config_.min_pairs_per_thread * static_cast<std::size_t>(pass_->team->size());
-  pass_->blocks.clear();
-  if (!team_active_) return;
+std::vector<double> RowBlockTargets(double total_cost, std::size_t n) {
+  // Two members meet in the middle (BlockClaims: one works up the blocks,
+  // the other down), so the blocks there are the smallest and whoever is
+  // slower waits at most a small block: shares 1, 2, ... from the middle
+  // out to each end.
+  const std::size_t count = std::clamp(n / kRowsPerBlock, kMinBlocks, kMaxBlocks);
+  std::vector<double> share(count);
+  double total = 0.0;
+  for (std::size_t b = 0; b < count; ++b) {
+    share[b] = static_cast<double>((count + 1) / 2 - std::min(b, count - 1 - b));
+    total += share[b];
+  }
+  std::vector<double> targets(count - 1);
+  double before = 0.0;
+  for (std::size_t b = 0; b + 1 < count; ++b) {
+    before += share[b];
+    targets[b] = total_cost * before / total;
+  }
+  return targets;
+}
+
+void Simulation::RowCosts(std::vector<double>& cost, std::vector<std::size_t>& touched) const {
   // Work is estimated per row: a listed pair costs a range test, a touching
   // one the contact law (about 13 range tests' time, measured), one within
   // lubrication range that law (about 8). Touching is judged at the build's
   // positions, so the blocks are a function of the list alone and a
-  // restored run cuts them the same way.
+  // restored run cuts them the same way. Every cost is a whole number, so
+  // their sums are exact in any order.
   constexpr double kContactCost = 13.0;
   constexpr double kFluidCost = 8.0;
   const auto& offsets = neighbors_.offsets();
@@ -274,8 +287,8 @@ void Simulation::SplitRows() {
   const auto& radius = particles_.radius;
   const double reach = config_.lubrication.enabled() ? config_.lubrication.cutoff_max : -1.0;
   const std::size_t n = particles_.size();
-  std::vector<double> cost(n + 1, 0.0);        // cost[i]: rows before i
-  std::vector<std::size_t> touched(n + 1, 0);  // touched[i]: past rows < i's partners
+  cost.assign(n + 1, 0.0);     // cost[i]: rows before i
+  touched.assign(n + 1, 0);    // touched[i]: past rows < i's partners
   for (std::size_t i = 0; i < n; ++i) {
     double row = static_cast<double>(offsets[i + 1] - offsets[i]);
     std::size_t last = i + 1;
@@ -290,28 +303,32 @@ void Simulation::SplitRows() {
     cost[i + 1] = cost[i] + row;
     touched[i + 1] = std::max(touched[i], last);
   }
-  // Two members meet in the middle (BlockClaims: one works up the blocks,
-  // the other down), so the blocks there are the smallest and whoever is
-  // slower waits at most a small block: shares 1, 2, ... from the middle
-  // out to each end.
-  const std::size_t count = BlockCount(n);
-  std::vector<double> share(count);
-  double total = 0.0;
-  for (std::size_t b = 0; b < count; ++b) {
-    share[b] = static_cast<double>((count + 1) / 2 - std::min(b, count - 1 - b));
-    total += share[b];
+}
+
+void Simulation::SplitRows() {
+  if (domain_) {
+    SplitRowsAcrossRanks();
+    return;
   }
+  team_active_ = pass_->team && pass_->team->size() > 1 &&
+                 neighbors_.pair_count() >=
+                     config_.min_pairs_per_thread * static_cast<std::size_t>(pass_->team->size());
+  pass_->blocks.clear();
+  if (!team_active_) return;
+  const std::size_t n = particles_.size();
+  std::vector<double> cost;
+  std::vector<std::size_t> touched;
+  RowCosts(cost, touched);
+  const std::vector<double> targets = RowBlockTargets(cost[n], n);
+  const std::size_t count = targets.size() + 1;
   pass_->blocks.resize(count);
   std::size_t row = 0;
-  double before = 0.0;
   for (std::size_t b = 0; b < count; ++b) {
     pass_->blocks[b].begin = row;
-    before += share[b];
     if (b + 1 == count) {
       row = n;
     } else {
-      const double target = cost[n] * before / total;
-      while (row < n && cost[row] < target) ++row;
+      while (row < n && cost[row] < targets[b]) ++row;
     }
     pass_->blocks[b].end = row;
     pass_->blocks[b].reach = std::max(row, touched[row]);
@@ -457,10 +474,15 @@ void Simulation::FinishBlock(std::size_t b, bool then_kick) {
   ForceSink& direct = pass_->wall_sinks[b];
   direct.force = particles_.force.data();
   direct.torque = particles_.torque.data();
+  direct.block = static_cast<int>(b);
   ComputeWallForces(begin, end, direct, pass_->loads[b]);
   // These particles have all their forces: kick them now rather than in
-  // another team run.
-  if (then_kick) HalfKick(particles_, config_.time_step, rotation_, begin, end);
+  // another team run (split: the own ones; a ghost's forces are not all here).
+  const std::size_t kick_begin = std::max(begin, owned_begin());
+  const std::size_t kick_end = std::min(end, owned_end());
+  if (then_kick && kick_begin < kick_end) {
+    HalfKick(particles_, config_.time_step, rotation_, kick_begin, kick_end);
+  }
 }
 
 namespace {

@@ -38,7 +38,8 @@ void Simulation::ComputeWallForces(std::size_t begin, std::size_t end, ForceSink
     const auto first = std::lower_bound(near.begin(), near.end(), begin);
     const auto last = std::lower_bound(first, near.end(), end);
     // A split scene keeps each contact's terms for the ranks' sums in order.
-    std::vector<WallTerm>* terms = domain_ ? &domain_->wall_terms[w] : nullptr;
+    std::vector<WallTerm>* terms =
+        domain_ ? &domain_->wall_terms[static_cast<std::size_t>(sink.block)][w] : nullptr;
     if (vector_kernel_ && !fluid && !terms) {
       // The same contacts and sums with the contact law in SIMD lanes.
       const std::uint32_t* from = near.data() + (first - near.begin());

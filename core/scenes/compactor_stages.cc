@@ -111,6 +111,7 @@ bool Compactor::Fill() {
   config.gravity = {0, 0, -kGravity};
   config.skin = s.skin;
   config.threads = s.threads;
+  if (hooks_.min_pairs_per_thread) config.min_pairs_per_thread = *hooks_.min_pairs_per_thread;
   config.communicator = hooks_.communicator;
   fluid_ = lub;
   // Stages I-III run dry unless asked: the fluid only slows the settling.

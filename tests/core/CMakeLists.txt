@@ -25,6 +25,7 @@ set(CORE_TESTS
   wall_system_test
   local_communicator_test
   domain_test
+  domain_threads_test
 )
 foreach(name ${CORE_TESTS})
   add_executable(test_core_${name} ${name}.cc)

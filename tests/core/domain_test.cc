@@ -19,48 +19,19 @@
 #include "gyrocomp/core/random.h"
 #include "gyrocomp/core/simulation.h"
 #include "scene_fixtures.h"
+#include "split_runs.h"
 #include "split_scenes.h"
 
 namespace gyrocomp::core {
 namespace {
 
 using testing::Column;
-using testing::MakeColumn;
-using testing::StateOf;
+using testing::GyratoryOnRanks;
+using testing::OneRank;
+using testing::Ranks;
+using testing::SameSamples;
+using testing::SplitRun;
 using testing::Tiny;
-
-// The whole state of `c` after its steps on one rank, and on `ranks` ranks
-// (each rank's copy of the gathered state, which must agree).
-std::string OneRank(const Column& c) {
-  auto sim = MakeColumn(c, nullptr);
-  for (int s = 0; s < c.steps; ++s) sim->Step();
-  return StateOf(*sim);
-}
-
-struct SplitRun {
-  std::string state;
-  std::size_t min_owned = SIZE_MAX;  // the fewest particles a rank owned at the end
-  std::uint64_t builds = 0;
-  std::int64_t crossed_in_contact = 0;  // particles that changed rank under a contact
-};
-
-SplitRun Ranks(const Column& c, int ranks) {
-  SplitRun out;
-  std::mutex mutex;
-  RunOnLocalRanks(ranks, [&](Communicator& comm) {
-    auto sim = MakeColumn(c, &comm);
-    EXPECT_TRUE(sim->split());
-    for (int s = 0; s < c.steps; ++s) sim->Step();
-    const std::string state = StateOf(*sim);
-    std::lock_guard<std::mutex> lock(mutex);
-    if (comm.rank() == 0) out.state = state;
-    EXPECT_EQ(state, StateOf(*sim)) << "a second gather differs";
-    out.min_owned = std::min(out.min_owned, sim->owned_end() - sim->owned_begin());
-    out.builds = sim->neighbor_list().build_count();
-    out.crossed_in_contact += sim->split_statistics().crossed_in_contact;
-  });
-  return out;
-}
 
 // The column settles and the cuts move with it: particles change rank
 // under a contact and carry their histories (the state differs if a
@@ -84,24 +55,6 @@ TEST(SplitScene, WetColumnOnTwoRanksIsOneRankBitForBit) {
   c.wet = true;
   c.steps = 800;
   EXPECT_TRUE(Ranks(c, 2).state == OneRank(c));
-}
-
-bool SameSamples(const std::vector<CompactionSample>& a, const std::vector<CompactionSample>& b) {
-  return a.size() == b.size() &&
-         std::memcmp(a.data(), b.data(), a.size() * sizeof(CompactionSample)) == 0;
-}
-
-// Each rank's result of `spec` on `ranks` ranks (with `hooks` on every rank).
-std::vector<GyratoryResult> GyratoryOnRanks(const GyratorySpec& spec, int ranks,
-                                            const std::function<GyratoryHooks()>& hooks = {},
-                                            const std::string* resume = nullptr) {
-  std::vector<GyratoryResult> out(static_cast<std::size_t>(ranks));
-  RunOnLocalRanks(ranks, [&](Communicator& comm) {
-    GyratoryHooks h = hooks ? hooks() : GyratoryHooks{};
-    h.communicator = &comm;
-    out[static_cast<std::size_t>(comm.rank())] = RunGyratory(spec, h, resume);
-  });
-  return out;
 }
 
 TEST(SplitScene, TheGyratoryTinyRunOnTwoRanksIsOneRankBitForBit) {

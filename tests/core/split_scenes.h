@@ -18,6 +18,7 @@ struct Column {
   int steps = 1500;
   double lid_pressure = 2e4;  // Pa on the servo lid
   Vec3 drift;                 // added to every velocity (carries pairs across the cuts)
+  int threads = 1;            // per rank; the team runs for any list length
 };
 
 // A tall column of spheres in a box on a jittered lattice, falling onto a
@@ -29,6 +30,8 @@ inline std::unique_ptr<Simulation> MakeColumn(const Column& c, Communicator* com
   config.time_step = 2e-6;
   config.gravity = {0, 0, -9.81};
   config.communicator = comm;
+  config.threads = c.threads;
+  config.min_pairs_per_thread = 0;
   if (c.wet) {
     config.lubrication.viscosity = 0.1;
     config.lubrication.cutoff_min = 1e-5;

@@ -46,6 +46,17 @@ expect "2 ranks: curve rows" "$(wc -l < plain.csv)" "$(wc -l < two.csv 2>/dev/nu
 cmp -s plain.csv two.csv || fail "2 ranks: the curve differs from one rank's"
 [ -z "$(find . -name '*.tmp')" ] || fail "2 ranks: temporary files left"
 
+# With "threads": 2 each rank runs two threads, and the curve is that of
+# one rank with two (this run is too small for the team to run, which the
+# engine's tests check: here the setting reaches the ranks and is accepted).
+sed 's/"sample_interval": 0.002/"sample_interval": 0.002, "threads": 2/' tiny.json > threads.json
+grep -q '"threads": 2' threads.json || fail "threads.json: the spec has no threads"
+"$sim" --spec threads.json --out threads_one.json --curve-csv threads_one.csv 2> threads_one.err
+expect "2 threads, plain run: exit code" 0 $?
+"$@" -np 2 "$sim" --spec threads.json --out threads_two.json --curve-csv threads_two.csv 2> threads_two.err
+expect "2 ranks of 2 threads: exit code" 0 $?
+cmp -s threads_one.csv threads_two.csv || fail "2 ranks of 2 threads: the curve differs from one rank's"
+
 # Rank 0 alone fails (it writes); the others exit with its code too.
 "$@" -np 2 "$sim" --spec tiny.json --out no_such_dir/result.json 2> unwritable.err
 expect "2 ranks, unwritable result: exit code" 1 $?
@@ -68,7 +79,7 @@ expect "2 ranks, missing spec: exit code" 1 $?
 expect "2 ranks, missing spec: messages" 1 "$(count 'no such file' missing.err)"
 
 if [ "$failures" -ne 0 ]; then
-  for f in one.err two.err unwritable.err free.err invalid.err missing.err; do echo "--- $f"; cat "$f"; done
+  for f in one.err two.err threads_one.err threads_two.err unwritable.err free.err invalid.err missing.err; do echo "--- $f"; cat "$f"; done
   exit 1
 fi
 echo "gyrocomp-sim under mpirun: all checks passed"

@@ -1,7 +1,8 @@
 // A scene split over MPI ranks gives one rank's bits (docs/parallel.md):
 // every rank runs the scene alone in this process too and compares. Runs
-// under mpirun with the rank count as its argument; exits nonzero on every
-// rank if any check failed on any rank.
+// under mpirun with the rank count as its argument, and optionally the
+// threads per rank (then one small column against one rank of as many
+// threads); exits nonzero on every rank if any check failed on any rank.
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -24,11 +25,15 @@ void Check(bool ok, const std::string& what) {
   }
 }
 
-void Columns(core::Communicator& ranks) {
+void Columns(core::Communicator& ranks, int threads) {
   for (const bool wet : {false, true}) {
+    // With threads, the dry column alone and shorter: the ranks' threads
+    // share few cores here.
+    if (wet && threads > 1) continue;
     testing::Column c;
     c.wet = wet;
-    c.steps = wet ? 800 : 3000;
+    c.steps = wet ? 800 : threads > 1 ? 1500 : 3000;
+    c.threads = threads;
     if (!wet) c.drift = {0, 0, -0.3};
     auto one = testing::MakeColumn(c, nullptr);
     auto split = testing::MakeColumn(c, &ranks);
@@ -37,6 +42,8 @@ void Columns(core::Communicator& ranks) {
       one->Step();
       split->Step();
     }
+    Check(threads == 1 || (split->threads_active() && one->threads_active()),
+          "the threads run");
     Check(testing::StateOf(*split) == testing::StateOf(*one),
           std::string(wet ? "wet" : "dry") + " column: one rank's state");
   }
@@ -63,16 +70,20 @@ int main(int argc, char** argv) {
   gyrocomp::mpi::MpiSession session(&argc, &argv);
   gyrocomp::mpi::MpiCommunicator ranks;
   const int expected = argc > 1 ? std::atoi(argv[1]) : 0;
+  const int threads = argc > 2 ? std::atoi(argv[2]) : 1;
   Check(ranks.size() == expected, "started on the ranks asked for");
   try {
-    Columns(ranks);
-    Gyratory(ranks);
+    Columns(ranks, threads);
+    if (threads == 1) Gyratory(ranks);
   } catch (const std::exception& e) {
     ranks.Abort(std::string("split_scene_test: ") + e.what());
   }
   // Every rank exits with the same code.
   int any = 0;
   for (const std::string& f : ranks.AllGather(std::to_string(failures))) any += std::stoi(f);
-  if (ranks.rank() == 0) std::printf("split scenes on %d ranks: %s\n", ranks.size(), any ? "FAILED" : "one rank's bits");
+  if (ranks.rank() == 0) {
+    std::printf("split scenes on %d ranks of %d threads: %s\n", ranks.size(), threads,
+                any ? "FAILED" : "one rank's bits");
+  }
   return any ? 1 : 0;
 }

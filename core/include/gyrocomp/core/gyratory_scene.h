@@ -186,6 +186,9 @@ struct GyratoryHooks {
   // RunGyratory with its own communicator: every rank gets the same result
   // and the same hook calls. Null: this process alone.
   Communicator* communicator = nullptr;
+  // Tests: the engine's min_pairs_per_thread (simulation.h) instead of its
+  // default, so that a small run uses its threads.
+  std::optional<std::size_t> min_pairs_per_thread;
 };
 
 // Runs a validated spec (see ValidateGyratory); with `resume_from`, continues

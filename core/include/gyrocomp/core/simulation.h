@@ -199,6 +199,9 @@ class Simulation {
   double WallCandidateRange() const;
   // Cuts the rows into blocks of about equal work (at each rebuild).
   void SplitRows();
+  // Each row's estimated work summed over the rows before it (cost[i], n + 1
+  // entries), and one past the furthest partner of the rows before it.
+  void RowCosts(std::vector<double>& cost, std::vector<std::size_t>& touched) const;
   // Calls rows(begin, end) for member m's share of the particles in a
   // threaded pass: the blocks it claims (its own group first), or an equal
   // share while the blocks are not current.
@@ -272,6 +275,13 @@ class Simulation {
   // scene); with `fresh` the list starts from it (a new range).
   void RebuildSplit(NeighborList* fresh = nullptr);
   void ComputeForcesSplit(bool then_kick);
+  // The threaded pass on a split rank (domain_threads.cc): the blocks are
+  // one rank's, cut over the whole scene's rows, each rank computing its
+  // pieces of them.
+  void SplitRowsAcrossRanks();
+  void ComputeForcesSplitThreaded(bool then_kick);
+  // Its sums over the ranks, block by block as one rank's threaded pass adds them.
+  void FinishSplitThreadedPass(const std::vector<ForceSink>& owned_pairs);
   // The pass's maxima, counts and wall sums over the ranks, in one rank's order.
   void FinishSplitPass(const ForceSink& owned_pairs, const ForceSink& walls);
   void GatherWhole() const;
