@@ -141,7 +141,7 @@ void Simulation::StepSplit() {
   bool moved = KickAndDrift(d.owned_begin, inner_begin);
   moved = KickAndDrift(inner_end, d.owned_end) || moved;
   SendGhosts();
-  moved = KickAndDrift(inner_begin, inner_end) || moved;
+  moved = KickAndDriftOnTeam(inner_begin, inner_end) || moved;
   ReceiveGhosts();
   const bool rebuild = AnyRank(moved);
   ServoHalfKick();

@@ -11,7 +11,8 @@
 // the same terms in the same order. A block's buffer holds the same terms
 // as one rank's for every own particle; where one rank adds the buffer of a
 // block whose rows do not reach j it adds +0, which changes no force that
-// started from +0 (as the zero forces and torques do).
+// started from +0 (each component starts from gravity's, +0 where it has
+// none, and a sum from +0 never comes to -0).
 #include <algorithm>
 #include <cstdint>
 #include <limits>
@@ -134,6 +135,20 @@ void Simulation::SplitRowsAcrossRanks() {
     pass_->blocks.push_back(piece);
     d.piece_of.push_back(k);
   }
+}
+
+bool Simulation::KickAndDriftOnTeam(std::size_t begin, std::size_t end) {
+  if (!team_active_ || end <= begin) return KickAndDrift(begin, end);
+  const auto members = static_cast<std::size_t>(pass_->team->size());
+  pass_->moved.assign(members, 0);
+  pass_->team->Run([&](int m) {
+    const auto k = static_cast<std::size_t>(m);
+    const std::size_t count = end - begin;
+    if (KickAndDrift(begin + count * k / members, begin + count * (k + 1) / members)) {
+      pass_->moved[k] = 1;
+    }
+  });
+  return std::find(pass_->moved.begin(), pass_->moved.end(), 1) != pass_->moved.end();
 }
 
 void Simulation::ComputeForcesSplitThreaded(bool then_kick) {

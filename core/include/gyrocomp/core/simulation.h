@@ -279,6 +279,9 @@ class Simulation {
   // one rank's, cut over the whole scene's rows, each rank computing its
   // pieces of them.
   void SplitRowsAcrossRanks();
+  // KickAndDrift, shared among the team's members while it runs (each
+  // particle moves alone: the same bits).
+  bool KickAndDriftOnTeam(std::size_t begin, std::size_t end);
   void ComputeForcesSplitThreaded(bool then_kick);
   // Its sums over the ranks, block by block as one rank's threaded pass adds them.
   void FinishSplitThreadedPass(const std::vector<ForceSink>& owned_pairs);
