@@ -12,12 +12,13 @@ gyrocomp_add_mpi_test(NAME test_mpi_communicator_abort RANKS 2 COMMAND test_mpi_
 add_test(NAME test_mpi_communicator_serial COMMAND test_mpi_communicator --serial)
 set_tests_properties(test_mpi_communicator_serial PROPERTIES TIMEOUT 10 LABELS mpi)
 
-# gyrocomp-sim on 1 and 2 ranks: one writer, the same exit code everywhere.
+# gyrocomp-sim on 1 and 2 ranks: one writer, the same exit code everywhere,
+# and two ranks of two threads as one rank of two.
 add_test(NAME test_mpi_gyrocomp_sim_ranks
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/gyrocomp_sim_ranks_test.sh $<TARGET_FILE:gyrocomp-sim>
           ${PROJECT_SOURCE_DIR}/docs/examples ${MPIEXEC_EXECUTABLE} ${GYROCOMP_MPIRUN_FLAGS})
 set_tests_properties(test_mpi_gyrocomp_sim_ranks PROPERTIES
-  TIMEOUT 60 PROCESSORS 2 LABELS mpi
+  TIMEOUT 180 PROCESSORS 2 LABELS mpi
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
 # The engine split over MPI ranks gives one rank's bits (docs/parallel.md).

@@ -2,7 +2,8 @@
 # gyrocomp-sim under mpirun: with one rank exactly as a plain run; with two,
 # one job split over both, whose curve is one rank's to the last digit and
 # whose result, CSV and lines rank 0 alone writes (none twice), and every
-# error's exit code on all ranks.
+# error's exit code on all ranks; with "threads": 2 per rank, one rank's
+# two-thread result.
 # Usage: gyrocomp_sim_ranks_test.sh SIM EXAMPLES_DIR MPIRUN [MPIRUN_FLAGS...]
 set -u
 sim=$1 examples=$2
@@ -15,6 +16,8 @@ fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 # expect NAME WANT GOT
 expect() { [ "$2" = "$3" ] || fail "$1: expected $2, got $3"; }
 count() { grep -c -- "$1" "$2"; }
+# A result but for the clock.
+timeless() { grep -v -e wall_seconds -e ns_per_particle_step "$1"; }
 
 # A gyratory job of a second: 100 spheres, 10 ms of gyration.
 cat > tiny.json <<'SPEC'
@@ -57,6 +60,37 @@ expect "2 threads, plain run: exit code" 0 $?
 expect "2 ranks of 2 threads: exit code" 0 $?
 cmp -s threads_one.csv threads_two.csv || fail "2 ranks of 2 threads: the curve differs from one rank's"
 
+# A free scene big enough for the team (a lattice of 6750 touching spheres,
+# some 20,000 list entries, falling onto a floor): two threads sum as one
+# does not, and two ranks of two threads give one rank's two-thread result.
+awk 'BEGIN {
+  r = 1e-3; s = 1.99e-3; n = 0
+  printf "{\"free_scene\": {\"materials\": [{\"name\": \"stone\", \"youngs_modulus\": 1e8,"
+  printf " \"poisson_ratio\": 0.2, \"density\": 2650, \"friction\": 0.4, \"restitution\": 0.5}],"
+  printf " \"particles\": ["
+  for (k = 0; k < 30; k++) for (j = 0; j < 15; j++) for (i = 0; i < 15; i++) {
+    q = (i * 7 + j * 13 + k * 29) % 17
+    printf "%s{\"radius\": %.6e, \"position\": {\"x\": %.6e, \"y\": %.6e, \"z\": %.6e},", \
+      (n++ ? "," : ""), r * (0.98 + 0.04 * q / 17), (i + 0.5) * s, (j + 0.5) * s, (k + 0.5) * s
+    printf " \"velocity\": {\"x\": %.3e, \"y\": %.3e, \"z\": -0.1}}", 0.003 * (q - 8), 0.002 * (8 - q)
+  }
+  printf "], \"planes\": [{\"point\": {\"x\": 0, \"y\": 0, \"z\": 0}, \"normal\": {\"x\": 0, \"y\": 0, \"z\": 1}}],"
+  printf " \"gravity\": {\"x\": 0, \"y\": 0, \"z\": -9.81}, \"duration\": 2e-4, \"threads\": THREADS,"
+  printf " \"output\": {\"final_state\": true}}}\n"
+}' > lattice.awk.json
+sed 's/THREADS/1/' lattice.awk.json > lattice1.json
+sed 's/THREADS/2/' lattice.awk.json > lattice2.json
+"$sim" --spec lattice1.json --out lattice_1x1.json 2> lattice_1x1.err
+expect "lattice, 1 thread: exit code" 0 $?
+"$sim" --spec lattice2.json --out lattice_1x2.json 2> lattice_1x2.err
+expect "lattice, 2 threads: exit code" 0 $?
+"$@" -np 2 "$sim" --spec lattice2.json --out lattice_2x2.json 2> lattice_2x2.err
+expect "lattice, 2 ranks of 2 threads: exit code" 0 $?
+[ "$(timeless lattice_1x1.json)" != "$(timeless lattice_1x2.json)" ] ||
+  fail "lattice: two threads give one thread's result (the team did not run)"
+[ "$(timeless lattice_1x2.json)" = "$(timeless lattice_2x2.json)" ] ||
+  fail "lattice: 2 ranks of 2 threads differ from 1 rank of 2"
+
 # Rank 0 alone fails (it writes); the others exit with its code too.
 "$@" -np 2 "$sim" --spec tiny.json --out no_such_dir/result.json 2> unwritable.err
 expect "2 ranks, unwritable result: exit code" 1 $?
@@ -66,7 +100,6 @@ expect "2 ranks, unwritable result: messages" 1 "$(count 'cannot write the resul
 "$sim" --spec "$examples/two_spheres.json" --out free_one.json 2> free_one.err
 "$@" -np 2 "$sim" --spec "$examples/two_spheres.json" --out free.json 2> free.err
 expect "2 ranks, free scene: exit code" 0 $?
-timeless() { grep -v -e wall_seconds -e ns_per_particle_step "$1"; }
 [ "$(timeless free_one.json)" = "$(timeless free.json)" ] || fail "2 ranks, free scene: the result differs from one rank's"
 
 echo '{"free_scene": {"duration": -1}}' > invalid.json
@@ -79,7 +112,7 @@ expect "2 ranks, missing spec: exit code" 1 $?
 expect "2 ranks, missing spec: messages" 1 "$(count 'no such file' missing.err)"
 
 if [ "$failures" -ne 0 ]; then
-  for f in one.err two.err threads_one.err threads_two.err unwritable.err free.err invalid.err missing.err; do echo "--- $f"; cat "$f"; done
+  for f in one.err two.err threads_one.err threads_two.err lattice_2x2.err unwritable.err free.err invalid.err missing.err; do echo "--- $f"; cat "$f"; done
   exit 1
 fi
 echo "gyrocomp-sim under mpirun: all checks passed"
