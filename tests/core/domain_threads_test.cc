@@ -81,26 +81,20 @@ void ExpectSameRun(const GyratoryResult& r, const GyratoryResult& one) {
   EXPECT_EQ(r.statistics.neighbor_builds, one.statistics.neighbor_builds);
 }
 
-TEST(SplitThreads, TheGyratoryTinyRunOnTwoRanksOfTwoThreadsIsOneRankOfTwo) {
+// The run on two ranks of two threads is one rank's with two, and so is a
+// checkpoint it writes mid-way through stage IV (one rank's state): resumed
+// on one rank of two threads, or on two ranks again, it ends as the whole
+// run does. One test, so that the slow split run is run once.
+TEST(SplitThreads, TheGyratoryTinyRunAndItsCheckpointOnTwoRanksOfTwoThreadsAreOneRankOfTwo) {
   const GyratoryResult one = RunGyratory(TinyOnTwoThreads(), TeamAlways());
   ASSERT_FALSE(one.failure.has_value()) << one.failure->message;
   GyratorySpec serial = TinyOnTwoThreads();
   serial.threads = 1;
   EXPECT_FALSE(SameSamples(one.samples, RunGyratory(serial).samples))
       << "two threads sum as one does: the test sees nothing";
-  for (const GyratoryResult& r : GyratoryOnRanks(TinyOnTwoThreads(), 2, TeamAlways)) {
-    ExpectSameRun(r, one);
-  }
-}
-
-// A checkpoint of two ranks of two threads is one rank's state: it resumes
-// on one rank of two threads, or on two ranks again, and ends as the
-// uninterrupted run on one rank does.
-TEST(SplitThreads, ACheckpointOfTwoRanksOfTwoThreadsResumesOnOneRankOrTwo) {
-  const GyratoryResult one = RunGyratory(TinyOnTwoThreads(), TeamAlways());
   std::string checkpoint;
   std::mutex mutex;
-  GyratoryOnRanks(TinyOnTwoThreads(), 2, [&] {
+  const std::vector<GyratoryResult> two = GyratoryOnRanks(TinyOnTwoThreads(), 2, [&] {
     auto polls = std::make_shared<int>(0);
     GyratoryHooks h = TeamAlways();
     h.checkpoint_due = [polls] { return ++*polls == 6; };
@@ -108,9 +102,9 @@ TEST(SplitThreads, ACheckpointOfTwoRanksOfTwoThreadsResumesOnOneRankOrTwo) {
       std::lock_guard<std::mutex> lock(mutex);
       checkpoint = std::move(state);
     };
-    h.cancelled = [polls] { return *polls >= 6; };
     return h;
   });
+  for (const GyratoryResult& r : two) ExpectSameRun(r, one);
   ASSERT_FALSE(checkpoint.empty());
   const GyratoryResult on_one = RunGyratory(TinyOnTwoThreads(), TeamAlways(), &checkpoint);
   EXPECT_TRUE(SameSamples(on_one.samples, one.samples));
