@@ -33,8 +33,8 @@ struct PairMaximum {
 };
 struct ThreadedPartial {
   std::int64_t sliding = 0;
-  std::vector<PairMaximum> pairs;   // per block
-  std::vector<WallPartial> walls;   // per block, per wall
+  std::vector<PairMaximum> pairs;  // per block
+  std::vector<WallPartial> walls;  // per block, per wall
 };
 
 std::string Encode(const ThreadedPartial& s) {
@@ -87,8 +87,8 @@ void Simulation::SplitRowsAcrossRanks() {
     total += work;
     pairs += in.Get<std::uint64_t>();
   }
-  team_active_ = pairs >= config_.min_pairs_per_thread *
-                              static_cast<std::uint64_t>(pass_->team->size());
+  team_active_ =
+      pairs >= config_.min_pairs_per_thread * static_cast<std::uint64_t>(pass_->team->size());
   if (!team_active_) return;
   // Each cut is the first row of the whole list whose work before it
   // reaches its target (SplitRows): each rank looks among its own rows
@@ -96,7 +96,7 @@ void Simulation::SplitRowsAcrossRanks() {
   // `before` + its own rows' before it), and the first rank that finds it
   // has it.
   const std::vector<double> targets = RowBlockTargets(total, d.global_count);
-  const auto first = static_cast<std::int64_t>(d.layer_start[static_cast<std::size_t>(d.cut[d.rank])]);
+  const std::int64_t first = d.layer_start[static_cast<std::size_t>(d.cut[d.rank])];
   constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
   std::vector<std::int64_t> found(targets.size(), kNone);
   std::size_t i = b;
@@ -178,9 +178,8 @@ void Simulation::ComputeForcesSplitThreaded(bool then_kick) {
   pass_->finish_claims.Reset(blocks, members);
   pass_->team->Run([&](int m) {
     // The pieces cover the ghosts too: their dampers' predicted velocities.
-    pass_->start_claims.ForEach(m, [&](std::size_t b) {
-      StartForcePass(pass_->blocks[b].begin, pass_->blocks[b].end);
-    });
+    pass_->start_claims.ForEach(
+        m, [&](std::size_t b) { StartForcePass(pass_->blocks[b].begin, pass_->blocks[b].end); });
     pass_->team->Sync(m);
     double work = 0.0;
     pass_->pair_claims.ForEach(m, [&](std::size_t b) {
@@ -217,7 +216,9 @@ void Simulation::FinishSplitThreadedPass(const std::vector<ForceSink>& owned_pai
         pair.particle = owned_pairs[b].max_overlap_particle;
       }
       sum.sliding += owned_pairs[b].sliding + pass_->wall_sinks[b].sliding;
-      for (std::size_t w = 0; w < walls; ++w) FoldWallTerms(d.wall_terms[b][w], sum.walls[k * walls + w]);
+      for (std::size_t w = 0; w < walls; ++w) {
+        FoldWallTerms(d.wall_terms[b][w], sum.walls[k * walls + w]);
+      }
     }
     return Encode(sum);
   }));

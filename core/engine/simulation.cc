@@ -287,8 +287,8 @@ void Simulation::RowCosts(std::vector<double>& cost, std::vector<std::size_t>& t
   const auto& radius = particles_.radius;
   const double reach = config_.lubrication.enabled() ? config_.lubrication.cutoff_max : -1.0;
   const std::size_t n = particles_.size();
-  cost.assign(n + 1, 0.0);     // cost[i]: rows before i
-  touched.assign(n + 1, 0);    // touched[i]: past rows < i's partners
+  cost.assign(n + 1, 0.0);   // cost[i]: rows before i
+  touched.assign(n + 1, 0);  // touched[i]: past rows < i's partners
   for (std::size_t i = 0; i < n; ++i) {
     double row = static_cast<double>(offsets[i + 1] - offsets[i]);
     std::size_t last = i + 1;
@@ -332,7 +332,8 @@ void Simulation::SplitRows() {
     }
     pass_->blocks[b].end = row;
     pass_->blocks[b].reach = std::max(row, touched[row]);
-    pass_->blocks[b].work = cost[n] > 0.0 ? (cost[row] - cost[pass_->blocks[b].begin]) / cost[n] : 0.0;
+    pass_->blocks[b].work =
+        cost[n] > 0.0 ? (cost[row] - cost[pass_->blocks[b].begin]) / cost[n] : 0.0;
   }
 }
 

@@ -45,8 +45,8 @@ inline SplitRun Ranks(const Column& c, int ranks) {
     EXPECT_TRUE(sim->split());
     for (int s = 0; s < c.steps; ++s) sim->Step();
     if (c.threads > 1) {
-    EXPECT_TRUE(sim->threads_active());
-  }
+      EXPECT_TRUE(sim->threads_active());
+    }
     const std::string state = StateOf(*sim);
     std::lock_guard<std::mutex> lock(mutex);
     if (comm.rank() == 0) out.state = state;

@@ -42,8 +42,7 @@ void Columns(core::Communicator& ranks, int threads) {
       one->Step();
       split->Step();
     }
-    Check(threads == 1 || (split->threads_active() && one->threads_active()),
-          "the threads run");
+    Check(threads == 1 || (split->threads_active() && one->threads_active()), "the threads run");
     Check(testing::StateOf(*split) == testing::StateOf(*one),
           std::string(wet ? "wet" : "dry") + " column: one rank's state");
   }

@@ -59,6 +59,8 @@ struct EngineConfig {
   // runs the team (see below) gives the same bits, since the rows are cut
   // into blocks by the particle count alone and each block sums its own
   // forces; one thread sums them in another order, so its bits differ.
+  // Split over ranks, each rank runs this many, with the bits of one rank
+  // running as many (docs/parallel.md).
   int threads = 1;
   // Below this many neighbour-list entries per thread a step runs on one
   // thread: moving the particles' data between cores then costs more than
