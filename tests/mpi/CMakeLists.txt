@@ -27,7 +27,7 @@ target_include_directories(test_mpi_split_scene PRIVATE ${PROJECT_SOURCE_DIR}/te
 target_link_libraries(test_mpi_split_scene PRIVATE gyrocomp_mpi)
 gyrocomp_warnings(test_mpi_split_scene)
 gyrocomp_add_mpi_test(NAME test_mpi_split_scene_2_ranks RANKS 2 COMMAND test_mpi_split_scene 2 TIMEOUT 120)
-# Two threads per rank against one rank of two threads: a small column.
+# Two threads per rank against one rank of two threads: the columns.
 gyrocomp_add_mpi_test(NAME test_mpi_split_scene_2_ranks_2_threads RANKS 2
                       COMMAND test_mpi_split_scene 2 2 TIMEOUT 180)
 # Three ranks on two cores would spin for each other's messages (MPI polls

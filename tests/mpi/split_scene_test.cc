@@ -1,7 +1,7 @@
 // A scene split over MPI ranks gives one rank's bits (docs/parallel.md):
 // every rank runs the scene alone in this process too and compares. Runs
 // under mpirun with the rank count as its argument, and optionally the
-// threads per rank (then one small column against one rank of as many
+// threads per rank (then the columns alone, against one rank of as many
 // threads); exits nonzero on every rank if any check failed on any rank.
 #include <cstdio>
 #include <cstring>
@@ -27,12 +27,9 @@ void Check(bool ok, const std::string& what) {
 
 void Columns(core::Communicator& ranks, int threads) {
   for (const bool wet : {false, true}) {
-    // With threads, the dry column alone and shorter: the ranks' threads
-    // share few cores here.
-    if (wet && threads > 1) continue;
     testing::Column c;
     c.wet = wet;
-    c.steps = wet ? 800 : threads > 1 ? 1500 : 3000;
+    c.steps = wet ? 800 : 3000;
     c.threads = threads;
     if (!wet) c.drift = {0, 0, -0.3};
     auto one = testing::MakeColumn(c, nullptr);
