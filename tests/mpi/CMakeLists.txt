@@ -12,12 +12,13 @@ gyrocomp_add_mpi_test(NAME test_mpi_communicator_abort RANKS 2 COMMAND test_mpi_
 add_test(NAME test_mpi_communicator_serial COMMAND test_mpi_communicator --serial)
 set_tests_properties(test_mpi_communicator_serial PROPERTIES TIMEOUT 10 LABELS mpi)
 
-# gyrocomp-sim on 1 and 2 ranks: one writer, the same exit code everywhere.
+# gyrocomp-sim on 1 and 2 ranks: one writer, the same exit code everywhere,
+# and two ranks of two threads as one rank of two.
 add_test(NAME test_mpi_gyrocomp_sim_ranks
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/gyrocomp_sim_ranks_test.sh $<TARGET_FILE:gyrocomp-sim>
           ${PROJECT_SOURCE_DIR}/docs/examples ${MPIEXEC_EXECUTABLE} ${GYROCOMP_MPIRUN_FLAGS})
 set_tests_properties(test_mpi_gyrocomp_sim_ranks PROPERTIES
-  TIMEOUT 60 PROCESSORS 2 LABELS mpi
+  TIMEOUT 180 PROCESSORS 2 LABELS mpi
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
 # The engine split over MPI ranks gives one rank's bits (docs/parallel.md).
@@ -26,5 +27,8 @@ target_include_directories(test_mpi_split_scene PRIVATE ${PROJECT_SOURCE_DIR}/te
 target_link_libraries(test_mpi_split_scene PRIVATE gyrocomp_mpi)
 gyrocomp_warnings(test_mpi_split_scene)
 gyrocomp_add_mpi_test(NAME test_mpi_split_scene_2_ranks RANKS 2 COMMAND test_mpi_split_scene 2 TIMEOUT 120)
+# Two threads per rank against one rank of two threads: the columns.
+gyrocomp_add_mpi_test(NAME test_mpi_split_scene_2_ranks_2_threads RANKS 2
+                      COMMAND test_mpi_split_scene 2 2 TIMEOUT 180)
 # Three ranks on two cores would spin for each other's messages (MPI polls
 # while it waits): domain_test.cc runs three ranks as threads instead.
