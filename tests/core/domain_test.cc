@@ -30,6 +30,7 @@ using testing::Column;
 using testing::GyratoryOnRanks;
 using testing::OneRank;
 using testing::Ranks;
+using testing::ExpectSameRun;
 using testing::SameSamples;
 using testing::SplitRun;
 using testing::Tiny;
@@ -97,16 +98,7 @@ TEST(SplitScene, TheGyratoryTinyRunOnTwoRanksIsOneRankBitForBit) {
   const GyratoryResult one = RunGyratory(Tiny());
   ASSERT_FALSE(one.failure.has_value());
   const std::vector<GyratoryResult> two = GyratoryOnRanks(Tiny(), 2);
-  for (const GyratoryResult& r : two) {
-    ASSERT_FALSE(r.failure.has_value()) << r.failure->message;
-    EXPECT_TRUE(SameSamples(r.samples, one.samples));
-    EXPECT_EQ(r.stop_reason, one.stop_reason);
-    ASSERT_EQ(r.histograms.size(), one.histograms.size());
-    for (std::size_t h = 0; h < r.histograms.size(); ++h) {
-      EXPECT_EQ(r.histograms[h].counts, one.histograms[h].counts);
-    }
-    EXPECT_EQ(r.statistics.neighbor_builds, one.statistics.neighbor_builds);
-  }
+  for (const GyratoryResult& r : two) ExpectSameRun(r, one);
 }
 
 // Interrupted on two ranks at a checkpoint mid-way through stage IV, the

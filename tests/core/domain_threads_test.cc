@@ -19,6 +19,7 @@ using testing::Column;
 using testing::GyratoryOnRanks;
 using testing::OneRank;
 using testing::Ranks;
+using testing::ExpectSameRun;
 using testing::SameSamples;
 using testing::SplitRun;
 using testing::Tiny;
@@ -68,17 +69,6 @@ GyratoryHooks TeamAlways() {
   GyratoryHooks h;
   h.min_pairs_per_thread = 0;
   return h;
-}
-
-void ExpectSameRun(const GyratoryResult& r, const GyratoryResult& one) {
-  ASSERT_FALSE(r.failure.has_value()) << r.failure->message;
-  EXPECT_TRUE(SameSamples(r.samples, one.samples));
-  EXPECT_EQ(r.stop_reason, one.stop_reason);
-  ASSERT_EQ(r.histograms.size(), one.histograms.size());
-  for (std::size_t h = 0; h < r.histograms.size(); ++h) {
-    EXPECT_EQ(r.histograms[h].counts, one.histograms[h].counts);
-  }
-  EXPECT_EQ(r.statistics.neighbor_builds, one.statistics.neighbor_builds);
 }
 
 // The run on two ranks of two threads is one rank's with two, and so is a

@@ -64,6 +64,18 @@ inline bool SameSamples(const std::vector<CompactionSample>& a,
          std::memcmp(a.data(), b.data(), a.size() * sizeof(CompactionSample)) == 0;
 }
 
+// A split run's result is the one-rank run's: samples, stop, histograms, builds.
+inline void ExpectSameRun(const GyratoryResult& r, const GyratoryResult& one) {
+  ASSERT_FALSE(r.failure.has_value()) << r.failure->message;
+  EXPECT_TRUE(SameSamples(r.samples, one.samples));
+  EXPECT_EQ(r.stop_reason, one.stop_reason);
+  ASSERT_EQ(r.histograms.size(), one.histograms.size());
+  for (std::size_t h = 0; h < r.histograms.size(); ++h) {
+    EXPECT_EQ(r.histograms[h].counts, one.histograms[h].counts);
+  }
+  EXPECT_EQ(r.statistics.neighbor_builds, one.statistics.neighbor_builds);
+}
+
 // Each rank's result of `spec` on `ranks` ranks (with `hooks` on every rank).
 inline std::vector<GyratoryResult> GyratoryOnRanks(const GyratorySpec& spec, int ranks,
                                                    const std::function<GyratoryHooks()>& hooks = {},

@@ -44,6 +44,26 @@ inline v1::JobSpec TinySpec(double duration = 0.02, double sample_interval = 0.0
 
 class DaemonTest : public ::testing::Test {
  protected:
+  // Every stored snapshot of a job, serialized, in index order.
+  std::vector<std::string> Snapshots(const std::string& job_id) {
+    v1::ListSnapshotsRequest list;
+    list.set_job_id(job_id);
+    v1::ListSnapshotsResponse listed;
+    grpc::ClientContext context;
+    EXPECT_TRUE(stub_->ListSnapshots(&context, list, &listed).ok());
+    std::vector<std::string> out;
+    for (const auto& info : listed.snapshots()) {
+      v1::GetSnapshotRequest get;
+      get.set_job_id(job_id);
+      get.set_index(info.index());
+      v1::Snapshot snapshot;
+      grpc::ClientContext c;
+      EXPECT_TRUE(stub_->GetSnapshot(&c, get, &snapshot).ok());
+      out.push_back(snapshot.SerializeAsString());
+    }
+    return out;
+  }
+
   // A finished job's curve, each sample and gyration row as its bytes: two
   // runs with the same bits have equal curves.
   std::vector<std::string> Curve(const std::string& job_id) {

@@ -75,26 +75,6 @@ class LeaseTest : public DaemonTest {
     return id;
   }
 
-  // Every stored snapshot of a job, serialized, in index order.
-  std::vector<std::string> Snapshots(const std::string& job_id) {
-    v1::ListSnapshotsRequest list;
-    list.set_job_id(job_id);
-    v1::ListSnapshotsResponse listed;
-    grpc::ClientContext context;
-    EXPECT_TRUE(stub_->ListSnapshots(&context, list, &listed).ok());
-    std::vector<std::string> out;
-    for (const auto& info : listed.snapshots()) {
-      v1::GetSnapshotRequest get;
-      get.set_job_id(job_id);
-      get.set_index(info.index());
-      v1::Snapshot snapshot;
-      grpc::ClientContext c;
-      EXPECT_TRUE(stub_->GetSnapshot(&c, get, &snapshot).ok());
-      out.push_back(snapshot.SerializeAsString());
-    }
-    return out;
-  }
-
   // Each sample's fraction done as WatchJob streams it, in index order.
   std::vector<double> Fractions(const std::string& job_id) {
     v1::WatchJobRequest request;
