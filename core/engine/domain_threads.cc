@@ -155,13 +155,9 @@ void Simulation::ComputeForcesSplitThreaded(bool then_kick) {
   DomainState& d = *domain_;
   auto force_watch = std::make_optional<Stopwatch>(d.force_seconds);
   PreparePass();
-  const int members = pass_->team->size();
   const std::size_t blocks = pass_->blocks.size();
-  pass_->sinks.assign(blocks, ForceSink{});
-  pass_->wall_sinks.assign(blocks, ForceSink{});
-  pass_->loads.resize(blocks);
-  pass_->open_histories.resize(2 * blocks);
-  PrepareBuffers(/*threaded=*/true);
+  // The ghost rows' sinks (below) keep open histories of their own.
+  StartThreadedPass(2 * blocks);
   // A piece's ghost rows write where its own rows do (their pairs reach own
   // particles), but their maxima and counts are the rank below's: a sink
   // of their own.
@@ -172,10 +168,6 @@ void Simulation::ComputeForcesSplitThreaded(bool then_kick) {
     piece.resize(walls_.size());
     for (auto& terms : piece) terms.clear();
   }
-  pass_->start_claims.Reset(blocks, members);
-  pass_->pair_claims.Reset(blocks, members);
-  pass_->member_work.resize(static_cast<std::size_t>(members), 0.0);
-  pass_->finish_claims.Reset(blocks, members);
   pass_->team->Run([&](int m) {
     // The pieces cover the ghosts too: their dampers' predicted velocities.
     pass_->start_claims.ForEach(

@@ -117,6 +117,28 @@ std::optional<GuardTrip> Simulation::GuardTripOf(const ParticleFindings& found,
   return std::nullopt;
 }
 
+namespace {
+
+// Energies summed rank after rank in one rank's order: each rank's `add`
+// adds its share to the partial sum the rank before passed on.
+template <typename Add>
+Energies PassEnergiesAlong(DomainState& d, Add&& add) {
+  ByteWriter zero;
+  zero.Put(Energies{});
+  const std::string sum = d.PassAlong(zero.bytes(), [&](const std::string& bytes) {
+    ByteReader in(bytes);
+    Energies e = in.Get<Energies>();
+    add(e);
+    ByteWriter next;
+    next.Put(e);
+    return next.Take();
+  });
+  ByteReader in(sum);
+  return in.Get<Energies>();
+}
+
+}  // namespace
+
 std::optional<GuardTrip> Simulation::CheckGuardsSplit() {
   DomainState& d = *domain_;
   const Particles& p = particles_;
@@ -135,22 +157,9 @@ std::optional<GuardTrip> Simulation::CheckGuardsSplit() {
   }
   // The kinetic energy summed in one rank's order (MeasureEnergies').
   auto kinetic = [&] {
-    ByteWriter zero;
-    zero.Put(Energies{});
-    const std::string sum = d.PassAlong(zero.bytes(), [&](const std::string& bytes) {
-      ByteReader in(bytes);
-      Energies e = in.Get<Energies>();
-      for (std::size_t i = d.owned_begin; i < d.owned_end; ++i) {
-        const double m = p.Mass(i);
-        e.translational += 0.5 * m * SquaredNorm(p.velocity[i]);
-        e.rotational += 0.5 / p.inv_inertia[i] * SquaredNorm(p.angular_velocity[i]);
-      }
-      ByteWriter next;
-      next.Put(e);
-      return next.Take();
-    });
-    ByteReader in(sum);
-    return in.Get<Energies>().kinetic();
+    return PassEnergiesAlong(d, [&](Energies& e) {
+      AddParticleEnergies(*this, d.owned_begin, d.owned_end, e);
+    }).kinetic();
   };
   return GuardTripOf(first, [&] { return WholeEnergies().total(); }, kinetic);
 }
@@ -160,18 +169,9 @@ Energies Simulation::WholeEnergies() const {
   DomainState& d = *domain_;
   // The particles and the pairs in their rows rank after rank, then each
   // wall's contacts rank after rank: MeasureEnergies' order.
-  ByteWriter zero;
-  zero.Put(Energies{});
-  const std::string sum = d.PassAlong(zero.bytes(), [&](const std::string& bytes) {
-    ByteReader in(bytes);
-    Energies e = in.Get<Energies>();
-    AddParticleAndPairEnergies(*this, d.owned_begin, d.owned_end, e);
-    ByteWriter next;
-    next.Put(e);
-    return next.Take();
+  Energies e = PassEnergiesAlong(d, [&](Energies& sum) {
+    AddParticleAndPairEnergies(*this, d.owned_begin, d.owned_end, sum);
   });
-  ByteReader in(sum);
-  Energies e = in.Get<Energies>();
   ByteWriter mine;
   for (const std::vector<double>& wall : WallContactEnergies(*this, d.owned_begin, d.owned_end)) {
     mine.PutVector(wall);

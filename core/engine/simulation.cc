@@ -424,18 +424,22 @@ void Simulation::PreparePass() {
   }
 }
 
-void Simulation::ComputeForcesThreaded(bool then_kick) {
+void Simulation::StartThreadedPass(std::size_t open_history_sets) {
   const int members = pass_->team->size();
   const std::size_t blocks = pass_->blocks.size();
   pass_->sinks.assign(blocks, ForceSink{});
   pass_->wall_sinks.assign(blocks, ForceSink{});
   pass_->loads.resize(blocks);
-  pass_->open_histories.resize(blocks);
+  pass_->open_histories.resize(open_history_sets);
   PrepareBuffers(/*threaded=*/true);
   pass_->start_claims.Reset(blocks, members);
   pass_->pair_claims.Reset(blocks, members);
   pass_->member_work.resize(static_cast<std::size_t>(members), 0.0);
   pass_->finish_claims.Reset(blocks, members);
+}
+
+void Simulation::ComputeForcesThreaded(bool then_kick) {
+  StartThreadedPass(pass_->blocks.size());
   pass_->team->Run([&](int m) {
     ForMemberRows(pass_->start_claims, m,
                   [&](std::size_t begin, std::size_t end) { StartForcePass(begin, end); });

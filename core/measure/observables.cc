@@ -48,8 +48,7 @@ void ForEachContact(const Simulation& sim, Visit&& visit) {
 
 }  // namespace
 
-void AddParticleAndPairEnergies(const Simulation& sim, std::size_t begin, std::size_t end,
-                                Energies& e) {
+void AddParticleEnergies(const Simulation& sim, std::size_t begin, std::size_t end, Energies& e) {
   const Particles& p = sim.particles();
   const Vec3 g = sim.config().gravity;
   for (std::size_t i = begin; i < end; ++i) {
@@ -58,6 +57,11 @@ void AddParticleAndPairEnergies(const Simulation& sim, std::size_t begin, std::s
     e.rotational += 0.5 / p.inv_inertia[i] * SquaredNorm(p.angular_velocity[i]);
     e.gravitational -= m * Dot(g, p.position[i]);
   }
+}
+
+void AddParticleAndPairEnergies(const Simulation& sim, std::size_t begin, std::size_t end,
+                                Energies& e) {
+  AddParticleEnergies(sim, begin, end, e);
   ForEachPairContact(sim, begin, end, [&](double overlap, double, double r_star,
                                           const HertzMindlinParams& params, bool) {
     e.elastic += HertzNormalEnergy(params.effective_youngs, r_star, overlap);

@@ -34,9 +34,11 @@ struct ContactSummary {
 Energies MeasureEnergies(const Simulation& sim);
 // MeasureEnergies in parts, for a scene split over ranks (each rank adds
 // its own particles after the ranks before it, so the sums are one rank's):
-// the particles [begin, end) and the touching pairs in their rows, added to
-// `sum`; and per wall, in order, the elastic energies of its contacts with
-// those particles (MeasureEnergies adds them after every pair).
+// the particles [begin, end) (kinetic and gravitational), and with them the
+// touching pairs in their rows, added to `sum`; and per wall, in order, the
+// elastic energies of its contacts with those particles (MeasureEnergies
+// adds them after every pair).
+void AddParticleEnergies(const Simulation& sim, std::size_t begin, std::size_t end, Energies& sum);
 void AddParticleAndPairEnergies(const Simulation& sim, std::size_t begin, std::size_t end,
                                 Energies& sum);
 std::vector<std::vector<double>> WallContactEnergies(const Simulation& sim, std::size_t begin,

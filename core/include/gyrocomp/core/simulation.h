@@ -291,6 +291,9 @@ class Simulation {
   // particle moves alone: the same bits).
   bool KickAndDriftOnTeam(std::size_t begin, std::size_t end);
   void ComputeForcesSplitThreaded(bool then_kick);
+  // A threaded pass's sinks, buffers and claims for its blocks (and as many
+  // sets of open histories as its sinks).
+  void StartThreadedPass(std::size_t open_history_sets);
   // Its sums over the ranks, block by block as one rank's threaded pass adds them.
   void FinishSplitThreadedPass(const std::vector<ForceSink>& owned_pairs);
   // The pass's maxima, counts and wall sums over the ranks, in one rank's order.
