@@ -7,14 +7,20 @@
 
 #include "gyrocomp/core/lubrication_law.inc"
 
-// Lubrication for the chunk's pairs h .. h + kLanes - 1: partners j, rows
-// `row` (one per entry), each row's block holding lanes[b] real pairs (the
-// other lanes repeat its first and are zeroed, so that the row's partial
-// sums can add all of them). The results go to `out` at h.
-GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, const std::uint32_t* row,
-                                      const int* lanes, const std::uint32_t* j, FluidResults& out,
-                                      std::size_t h) {
-  using A = LaneArithmetic;
+// Lubrication for a chunk's blocks in three loops over them, each block's
+// pairs h .. h + kLanes - 1: partners j, rows `row` (one per entry), each
+// row's block holding lanes[b] real pairs (the other lanes repeat its
+// first and are zeroed, so that the row's partial sums can add all of
+// them). One block's whole chain of dependent operations (a root, three
+// divisions, the log) is longer than the CPU's window holds, so a loop that
+// did all of it a block at a time waited on it; three shorter loops let
+// the CPU overlap blocks (the wet step 3% faster, N = 5000). Each lane does
+// the same operations in the same order as the scalar loop: the same bits.
+//
+// First the geometry: the normals, gaps, R* and lever arms, to `out` at h.
+GYROCOMP_LANES void ComputeFluidGeometry(const PairKernelInput& in, const std::uint32_t* row,
+                                         const int* lanes, const std::uint32_t* j,
+                                         FluidGeometry& out, std::size_t h) {
   BlockRow r;
   BlockRows(in, row, lanes, r);
   V3 xj;
@@ -25,15 +31,40 @@ GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, const std::uint
   const D gap = Negate(g.overlap);
   const D h_eff = Max(gap, Set(lub.cutoff_min));  // EffectiveGap's test, one instruction
   const D half_gap = Mul(Set(0.5), h_eff);
-  const D ai = Add(g.ri, half_gap);
-  const D aj = Add(g.rj, half_gap);
+  Store(out.n, h, g.n);
+  Store(out.gap + h, gap);
+  Store(out.r_star + h, g.r_star);
+  Store(out.ai + h, Add(g.ri, half_gap));
+  Store(out.aj + h, Add(g.rj, half_gap));
+}
+
+// Then the law's bracket (its log) from the gaps and R*.
+GYROCOMP_LANES void ComputeFluidBracket(const PairKernelInput& in, FluidGeometry& g,
+                                        std::size_t h) {
+  using A = LaneArithmetic;
+  Store(g.bracket + h,
+        lubrication_law::Bracket<A>(Load(g.gap + h), Load(g.r_star + h), in.lubrication));
+}
+
+// Then the forces, to `out` at h: beyond h_max they are zero (and still
+// added, as the scalar loop does); so are the idle lanes'.
+GYROCOMP_LANES void ComputeFluidForces(const PairKernelInput& in, const std::uint32_t* row,
+                                       const int* lanes, const std::uint32_t* j,
+                                       const FluidGeometry& geometry, FluidResults& out,
+                                       std::size_t h) {
+  using A = LaneArithmetic;
+  BlockRow r;
+  BlockRows(in, row, lanes, r);
   V3 vj, wj;
   GatherDampers(in.damper, j, vj, wj);
-  const V3 rel = lubrication_law::SurfaceVelocity<A>(Sub(r.v, vj), r.w, wj, ai, aj, g.n);
-  // Beyond h_max the force is zero (and still added, as the scalar loop
-  // does); so are the idle lanes.
-  const auto f = lubrication_law::PairForce<A>(g.n, gap, rel, g.r_star, r.real, lub);
-  const V3 torque = lubrication_law::FusedCross<A>(f.tangential, g.n);
+  const V3 n = {Load(geometry.n[0] + h), Load(geometry.n[1] + h), Load(geometry.n[2] + h)};
+  const D ai = Load(geometry.ai + h);
+  const D aj = Load(geometry.aj + h);
+  const V3 rel = lubrication_law::SurfaceVelocity<A>(Sub(r.v, vj), r.w, wj, ai, aj, n);
+  const auto f = lubrication_law::PairForceWithBracket<A>(
+      n, Load(geometry.gap + h), rel, Load(geometry.r_star + h), Load(geometry.bracket + h),
+      r.real, in.lubrication);
+  const V3 torque = lubrication_law::FusedCross<A>(f.tangential, n);
   Store(out.force, h, f.force);
   Store(out.torque_i, h, Mul(torque, ai));
   Store(out.torque_j, h, Mul(torque, aj));

@@ -41,8 +41,9 @@ struct LaneArithmetic {
 
 #include "gyrocomp/core/lubrication_law.inc"
 
-// The chunk's pairs h .. h + 2 kHalf - 1 (twin's ComputeFluidBlock's
-// arguments and results): lubrication_single.h's LubricationPairForceSingle.
+// The chunk's pairs h .. h + 2 kHalf - 1, in one pass (the arguments and
+// results of fluid_lanes.inc's loops, at twin's width):
+// lubrication_single.h's LubricationPairForceSingle.
 GYROCOMP_LANES void ComputeFluidBlock(const PairKernelInput& in, const std::uint32_t* row,
                                       const int* lanes, const std::uint32_t* j, FluidResults& out,
                                       std::size_t h) {

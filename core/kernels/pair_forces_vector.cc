@@ -79,7 +79,9 @@ struct ContactHits {
 // n = 0 mod kLanes.
 template <int kLanes>
 struct FluidHits {
-  std::uint32_t j[kFluidChunk + kMaxLanes];    // room past the end for whole-vector stores
+  // Room past the end for whole-vector stores (a row's padding: a whole
+  // store of copies from inside its last block).
+  std::uint32_t j[kFluidChunk + 2 * kMaxLanes];
   std::uint32_t row[kFluidChunk + kMaxLanes];  // per entry (the pre-pass stores a whole vector)
   int lanes[kFluidChunk / kLanes];             // pairs in the block (kLanes but at a row's end)
   int count = 0;                               // lanes used, padding included
@@ -91,6 +93,17 @@ struct FluidResults {
   alignas(64) double force[3][kFluidChunk];
   alignas(64) double torque_i[3][kFluidChunk];
   alignas(64) double torque_j[3][kFluidChunk];
+};
+
+// A chunk's lubrication geometry and brackets, between the law's loops
+// (fluid_lanes.inc).
+struct FluidGeometry {
+  alignas(64) double n[3][kFluidChunk];
+  alignas(64) double gap[kFluidChunk];
+  alignas(64) double r_star[kFluidChunk];
+  alignas(64) double ai[kFluidChunk];
+  alignas(64) double aj[kFluidChunk];
+  alignas(64) double bracket[kFluidChunk];
 };
 
 // The contact stream's running row and totals, carried from block to block.

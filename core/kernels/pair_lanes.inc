@@ -272,10 +272,11 @@ template <bool kSpill>
   hits.count = 0;
 }
 
-// The lubrication blocks of a chunk, all of them (two at a time, twin's
-// interleaved lanes, where the chunk has two left), then each one's forces
-// added to its row's partial sums (four at a time: lanes l and l + 4 go to
-// sum l, in that order) and, lane by lane, to the partners' loads.
+// The lubrication blocks of a chunk, all of them (fluid_lanes.inc's three
+// loops, two blocks at a time, twin's interleaved lanes, where the chunk
+// has two left), then each one's forces added to its row's partial sums
+// (four at a time: lanes l and l + 4 go to sum l, in that order) and, lane
+// by lane, to the partners' loads.
 template <bool kSpill>
 [[gnu::noinline]] void ComputeFluidHits(const PairKernelInput& in, FluidHits<kLanes>& hits,
                                         FluidSum& sum) {
@@ -299,13 +300,26 @@ template <bool kSpill>
       single::ComputeFluidBlock(in, row, lanes, j, results, h);
     }
   } else {
-    for (; b + 1 < n; b += 2) {
+    FluidGeometry geometry;
+    for (b = 0; b + 1 < n; b += 2) {
       const std::size_t h = static_cast<std::size_t>(b) * kLanes;
-      twin::ComputeFluidBlock(in, &hits.row[h], &hits.lanes[b], &hits.j[h], results, h);
+      twin::ComputeFluidGeometry(in, &hits.row[h], &hits.lanes[b], &hits.j[h], geometry, h);
     }
     for (; b < n; ++b) {
       const std::size_t h = static_cast<std::size_t>(b) * kLanes;
-      ComputeFluidBlock(in, &hits.row[h], &hits.lanes[b], &hits.j[h], results, h);
+      ComputeFluidGeometry(in, &hits.row[h], &hits.lanes[b], &hits.j[h], geometry, h);
+    }
+    for (b = 0; b + 1 < n; b += 2) {
+      twin::ComputeFluidBracket(in, geometry, static_cast<std::size_t>(b) * kLanes);
+    }
+    for (; b < n; ++b) ComputeFluidBracket(in, geometry, static_cast<std::size_t>(b) * kLanes);
+    for (b = 0; b + 1 < n; b += 2) {
+      const std::size_t h = static_cast<std::size_t>(b) * kLanes;
+      twin::ComputeFluidForces(in, &hits.row[h], &hits.lanes[b], &hits.j[h], geometry, results, h);
+    }
+    for (; b < n; ++b) {
+      const std::size_t h = static_cast<std::size_t>(b) * kLanes;
+      ComputeFluidForces(in, &hits.row[h], &hits.lanes[b], &hits.j[h], geometry, results, h);
     }
   }
   FluidLoad* __restrict fluid = in.fluid;
@@ -447,6 +461,7 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
              ContactSum& contact_sum) {
   static_assert(kChunk + kMaxLanes >= kChunk - kLanes + kIdsStored, "room for whole stores");
   static_assert(kFluidChunk + kMaxLanes >= kFluidChunk - kLanes + kIdsStored, "room, lubrication");
+  static_assert(kFluidChunk + 2 * kMaxLanes >= kFluidChunk - 1 + kIdsStored, "room, padding");
   ContactHits contacts;
   FluidHits<kLanes> fluid;
   FluidSum fluid_sum;
@@ -510,10 +525,13 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
       StoreIds(&fluid.row[fluid_count], row);
       fluid_count += n;
     }
-    if (fluid_count % kLanes != 0) {  // pad the row's last block
+    // Pad the row's last block with its first partner: one whole store of
+    // copies (what falls past the block is written over), where a loop of
+    // scalar stores of a varying count ran the wet step 5% slower.
+    if (fluid_count % kLanes != 0) {
       const unsigned first = fluid_count - fluid_count % kLanes;
       fluid.lanes[first / kLanes] = static_cast<int>(fluid_count - first);
-      for (unsigned l = fluid_count - first; l < kLanes; ++l) fluid.j[first + l] = fluid.j[first];
+      StoreIds(&fluid.j[fluid_count], Splat(fluid.j[first]));
       fluid_count = first + kLanes;
     }
   }

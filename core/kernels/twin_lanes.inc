@@ -69,6 +69,7 @@ GYROCOMP_LANES void SplitExponent(D x, D& m, D& e) {
   lanes_base::SplitExponent(x.lo, m.lo, e.lo);
   lanes_base::SplitExponent(x.hi, m.hi, e.hi);
 }
+GYROCOMP_LANES D Load(const double* a) { return {lanes_base::Load(a), lanes_base::Load(a + kHalf)}; }
 GYROCOMP_LANES void Store(double* out, D a) {
   lanes_base::Store(out, a.lo);
   lanes_base::Store(out + kHalf, a.hi);

@@ -61,16 +61,32 @@ struct Force {
   Vector<A> force, tangential;
 };
 
-// The law for a pair with unit normal n (from j to i), surface gap `gap`,
-// relative surface velocity `rel` and effective radius R*: zero at and
-// beyond h_max and where `real` is false; otherwise, with h_eff = max(gap,
-// h_min), the squeeze force -6 pi eta R*^2 (dh/dt) / h_eff n and the
-// tangential force -6 pi eta R* v_t [(8/15) ln(R*/h_eff) + 0.9588], the
-// bracket clamped at >= 0. P: LubricationParams (viscosity, cut-offs).
+// The tangential bracket (8/15) ln(R*/h_eff) + 0.9588, clamped at >= 0,
+// with h_eff = max(gap, h_min): the law's part that needs only the
+// geometry (the vector loops compute it in a loop of its own).
 template <class A, class P>
-[[gnu::always_inline]] inline Force<A> PairForce(const Vector<A>& n, const Number<A>& gap,
-                                                 const Vector<A>& rel, const Number<A>& r_star,
-                                                 const typename A::Mask& real, const P& p) {
+[[gnu::always_inline]] inline Number<A> Bracket(const Number<A>& gap, const Number<A>& r_star,
+                                                const P& p) {
+  const Number<A> h = A::Larger(gap, A::Constant(p.cutoff_min));
+  const Number<A> bracket = A::FusedMultiplyAdd(A::Constant(8.0 / 15.0), A::LogRatio(r_star, h),
+                                                A::Constant(0.9588));
+  return A::Larger(A::Constant(0.0), bracket);  // zero where it is negative
+}
+
+// The law for a pair with unit normal n (from j to i), surface gap `gap`,
+// relative surface velocity `rel`, effective radius R* and Bracket's
+// `bracket`: zero at and beyond h_max and where `real` is false;
+// otherwise, with h_eff = max(gap, h_min), the squeeze force
+// -6 pi eta R*^2 (dh/dt) / h_eff n and the tangential force
+// -6 pi eta R* v_t bracket. P: LubricationParams (viscosity, cut-offs).
+template <class A, class P>
+[[gnu::always_inline]] inline Force<A> PairForceWithBracket(const Vector<A>& n,
+                                                            const Number<A>& gap,
+                                                            const Vector<A>& rel,
+                                                            const Number<A>& r_star,
+                                                            const Number<A>& bracket,
+                                                            const typename A::Mask& real,
+                                                            const P& p) {
   using N = Number<A>;
   const typename A::Mask active = A::Both(A::NotAtLeast(gap, A::Constant(p.cutoff_max)), real);
   const N h = A::Larger(gap, A::Constant(p.cutoff_min));
@@ -78,9 +94,6 @@ template <class A, class P>
   const N minus_six_pi_eta_r = A::Times(A::Constant(-six_pi_eta), r_star);
   const N dh_dt = FusedDot<A>(rel, n);
   const N squeeze = A::Over(A::Times(A::Times(minus_six_pi_eta_r, r_star), dh_dt), h);
-  N bracket = A::FusedMultiplyAdd(A::Constant(8.0 / 15.0), A::LogRatio(r_star, h),
-                                  A::Constant(0.9588));
-  bracket = A::Larger(A::Constant(0.0), bracket);  // zero where it is negative
   const N coefficient = A::Times(minus_six_pi_eta_r, bracket);
   Force<A> out;
   out.tangential = {
@@ -91,6 +104,14 @@ template <class A, class P>
                A::FusedMultiplyAddWhere(n.y, squeeze, out.tangential.y, active),
                A::FusedMultiplyAddWhere(n.z, squeeze, out.tangential.z, active)};
   return out;
+}
+
+// The whole law: the bracket, then the forces (docs/physics.md section 3).
+template <class A, class P>
+[[gnu::always_inline]] inline Force<A> PairForce(const Vector<A>& n, const Number<A>& gap,
+                                                 const Vector<A>& rel, const Number<A>& r_star,
+                                                 const typename A::Mask& real, const P& p) {
+  return PairForceWithBracket<A>(n, gap, rel, r_star, Bracket<A>(gap, r_star, p), real, p);
 }
 
 }  // namespace lubrication_law
