@@ -5,6 +5,7 @@
 #   gyrating    mold gyrating (0.25 deg, 30 rpm) + servo plate vs static servo plate
 #   lubrication 100 cP lubrication vs dry
 #   threads     2 threads vs 1, dry and at 100 cP (with each member's waits per step)
+#               and, at the end, the time a cache line takes between the cores
 #   scaling     ns per particle-step and peak memory for N = 1000 ... 100000
 #               (N = 20000: its own bed if bench/peers/run_setup.sh made
 #               it, else the 5000 bed stacked 4 times; N = 100000: the 20000 bed
@@ -26,7 +27,9 @@ build=${GYROCOMP_BUILD_DIR:-"$repo/build"}
 bin=${GYROCOMP_BENCH_BIN:-"$build/bench/gyrocomp-bench-scene"}
 ROUNDS=${1:-3}
 STEPS=${2:-2000}
-[ -n "${GYROCOMP_BENCH_BIN:-}" ] || cmake --build "$build" --target gyrocomp-bench-scene -j2 >&2
+[ -n "${GYROCOMP_BENCH_BIN:-}" ] ||
+  cmake --build "$build" --target gyrocomp-bench-scene gyrocomp-core-latency -j2 >&2
+latency=${GYROCOMP_LATENCY_BIN:-"$build/bench/gyrocomp-core-latency"}
 [ -f "$data/dense_5000.data" ] || { echo "run_targets.sh: no $data/dense_5000.data" >&2; exit 1; }
 
 z1000=$(cat "$data/dense_1000.plate")
@@ -58,6 +61,7 @@ cases=(
 )
 out=$(mktemp -d /tmp/gyrocomp-targets.XXXXXX)
 echo "# $(date -u '+%F %T UTC'); $(nproc) cores; gyrocomp $(git -C "$repo" describe --always --dirty); $STEPS timed steps, $ROUNDS rounds; logs in $out"
+before=$([ -x "$latency" ] && "$latency" | cut -d' ' -f1-2 || echo "not measured")
 for r in $(seq 1 "$ROUNDS"); do
   for c in "${cases[@]}"; do
     name=${c%%|*}; args=${c#*|}
@@ -70,3 +74,7 @@ for r in $(seq 1 "$ROUNDS"); do
   done
 done
 /usr/bin/python3 "$here/targets_table.py" "$out"
+# The cores' distance, which the two-thread ratios depend on, before and after.
+if [ -x "$latency" ]; then
+  echo "# cores: before the rounds $before; after them $("$latency" | cut -d' ' -f1-2)"
+fi
