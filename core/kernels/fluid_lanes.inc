@@ -12,10 +12,11 @@
 // row's block holding lanes[b] real pairs (the other lanes repeat its
 // first and are zeroed, so that the row's partial sums can add all of
 // them). One block's whole chain of dependent operations (a root, three
-// divisions, the log) is longer than the CPU's window holds, so a loop that
-// did all of it a block at a time waited on it; three shorter loops let
-// the CPU overlap blocks (the wet step 3% faster, N = 5000). Each lane does
-// the same operations in the same order as the scalar loop: the same bits.
+// divisions, the log) is long; three loops, each with a part of it, ran
+// the wet step 2-3% faster than one loop with all of it (N = 5000,
+// bench/RESULTS.md), as the CPU overlaps more blocks of a short loop. Each
+// lane does the same operations in the same order as the scalar loop: the
+// same bits.
 //
 // First the geometry: the normals, gaps, R* and lever arms, to `out` at h.
 GYROCOMP_LANES void ComputeFluidGeometry(const PairKernelInput& in, const std::uint32_t* row,

@@ -461,7 +461,9 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
              ContactSum& contact_sum) {
   static_assert(kChunk + kMaxLanes >= kChunk - kLanes + kIdsStored, "room for whole stores");
   static_assert(kFluidChunk + kMaxLanes >= kFluidChunk - kLanes + kIdsStored, "room, lubrication");
-  static_assert(kFluidChunk + 2 * kMaxLanes >= kFluidChunk - 1 + kIdsStored, "room, padding");
+  static_assert(kFluidChunk + 2 * kMaxLanes >= kFluidChunk - 1 + kIdsStored &&
+                    kIdsStored >= static_cast<unsigned>(kLanes),
+                "room for the padding's store, and it fills a block");
   ContactHits contacts;
   FluidHits<kLanes> fluid;
   FluidSum fluid_sum;
@@ -475,10 +477,9 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
     const unsigned whole = fluid_count & ~(kLanes - 1u);
     fluid.count = static_cast<int>(whole);
     ComputeFluidHits<kSpill>(in, fluid, fluid_sum);
-    for (unsigned r = whole; r < fluid_count; ++r) {
-      fluid.j[r - whole] = fluid.j[r];
-      fluid.row[r - whole] = fluid.row[r];
-    }
+    // A whole block's width (fewer are used): a vector copy, no loop.
+    std::copy_n(&fluid.j[whole], kLanes, fluid.j);
+    std::copy_n(&fluid.row[whole], kLanes, fluid.row);
     fluid_count -= whole;
   };
   for (std::size_t i = row_begin; i < row_end; ++i) {
