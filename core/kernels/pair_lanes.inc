@@ -477,9 +477,10 @@ void WetPass(const PairKernelInput& in, std::size_t row_begin, std::size_t row_e
     const unsigned whole = fluid_count & ~(kLanes - 1u);
     fluid.count = static_cast<int>(whole);
     ComputeFluidHits<kSpill>(in, fluid, fluid_sum);
-    // A whole block's width (fewer are used): a vector copy, no loop.
-    std::copy_n(&fluid.j[whole], kLanes, fluid.j);
-    std::copy_n(&fluid.row[whole], kLanes, fluid.row);
+    for (unsigned r = whole; r < fluid_count; ++r) {
+      fluid.j[r - whole] = fluid.j[r];
+      fluid.row[r - whole] = fluid.row[r];
+    }
     fluid_count -= whole;
   };
   for (std::size_t i = row_begin; i < row_end; ++i) {
