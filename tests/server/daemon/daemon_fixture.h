@@ -64,14 +64,21 @@ class DaemonTest : public ::testing::Test {
     return out;
   }
 
-  // A finished job's curve, each sample and gyration row as its bytes: two
-  // runs with the same bits have equal curves.
-  std::vector<std::string> Curve(const std::string& job_id) {
+  // A finished job's stored result.
+  v1::JobResult Result(const std::string& job_id) {
     v1::GetResultRequest request;
     request.set_job_id(job_id);
     v1::JobResult result;
     grpc::ClientContext context;
-    EXPECT_TRUE(stub_->GetResult(&context, request, &result).ok());
+    const grpc::Status status = stub_->GetResult(&context, request, &result);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    return result;
+  }
+
+  // A finished job's curve, each sample and gyration row as its bytes: two
+  // runs with the same bits have equal curves.
+  std::vector<std::string> Curve(const std::string& job_id) {
+    const v1::JobResult result = Result(job_id);
     std::vector<std::string> curve;
     for (const auto& sample : result.gyratory().samples())
       curve.push_back(sample.SerializeAsString());

@@ -91,11 +91,7 @@ class MpiRanksTest : public DaemonTest {
   // The rest of the result that is the run's alone (not its wall times):
   // stop reason, histograms, time scales, elastic correction and fits.
   std::string Summary(const std::string& job_id) {
-    v1::GetResultRequest request;
-    request.set_job_id(job_id);
-    v1::JobResult result;
-    grpc::ClientContext context;
-    EXPECT_TRUE(stub_->GetResult(&context, request, &result).ok());
+    const v1::JobResult result = Result(job_id);
     const v1::GyratoryResult& g = result.gyratory();
     std::string out = g.stop_reason();
     for (const auto& histogram : g.histograms()) out += histogram.SerializeAsString();
@@ -116,11 +112,7 @@ class MpiRanksTest : public DaemonTest {
   // The stored result of a free scene, serialized, its wall times (the
   // run's clock, not its physics) zeroed.
   std::string FreeResult(const std::string& job_id) {
-    v1::GetResultRequest request;
-    request.set_job_id(job_id);
-    v1::JobResult result;
-    grpc::ClientContext context;
-    EXPECT_TRUE(stub_->GetResult(&context, request, &result).ok());
+    v1::JobResult result = Result(job_id);
     EXPECT_TRUE(result.has_free_scene());
     v1::RunStatistics* statistics = result.mutable_free_scene()->mutable_statistics();
     statistics->clear_wall_seconds();

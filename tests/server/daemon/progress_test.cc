@@ -66,16 +66,6 @@ std::vector<WatchedSample> WatchSamples(v1::CompactionService::Stub& stub, const
 
 class ProgressTest : public DaemonTest {
  protected:
-  v1::GyratoryResult Result(const std::string& id) {
-    v1::GetResultRequest request;
-    request.set_job_id(id);
-    v1::JobResult result;
-    grpc::ClientContext context;
-    const grpc::Status status = stub_->GetResult(&context, request, &result);
-    EXPECT_TRUE(status.ok()) << status.error_message();
-    return result.gyratory();
-  }
-
   v1::Job Listed(const std::string& id) {
     v1::ListJobsRequest request;
     v1::ListJobsResponse response;
@@ -109,7 +99,7 @@ TEST_F(ProgressTest, ARunningAndThenFinishedJobReportsTheFractionDoneOfItsSample
       WaitFor(id, [](const v1::Job& j) { return j.progress().samples() >= 20; });
   const v1::Job listed = Listed(id);
   const std::vector<WatchedSample> live = WatchSamples(*stub_, id, 0, /*stop_after=*/15);
-  const v1::GyratoryResult partial = Result(id);  // every sample stored so far
+  const v1::GyratoryResult partial = Result(id).gyratory();  // every sample stored so far
 
   if (running.state() == v1::Job::RUNNING) {
     const auto last = static_cast<int>(running.progress().samples() - 1);
@@ -129,7 +119,7 @@ TEST_F(ProgressTest, ARunningAndThenFinishedJobReportsTheFractionDoneOfItsSample
   ASSERT_EQ(done.state(), v1::Job::SUCCEEDED) << done.failure_reason();
   EXPECT_EQ(done.progress().fraction_done(), 1.0);
   EXPECT_EQ(Listed(id).progress().fraction_done(), 1.0);
-  const v1::GyratoryResult result = Result(id);
+  const v1::GyratoryResult result = Result(id).gyratory();
   const std::vector<WatchedSample> all = WatchSamples(*stub_, id, 0);
   EXPECT_EQ(static_cast<int>(all.size()), result.samples_size());
   ExpectWatched(all, spec, result);
@@ -151,7 +141,7 @@ TEST_F(ProgressTest, AJobResumedAfterARestartReportsTheSameFractionDone) {
   const v1::Job done = WaitFor(id, Finished);
   ASSERT_EQ(done.state(), v1::Job::SUCCEEDED) << done.failure_reason();
   // A resumed run's samples are the uninterrupted run's, bit for bit (resume_test.cc).
-  const v1::GyratoryResult result = Result(id);
+  const v1::GyratoryResult result = Result(id).gyratory();
   if (recovered.state() != v1::Job::SUCCEEDED) {
     const auto last = static_cast<int>(recovered.progress().samples() - 1);
     ASSERT_GE(last, 0);
