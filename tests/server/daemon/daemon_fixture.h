@@ -42,6 +42,15 @@ inline v1::JobSpec TinySpec(double duration = 0.02, double sample_interval = 0.0
   return spec;
 }
 
+// A curve's samples and gyration rows, each as its bytes: two runs with the
+// same bits have equal curves.
+inline std::vector<std::string> CurveRows(const v1::GyratoryResult& result) {
+  std::vector<std::string> curve;
+  for (const auto& sample : result.samples()) curve.push_back(sample.SerializeAsString());
+  for (const auto& row : result.gyrations()) curve.push_back(row.SerializeAsString());
+  return curve;
+}
+
 class DaemonTest : public ::testing::Test {
  protected:
   // Every stored snapshot of a job, serialized, in index order.
@@ -75,15 +84,9 @@ class DaemonTest : public ::testing::Test {
     return result;
   }
 
-  // A finished job's curve, each sample and gyration row as its bytes: two
-  // runs with the same bits have equal curves.
+  // A finished job's curve (CurveRows).
   std::vector<std::string> Curve(const std::string& job_id) {
-    const v1::JobResult result = Result(job_id);
-    std::vector<std::string> curve;
-    for (const auto& sample : result.gyratory().samples())
-      curve.push_back(sample.SerializeAsString());
-    for (const auto& row : result.gyratory().gyrations()) curve.push_back(row.SerializeAsString());
-    return curve;
+    return CurveRows(Result(job_id).gyratory());
   }
 
   void SetUp() override {

@@ -45,13 +45,7 @@ std::vector<std::string> ReferenceCurve(const v1::JobSpec& spec) {
   const core::GyratoryResult result = core::RunGyratory(core_spec);
   const core::analysis::CompactionAnalysis analysis =
       core::analysis::AnalyzeCompaction(core_spec, result);
-  const v1::GyratoryResult proto = ToProto(result, &analysis);
-  std::vector<std::string> curve;
-  for (const v1::CompactionSample& sample : proto.samples()) {
-    curve.push_back(sample.SerializeAsString());
-  }
-  for (const v1::GyrationRow& row : proto.gyrations()) curve.push_back(row.SerializeAsString());
-  return curve;
+  return CurveRows(ToProto(result, &analysis));
 }
 
 class SoakTest : public DaemonTest {
@@ -179,18 +173,8 @@ TEST_F(SoakTest, KillNineCyclesLoseNothingAcknowledgedAndKeepCurvesBitIdentical)
                                                                  {20, reference_20.get()}};
   for (const auto& [id, pressure] : expected) {
     SCOPED_TRACE(id);
-    v1::GetResultRequest request;
-    request.set_job_id(id);
-    v1::JobResult result;
-    grpc::ClientContext context;
-    ASSERT_TRUE(stub_->GetResult(&context, request, &result).ok());
-    std::vector<std::string> curve;
-    for (const v1::CompactionSample& sample : result.gyratory().samples()) {
-      curve.push_back(sample.SerializeAsString());
-    }
-    for (const v1::GyrationRow& row : result.gyratory().gyrations()) {
-      curve.push_back(row.SerializeAsString());
-    }
+    const v1::JobResult result = Result(id);
+    const std::vector<std::string> curve = CurveRows(result.gyratory());
     const std::vector<std::string>& reference = references.at(pressure);
     ASSERT_EQ(result.gyratory().samples_size(), 26);
     ASSERT_EQ(curve.size(), reference.size());
